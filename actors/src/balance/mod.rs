@@ -1,0 +1,1 @@
+//! balance actor family (in progress).

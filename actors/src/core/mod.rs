@@ -1,0 +1,1 @@
+//! core actor family (in progress).

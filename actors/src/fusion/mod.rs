@@ -1,0 +1,1 @@
+//! fusion actor family (in progress).

@@ -1,0 +1,1 @@
+//! fuzzy actor family (in progress).

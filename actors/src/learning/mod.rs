@@ -1,0 +1,1 @@
+//! learning actor family (in progress).

@@ -1,0 +1,1 @@
+//! lfd actor family (in progress).

@@ -1,0 +1,23 @@
+//! # ambit-actors
+//!
+//! Ambit's actor families, one folder each. Every family keeps its science in plain
+//! modules (no bus, no clock: unit-testable and benchable alone) and binds it to ports in
+//! one thin `actor.rs`.
+//!
+//! - [`core`]: generic kinds (`core.counter`, `core.relay`, `core.checker`).
+//! - [`perception`]: simulated Kinect v2, replay, JSON-LD context ingress over WebSocket.
+//! - [`fusion`]: robot + human pose fusion in one map frame.
+//! - [`fuzzy`]: fuzzylite-compatible fuzzy inference engine with FLL import/export.
+//! - [`learning`]: tabular Q-learning, FQL(lambda), environments.
+//! - [`balance`]: NAO H25 model, kinematics, whole-body QP balancer on clarabel.
+//! - [`walk`]: 3D-LIPM / ZMP preview walk within NAO's gait limits.
+//! - [`lfd`]: learning-from-demonstration metrics.
+
+pub mod balance;
+pub mod core;
+pub mod fusion;
+pub mod fuzzy;
+pub mod learning;
+pub mod lfd;
+pub mod perception;
+pub mod walk;

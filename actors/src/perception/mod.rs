@@ -1,0 +1,1 @@
+//! perception actor family (in progress).

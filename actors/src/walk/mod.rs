@@ -1,0 +1,1 @@
+//! walk actor family (in progress).
