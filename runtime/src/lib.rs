@@ -1,1 +1,32 @@
-//! placeholder
+//! # ambit-runtime
+//!
+//! Runs actors from a TOML manifest on a fixed-rate, lock-free scheduler over a
+//! zero-copy iceoryx2 bus.
+//!
+//! Where things are:
+//! - [`actor`]: the [`Actor`] trait, [`Ports`] (declare typed ports), [`Context`] (per tick).
+//! - [`bus`]: iceoryx2 services `ambit/<domain>/<topic>`, typed [`Pub`]/[`Sub`] ports.
+//! - [`registry`]: actor kinds by name.
+//! - [`manifest`]: TOML parsing and `ambit check` diagnostics (file:line:column + hint).
+//! - [`scheduler`]: the release table and the run loop (real or sim clock).
+//! - [`launcher`]: process groups as child processes, shared start time, merged report.
+//! - [`metrics`]: histograms, counters and the JSON run report.
+//! - [`clock`], [`signals`]: CLOCK_MONOTONIC, absolute sleeps, RT knobs, SIGINT/SIGTERM.
+
+pub mod actor;
+pub mod bus;
+pub mod clock;
+pub mod error;
+pub mod launcher;
+pub mod manifest;
+pub mod metrics;
+pub mod registry;
+pub mod scheduler;
+pub mod signals;
+
+pub use actor::{Actor, Context, Direction, DynActor, PortDecl, Ports};
+pub use bus::{Bus, Overflow, Pub, Sub, TopicLimits};
+pub use error::{ActorError, RunError};
+pub use manifest::{CheckedManifest, ClockKind, Diagnostic, Diagnostics, Manifest};
+pub use metrics::RunReport;
+pub use registry::Registry;

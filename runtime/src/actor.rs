@@ -1,0 +1,239 @@
+//! The actor contract: a typed config, a setup step that declares ports, a tick.
+
+use std::cell::Cell;
+use std::collections::BTreeMap;
+use std::rc::Rc;
+
+use ambit_schemas::Message;
+use rand_chacha::ChaCha8Rng;
+use serde::de::DeserializeOwned;
+
+use crate::bus::{Bus, Pub, Sub, TopicLimits};
+use crate::error::ActorError;
+use crate::metrics::TopicCounters;
+
+/// A unit of computation ticked at a fixed rate by the scheduler.
+///
+/// `new` only declares ports and checks the config: `ambit check` calls it with
+/// unconnected ports to learn every port's type, so it must have no side effects.
+/// Sockets, files and threads are opened in `start`. `tick` must not block, sleep,
+/// lock or allocate.
+pub trait Actor: Sized + 'static {
+    /// Registry name, `family.kind` (e.g. `core.counter`).
+    const KIND: &'static str;
+    /// The actor's `config` table; use `#[serde(deny_unknown_fields)]`, and give every
+    /// field a default or make it required explicitly.
+    type Config: DeserializeOwned;
+    /// Declares ports and validates the config.
+    fn new(config: Self::Config, ports: &mut Ports) -> Result<Self, ActorError>;
+    /// Opens external resources; called once before the first tick of a real run.
+    fn start(&mut self, _ctx: &mut Context) -> Result<(), ActorError> {
+        Ok(())
+    }
+    /// One period of work.
+    fn tick(&mut self, ctx: &mut Context) -> Result<(), ActorError>;
+    /// Called once after the last tick (clean stop).
+    fn stop(&mut self, _ctx: &mut Context) {}
+    /// Results merged into the report's `results` object (an object whose keys are
+    /// result names, e.g. `{"balance": {...}}`).
+    fn results(&self) -> Option<serde_json::Value> {
+        None
+    }
+}
+
+/// Object-safe face of [`Actor`] that the scheduler drives.
+pub trait DynActor {
+    /// See [`Actor::start`].
+    fn start(&mut self, ctx: &mut Context) -> Result<(), ActorError>;
+    /// See [`Actor::tick`].
+    fn tick(&mut self, ctx: &mut Context) -> Result<(), ActorError>;
+    /// See [`Actor::stop`].
+    fn stop(&mut self, ctx: &mut Context);
+    /// See [`Actor::results`].
+    fn results(&self) -> Option<serde_json::Value>;
+}
+
+impl<A: Actor> DynActor for A {
+    fn start(&mut self, ctx: &mut Context) -> Result<(), ActorError> {
+        Actor::start(self, ctx)
+    }
+    fn tick(&mut self, ctx: &mut Context) -> Result<(), ActorError> {
+        Actor::tick(self, ctx)
+    }
+    fn stop(&mut self, ctx: &mut Context) {
+        Actor::stop(self, ctx)
+    }
+    fn results(&self) -> Option<serde_json::Value> {
+        Actor::results(self)
+    }
+}
+
+/// Per-tick view of the run that an actor sees.
+pub struct Context<'a> {
+    pub(crate) now_ns: u64,
+    pub(crate) period_ns: u64,
+    pub(crate) tick: u64,
+    pub(crate) rng: &'a mut ChaCha8Rng,
+    pub(crate) stop: &'a Cell<bool>,
+    pub(crate) name: &'a str,
+}
+
+impl Context<'_> {
+    /// The run's clock at this tick's release time, ns (monotonic or simulated).
+    pub fn now_ns(&self) -> u64 {
+        self.now_ns
+    }
+    /// The actor's period, ns.
+    pub fn period_ns(&self) -> u64 {
+        self.period_ns
+    }
+    /// The actor's period, s.
+    pub fn period_s(&self) -> f64 {
+        self.period_ns as f64 * 1e-9
+    }
+    /// Index of this tick, from 0.
+    pub fn tick_index(&self) -> u64 {
+        self.tick
+    }
+    /// The actor's own random stream, seeded from the run seed and the actor's name.
+    pub fn rng(&mut self) -> &mut ChaCha8Rng {
+        self.rng
+    }
+    /// The actor's name in the manifest.
+    pub fn name(&self) -> &str {
+        self.name
+    }
+    /// Ends the run after this cycle (e.g. a task whose episodes are done).
+    pub fn request_stop(&self) {
+        self.stop.set(true);
+    }
+}
+
+/// Direction of a port.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Direction {
+    /// The actor writes the topic.
+    Publish,
+    /// The actor reads the topic.
+    Subscribe,
+}
+
+/// A port an actor declared, as `ambit check` sees it.
+#[derive(Debug, Clone)]
+pub struct PortDecl {
+    /// Actor-local port name.
+    pub port: String,
+    /// Bus topic it maps to.
+    pub topic: String,
+    /// Payload type name.
+    pub type_name: &'static str,
+    /// Payload size, bytes.
+    pub size: usize,
+    /// Publish or subscribe.
+    pub direction: Direction,
+}
+
+/// The setup handle an actor declares its ports through.
+///
+/// The manifest's `publish`/`subscribe` maps rename ports to topics; a port the manifest
+/// does not map uses its own name as the topic.
+pub struct Ports<'a> {
+    pub(crate) bus: Option<&'a Bus>,
+    pub(crate) publish_map: &'a BTreeMap<String, String>,
+    pub(crate) subscribe_map: &'a BTreeMap<String, String>,
+    pub(crate) limits: &'a dyn Fn(&str) -> TopicLimits,
+    pub(crate) clock: Rc<Cell<u64>>,
+    pub(crate) declared: Vec<PortDecl>,
+    pub(crate) counters: Vec<Rc<TopicCounters>>,
+}
+
+impl<'a> Ports<'a> {
+    /// Ports for an actor outside any manifest (tests, benches, embedding): ports map to
+    /// topics of their own name with default limits.
+    pub fn standalone(
+        bus: Option<&'a Bus>,
+        publish_map: &'a BTreeMap<String, String>,
+        subscribe_map: &'a BTreeMap<String, String>,
+        limits: &'a dyn Fn(&str) -> TopicLimits,
+        clock: Rc<Cell<u64>>,
+    ) -> Self {
+        Self {
+            bus,
+            publish_map,
+            subscribe_map,
+            limits,
+            clock,
+            declared: Vec::new(),
+            counters: Vec::new(),
+        }
+    }
+
+    fn counters_for<T: Message>(&mut self, topic: &str) -> Rc<TopicCounters> {
+        let c = Rc::new(TopicCounters {
+            topic: topic.to_string(),
+            type_name: T::TYPE_NAME,
+            ..Default::default()
+        });
+        self.counters.push(c.clone());
+        c
+    }
+
+    /// Declares a publisher port of type `T`.
+    pub fn publish<T: Message>(&mut self, port: &str) -> Result<Pub<T>, ActorError> {
+        let topic = self
+            .publish_map
+            .get(port)
+            .cloned()
+            .unwrap_or_else(|| port.to_string());
+        self.declared.push(PortDecl {
+            port: port.to_string(),
+            topic: topic.clone(),
+            type_name: T::TYPE_NAME,
+            size: core::mem::size_of::<T>(),
+            direction: Direction::Publish,
+        });
+        let counters = self.counters_for::<T>(&topic);
+        match self.bus {
+            None => Ok(Pub::dry(counters)),
+            Some(bus) => bus
+                .publisher::<T>(&topic, &(self.limits)(&topic), self.clock.clone(), counters)
+                .map_err(|reason| ActorError::Port {
+                    port: port.to_string(),
+                    topic,
+                    reason,
+                }),
+        }
+    }
+
+    /// Declares a subscriber port of type `T`.
+    pub fn subscribe<T: Message>(&mut self, port: &str) -> Result<Sub<T>, ActorError> {
+        let topic = self
+            .subscribe_map
+            .get(port)
+            .cloned()
+            .unwrap_or_else(|| port.to_string());
+        self.declared.push(PortDecl {
+            port: port.to_string(),
+            topic: topic.clone(),
+            type_name: T::TYPE_NAME,
+            size: core::mem::size_of::<T>(),
+            direction: Direction::Subscribe,
+        });
+        let counters = self.counters_for::<T>(&topic);
+        match self.bus {
+            None => Ok(Sub::dry(counters)),
+            Some(bus) => bus
+                .subscriber::<T>(&topic, &(self.limits)(&topic), counters)
+                .map_err(|reason| ActorError::Port {
+                    port: port.to_string(),
+                    topic,
+                    reason,
+                }),
+        }
+    }
+
+    /// The ports declared so far.
+    pub fn declared(&self) -> &[PortDecl] {
+        &self.declared
+    }
+}

@@ -1,0 +1,97 @@
+//! CLOCK_MONOTONIC time, absolute sleeps, and the OS knobs a real-time loop wants
+//! (timer slack, SCHED_FIFO, CPU pinning). Thin, audited wrappers over libc.
+
+/// Now on CLOCK_MONOTONIC, ns. System-wide, so processes of one run share it.
+pub fn mono_ns() -> u64 {
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: `ts` is a valid, writable timespec; CLOCK_MONOTONIC always exists on Linux,
+    // and clock_gettime writes only into `ts`.
+    unsafe { libc::clock_gettime(libc::CLOCK_MONOTONIC, &mut ts) };
+    ts.tv_sec as u64 * 1_000_000_000 + ts.tv_nsec as u64
+}
+
+/// Sleeps until `spin_ns` before the absolute `deadline_ns` (CLOCK_MONOTONIC,
+/// TIMER_ABSTIME: no drift from relative sleeps), then spins to the deadline.
+pub fn sleep_until(deadline_ns: u64, spin_ns: u64) {
+    let wake = deadline_ns.saturating_sub(spin_ns);
+    loop {
+        let now = mono_ns();
+        if now >= wake {
+            break;
+        }
+        let ts = libc::timespec {
+            tv_sec: (wake / 1_000_000_000) as libc::time_t,
+            tv_nsec: (wake % 1_000_000_000) as libc::c_long,
+        };
+        // SAFETY: `ts` is a valid timespec and the remainder pointer may be null with
+        // TIMER_ABSTIME; an EINTR return just loops and sleeps again.
+        let rc = unsafe {
+            libc::clock_nanosleep(
+                libc::CLOCK_MONOTONIC,
+                libc::TIMER_ABSTIME,
+                &ts,
+                std::ptr::null_mut(),
+            )
+        };
+        if rc != 0 && rc != libc::EINTR {
+            break;
+        }
+    }
+    while mono_ns() < deadline_ns {
+        std::hint::spin_loop();
+    }
+}
+
+/// Sets this thread's timer slack to 1 ns so that sleeps wake on time.
+pub fn minimise_timer_slack() -> Result<(), String> {
+    // SAFETY: PR_SET_TIMERSLACK takes an integer argument and touches no memory.
+    let rc = unsafe { libc::prctl(libc::PR_SET_TIMERSLACK, 1 as libc::c_ulong, 0, 0, 0) };
+    if rc == 0 {
+        Ok(())
+    } else {
+        Err(std::io::Error::last_os_error().to_string())
+    }
+}
+
+/// Puts this thread under SCHED_FIFO at `priority` (1..=99).
+pub fn set_fifo(priority: i32) -> Result<(), String> {
+    let param = libc::sched_param {
+        sched_priority: priority,
+    };
+    // SAFETY: `param` is a valid sched_param; pid 0 means this thread.
+    let rc = unsafe { libc::sched_setscheduler(0, libc::SCHED_FIFO, &param) };
+    if rc == 0 {
+        Ok(())
+    } else {
+        Err(format!(
+            "{} (hint: needs CAP_SYS_NICE or an rtprio limit; the run continues under SCHED_OTHER)",
+            std::io::Error::last_os_error()
+        ))
+    }
+}
+
+/// Pins this thread to `cpus`.
+pub fn pin_to(cpus: &[usize]) -> Result<(), String> {
+    // SAFETY: cpu_set_t is plain data; zeroed is the empty set, CPU_SET writes within it
+    // for indices below CPU_SETSIZE (checked), and sched_setaffinity reads `size_of` bytes.
+    unsafe {
+        let mut set: libc::cpu_set_t = std::mem::zeroed();
+        for &c in cpus {
+            if c >= libc::CPU_SETSIZE as usize {
+                return Err(format!("cpu {c} is out of range"));
+            }
+            libc::CPU_SET(c, &mut set);
+        }
+        if libc::sched_setaffinity(0, std::mem::size_of::<libc::cpu_set_t>(), &set) == 0 {
+            Ok(())
+        } else {
+            Err(format!(
+                "{} (hint: list only CPUs this machine has: nproc)",
+                std::io::Error::last_os_error()
+            ))
+        }
+    }
+}

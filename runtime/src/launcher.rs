@@ -1,0 +1,263 @@
+//! Launches a checked manifest: the `main` process group on this thread, every other
+//! group in a child process (a re-exec of the same binary), one shared start time, and
+//! one merged report. With the sim clock every group runs here, in one deterministic
+//! schedule.
+
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+use crate::clock;
+use crate::error::RunError;
+use crate::manifest::{CheckedManifest, ClockKind};
+use crate::metrics::{ProcessReport, RunReport};
+use crate::registry::Registry;
+use crate::scheduler::{GroupOptions, run_group};
+use crate::signals;
+
+/// Command-line overrides of the manifest's `[runtime]`.
+#[derive(Debug, Clone, Default)]
+pub struct RunOptions {
+    /// Clock override.
+    pub clock: Option<ClockKind>,
+    /// Duration override, ns.
+    pub duration_ns: Option<u64>,
+    /// Seed override.
+    pub seed: Option<u64>,
+    /// Domain override.
+    pub domain: Option<String>,
+}
+
+/// The hidden sub-command a child process is started with.
+pub const CHILD_COMMAND: &str = "__child";
+
+/// A fresh domain name for a run: unique per process and start time.
+pub fn fresh_domain() -> String {
+    format!(
+        "run{}x{}",
+        std::process::id(),
+        clock::mono_ns() % 1_000_000_000_000
+    )
+}
+
+fn group_members(checked: &CheckedManifest, process: &str) -> Vec<usize> {
+    (0..checked.manifest.actors.len())
+        .filter(|&i| checked.manifest.actors[i].process == process)
+        .collect()
+}
+
+fn base_report(checked: &CheckedManifest, clock: ClockKind, seed: u64) -> RunReport {
+    RunReport {
+        manifest: checked.manifest.file.clone(),
+        clock: clock.as_str().into(),
+        cycle_ns: checked.manifest.runtime.cycle_ns,
+        duration_ns: 0,
+        seed,
+        processes: Vec::new(),
+        actors: Vec::new(),
+        topics: Vec::new(),
+        results: Default::default(),
+    }
+}
+
+/// Runs the manifest to its end and returns the merged report.
+/// `exe` is the binary that children re-exec (normally `std::env::current_exe()`).
+pub fn run(
+    checked: &CheckedManifest,
+    registry: &Registry,
+    opts: &RunOptions,
+    exe: &Path,
+) -> Result<RunReport, RunError> {
+    signals::install();
+    let rt = &checked.manifest.runtime;
+    let clock = opts.clock.unwrap_or(rt.clock);
+    let seed = opts.seed.unwrap_or(rt.seed);
+    let duration_ns = opts.duration_ns.or(rt.duration_ns);
+    let domain = opts
+        .domain
+        .clone()
+        .or(rt.domain.clone())
+        .unwrap_or_else(fresh_domain);
+    tracing::info!(
+        domain = domain.as_str(),
+        clock = clock.as_str(),
+        "starting run of {}",
+        checked.manifest.file
+    );
+    let mut report = base_report(checked, clock, seed);
+    report.processes.push(ProcessReport {
+        name: "main".into(),
+        pid: std::process::id(),
+        failure: None,
+    });
+
+    let processes = checked.manifest.processes();
+    let (here, children): (Vec<usize>, Vec<String>) = if clock == ClockKind::Sim {
+        ((0..checked.manifest.actors.len()).collect(), Vec::new())
+    } else {
+        (
+            group_members(checked, "main"),
+            processes.into_iter().filter(|p| p != "main").collect(),
+        )
+    };
+    // Children need time to start and open their ports before cycle 0.
+    let start_ns = clock::mono_ns()
+        + if children.is_empty() {
+            2_000_000
+        } else {
+            400_000_000
+        };
+    let tmp = std::env::temp_dir().join(format!("ambit-{domain}"));
+    let mut spawned: Vec<(String, Child, PathBuf)> = Vec::new();
+    if !children.is_empty() {
+        std::fs::create_dir_all(&tmp)?;
+    }
+    for name in &children {
+        let out = tmp.join(format!("{name}.json"));
+        let mut cmd = Command::new(exe);
+        cmd.arg(CHILD_COMMAND)
+            .arg(&checked.manifest.file)
+            .args([
+                "--process",
+                name,
+                "--domain",
+                &domain,
+                "--seed",
+                &seed.to_string(),
+            ])
+            .args(["--start-ns", &start_ns.to_string(), "--report-out"])
+            .arg(&out)
+            .stdin(Stdio::null());
+        if let Some(d) = duration_ns {
+            cmd.args(["--duration-ns", &d.to_string()]);
+        }
+        let child = cmd.spawn().map_err(|e| RunError::Process {
+            name: name.clone(),
+            reason: format!("cannot spawn {}: {e}", exe.display()),
+        })?;
+        report.processes.push(ProcessReport {
+            name: name.clone(),
+            pid: child.id(),
+            failure: None,
+        });
+        spawned.push((name.clone(), child, out));
+    }
+
+    let opts_here = GroupOptions {
+        clock,
+        duration_ns,
+        seed,
+        domain: domain.clone(),
+        who: "main".into(),
+        start_ns,
+    };
+    let outcome = if here.is_empty() {
+        // Nothing runs in the launcher: wait for the children (or a signal).
+        while !signals::stop_requested()
+            && !spawned
+                .iter_mut()
+                .all(|(_, c, _)| c.try_wait().ok().flatten().is_some())
+        {
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        Ok(Default::default())
+    } else {
+        run_group(checked, registry, &here, &opts_here)
+    };
+
+    for (name, mut child, out) in spawned {
+        let waited = wait_or_terminate(&mut child, Duration::from_secs(5));
+        let failure = match waited {
+            Ok(status) if status.success() => None,
+            Ok(status) => Some(describe(status)),
+            Err(e) => Some(e),
+        };
+        if let Some(f) = &failure {
+            tracing::error!("process `{name}` (pid {}) failed: {f}", child.id());
+        }
+        if let Some(p) = report.processes.iter_mut().find(|p| p.name == name) {
+            p.failure = failure;
+        }
+        match std::fs::read_to_string(&out)
+            .ok()
+            .and_then(|s| serde_json::from_str::<RunReport>(&s).ok())
+        {
+            Some(part) => report.merge(part),
+            None => tracing::warn!("process `{name}` left no report at {}", out.display()),
+        }
+        let _ = std::fs::remove_file(&out);
+    }
+    let _ = std::fs::remove_dir(&tmp);
+    let outcome = outcome?;
+    report.duration_ns = outcome.elapsed_ns;
+    let mut main = base_report(checked, clock, seed);
+    main.actors = outcome.actors;
+    main.topics = outcome.topics;
+    main.results = outcome.results;
+    report.merge(main);
+    let order = |name: &str| {
+        checked
+            .manifest
+            .actors
+            .iter()
+            .position(|a| a.name == name)
+            .unwrap_or(usize::MAX)
+    };
+    report.actors.sort_by_key(|a| order(&a.name));
+    Ok(report)
+}
+
+fn wait_or_terminate(
+    child: &mut Child,
+    grace: Duration,
+) -> Result<std::process::ExitStatus, String> {
+    let deadline = Instant::now() + grace;
+    let mut termed = false;
+    loop {
+        match child.try_wait() {
+            Ok(Some(s)) => return Ok(s),
+            Ok(None) => {}
+            Err(e) => return Err(e.to_string()),
+        }
+        if !termed && (signals::stop_requested() || Instant::now() > deadline - grace / 2) {
+            signals::terminate(child.id());
+            termed = true;
+        }
+        if Instant::now() > deadline {
+            let _ = child.kill();
+            return child.wait().map_err(|e| e.to_string());
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    }
+}
+
+fn describe(status: std::process::ExitStatus) -> String {
+    use std::os::unix::process::ExitStatusExt;
+    match (status.code(), status.signal()) {
+        (Some(c), _) => format!("exited with code {c}"),
+        (None, Some(s)) => format!("killed by signal {s}"),
+        _ => "ended abnormally".into(),
+    }
+}
+
+/// The body of a child process: runs one process group and writes its partial report.
+pub fn run_child(
+    checked: &CheckedManifest,
+    registry: &Registry,
+    process: &str,
+    opts: GroupOptions,
+    report_out: &Path,
+) -> Result<(), RunError> {
+    signals::install();
+    let members = group_members(checked, process);
+    let outcome = run_group(checked, registry, &members, &opts)?;
+    let mut part = base_report(checked, opts.clock, opts.seed);
+    part.actors = outcome.actors;
+    part.topics = outcome.topics;
+    part.results = outcome.results;
+    std::fs::write(
+        report_out,
+        serde_json::to_vec(&part).map_err(|e| RunError::Bus(e.to_string()))?,
+    )?;
+    Ok(())
+}

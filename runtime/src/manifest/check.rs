@@ -1,0 +1,308 @@
+//! Checks that need the registry: kinds, configs, ports and their types, publisher
+//! counts and cycles; and the topological order of actors.
+
+use std::cell::Cell;
+use std::collections::BTreeMap;
+use std::rc::Rc;
+
+use super::Manifest;
+use super::diag::{Diagnostic, Diagnostics, SourceMap, closest};
+use crate::actor::{Direction, Ports};
+use crate::error::ActorError;
+use crate::registry::Registry;
+
+/// A port as the checked manifest binds it.
+#[derive(Debug, Clone)]
+pub struct PortBinding {
+    /// Index of the actor in `manifest.actors`.
+    pub actor: usize,
+    /// Actor-local port name.
+    pub port: String,
+    /// Topic.
+    pub topic: String,
+    /// Payload type name.
+    pub type_name: &'static str,
+    /// Publish or subscribe.
+    pub direction: Direction,
+    /// A feedback subscription (excluded from the order).
+    pub feedback: bool,
+}
+
+/// A manifest that passed every check.
+#[derive(Debug, Clone)]
+pub struct CheckedManifest {
+    /// The manifest.
+    pub manifest: Manifest,
+    /// Every declared port.
+    pub bindings: Vec<PortBinding>,
+    /// Actor indices in topological order of their topics (ties: manifest order).
+    pub order: Vec<usize>,
+}
+
+impl CheckedManifest {
+    /// Topic -> payload type name, for every topic of the run.
+    pub fn topic_types(&self) -> BTreeMap<&str, &'static str> {
+        self.bindings
+            .iter()
+            .map(|b| (b.topic.as_str(), b.type_name))
+            .collect()
+    }
+}
+
+impl Manifest {
+    /// Runs every check that needs the registry. Collects all problems, not the first.
+    pub fn check(self, registry: &Registry) -> Result<CheckedManifest, Diagnostics> {
+        let map = SourceMap {
+            file: &self.file,
+            text: &self.text,
+        };
+        let mut diags: Vec<Diagnostic> = Vec::new();
+        let mut bindings = Vec::new();
+        let clock = Rc::new(Cell::new(0));
+        for (i, a) in self.actors.iter().enumerate() {
+            let Some(factory) = registry.get(&a.kind) else {
+                let hint = match closest(&a.kind, registry.kinds()) {
+                    Some(k) => format!("did you mean `{k}`? (`ambit kinds` lists all kinds)"),
+                    None => format!(
+                        "known kinds: {}",
+                        registry.kinds().collect::<Vec<_>>().join(", ")
+                    ),
+                };
+                diags.push(map.at(
+                    Some(a.kind_span.clone()),
+                    format!("unknown actor kind `{}`", a.kind),
+                    hint,
+                ));
+                continue;
+            };
+            let limits = |t: &str| self.limits(t);
+            let mut ports =
+                Ports::standalone(None, &a.publish, &a.subscribe, &limits, clock.clone());
+            match factory(a.config.clone(), &mut ports) {
+                Ok(_) => {}
+                Err(ActorError::Config(msg)) => {
+                    let span = a.config_span.clone().unwrap_or(a.span.clone());
+                    let at = field_in(&msg)
+                        .and_then(|f| map.find_key(span.clone(), f))
+                        .unwrap_or(span);
+                    diags.push(map.at(
+                        Some(at),
+                        format!("config of actor `{}` ({}): {msg}", a.name, a.kind),
+                        "fix the config table to the kind's fields (README: actor kinds)",
+                    ));
+                    continue;
+                }
+                Err(e) => {
+                    diags.push(map.at(
+                        Some(a.span.clone()),
+                        format!("actor `{}` ({}) refuses its setup: {e}", a.name, a.kind),
+                        "fix the actor's config or port maps",
+                    ));
+                    continue;
+                }
+            }
+            let declared = ports.declared().to_vec();
+            for (mapped, dir) in [
+                (&a.publish, Direction::Publish),
+                (&a.subscribe, Direction::Subscribe),
+            ] {
+                for port in mapped.keys() {
+                    if !declared
+                        .iter()
+                        .any(|d| &d.port == port && d.direction == dir)
+                    {
+                        let have: Vec<_> = declared
+                            .iter()
+                            .filter(|d| d.direction == dir)
+                            .map(|d| d.port.as_str())
+                            .collect();
+                        let word = if dir == Direction::Publish {
+                            "publish"
+                        } else {
+                            "subscribe"
+                        };
+                        diags.push(map.at(
+                            a.port_spans.get(port).cloned().or(Some(a.span.clone())),
+                            format!(
+                                "actor `{}` ({}) has no {word} port `{port}`",
+                                a.name, a.kind
+                            ),
+                            if have.is_empty() {
+                                format!("{} has no {word} ports", a.kind)
+                            } else {
+                                format!("its {word} ports are: {}", have.join(", "))
+                            },
+                        ));
+                    }
+                }
+            }
+            for d in declared {
+                bindings.push(PortBinding {
+                    actor: i,
+                    feedback: d.direction == Direction::Subscribe && a.feedback.contains(&d.port),
+                    port: d.port,
+                    topic: d.topic,
+                    type_name: d.type_name,
+                    direction: d.direction,
+                });
+            }
+        }
+        let span_of = |b: &PortBinding| {
+            let a = &self.actors[b.actor];
+            a.port_spans.get(&b.port).cloned().unwrap_or(a.span.clone())
+        };
+        // One type per topic; publisher and subscriber counts within limits.
+        let mut by_topic: BTreeMap<&str, Vec<&PortBinding>> = BTreeMap::new();
+        for b in &bindings {
+            by_topic.entry(b.topic.as_str()).or_default().push(b);
+        }
+        for (topic, bs) in &by_topic {
+            let first = bs[0];
+            for b in bs.iter().skip(1) {
+                if b.type_name != first.type_name {
+                    diags.push(map.at(
+                        Some(span_of(b)),
+                        format!(
+                            "topic `{topic}` is {} as {} by actor `{}` but {} as {} by actor `{}`",
+                            verb(first.direction),
+                            first.type_name,
+                            self.actors[first.actor].name,
+                            verb(b.direction),
+                            b.type_name,
+                            self.actors[b.actor].name
+                        ),
+                        "a topic carries one type: map one of the ports to another topic",
+                    ));
+                }
+            }
+            let limits = self.limits(topic);
+            let pubs: Vec<_> = bs
+                .iter()
+                .filter(|b| b.direction == Direction::Publish)
+                .collect();
+            if pubs.len() > limits.max_publishers {
+                let b = pubs[limits.max_publishers];
+                diags.push(map.at(
+                    Some(span_of(b)),
+                    format!("topic `{topic}` has {} publishers but allows {}", pubs.len(), limits.max_publishers),
+                    format!("add [[topic]] name = \"{topic}\" with max_publishers = {}, or publish on another topic", pubs.len()),
+                ));
+            }
+            let subs = bs
+                .iter()
+                .filter(|b| b.direction == Direction::Subscribe)
+                .count();
+            if subs > limits.max_subscribers {
+                diags.push(map.at(
+                    Some(span_of(bs[bs.len() - 1])),
+                    format!(
+                        "topic `{topic}` has {subs} subscribers but allows {}",
+                        limits.max_subscribers
+                    ),
+                    format!("add [[topic]] name = \"{topic}\" with max_subscribers = {subs}"),
+                ));
+            }
+        }
+        if !diags.is_empty() {
+            diags.sort_by_key(|d| (d.line, d.column));
+            return Err(Diagnostics(diags));
+        }
+        match topo_order(&self, &bindings) {
+            Ok(order) => Ok(CheckedManifest {
+                manifest: self,
+                bindings,
+                order,
+            }),
+            Err(cycle) => {
+                let path: Vec<String> = cycle
+                    .iter()
+                    .map(|(a, t)| format!("{} -[{t}]->", self.actors[*a].name))
+                    .collect();
+                let first = &self.actors[cycle[0].0];
+                let (last_actor, last_topic) = &cycle[cycle.len() - 1];
+                let _ = last_actor;
+                let closing_sub = bindings
+                    .iter()
+                    .find(|b| {
+                        b.actor == cycle[0].0
+                            && b.direction == Direction::Subscribe
+                            && &b.topic == last_topic
+                    })
+                    .map(|b| b.port.clone())
+                    .unwrap_or_else(|| "port".into());
+                Err(Diagnostics(vec![map.at(
+                    Some(first.span.clone()),
+                    format!("cycle in the actor graph: {} {}", path.join(" "), first.name),
+                    format!(
+                        "mark one subscription of the loop as feedback, e.g. in actor `{}`: subscribe = {{ {closing_sub} = {{ topic = \"{last_topic}\", feedback = true }} }} (it then reads the previous cycle's sample)",
+                        first.name
+                    ),
+                )]))
+            }
+        }
+    }
+}
+
+fn verb(d: Direction) -> &'static str {
+    match d {
+        Direction::Publish => "published",
+        Direction::Subscribe => "subscribed",
+    }
+}
+
+/// The field a serde error message names (`unknown field `x``, `missing field `x``).
+fn field_in(msg: &str) -> Option<&str> {
+    let start = msg.find('`')? + 1;
+    let end = start + msg[start..].find('`')?;
+    Some(&msg[start..end])
+}
+
+/// Kahn's algorithm over actor -> actor edges (publisher to non-feedback subscriber),
+/// ties broken by manifest order. On a cycle, returns it as (actor, topic to next).
+fn topo_order(
+    m: &Manifest,
+    bindings: &[super::PortBinding],
+) -> Result<Vec<usize>, Vec<(usize, String)>> {
+    let n = m.actors.len();
+    let mut edges: Vec<Vec<(usize, String)>> = vec![Vec::new(); n];
+    let mut indeg = vec![0usize; n];
+    for p in bindings
+        .iter()
+        .filter(|b| b.direction == Direction::Publish)
+    {
+        for s in bindings
+            .iter()
+            .filter(|b| b.direction == Direction::Subscribe && !b.feedback && b.topic == p.topic)
+        {
+            if p.actor != s.actor && !edges[p.actor].iter().any(|(t, _)| *t == s.actor) {
+                edges[p.actor].push((s.actor, p.topic.clone()));
+                indeg[s.actor] += 1;
+            }
+        }
+    }
+    let mut order = Vec::with_capacity(n);
+    let mut done = vec![false; n];
+    while order.len() < n {
+        let Some(next) = (0..n).find(|&i| !done[i] && indeg[i] == 0) else {
+            // Walk from any remaining node until a node repeats: that is a cycle.
+            let mut path: Vec<(usize, String)> = Vec::new();
+            let mut at = (0..n).find(|&i| !done[i]).unwrap_or(0);
+            loop {
+                if let Some(pos) = path.iter().position(|(a, _)| *a == at) {
+                    return Err(path.split_off(pos));
+                }
+                let Some((to, topic)) = edges[at].iter().find(|(t, _)| !done[*t]).cloned() else {
+                    return Err(path);
+                };
+                path.push((at, topic));
+                at = to;
+            }
+        };
+        done[next] = true;
+        order.push(next);
+        for (to, _) in &edges[next] {
+            indeg[*to] -= 1;
+        }
+    }
+    Ok(order)
+}

@@ -1,0 +1,168 @@
+//! Run metrics: per-actor tick and start-jitter histograms, per-topic counters, and the
+//! JSON report that `ambit run --report FILE` writes.
+
+use std::cell::Cell;
+
+use hdrhistogram::Histogram;
+use serde::{Deserialize, Serialize};
+
+/// Counters of one port's topic. Shared (`Rc`) between the port and the run's report.
+#[derive(Debug, Default)]
+pub struct TopicCounters {
+    /// Topic name (without the `ambit/<domain>/` prefix).
+    pub topic: String,
+    /// Payload type name.
+    pub type_name: &'static str,
+    /// Samples sent by publishers in this process.
+    pub published: Cell<u64>,
+    /// Samples received by subscribers in this process.
+    pub received: Cell<u64>,
+    /// Samples detected as lost (gaps in header sequence numbers) by subscribers here.
+    pub lost: Cell<u64>,
+}
+
+/// Latency/jitter summary, ns.
+#[derive(Debug, Clone, Copy, Default, Serialize, Deserialize, PartialEq)]
+pub struct Quantiles {
+    /// Median, ns.
+    pub p50: u64,
+    /// 99th percentile, ns.
+    pub p99: u64,
+    /// Maximum, ns.
+    pub max: u64,
+}
+
+impl Quantiles {
+    /// Summary of a histogram (zeros when empty).
+    pub fn of(h: &Histogram<u64>) -> Self {
+        if h.is_empty() {
+            return Self::default();
+        }
+        Self {
+            p50: h.value_at_quantile(0.5),
+            p99: h.value_at_quantile(0.99),
+            max: h.max(),
+        }
+    }
+}
+
+/// A histogram of ns values from 1 ns to 100 s at 3 significant digits. Recording
+/// never allocates (values beyond the range are clamped).
+pub fn ns_histogram() -> Histogram<u64> {
+    Histogram::new_with_bounds(1, 100_000_000_000, 3).expect("static histogram bounds are valid")
+}
+
+/// Per-actor runtime statistics, owned by the scheduler thread.
+pub struct ActorStats {
+    /// Ticks run.
+    pub ticks: u64,
+    /// Deadline misses: ticks skipped because they would start after their deadline,
+    /// plus ticks that finished after it.
+    pub deadline_misses: u64,
+    /// Tick durations, ns.
+    pub tick_ns: Histogram<u64>,
+    /// Start delay after the release time, ns.
+    pub start_jitter_ns: Histogram<u64>,
+}
+
+impl Default for ActorStats {
+    fn default() -> Self {
+        Self {
+            ticks: 0,
+            deadline_misses: 0,
+            tick_ns: ns_histogram(),
+            start_jitter_ns: ns_histogram(),
+        }
+    }
+}
+
+/// One process of the run.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct ProcessReport {
+    /// Process group name from the manifest (`main` is the launcher).
+    pub name: String,
+    /// OS process id.
+    pub pid: u32,
+    /// How the process ended, when it did not end cleanly (e.g. "killed by signal 9").
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub failure: Option<String>,
+}
+
+/// One actor's line in the report.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct ActorReport {
+    /// Actor name.
+    pub name: String,
+    /// Registered kind.
+    pub kind: String,
+    /// Process group.
+    pub process: String,
+    /// Tick rate, Hz.
+    pub rate_hz: f64,
+    /// Ticks run.
+    pub ticks: u64,
+    /// Deadline misses (skipped or overrun).
+    pub deadline_misses: u64,
+    /// Tick duration, ns.
+    pub tick_ns: Quantiles,
+    /// Start jitter (start time minus release time), ns.
+    pub start_jitter_ns: Quantiles,
+}
+
+/// One topic's line in the report, summed over all processes.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct TopicReport {
+    /// Topic name.
+    pub name: String,
+    /// Payload type name.
+    #[serde(rename = "type")]
+    pub type_name: String,
+    /// Samples published.
+    pub published: u64,
+    /// Samples received (summed over subscribers).
+    pub received: u64,
+    /// Samples lost (summed over subscribers).
+    pub lost: u64,
+}
+
+/// The run report (`--report FILE`).
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct RunReport {
+    /// Manifest path as given.
+    pub manifest: String,
+    /// `real` or `sim`.
+    pub clock: String,
+    /// Major cycle, ns.
+    pub cycle_ns: u64,
+    /// Run duration on the run's clock, ns.
+    pub duration_ns: u64,
+    /// Seed of the run.
+    pub seed: u64,
+    /// Processes of the run.
+    pub processes: Vec<ProcessReport>,
+    /// Actors, in manifest order.
+    pub actors: Vec<ActorReport>,
+    /// Topics, sorted by name.
+    pub topics: Vec<TopicReport>,
+    /// Results that actors contribute (e.g. `balance`, `come_to_me`).
+    pub results: serde_json::Map<String, serde_json::Value>,
+}
+
+impl RunReport {
+    /// Merges a child process's partial report into this one.
+    pub fn merge(&mut self, other: RunReport) {
+        self.actors.extend(other.actors);
+        for t in other.topics {
+            match self.topics.iter_mut().find(|x| x.name == t.name) {
+                Some(x) => {
+                    x.published += t.published;
+                    x.received += t.received;
+                    x.lost += t.lost;
+                }
+                None => self.topics.push(t),
+            }
+        }
+        self.topics.sort_by(|a, b| a.name.cmp(&b.name));
+        self.results.extend(other.results);
+    }
+}

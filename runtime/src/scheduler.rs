@@ -1,0 +1,326 @@
+//! The fixed-rate scheduler: a static table of releases within one major cycle, run
+//! against absolute deadlines (real clock) or as fast as possible (sim clock).
+//!
+//! Within a release time, actors run in topological order of their topics, so a sample
+//! written upstream is read downstream in the same cycle. A tick that could only start
+//! after its deadline is skipped and counted; a tick that finishes late is counted.
+
+use std::cell::Cell;
+use std::collections::BTreeMap;
+use std::rc::Rc;
+
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+use crate::actor::{Context, DynActor, Ports};
+use crate::bus::Bus;
+use crate::clock;
+use crate::error::RunError;
+use crate::manifest::{CheckedManifest, ClockKind};
+use crate::metrics::{ActorReport, ActorStats, Quantiles, TopicCounters, TopicReport};
+use crate::registry::Registry;
+use crate::signals;
+
+/// One release of one actor within the major cycle.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Slot {
+    /// Index into the group's actors.
+    pub actor: usize,
+    /// Release offset from the cycle start, ns.
+    pub offset_ns: u64,
+    /// The slot runs in cycles where `cycle % every == 0`.
+    pub every: u32,
+}
+
+/// Builds the release table for actors given as (ticks per cycle, every n cycles), in
+/// topological order; sorted by offset, ties kept in that order.
+pub fn build_table(cycle_ns: u64, actors: &[(u32, u32)]) -> Vec<Slot> {
+    let mut slots = Vec::new();
+    for (i, &(n, every)) in actors.iter().enumerate() {
+        for j in 0..n as u64 {
+            slots.push(Slot {
+                actor: i,
+                offset_ns: j * cycle_ns / n as u64,
+                every: every.max(1),
+            });
+        }
+    }
+    slots.sort_by_key(|s| s.offset_ns); // stable: topological order within a release
+    slots
+}
+
+/// What one scheduler group produced.
+#[derive(Debug, Default)]
+pub struct GroupOutcome {
+    /// Per-actor lines.
+    pub actors: Vec<ActorReport>,
+    /// Per-topic counters of this group.
+    pub topics: Vec<TopicReport>,
+    /// Results contributed by actors.
+    pub results: serde_json::Map<String, serde_json::Value>,
+    /// Run time on the run's clock, ns.
+    pub elapsed_ns: u64,
+}
+
+/// How a group runs.
+#[derive(Debug, Clone)]
+pub struct GroupOptions {
+    /// Clock kind.
+    pub clock: ClockKind,
+    /// Run length, ns (`None`: until a signal or a stop request).
+    pub duration_ns: Option<u64>,
+    /// Seed.
+    pub seed: u64,
+    /// Bus domain.
+    pub domain: String,
+    /// Node name suffix (process name).
+    pub who: String,
+    /// Release time of cycle 0 on CLOCK_MONOTONIC (real clock), ns.
+    pub start_ns: u64,
+}
+
+struct Running {
+    spec: usize,
+    actor: Box<dyn DynActor>,
+    stats: ActorStats,
+    rng: ChaCha8Rng,
+    ticks: u64,
+    period_ns: u64,
+    deadline_ns: u64,
+}
+
+fn name_hash(s: &str) -> u64 {
+    // FNV-1a: stable across runs and platforms (std's hasher is not).
+    s.bytes().fold(0xcbf2_9ce4_8422_2325, |h, b| {
+        (h ^ b as u64).wrapping_mul(0x0100_0000_01b3)
+    })
+}
+
+/// Builds, starts and runs the actors `members` (indices into the manifest, any order)
+/// on this thread until the duration ends, a signal arrives or an actor asks to stop.
+pub fn run_group(
+    checked: &CheckedManifest,
+    registry: &Registry,
+    members: &[usize],
+    opts: &GroupOptions,
+) -> Result<GroupOutcome, RunError> {
+    let m = &checked.manifest;
+    let bus = Bus::new(&opts.domain, &opts.who).map_err(RunError::Bus)?;
+    let now = Rc::new(Cell::new(0u64));
+    let ordered: Vec<usize> = checked
+        .order
+        .iter()
+        .copied()
+        .filter(|i| members.contains(i))
+        .collect();
+    let mut running = Vec::with_capacity(ordered.len());
+    let mut counters: Vec<Rc<TopicCounters>> = Vec::new();
+    for &i in &ordered {
+        let spec = &m.actors[i];
+        let factory = registry
+            .get(&spec.kind)
+            .ok_or_else(|| RunError::Manifest(format!("unknown kind {}", spec.kind)))?;
+        let limits = |t: &str| m.limits(t);
+        let mut ports = Ports::standalone(
+            Some(&bus),
+            &spec.publish,
+            &spec.subscribe,
+            &limits,
+            now.clone(),
+        );
+        let actor = factory(spec.config.clone(), &mut ports).map_err(|source| RunError::Actor {
+            actor: spec.name.clone(),
+            source,
+        })?;
+        counters.append(&mut ports.counters);
+        running.push(Running {
+            spec: i,
+            actor,
+            stats: ActorStats::default(),
+            rng: ChaCha8Rng::seed_from_u64(opts.seed ^ name_hash(&spec.name)),
+            ticks: 0,
+            period_ns: spec.period_ns,
+            deadline_ns: spec.deadline_ns,
+        });
+    }
+    let stop = Cell::new(false);
+    let sim = opts.clock == ClockKind::Sim;
+    let start_ns = if sim { 0 } else { opts.start_ns };
+    for r in running.iter_mut() {
+        let spec = &m.actors[r.spec];
+        now.set(start_ns);
+        let mut ctx = Context {
+            now_ns: start_ns,
+            period_ns: r.period_ns,
+            tick: 0,
+            rng: &mut r.rng,
+            stop: &stop,
+            name: &spec.name,
+        };
+        r.actor.start(&mut ctx).map_err(|source| RunError::Actor {
+            actor: spec.name.clone(),
+            source,
+        })?;
+    }
+    let cycle_ns = m.runtime.cycle_ns;
+    let fit: Vec<(u32, u32)> = running
+        .iter()
+        .map(|r| {
+            (
+                m.actors[r.spec].ticks_per_cycle,
+                m.actors[r.spec].every_cycles,
+            )
+        })
+        .collect();
+    let table = build_table(cycle_ns, &fit);
+    if !sim {
+        if let Err(e) = clock::minimise_timer_slack() {
+            tracing::warn!("timer slack not set: {e}");
+        }
+        if let Some(p) = m.runtime.realtime.fifo_priority {
+            if let Err(e) = clock::set_fifo(p) {
+                tracing::warn!("SCHED_FIFO {p} not set: {e}");
+            }
+        }
+        if !m.runtime.realtime.cpus.is_empty() {
+            if let Err(e) = clock::pin_to(&m.runtime.realtime.cpus) {
+                tracing::warn!("CPU pinning not applied: {e}");
+            }
+        }
+    }
+    // A process that joins after cycle 0 starts at its first whole cycle still ahead.
+    let mut cycle: u64 = if sim {
+        0
+    } else {
+        let now_ns = clock::mono_ns() + 1_000_000;
+        if now_ns > start_ns {
+            (now_ns - start_ns).div_ceil(cycle_ns)
+        } else {
+            0
+        }
+    };
+    let end_ns = opts.duration_ns.map(|d| start_ns + d);
+    let mut failure = None;
+    let mut last_release = start_ns;
+    'run: loop {
+        let cycle_start = start_ns + cycle * cycle_ns;
+        if end_ns.is_some_and(|e| cycle_start >= e) {
+            break;
+        }
+        for slot in &table {
+            if slot.every > 1 && cycle % slot.every as u64 != 0 {
+                continue;
+            }
+            let release = cycle_start + slot.offset_ns;
+            if end_ns.is_some_and(|e| release >= e) {
+                break 'run;
+            }
+            if stop.get() || signals::stop_requested() {
+                break 'run;
+            }
+            let r = &mut running[slot.actor];
+            let started = if sim {
+                release
+            } else {
+                clock::sleep_until(release, m.runtime.spin_ns);
+                clock::mono_ns()
+            };
+            last_release = release;
+            if !sim && started > release + r.deadline_ns {
+                r.stats.deadline_misses += 1; // skipped: never start late silently
+                continue;
+            }
+            let _ = r.stats.start_jitter_ns.record(started - release);
+            now.set(started);
+            let spec = &m.actors[r.spec];
+            let _span = tracing::trace_span!("tick", actor = spec.name.as_str()).entered();
+            let t0 = clock::mono_ns();
+            let mut ctx = Context {
+                now_ns: started,
+                period_ns: r.period_ns,
+                tick: r.ticks,
+                rng: &mut r.rng,
+                stop: &stop,
+                name: &spec.name,
+            };
+            let result = r.actor.tick(&mut ctx);
+            let t1 = clock::mono_ns();
+            let _ = r.stats.tick_ns.record((t1 - t0).max(1));
+            if !sim && t1 > release + r.deadline_ns {
+                r.stats.deadline_misses += 1;
+            }
+            r.ticks += 1;
+            r.stats.ticks += 1;
+            if let Err(source) = result {
+                failure = Some(RunError::Actor {
+                    actor: spec.name.clone(),
+                    source,
+                });
+                break 'run;
+            }
+        }
+        cycle += 1;
+    }
+    let elapsed_ns = if sim {
+        end_ns
+            .map(|e| e.min(start_ns + cycle * cycle_ns))
+            .unwrap_or(last_release + 1)
+            .saturating_sub(start_ns)
+    } else {
+        clock::mono_ns().saturating_sub(start_ns)
+    };
+    let mut out = GroupOutcome {
+        elapsed_ns,
+        ..Default::default()
+    };
+    for r in running.iter_mut() {
+        let spec = &m.actors[r.spec];
+        let mut ctx = Context {
+            now_ns: start_ns + elapsed_ns,
+            period_ns: r.period_ns,
+            tick: r.ticks,
+            rng: &mut r.rng,
+            stop: &stop,
+            name: &spec.name,
+        };
+        r.actor.stop(&mut ctx);
+        if let Some(serde_json::Value::Object(map)) = r.actor.results() {
+            out.results.extend(map);
+        }
+    }
+    for (spec_idx, r) in ordered.iter().zip(&running) {
+        let spec = &m.actors[*spec_idx];
+        out.actors.push(ActorReport {
+            name: spec.name.clone(),
+            kind: spec.kind.clone(),
+            process: spec.process.clone(),
+            rate_hz: spec.rate_hz,
+            ticks: r.stats.ticks,
+            deadline_misses: r.stats.deadline_misses,
+            tick_ns: Quantiles::of(&r.stats.tick_ns),
+            start_jitter_ns: Quantiles::of(&r.stats.start_jitter_ns),
+        });
+    }
+    let mut topics: BTreeMap<String, TopicReport> = BTreeMap::new();
+    for c in &counters {
+        let t = topics
+            .entry(c.topic.clone())
+            .or_insert_with(|| TopicReport {
+                name: c.topic.clone(),
+                type_name: c.type_name.to_string(),
+                published: 0,
+                received: 0,
+                lost: 0,
+            });
+        t.published += c.published.get();
+        t.received += c.received.get();
+        t.lost += c.lost.get();
+    }
+    out.topics = topics.into_values().collect();
+    drop(running);
+    drop(bus);
+    match failure {
+        Some(e) => Err(e),
+        None => Ok(out),
+    }
+}
