@@ -1,2 +1,66 @@
-//! The `ambit` command line.
-fn main() {}
+//! The `ambit` command line: run and check manifests, inspect a live bus, benchmark.
+
+mod cli;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// Ambit: a zero-copy runtime for robot learning from demonstration.
+#[derive(Parser)]
+#[command(name = "ambit", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run a manifest (all its process groups) and optionally write a JSON report.
+    Run(cli::run::RunArgs),
+    /// Validate a manifest fully without starting anything (exit code 2 on errors).
+    Check(cli::run::CheckArgs),
+    /// List the registered actor kinds.
+    Kinds,
+    /// List live topics (iceoryx2 services) of a domain with their types.
+    Topics(cli::inspect::TopicsArgs),
+    /// Print samples of a live topic as JSON lines.
+    Echo(cli::inspect::EchoArgs),
+    /// Measure the publish rate of a live topic.
+    Hz(cli::inspect::HzArgs),
+    /// Benchmarks that print JSON reports with a baseline measured in the same run.
+    #[command(subcommand)]
+    Bench(cli::bench::BenchCommand),
+    /// Internal: one process group of a run (started by `ambit run`).
+    #[command(name = "__child", hide = true)]
+    Child(cli::run::ChildArgs),
+}
+
+fn main() -> ExitCode {
+    tracing_subscriber::fmt()
+        .with_env_filter(
+            tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "info".into()),
+        )
+        .with_writer(std::io::stderr)
+        .init();
+    // iceoryx2 warns that it runs on its built-in defaults; Ambit sets every limit itself.
+    iceoryx2::prelude::set_log_level(iceoryx2::prelude::LogLevel::Error);
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Run(a) => cli::run::run(a),
+        Command::Check(a) => cli::run::check(a),
+        Command::Kinds => cli::run::kinds(),
+        Command::Topics(a) => cli::inspect::topics(a),
+        Command::Echo(a) => cli::inspect::echo(a),
+        Command::Hz(a) => cli::inspect::hz(a),
+        Command::Bench(b) => cli::bench::run(b),
+        Command::Child(a) => cli::run::child(a),
+    };
+    match result {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}

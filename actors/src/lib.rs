@@ -21,3 +21,10 @@ pub mod learning;
 pub mod lfd;
 pub mod perception;
 pub mod walk;
+
+/// Every built-in actor kind.
+pub fn registry() -> ambit_runtime::Registry {
+    let mut r = ambit_runtime::Registry::new();
+    r.register::<core::Counter>().register::<core::Relay>().register::<core::Checker>();
+    r
+}

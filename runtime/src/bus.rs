@@ -307,43 +307,52 @@ impl<T: Message> Sub<T> {
         self.origins[slot].1 = seq;
     }
 
+    fn receive(&mut self) -> Result<Option<iceoryx2::sample::Sample<ipc::Service, T, ()>>, ActorError> {
+        let Some(sub) = &self.inner else { return Ok(None) };
+        match sub.receive() {
+            Ok(Some(s)) => {
+                let origin = s.header().publisher_id().value();
+                self.account(origin, s.payload().header().seq);
+                Ok(Some(s))
+            }
+            Ok(None) => Ok(None),
+            Err(e) => Err(ActorError::Port {
+                port: String::new(),
+                topic: self.counters.topic.clone(),
+                reason: format!("receive failed: {e:?} (hint: a publisher process may have died)"),
+            }),
+        }
+    }
+
     /// Calls `f` for every sample that arrived since the last call, oldest first, in
-    /// place in shared memory; keeps a copy of the newest. Returns how many arrived.
+    /// place in shared memory (no copy). Returns how many arrived.
     pub fn drain(&mut self, mut f: impl FnMut(&T)) -> Result<usize, ActorError> {
         let mut n = 0;
-        loop {
-            let Some(sub) = &self.inner else { return Ok(0) };
-            let sample = match sub.receive() {
-                Ok(Some(s)) => s,
-                Ok(None) => break,
-                Err(e) => {
-                    return Err(ActorError::Port {
-                        port: String::new(),
-                        topic: self.counters.topic.clone(),
-                        reason: format!("receive failed: {e:?}"),
-                    });
-                }
-            };
-            let origin = sample.header().publisher_id().value();
-            let msg = sample.payload();
-            let seq = msg.header().seq;
-            f(msg);
-            *self.last = *msg;
-            drop(sample);
-            self.has_last = true;
-            self.account(origin, seq);
+        while let Some(sample) = self.receive()? {
+            f(sample.payload());
             n += 1;
         }
         Ok(n)
     }
 
     /// The newest sample if at least one arrived since the last call, else `None`.
+    /// Older queued samples are consumed (and counted); only the newest is copied.
     pub fn latest(&mut self) -> Result<Option<&T>, ActorError> {
-        let n = self.drain(|_| {})?;
-        Ok(if n > 0 { Some(&*self.last) } else { None })
+        let mut held = None;
+        while let Some(sample) = self.receive()? {
+            held = Some(sample); // the previous one is released here
+        }
+        Ok(match held {
+            Some(s) => {
+                *self.last = *s.payload();
+                self.has_last = true;
+                Some(&*self.last)
+            }
+            None => None,
+        })
     }
 
-    /// The newest sample ever received (held across ticks), if any.
+    /// The newest sample that [`Sub::latest`] returned (held across ticks), if any.
     pub fn last(&self) -> Option<&T> {
         self.has_last.then_some(&*self.last)
     }
@@ -351,5 +360,67 @@ impl<T: Message> Sub<T> {
     /// The topic name this port reads.
     pub fn topic(&self) -> &str {
         &self.counters.topic
+    }
+}
+
+/// A live topic found on this machine.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct LiveTopic {
+    /// Domain part of the service name.
+    pub domain: String,
+    /// Topic part of the service name.
+    pub topic: String,
+    /// Payload type name as registered with iceoryx2.
+    pub type_name: String,
+    /// Payload size, bytes.
+    pub size: usize,
+    /// Nodes (processes, tools) attached to the topic now.
+    pub nodes: usize,
+}
+
+/// Lists Ambit publish-subscribe services (`ambit/<domain>/<topic>`), optionally of one domain.
+pub fn live_topics(domain: Option<&str>) -> Result<Vec<LiveTopic>, String> {
+    use iceoryx2::service::Service as _;
+    let mut out = Vec::new();
+    ipc::Service::list(Config::global_config(), |s| {
+        let name = s.static_details.name().to_string();
+        if let Some(rest) = name.strip_prefix("ambit/") {
+            if let Some((d, t)) = rest.split_once('/') {
+                if let (true, iceoryx2::service::static_config::messaging_pattern::MessagingPattern::PublishSubscribe(ps)) =
+                    (domain.is_none_or(|want| want == d), s.static_details.messaging_pattern())
+                {
+                    let payload = &ps.message_type_details().payload;
+                    let nodes = s.dynamic_details.as_ref().map(|d| d.nodes.len()).unwrap_or(0);
+                    out.push(LiveTopic {
+                        domain: d.to_string(),
+                        topic: t.to_string(),
+                        type_name: payload.type_name().to_string(),
+                        size: payload.size(),
+                        nodes,
+                    });
+                }
+            }
+        }
+        CallbackProgression::Continue
+    })
+    .map_err(|e| format!("cannot list iceoryx2 services: {e:?}"))?;
+    out.sort_by(|a, b| (&a.domain, &a.topic).cmp(&(&b.domain, &b.topic)));
+    Ok(out)
+}
+
+impl Bus {
+    /// Subscribes to an existing topic without asserting its limits (tools such as
+    /// `ambit echo` join a running domain as one more subscriber).
+    pub fn join<T: Message>(&self, topic: &str, counters: Rc<TopicCounters>) -> Result<Sub<T>, String> {
+        let full = service_name(&self.domain, topic);
+        let name = ServiceName::new(&full).map_err(|e| format!("invalid topic name: {e:?}"))?;
+        let service = self
+            .node
+            .service_builder(&name)
+            .publish_subscribe::<T>()
+            .open()
+            .map_err(|e| format!("cannot open `{full}`: {e:?} (hint: `ambit topics` lists live topics)"))?;
+        let s = service.subscriber_builder().create().map_err(|e| format!("cannot subscribe to `{full}`: {e:?}"))?;
+        Ok(Sub::live(s, counters))
     }
 }

@@ -91,3 +91,30 @@ blob!(
     /// A 4 KiB opaque payload.
     Blob4K, "ambit::Blob4K", 4096
 );
+
+/// Common access to the blob payloads, so generic actors can fill and read any size.
+pub trait Blob: crate::Message {
+    /// Capacity of the payload, bytes.
+    const CAPACITY: usize;
+    /// The meaningful bytes.
+    fn bytes(&self) -> &[u8];
+    /// Sets `len` and returns the whole data buffer to fill (only `..len` is meaningful).
+    fn fill(&mut self, len: usize) -> &mut [u8];
+}
+
+macro_rules! impl_blob {
+    ($($t:ty),*) => {$(
+        impl Blob for $t {
+            const CAPACITY: usize = <$t>::CAPACITY;
+            fn bytes(&self) -> &[u8] {
+                &self.data[..(self.len as usize).min(Self::CAPACITY)]
+            }
+            fn fill(&mut self, len: usize) -> &mut [u8] {
+                let len = len.min(Self::CAPACITY);
+                self.len = len as u32;
+                &mut self.data[..len]
+            }
+        }
+    )*};
+}
+impl_blob!(Blob64, Blob256, Blob1K, Blob4K);

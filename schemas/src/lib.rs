@@ -15,6 +15,6 @@ pub mod header;
 pub mod message;
 pub mod registry;
 
-pub use blob::{Blob1K, Blob4K, Blob64, Blob256};
+pub use blob::{Blob, Blob1K, Blob4K, Blob64, Blob256};
 pub use header::{Frame, Header};
 pub use message::Message;

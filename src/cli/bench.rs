@@ -1,0 +1,25 @@
+//! `ambit bench ...`: benchmarks that print JSON with a baseline from the same run.
+
+use std::process::ExitCode;
+
+use anyhow::Result;
+use clap::Subcommand;
+
+#[derive(Subcommand)]
+pub enum BenchCommand {
+    /// Cross-process ping-pong latency and one-way throughput: Ambit ports vs raw iceoryx2.
+    Bus(super::bench_bus::BusArgs),
+    /// Start jitter of the scheduler at 20 ms and 1 ms vs a bare absolute-deadline loop.
+    Cycle(super::bench_cycle::CycleArgs),
+    /// Internal: the peer process of `bench bus`.
+    #[command(name = "bus-peer", hide = true)]
+    BusPeer(super::bench_bus::PeerArgs),
+}
+
+pub fn run(b: BenchCommand) -> Result<ExitCode> {
+    match b {
+        BenchCommand::Bus(a) => super::bench_bus::run(a),
+        BenchCommand::Cycle(a) => super::bench_cycle::run(a),
+        BenchCommand::BusPeer(a) => super::bench_bus::peer(a),
+    }
+}

@@ -1,0 +1,324 @@
+//! `ambit bench bus`: the same cross-process ping-pong and one-way stream, once through
+//! Ambit's typed ports and once through raw iceoryx2, in one run.
+
+use std::cell::Cell;
+use std::collections::BTreeMap;
+use std::io::BufRead;
+use std::process::{Command, ExitCode, Stdio};
+use std::rc::Rc;
+use std::time::{Duration, Instant};
+
+use ambit_runtime::bus::service_name;
+use ambit_runtime::metrics::ns_histogram;
+use ambit_runtime::{Bus, Overflow, Ports, TopicLimits, clock};
+use ambit_schemas::{Blob, Blob1K, Blob4K, Blob64, Blob256, Message};
+use anyhow::{Context as _, Result, anyhow, bail};
+use clap::{Args, ValueEnum};
+use iceoryx2::prelude::*;
+use serde_json::json;
+
+#[derive(Args)]
+pub struct BusArgs {
+    /// Round trips per payload size (after 10% warm-up).
+    #[arg(long, default_value_t = 20_000)]
+    pub round_trips: u64,
+    /// Messages in the throughput run.
+    #[arg(long, default_value_t = 2_000_000)]
+    pub messages: u64,
+    /// Print only the JSON report.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Clone, Copy, ValueEnum, PartialEq, Eq, Debug)]
+pub enum Path {
+    Ambit,
+    Raw,
+}
+
+#[derive(Clone, Copy, ValueEnum, PartialEq, Eq, Debug)]
+pub enum Mode {
+    /// Echo every ping back as a pong.
+    Echo,
+    /// Count a one-way stream and report.
+    Sink,
+}
+
+#[derive(Args)]
+pub struct PeerArgs {
+    #[arg(long, value_enum)]
+    path: Path,
+    #[arg(long, value_enum)]
+    mode: Mode,
+    #[arg(long)]
+    payload: usize,
+    #[arg(long)]
+    domain: String,
+    #[arg(long)]
+    messages: u64,
+}
+
+fn limits(block: bool) -> TopicLimits {
+    TopicLimits {
+        buffer: if block { 256 } else { 4 },
+        history: 0,
+        overflow: if block { Overflow::Block } else { Overflow::DropOldest },
+        ..TopicLimits::default()
+    }
+}
+
+/// Raw iceoryx2 endpoints with the same limits Ambit's ports use.
+struct Raw<T: Message> {
+    _node: Node<ipc::Service>,
+    publisher: iceoryx2::port::publisher::Publisher<ipc::Service, T, ()>,
+    subscriber: iceoryx2::port::subscriber::Subscriber<ipc::Service, T, ()>,
+}
+
+fn raw<T: Message>(domain: &str, tx: &str, rx: &str, block: bool) -> Result<Raw<T>> {
+    let node = NodeBuilder::new().signal_handling_mode(SignalHandlingMode::Disabled).create::<ipc::Service>().map_err(|e| anyhow!("{e:?}"))?;
+    let l = limits(block);
+    let open = |topic: &str| {
+        let name = ServiceName::new(&service_name(domain, topic)).map_err(|e| anyhow!("{e:?}"))?;
+        node.service_builder(&name)
+            .publish_subscribe::<T>()
+            .max_publishers(l.max_publishers)
+            .max_subscribers(l.max_subscribers)
+            .max_nodes(l.max_nodes)
+            .subscriber_max_buffer_size(l.buffer)
+            .history_size(l.history)
+            .subscriber_max_borrowed_samples(2)
+            .enable_safe_overflow(!block)
+            .open_or_create()
+            .map_err(|e| anyhow!("{e:?}"))
+    };
+    let strategy = if block { BackpressureStrategy::RetryUntilDelivered } else { BackpressureStrategy::DiscardData };
+    let publisher = open(tx)?.publisher_builder().backpressure_strategy(strategy).max_loaned_samples(2).create().map_err(|e| anyhow!("{e:?}"))?;
+    let subscriber = open(rx)?.subscriber_builder().buffer_size(l.buffer).create().map_err(|e| anyhow!("{e:?}"))?;
+    Ok(Raw { _node: node, publisher, subscriber })
+}
+
+/// One endpoint pair, either path, with the same operations.
+enum Ends<T: Message> {
+    Ambit(Box<(Bus, ambit_runtime::Pub<T>, ambit_runtime::Sub<T>)>),
+    Raw(Raw<T>),
+}
+
+impl<T: Message + Blob> Ends<T> {
+    fn new(path: Path, domain: &str, who: &str, tx: &str, rx: &str, block: bool) -> Result<Self> {
+        Ok(match path {
+            Path::Raw => Ends::Raw(raw::<T>(domain, tx, rx, block)?),
+            Path::Ambit => {
+                let bus = Bus::new(domain, who).map_err(|e| anyhow!(e))?;
+                let clock = Rc::new(Cell::new(0));
+                let (p, s) = {
+                    let (pm, sm) = (BTreeMap::new(), BTreeMap::new());
+                    let lim = move |_: &str| limits(block);
+                    let mut ports = Ports::standalone(Some(&bus), &pm, &sm, &lim, clock);
+                    (ports.publish::<T>(tx)?, ports.subscribe::<T>(rx)?)
+                };
+                Ends::Ambit(Box::new((bus, p, s)))
+            }
+        })
+    }
+
+    /// Sends one sample whose first 8 data bytes carry `v`.
+    fn send(&mut self, v: u64, len: usize) -> Result<()> {
+        match self {
+            Ends::Ambit(b) => b.1.publish_with(|m| m.fill(len)[..8].copy_from_slice(&v.to_le_bytes()))?,
+            Ends::Raw(r) => {
+                let s = r.publisher.loan_uninit().map_err(|e| anyhow!("{e:?}"))?;
+                let mut s = s.write_payload(T::default());
+                s.payload_mut().fill(len)[..8].copy_from_slice(&v.to_le_bytes());
+                s.payload_mut().header_mut().seq = v;
+                s.send().map_err(|e| anyhow!("{e:?}"))?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Receives every queued sample, returning (count, last value, sequence gaps).
+    fn recv(&mut self, last_seq: &mut u64, gaps: &mut u64) -> Result<(u64, u64)> {
+        let mut n = 0;
+        let mut v = 0;
+        let mut see = |m: &T| {
+            n += 1;
+            v = u64::from_le_bytes(m.bytes()[..8].try_into().unwrap_or([0; 8]));
+            let seq = m.header().seq;
+            if *last_seq != 0 && seq > *last_seq + 1 {
+                *gaps += seq - *last_seq - 1;
+            }
+            *last_seq = seq;
+        };
+        match self {
+            Ends::Ambit(b) => {
+                b.2.drain(&mut see)?;
+            }
+            Ends::Raw(r) => {
+                while let Some(s) = r.subscriber.receive().map_err(|e| anyhow!("{e:?}"))? {
+                    see(s.payload());
+                }
+            }
+        }
+        Ok((n, v))
+    }
+}
+
+fn spawn_peer(path: Path, mode: Mode, payload: usize, domain: &str, messages: u64) -> Result<std::process::Child> {
+    let exe = std::env::current_exe().context("cannot find the ambit binary")?;
+    let mut cmd = Command::new(exe);
+    cmd.args(["bench", "bus-peer", "--payload", &payload.to_string(), "--domain", domain, "--messages", &messages.to_string()])
+        .args(["--path", if path == Path::Ambit { "ambit" } else { "raw" }])
+        .args(["--mode", if mode == Mode::Echo { "echo" } else { "sink" }])
+        .stdout(Stdio::piped())
+        .stdin(Stdio::null());
+    Ok(cmd.spawn()?)
+}
+
+fn wait_ready(child: &mut std::process::Child) -> Result<std::io::Lines<std::io::BufReader<std::process::ChildStdout>>> {
+    let out = child.stdout.take().ok_or_else(|| anyhow!("peer has no stdout"))?;
+    let mut lines = std::io::BufReader::new(out).lines();
+    match lines.next() {
+        Some(Ok(l)) if l == "ready" => Ok(lines),
+        other => bail!("bench peer did not start: {other:?}"),
+    }
+}
+
+fn ping_pong<T: Message + Blob>(path: Path, payload: usize, round_trips: u64) -> Result<(u64, u64)> {
+    let domain = ambit_runtime::launcher::fresh_domain();
+    let mut child = spawn_peer(path, Mode::Echo, payload, &domain, round_trips)?;
+    let _lines = wait_ready(&mut child)?;
+    let mut ends = Ends::<T>::new(path, &domain, "pinger", "ping", "pong", false)?;
+    std::thread::sleep(Duration::from_millis(50)); // let both sides connect
+    let mut hist = ns_histogram();
+    let warm = round_trips / 10;
+    let (mut last_seq, mut gaps) = (0, 0);
+    for i in 1..=round_trips + warm {
+        let t0 = clock::mono_ns();
+        ends.send(i, payload)?;
+        let deadline = Instant::now() + Duration::from_secs(2);
+        loop {
+            let (n, v) = ends.recv(&mut last_seq, &mut gaps)?;
+            if n > 0 && v == i {
+                break;
+            }
+            if Instant::now() > deadline {
+                let _ = child.kill();
+                bail!("no pong for ping {i} within 2 s ({path:?}, {payload} B)");
+            }
+            std::hint::spin_loop();
+        }
+        if i > warm {
+            let _ = hist.record(((clock::mono_ns() - t0) / 2).max(1));
+        }
+    }
+    ends.send(u64::MAX, payload)?; // tells the peer to stop
+    let _ = child.wait();
+    Ok((hist.value_at_quantile(0.5), hist.value_at_quantile(0.99)))
+}
+
+fn throughput<T: Message + Blob>(path: Path, messages: u64) -> Result<(f64, u64)> {
+    let domain = ambit_runtime::launcher::fresh_domain();
+    let mut child = spawn_peer(path, Mode::Sink, T::CAPACITY, &domain, messages)?;
+    let mut lines = wait_ready(&mut child)?;
+    let mut ends = Ends::<T>::new(path, &domain, "source", "stream", "unused", true)?;
+    std::thread::sleep(Duration::from_millis(100));
+    for i in 1..=messages {
+        ends.send(i, T::CAPACITY)?;
+    }
+    let line = lines.next().ok_or_else(|| anyhow!("sink printed no result"))??;
+    let _ = child.wait();
+    let v: serde_json::Value = serde_json::from_str(&line)?;
+    let rate = v["msgs_per_s"].as_f64().unwrap_or(0.0);
+    let received = v["received"].as_u64().unwrap_or(0);
+    Ok((rate, messages - received.min(messages) + v["gaps"].as_u64().unwrap_or(0)))
+}
+
+pub fn run(a: BusArgs) -> Result<ExitCode> {
+    let mut results = Vec::new();
+    for payload in [64usize, 1024, 4096] {
+        let rt = a.round_trips;
+        let (pp_a, pp_r) = match payload {
+            64 => (ping_pong::<Blob64>(Path::Ambit, payload, rt)?, ping_pong::<Blob64>(Path::Raw, payload, rt)?),
+            1024 => (ping_pong::<Blob1K>(Path::Ambit, payload, rt)?, ping_pong::<Blob1K>(Path::Raw, payload, rt)?),
+            _ => (ping_pong::<Blob4K>(Path::Ambit, payload, rt)?, ping_pong::<Blob4K>(Path::Raw, payload, rt)?),
+        };
+        if !a.json {
+            eprintln!("{payload} B: ambit p50 {} ns p99 {} ns | raw p50 {} ns p99 {} ns", pp_a.0, pp_a.1, pp_r.0, pp_r.1);
+        }
+        results.push(json!({
+            "payload_bytes": payload,
+            "ambit": {"p50_ns": pp_a.0, "p99_ns": pp_a.1},
+            "raw_iceoryx2": {"p50_ns": pp_r.0, "p99_ns": pp_r.1},
+            "ratio_p50": pp_a.0 as f64 / pp_r.0.max(1) as f64,
+        }));
+    }
+    let (ta, lost_a) = throughput::<Blob256>(Path::Ambit, a.messages)?;
+    let (tr, lost_r) = throughput::<Blob256>(Path::Raw, a.messages)?;
+    let report = json!({
+        "results": results,
+        "throughput": {
+            "payload_bytes": 256,
+            "messages": a.messages,
+            "ambit_msgs_per_s": ta,
+            "raw_iceoryx2_msgs_per_s": tr,
+            "ratio": ta / tr.max(1.0),
+            "lost": lost_a,
+            "raw_lost": lost_r,
+        }
+    });
+    println!("{}", serde_json::to_string_pretty(&report)?);
+    Ok(ExitCode::SUCCESS)
+}
+
+fn peer_typed<T: Message + Blob>(a: &PeerArgs) -> Result<()> {
+    let block = a.mode == Mode::Sink;
+    let (tx, rx) = if block { ("unused", "stream") } else { ("pong", "ping") };
+    let mut ends = Ends::<T>::new(a.path, &a.domain, "peer", tx, rx, block)?;
+    println!("ready");
+    let (mut last_seq, mut gaps) = (0, 0);
+    let idle_limit = Duration::from_secs(10);
+    let mut idle = Instant::now();
+    match a.mode {
+        Mode::Echo => loop {
+            let (n, v) = ends.recv(&mut last_seq, &mut gaps)?;
+            if n > 0 {
+                if v == u64::MAX {
+                    return Ok(());
+                }
+                ends.send(v, a.payload)?;
+                idle = Instant::now();
+            } else if idle.elapsed() > idle_limit {
+                bail!("peer idle for 10 s");
+            }
+        },
+        Mode::Sink => {
+            let mut received = 0;
+            let mut first = None;
+            while received < a.messages {
+                let (n, _) = ends.recv(&mut last_seq, &mut gaps)?;
+                if n > 0 {
+                    first.get_or_insert_with(Instant::now);
+                    received += n;
+                    idle = Instant::now();
+                } else if idle.elapsed() > idle_limit {
+                    break;
+                }
+            }
+            let dt = first.map(|f| f.elapsed().as_secs_f64()).unwrap_or(1.0);
+            // The first sample starts the clock: rate over the remaining intervals.
+            let rate = received.saturating_sub(1) as f64 / dt.max(1e-9);
+            println!("{}", json!({"received": received, "gaps": gaps, "msgs_per_s": rate}));
+            Ok(())
+        }
+    }
+}
+
+pub fn peer(a: PeerArgs) -> Result<ExitCode> {
+    match a.payload {
+        0..=64 => peer_typed::<Blob64>(&a)?,
+        65..=256 => peer_typed::<Blob256>(&a)?,
+        257..=1024 => peer_typed::<Blob1K>(&a)?,
+        _ => peer_typed::<Blob4K>(&a)?,
+    }
+    Ok(ExitCode::SUCCESS)
+}

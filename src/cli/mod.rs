@@ -1,0 +1,7 @@
+//! Sub-commands of the `ambit` binary, one file each.
+
+pub mod bench;
+pub mod bench_bus;
+pub mod bench_cycle;
+pub mod inspect;
+pub mod run;

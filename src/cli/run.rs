@@ -1,0 +1,162 @@
+//! `ambit run`, `ambit check`, `ambit kinds` and the hidden child entry point.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use ambit_runtime::launcher::{self, RunOptions};
+use ambit_runtime::manifest::parse_duration;
+use ambit_runtime::scheduler::GroupOptions;
+use ambit_runtime::{CheckedManifest, ClockKind, Manifest};
+use anyhow::{Context as _, Result, anyhow};
+use clap::{Args, ValueEnum};
+
+/// Clock choice on the command line.
+#[derive(Clone, Copy, ValueEnum)]
+pub enum ClockArg {
+    /// CLOCK_MONOTONIC, absolute deadlines.
+    Real,
+    /// Simulated, as fast as the CPU allows.
+    Sim,
+}
+
+impl From<ClockArg> for ClockKind {
+    fn from(c: ClockArg) -> Self {
+        match c {
+            ClockArg::Real => ClockKind::Real,
+            ClockArg::Sim => ClockKind::Sim,
+        }
+    }
+}
+
+#[derive(Args)]
+pub struct RunArgs {
+    /// Manifest file (TOML).
+    pub manifest: PathBuf,
+    /// Run length on the run's clock ("10s", "500ms"), overriding [runtime] duration.
+    #[arg(long)]
+    pub duration: Option<String>,
+    /// Clock, overriding [runtime] clock.
+    #[arg(long, value_enum)]
+    pub clock: Option<ClockArg>,
+    /// Seed, overriding [runtime] seed.
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Bus domain (default: a fresh one per run, printed at start).
+    #[arg(long)]
+    pub domain: Option<String>,
+    /// Write the JSON run report here.
+    #[arg(long)]
+    pub report: Option<PathBuf>,
+}
+
+#[derive(Args)]
+pub struct CheckArgs {
+    /// Manifest file (TOML).
+    pub manifest: PathBuf,
+}
+
+#[derive(Args)]
+pub struct ChildArgs {
+    manifest: PathBuf,
+    #[arg(long)]
+    process: String,
+    #[arg(long)]
+    domain: String,
+    #[arg(long)]
+    seed: u64,
+    #[arg(long)]
+    start_ns: u64,
+    #[arg(long)]
+    duration_ns: Option<u64>,
+    #[arg(long)]
+    report_out: PathBuf,
+}
+
+/// Loads and fully checks a manifest; diagnostics go to stderr.
+fn load(path: &std::path::Path) -> std::result::Result<CheckedManifest, String> {
+    Manifest::load(path)
+        .and_then(|m| m.check(&ambit_actors::registry()))
+        .map_err(|d| d.to_string())
+}
+
+pub fn check(a: CheckArgs) -> Result<ExitCode> {
+    match load(&a.manifest) {
+        Ok(c) => {
+            let m = &c.manifest;
+            println!(
+                "{}: ok ({} actors in {} processes, {} topics, cycle {} ns)",
+                a.manifest.display(),
+                m.actors.len(),
+                m.processes().len(),
+                c.topic_types().len(),
+                m.runtime.cycle_ns
+            );
+            Ok(ExitCode::SUCCESS)
+        }
+        Err(d) => {
+            eprintln!("{d}");
+            Ok(ExitCode::from(2))
+        }
+    }
+}
+
+pub fn kinds() -> Result<ExitCode> {
+    for k in ambit_actors::registry().kinds() {
+        println!("{k}");
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+pub fn run(a: RunArgs) -> Result<ExitCode> {
+    let checked = match load(&a.manifest) {
+        Ok(c) => c,
+        Err(d) => {
+            eprintln!("{d}");
+            return Ok(ExitCode::from(2));
+        }
+    };
+    let duration_ns = a
+        .duration
+        .as_deref()
+        .map(parse_duration)
+        .transpose()
+        .map_err(|e| anyhow!("--duration: {e} (write e.g. 10s or 500ms)"))?;
+    let opts = RunOptions { clock: a.clock.map(Into::into), duration_ns, seed: a.seed, domain: a.domain };
+    let exe = std::env::current_exe().context("cannot find the ambit binary to start child processes")?;
+    let wall = std::time::Instant::now();
+    let report = launcher::run(&checked, &ambit_actors::registry(), &opts, &exe)?;
+    let wall_s = wall.elapsed().as_secs_f64();
+    eprintln!(
+        "run finished: {} actors, {:.3} s on the {} clock in {:.3} s wall",
+        report.actors.len(),
+        report.duration_ns as f64 * 1e-9,
+        report.clock,
+        wall_s
+    );
+    for act in &report.actors {
+        eprintln!(
+            "  {:<16} {:<22} ticks {:>7}  misses {:>4}  tick p50 {:>8} ns  jitter p99 {:>8} ns",
+            act.name, act.kind, act.ticks, act.deadline_misses, act.tick_ns.p50, act.start_jitter_ns.p99
+        );
+    }
+    if let Some(path) = a.report {
+        let json = serde_json::to_string_pretty(&report)?;
+        std::fs::write(&path, json).with_context(|| format!("cannot write the report to {}", path.display()))?;
+    }
+    let failed = report.processes.iter().any(|p| p.failure.is_some());
+    Ok(if failed { ExitCode::FAILURE } else { ExitCode::SUCCESS })
+}
+
+pub fn child(a: ChildArgs) -> Result<ExitCode> {
+    let checked = load(&a.manifest).map_err(|d| anyhow!("{d}"))?;
+    let opts = GroupOptions {
+        clock: ClockKind::Real,
+        duration_ns: a.duration_ns,
+        seed: a.seed,
+        domain: a.domain,
+        who: a.process.clone(),
+        start_ns: a.start_ns,
+    };
+    launcher::run_child(&checked, &ambit_actors::registry(), &a.process, opts, &a.report_out)?;
+    Ok(ExitCode::SUCCESS)
+}
