@@ -3,18 +3,58 @@
 //! Every message that travels on Ambit's bus. Each type is `#[repr(C)]`, fixed-size,
 //! `ZeroCopySend` with a stable `#[type_name("ambit::X")]` (so Python, C and C++ iceoryx2
 //! clients can read it), leads with a [`Header`], and has a JSON form through serde.
+//! `Default` is the all-zero message. Layouts are pinned by `tests/schemas_layout.rs`;
+//! the Python mirrors live in `examples/python/ambit_types.py`.
 //!
 //! Where things are:
 //! - [`header`]: [`Header`] (seq, stamp, frame) and [`Frame`] ids.
 //! - [`message`]: the [`Message`] trait the bus is generic over.
+//! - [`geometry`]: [`Vec3`], [`Quat`] (f64) and [`Vec3f`], [`Quatf`] (f32).
+//! - [`skeleton`]: Kinect v2 bodies ([`Skeleton`], [`JointType`], [`TrackingState`]).
+//! - [`pose`], [`odometry`]: [`Pose`] with covariance, [`Odometry`].
+//! - [`human_state`]: [`HumanState`], the person in the map and relative to the robot.
+//! - [`walk_command`]: [`WalkCommand`]; [`balance_target`]: [`BalanceTarget`].
+//! - [`nao_joints`]: the [`NAO_JOINTS`] table, [`JointState`], [`JointTargets`].
+//! - [`fuzzy_activation`]: [`FuzzyActivation`]; [`learner_telemetry`]: [`LearnerTelemetry`].
+//! - [`context_event`]: [`ContextEvent`], a bounded JSON-LD document.
+//! - [`validate`]: [`Validate`] for messages from outside, [`ValidationError`].
 //! - [`blob`]: opaque fixed-size payloads for counters and benchmarks.
-//! - [`registry`]: type name -> JSON decoder, for `ambit echo` and recorders.
+//! - [`registry`]: type name -> size, for `ambit echo` and recorders.
 
+pub mod balance_target;
 pub mod blob;
+pub mod context_event;
+pub mod fuzzy_activation;
+pub mod geometry;
 pub mod header;
+pub mod human_state;
+pub mod learner_telemetry;
 pub mod message;
+pub mod nao_joints;
+pub mod odometry;
+pub mod pose;
 pub mod registry;
+pub(crate) mod serde_array;
+pub mod skeleton;
+pub mod validate;
+pub mod walk_command;
 
+pub use balance_target::{BalanceTarget, FootState};
 pub use blob::{Blob1K, Blob4K, Blob64, Blob256};
+pub use context_event::{CONTEXT_CAPACITY, ContextEvent};
+pub use fuzzy_activation::{FuzzyActivation, MAX_RULES};
+pub use geometry::{Quat, Quatf, Vec3, Vec3f};
 pub use header::{Frame, Header};
+pub use human_state::HumanState;
+pub use learner_telemetry::LearnerTelemetry;
 pub use message::Message;
+pub use nao_joints::{
+    JointState, JointTargets, NAO_JOINT_COUNT, NAO_JOINTS, NaoJointSpec, nao_joint_index,
+};
+pub use odometry::Odometry;
+pub use pose::Pose;
+pub use skeleton::{
+    Body, JOINT_COUNT, Joint, JointType, KINECT_JOINT_NAMES, MAX_BODIES, Skeleton, TrackingState,
+};
+pub use validate::{Validate, ValidationError};
+pub use walk_command::WalkCommand;

@@ -30,6 +30,17 @@ macro_rules! for_each_message_type {
         $visit!($crate::Blob256);
         $visit!($crate::Blob1K);
         $visit!($crate::Blob4K);
+        $visit!($crate::Skeleton);
+        $visit!($crate::Pose);
+        $visit!($crate::Odometry);
+        $visit!($crate::HumanState);
+        $visit!($crate::WalkCommand);
+        $visit!($crate::JointState);
+        $visit!($crate::JointTargets);
+        $visit!($crate::BalanceTarget);
+        $visit!($crate::FuzzyActivation);
+        $visit!($crate::LearnerTelemetry);
+        $visit!($crate::ContextEvent);
     };
 }
 

@@ -1,0 +1,116 @@
+//! Pins the C layout of every message: a change here is a wire-format change that the
+//! Python mirrors (`examples/python/ambit_types.py`) and any C/C++ client must follow.
+//! The numbers were worked out by hand from the C declarations in the doc comments.
+
+use ambit_schemas::*;
+use core::mem::{align_of, offset_of, size_of};
+
+macro_rules! pin {
+    ($t:ty, size $size:expr, align $align:expr, { $($field:ident @ $off:expr),* $(,)? }) => {{
+        assert_eq!(size_of::<$t>(), $size, "size_of {}", stringify!($t));
+        assert_eq!(align_of::<$t>(), $align, "align_of {}", stringify!($t));
+        $( assert_eq!(offset_of!($t, $field), $off, "offset_of {}.{}", stringify!($t), stringify!($field)); )*
+    }};
+}
+
+#[test]
+fn value_types() {
+    pin!(Header, size 24, align 8, { seq @ 0, stamp_ns @ 8, frame @ 16, reserved @ 20 });
+    pin!(Vec3, size 24, align 8, { x @ 0, y @ 8, z @ 16 });
+    pin!(Quat, size 32, align 8, { x @ 0, y @ 8, z @ 16, w @ 24 });
+    pin!(Vec3f, size 12, align 4, { x @ 0, y @ 4, z @ 8 });
+    pin!(Quatf, size 16, align 4, { x @ 0, y @ 4, z @ 8, w @ 12 });
+    pin!(Joint, size 32, align 4, { position @ 0, orientation @ 12, tracking @ 28 });
+    pin!(Body, size 816, align 8, { tracking_id @ 0, tracked @ 8, reserved @ 12, joints @ 16 });
+    pin!(FootState, size 64, align 8, { position @ 0, orientation @ 24, contact @ 56, reserved @ 60 });
+}
+
+#[test]
+fn messages() {
+    pin!(Skeleton, size 4928, align 8, { header @ 0, body_count @ 24, reserved @ 28, bodies @ 32 });
+    pin!(Pose, size 368, align 8, { header @ 0, position @ 24, orientation @ 48, covariance @ 80 });
+    pin!(Odometry, size 416, align 8, {
+        header @ 0, position @ 24, orientation @ 48, linear_velocity @ 80,
+        angular_velocity @ 104, covariance @ 128,
+    });
+    pin!(HumanState, size 168, align 8, {
+        header @ 0, tracking_id @ 24, position @ 32, heading @ 56, distance @ 64,
+        bearing @ 72, position_covariance @ 80, heading_variance @ 152, visible @ 160,
+        reserved @ 164,
+    });
+    pin!(WalkCommand, size 56, align 8, { header @ 0, vx @ 24, vy @ 32, vtheta @ 40, step_frequency @ 48 });
+    pin!(JointState, size 648, align 8, { header @ 0, position @ 24, velocity @ 232, effort @ 440 });
+    pin!(JointTargets, size 648, align 8, { header @ 0, position @ 24, velocity @ 232, stiffness @ 440 });
+    pin!(BalanceTarget, size 232, align 8, {
+        header @ 0, torso_position @ 24, torso_orientation @ 48, com @ 80, left_foot @ 104,
+        right_foot @ 168,
+    });
+    pin!(FuzzyActivation, size 1056, align 8, { header @ 0, count @ 24, reserved @ 28, strengths @ 32 });
+    pin!(LearnerTelemetry, size 96, align 8, {
+        header @ 0, episode @ 24, step @ 32, reward @ 40, episode_return @ 48, td_error @ 56,
+        q @ 64, v_next @ 72, epsilon @ 80, done @ 88, reserved @ 92,
+    });
+    pin!(ContextEvent, size 4128, align 8, { header @ 0, len @ 24, reserved @ 28, data @ 32 });
+}
+
+/// The `#[type_name]` that iceoryx2 matches across languages equals `Message::TYPE_NAME`,
+/// and the registry lists each type once with its real size.
+#[test]
+fn type_names_match_registry() {
+    use iceoryx2::prelude::ZeroCopySend;
+    macro_rules! check {
+        ($t:ty) => {{
+            // SAFETY-free: `type_name` is an unsafe fn only because implementors promise
+            // layout facts; calling it has no preconditions.
+            let iox = unsafe { <$t as ZeroCopySend>::type_name() };
+            assert_eq!(iox, <$t as Message>::TYPE_NAME);
+            assert!(iox.starts_with("ambit::"), "{iox}");
+            let info =
+                ambit_schemas::registry::find(iox).expect("listed in for_each_message_type!");
+            assert_eq!(info.size, size_of::<$t>());
+            assert_eq!(info.align, align_of::<$t>());
+        }};
+    }
+    ambit_schemas::for_each_message_type!(check);
+    let all = ambit_schemas::registry::all_types();
+    let mut names: Vec<_> = all.iter().map(|t| t.name).collect();
+    names.sort_unstable();
+    names.dedup();
+    assert_eq!(names.len(), all.len(), "a type is listed twice");
+    assert_eq!(all.len(), 15);
+}
+
+/// Every number in a JSON value is 0 and every string empty.
+fn all_zero(v: &serde_json::Value) -> bool {
+    use serde_json::Value::*;
+    match v {
+        Null => true,
+        Bool(b) => !b,
+        Number(n) => n.as_f64() == Some(0.0),
+        String(s) => s.is_empty(),
+        Array(a) => a.iter().all(all_zero),
+        Object(o) => o.values().all(all_zero),
+    }
+}
+
+/// `Default` is all zeros for every message (what a zeroed loan holds on the other side
+/// of a language boundary), and the zero message survives its JSON form.
+#[test]
+fn default_is_all_zero() {
+    macro_rules! check {
+        ($t:ty) => {{
+            let m = <$t>::default();
+            let json = serde_json::to_value(&m).unwrap();
+            assert!(
+                all_zero(&json),
+                "{} default is not zero: {json}",
+                stringify!($t)
+            );
+            let back: $t = serde_json::from_value(json).unwrap();
+            assert_eq!(back, m);
+        }};
+    }
+    ambit_schemas::for_each_message_type!(check);
+    assert!(ContextEvent::default().data.iter().all(|&b| b == 0));
+    assert!(Skeleton::default().bodies.iter().all(|b| b.reserved == 0));
+}
