@@ -25,6 +25,8 @@ pub mod walk;
 /// Every built-in actor kind.
 pub fn registry() -> ambit_runtime::Registry {
     let mut r = ambit_runtime::Registry::new();
-    r.register::<core::Counter>().register::<core::Relay>().register::<core::Checker>();
+    r.register::<core::Counter>()
+        .register::<core::Relay>()
+        .register::<core::Checker>();
     r
 }

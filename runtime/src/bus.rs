@@ -307,8 +307,12 @@ impl<T: Message> Sub<T> {
         self.origins[slot].1 = seq;
     }
 
-    fn receive(&mut self) -> Result<Option<iceoryx2::sample::Sample<ipc::Service, T, ()>>, ActorError> {
-        let Some(sub) = &self.inner else { return Ok(None) };
+    fn receive(
+        &mut self,
+    ) -> Result<Option<iceoryx2::sample::Sample<ipc::Service, T, ()>>, ActorError> {
+        let Some(sub) = &self.inner else {
+            return Ok(None);
+        };
         match sub.receive() {
             Ok(Some(s)) => {
                 let origin = s.header().publisher_id().value();
@@ -384,9 +388,9 @@ pub fn live_topics(domain: Option<&str>) -> Result<Vec<LiveTopic>, String> {
     let mut out = Vec::new();
     ipc::Service::list(Config::global_config(), |s| {
         let name = s.static_details.name().to_string();
-        if let Some(rest) = name.strip_prefix("ambit/") {
-            if let Some((d, t)) = rest.split_once('/') {
-                if let (true, iceoryx2::service::static_config::messaging_pattern::MessagingPattern::PublishSubscribe(ps)) =
+        if let Some(rest) = name.strip_prefix("ambit/")
+            && let Some((d, t)) = rest.split_once('/')
+                && let (true, iceoryx2::service::static_config::messaging_pattern::MessagingPattern::PublishSubscribe(ps)) =
                     (domain.is_none_or(|want| want == d), s.static_details.messaging_pattern())
                 {
                     let payload = &ps.message_type_details().payload;
@@ -399,8 +403,6 @@ pub fn live_topics(domain: Option<&str>) -> Result<Vec<LiveTopic>, String> {
                         nodes,
                     });
                 }
-            }
-        }
         CallbackProgression::Continue
     })
     .map_err(|e| format!("cannot list iceoryx2 services: {e:?}"))?;
@@ -411,7 +413,11 @@ pub fn live_topics(domain: Option<&str>) -> Result<Vec<LiveTopic>, String> {
 impl Bus {
     /// Subscribes to an existing topic without asserting its limits (tools such as
     /// `ambit echo` join a running domain as one more subscriber).
-    pub fn join<T: Message>(&self, topic: &str, counters: Rc<TopicCounters>) -> Result<Sub<T>, String> {
+    pub fn join<T: Message>(
+        &self,
+        topic: &str,
+        counters: Rc<TopicCounters>,
+    ) -> Result<Sub<T>, String> {
         let full = service_name(&self.domain, topic);
         let name = ServiceName::new(&full).map_err(|e| format!("invalid topic name: {e:?}"))?;
         let service = self
@@ -419,8 +425,13 @@ impl Bus {
             .service_builder(&name)
             .publish_subscribe::<T>()
             .open()
-            .map_err(|e| format!("cannot open `{full}`: {e:?} (hint: `ambit topics` lists live topics)"))?;
-        let s = service.subscriber_builder().create().map_err(|e| format!("cannot subscribe to `{full}`: {e:?}"))?;
+            .map_err(|e| {
+                format!("cannot open `{full}`: {e:?} (hint: `ambit topics` lists live topics)")
+            })?;
+        let s = service
+            .subscriber_builder()
+            .create()
+            .map_err(|e| format!("cannot subscribe to `{full}`: {e:?}"))?;
         Ok(Sub::live(s, counters))
     }
 }

@@ -177,15 +177,15 @@ pub fn run_group(
         if let Err(e) = clock::minimise_timer_slack() {
             tracing::warn!("timer slack not set: {e}");
         }
-        if let Some(p) = m.runtime.realtime.fifo_priority {
-            if let Err(e) = clock::set_fifo(p) {
-                tracing::warn!("SCHED_FIFO {p} not set: {e}");
-            }
+        if let Some(p) = m.runtime.realtime.fifo_priority
+            && let Err(e) = clock::set_fifo(p)
+        {
+            tracing::warn!("SCHED_FIFO {p} not set: {e}");
         }
-        if !m.runtime.realtime.cpus.is_empty() {
-            if let Err(e) = clock::pin_to(&m.runtime.realtime.cpus) {
-                tracing::warn!("CPU pinning not applied: {e}");
-            }
+        if !m.runtime.realtime.cpus.is_empty()
+            && let Err(e) = clock::pin_to(&m.runtime.realtime.cpus)
+        {
+            tracing::warn!("CPU pinning not applied: {e}");
         }
     }
     // A process that joins after cycle 0 starts at its first whole cycle still ahead.
@@ -208,7 +208,7 @@ pub fn run_group(
             break;
         }
         for slot in &table {
-            if slot.every > 1 && cycle % slot.every as u64 != 0 {
+            if slot.every > 1 && !cycle.is_multiple_of(slot.every as u64) {
                 continue;
             }
             let release = cycle_start + slot.offset_ns;

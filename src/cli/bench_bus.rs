@@ -62,7 +62,11 @@ fn limits(block: bool) -> TopicLimits {
     TopicLimits {
         buffer: if block { 256 } else { 4 },
         history: 0,
-        overflow: if block { Overflow::Block } else { Overflow::DropOldest },
+        overflow: if block {
+            Overflow::Block
+        } else {
+            Overflow::DropOldest
+        },
         ..TopicLimits::default()
     }
 }
@@ -75,7 +79,10 @@ struct Raw<T: Message> {
 }
 
 fn raw<T: Message>(domain: &str, tx: &str, rx: &str, block: bool) -> Result<Raw<T>> {
-    let node = NodeBuilder::new().signal_handling_mode(SignalHandlingMode::Disabled).create::<ipc::Service>().map_err(|e| anyhow!("{e:?}"))?;
+    let node = NodeBuilder::new()
+        .signal_handling_mode(SignalHandlingMode::Disabled)
+        .create::<ipc::Service>()
+        .map_err(|e| anyhow!("{e:?}"))?;
     let l = limits(block);
     let open = |topic: &str| {
         let name = ServiceName::new(&service_name(domain, topic)).map_err(|e| anyhow!("{e:?}"))?;
@@ -91,10 +98,27 @@ fn raw<T: Message>(domain: &str, tx: &str, rx: &str, block: bool) -> Result<Raw<
             .open_or_create()
             .map_err(|e| anyhow!("{e:?}"))
     };
-    let strategy = if block { BackpressureStrategy::RetryUntilDelivered } else { BackpressureStrategy::DiscardData };
-    let publisher = open(tx)?.publisher_builder().backpressure_strategy(strategy).max_loaned_samples(2).create().map_err(|e| anyhow!("{e:?}"))?;
-    let subscriber = open(rx)?.subscriber_builder().buffer_size(l.buffer).create().map_err(|e| anyhow!("{e:?}"))?;
-    Ok(Raw { _node: node, publisher, subscriber })
+    let strategy = if block {
+        BackpressureStrategy::RetryUntilDelivered
+    } else {
+        BackpressureStrategy::DiscardData
+    };
+    let publisher = open(tx)?
+        .publisher_builder()
+        .backpressure_strategy(strategy)
+        .max_loaned_samples(2)
+        .create()
+        .map_err(|e| anyhow!("{e:?}"))?;
+    let subscriber = open(rx)?
+        .subscriber_builder()
+        .buffer_size(l.buffer)
+        .create()
+        .map_err(|e| anyhow!("{e:?}"))?;
+    Ok(Raw {
+        _node: node,
+        publisher,
+        subscriber,
+    })
 }
 
 /// One endpoint pair, either path, with the same operations.
@@ -124,7 +148,9 @@ impl<T: Message + Blob> Ends<T> {
     /// Sends one sample whose first 8 data bytes carry `v`.
     fn send(&mut self, v: u64, len: usize) -> Result<()> {
         match self {
-            Ends::Ambit(b) => b.1.publish_with(|m| m.fill(len)[..8].copy_from_slice(&v.to_le_bytes()))?,
+            Ends::Ambit(b) => {
+                b.1.publish_with(|m| m.fill(len)[..8].copy_from_slice(&v.to_le_bytes()))?
+            }
             Ends::Raw(r) => {
                 let s = r.publisher.loan_uninit().map_err(|e| anyhow!("{e:?}"))?;
                 let mut s = s.write_payload(T::default());
@@ -163,19 +189,39 @@ impl<T: Message + Blob> Ends<T> {
     }
 }
 
-fn spawn_peer(path: Path, mode: Mode, payload: usize, domain: &str, messages: u64) -> Result<std::process::Child> {
+fn spawn_peer(
+    path: Path,
+    mode: Mode,
+    payload: usize,
+    domain: &str,
+    messages: u64,
+) -> Result<std::process::Child> {
     let exe = std::env::current_exe().context("cannot find the ambit binary")?;
     let mut cmd = Command::new(exe);
-    cmd.args(["bench", "bus-peer", "--payload", &payload.to_string(), "--domain", domain, "--messages", &messages.to_string()])
-        .args(["--path", if path == Path::Ambit { "ambit" } else { "raw" }])
-        .args(["--mode", if mode == Mode::Echo { "echo" } else { "sink" }])
-        .stdout(Stdio::piped())
-        .stdin(Stdio::null());
+    cmd.args([
+        "bench",
+        "bus-peer",
+        "--payload",
+        &payload.to_string(),
+        "--domain",
+        domain,
+        "--messages",
+        &messages.to_string(),
+    ])
+    .args(["--path", if path == Path::Ambit { "ambit" } else { "raw" }])
+    .args(["--mode", if mode == Mode::Echo { "echo" } else { "sink" }])
+    .stdout(Stdio::piped())
+    .stdin(Stdio::null());
     Ok(cmd.spawn()?)
 }
 
-fn wait_ready(child: &mut std::process::Child) -> Result<std::io::Lines<std::io::BufReader<std::process::ChildStdout>>> {
-    let out = child.stdout.take().ok_or_else(|| anyhow!("peer has no stdout"))?;
+fn wait_ready(
+    child: &mut std::process::Child,
+) -> Result<std::io::Lines<std::io::BufReader<std::process::ChildStdout>>> {
+    let out = child
+        .stdout
+        .take()
+        .ok_or_else(|| anyhow!("peer has no stdout"))?;
     let mut lines = std::io::BufReader::new(out).lines();
     match lines.next() {
         Some(Ok(l)) if l == "ready" => Ok(lines),
@@ -183,7 +229,11 @@ fn wait_ready(child: &mut std::process::Child) -> Result<std::io::Lines<std::io:
     }
 }
 
-fn ping_pong<T: Message + Blob>(path: Path, payload: usize, round_trips: u64) -> Result<(u64, u64)> {
+fn ping_pong<T: Message + Blob>(
+    path: Path,
+    payload: usize,
+    round_trips: u64,
+) -> Result<(u64, u64)> {
     let domain = ambit_runtime::launcher::fresh_domain();
     let mut child = spawn_peer(path, Mode::Echo, payload, &domain, round_trips)?;
     let _lines = wait_ready(&mut child)?;
@@ -225,12 +275,17 @@ fn throughput<T: Message + Blob>(path: Path, messages: u64) -> Result<(f64, u64)
     for i in 1..=messages {
         ends.send(i, T::CAPACITY)?;
     }
-    let line = lines.next().ok_or_else(|| anyhow!("sink printed no result"))??;
+    let line = lines
+        .next()
+        .ok_or_else(|| anyhow!("sink printed no result"))??;
     let _ = child.wait();
     let v: serde_json::Value = serde_json::from_str(&line)?;
     let rate = v["msgs_per_s"].as_f64().unwrap_or(0.0);
     let received = v["received"].as_u64().unwrap_or(0);
-    Ok((rate, messages - received.min(messages) + v["gaps"].as_u64().unwrap_or(0)))
+    Ok((
+        rate,
+        messages - received.min(messages) + v["gaps"].as_u64().unwrap_or(0),
+    ))
 }
 
 pub fn run(a: BusArgs) -> Result<ExitCode> {
@@ -238,12 +293,24 @@ pub fn run(a: BusArgs) -> Result<ExitCode> {
     for payload in [64usize, 1024, 4096] {
         let rt = a.round_trips;
         let (pp_a, pp_r) = match payload {
-            64 => (ping_pong::<Blob64>(Path::Ambit, payload, rt)?, ping_pong::<Blob64>(Path::Raw, payload, rt)?),
-            1024 => (ping_pong::<Blob1K>(Path::Ambit, payload, rt)?, ping_pong::<Blob1K>(Path::Raw, payload, rt)?),
-            _ => (ping_pong::<Blob4K>(Path::Ambit, payload, rt)?, ping_pong::<Blob4K>(Path::Raw, payload, rt)?),
+            64 => (
+                ping_pong::<Blob64>(Path::Ambit, payload, rt)?,
+                ping_pong::<Blob64>(Path::Raw, payload, rt)?,
+            ),
+            1024 => (
+                ping_pong::<Blob1K>(Path::Ambit, payload, rt)?,
+                ping_pong::<Blob1K>(Path::Raw, payload, rt)?,
+            ),
+            _ => (
+                ping_pong::<Blob4K>(Path::Ambit, payload, rt)?,
+                ping_pong::<Blob4K>(Path::Raw, payload, rt)?,
+            ),
         };
         if !a.json {
-            eprintln!("{payload} B: ambit p50 {} ns p99 {} ns | raw p50 {} ns p99 {} ns", pp_a.0, pp_a.1, pp_r.0, pp_r.1);
+            eprintln!(
+                "{payload} B: ambit p50 {} ns p99 {} ns | raw p50 {} ns p99 {} ns",
+                pp_a.0, pp_a.1, pp_r.0, pp_r.1
+            );
         }
         results.push(json!({
             "payload_bytes": payload,
@@ -272,7 +339,11 @@ pub fn run(a: BusArgs) -> Result<ExitCode> {
 
 fn peer_typed<T: Message + Blob>(a: &PeerArgs) -> Result<()> {
     let block = a.mode == Mode::Sink;
-    let (tx, rx) = if block { ("unused", "stream") } else { ("pong", "ping") };
+    let (tx, rx) = if block {
+        ("unused", "stream")
+    } else {
+        ("pong", "ping")
+    };
     let mut ends = Ends::<T>::new(a.path, &a.domain, "peer", tx, rx, block)?;
     println!("ready");
     let (mut last_seq, mut gaps) = (0, 0);
@@ -307,7 +378,10 @@ fn peer_typed<T: Message + Blob>(a: &PeerArgs) -> Result<()> {
             let dt = first.map(|f| f.elapsed().as_secs_f64()).unwrap_or(1.0);
             // The first sample starts the clock: rate over the remaining intervals.
             let rate = received.saturating_sub(1) as f64 / dt.max(1e-9);
-            println!("{}", json!({"received": received, "gaps": gaps, "msgs_per_s": rate}));
+            println!(
+                "{}",
+                json!({"received": received, "gaps": gaps, "msgs_per_s": rate})
+            );
             Ok(())
         }
     }

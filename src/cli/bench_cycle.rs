@@ -76,7 +76,10 @@ fn ambit(period_ns: u64, duration_ns: u64) -> Result<(Quantiles, u64)> {
     let checked = Manifest::parse("<bench cycle>", &text)
         .and_then(|m| m.check(&ambit_actors::registry()))
         .map_err(|d| anyhow!("{d}"))?;
-    let opts = RunOptions { duration_ns: Some(duration_ns), ..Default::default() };
+    let opts = RunOptions {
+        duration_ns: Some(duration_ns),
+        ..Default::default()
+    };
     let exe = std::env::current_exe()?;
     let r = launcher::run(&checked, &ambit_actors::registry(), &opts, &exe)?;
     let a = &r.actors[0];
@@ -97,7 +100,10 @@ pub fn run(a: CycleArgs) -> Result<ExitCode> {
             let (am, misses) = ambit(period_ns, duration_ns)?;
             let b = bare(period_ns, duration_ns, 200_000);
             if !a.json {
-                eprintln!("period {period_ns} ns load {load}: ambit p99 {} ns max {} ns misses {misses} | bare p99 {} ns max {} ns", am.p99, am.max, b.p99, b.max);
+                eprintln!(
+                    "period {period_ns} ns load {load}: ambit p99 {} ns max {} ns misses {misses} | bare p99 {} ns max {} ns",
+                    am.p99, am.max, b.p99, b.max
+                );
             }
             results.push(json!({
                 "period_ns": period_ns,
@@ -108,6 +114,9 @@ pub fn run(a: CycleArgs) -> Result<ExitCode> {
             }));
         }
     }
-    println!("{}", serde_json::to_string_pretty(&json!({ "results": results }))?);
+    println!(
+        "{}",
+        serde_json::to_string_pretty(&json!({ "results": results }))?
+    );
     Ok(ExitCode::SUCCESS)
 }

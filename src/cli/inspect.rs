@@ -53,35 +53,73 @@ pub fn topics(a: TopicsArgs) -> Result<ExitCode> {
     if a.json {
         println!("{}", serde_json::to_string_pretty(&list)?);
     } else if list.is_empty() {
-        println!("no live Ambit topics{}", a.domain.map(|d| format!(" in domain `{d}`")).unwrap_or_default());
+        println!(
+            "no live Ambit topics{}",
+            a.domain
+                .map(|d| format!(" in domain `{d}`"))
+                .unwrap_or_default()
+        );
     } else {
-        println!("{:<28} {:<32} {:<26} {:>6} {:>5}", "DOMAIN", "TOPIC", "TYPE", "BYTES", "NODES");
+        println!(
+            "{:<28} {:<32} {:<26} {:>6} {:>5}",
+            "DOMAIN", "TOPIC", "TYPE", "BYTES", "NODES"
+        );
         for t in list {
-            println!("{:<28} {:<32} {:<26} {:>6} {:>5}", t.domain, t.topic, t.type_name, t.size, t.nodes);
+            println!(
+                "{:<28} {:<32} {:<26} {:>6} {:>5}",
+                t.domain, t.topic, t.type_name, t.size, t.nodes
+            );
         }
     }
     Ok(ExitCode::SUCCESS)
 }
 
 fn find(topic: &str, domain: Option<&str>) -> Result<LiveTopic> {
-    let mut hits: Vec<_> = live_topics(domain).map_err(|e| anyhow!(e))?.into_iter().filter(|t| t.topic == topic).collect();
+    let mut hits: Vec<_> = live_topics(domain)
+        .map_err(|e| anyhow!(e))?
+        .into_iter()
+        .filter(|t| t.topic == topic)
+        .collect();
     match hits.len() {
-        0 => bail!("no live topic `{topic}`{} (hint: `ambit topics` lists live topics)", domain.map(|d| format!(" in domain `{d}`")).unwrap_or_default()),
+        0 => bail!(
+            "no live topic `{topic}`{} (hint: `ambit topics` lists live topics)",
+            domain
+                .map(|d| format!(" in domain `{d}`"))
+                .unwrap_or_default()
+        ),
         1 => Ok(hits.remove(0)),
         _ => bail!(
             "topic `{topic}` is live in several domains: {} (hint: pass --domain)",
-            hits.iter().map(|t| t.domain.as_str()).collect::<Vec<_>>().join(", ")
+            hits.iter()
+                .map(|t| t.domain.as_str())
+                .collect::<Vec<_>>()
+                .join(", ")
         ),
     }
 }
 
 /// Subscribes with the concrete type registered under `type_name` and hands every
 /// sample to `f` as JSON.
-fn with_typed(live: &LiveTopic, mut f: impl FnMut(serde_json::Value) -> bool, idle: Duration) -> Result<()> {
-    fn go<T: Message>(live: &LiveTopic, f: &mut dyn FnMut(serde_json::Value) -> bool, idle: Duration) -> Result<()> {
-        let bus = Bus::new(&live.domain, &format!("tool{}", std::process::id())).map_err(|e| anyhow!(e))?;
-        let counters = Rc::new(TopicCounters { topic: live.topic.clone(), type_name: T::TYPE_NAME, ..Default::default() });
-        let mut sub = bus.join::<T>(&live.topic, counters).map_err(|e| anyhow!(e))?;
+fn with_typed(
+    live: &LiveTopic,
+    mut f: impl FnMut(serde_json::Value) -> bool,
+    idle: Duration,
+) -> Result<()> {
+    fn go<T: Message>(
+        live: &LiveTopic,
+        f: &mut dyn FnMut(serde_json::Value) -> bool,
+        idle: Duration,
+    ) -> Result<()> {
+        let bus = Bus::new(&live.domain, &format!("tool{}", std::process::id()))
+            .map_err(|e| anyhow!(e))?;
+        let counters = Rc::new(TopicCounters {
+            topic: live.topic.clone(),
+            type_name: T::TYPE_NAME,
+            ..Default::default()
+        });
+        let mut sub = bus
+            .join::<T>(&live.topic, counters)
+            .map_err(|e| anyhow!(e))?;
         signals::install();
         let mut last = Instant::now();
         loop {
@@ -97,7 +135,11 @@ fn with_typed(live: &LiveTopic, mut f: impl FnMut(serde_json::Value) -> bool, id
             if n > 0 {
                 last = Instant::now();
             } else if last.elapsed() > idle {
-                bail!("no sample on `{}` for {:.1} s", live.topic, idle.as_secs_f64());
+                bail!(
+                    "no sample on `{}` for {:.1} s",
+                    live.topic,
+                    idle.as_secs_f64()
+                );
             }
             std::thread::sleep(Duration::from_micros(500));
         }
@@ -110,7 +152,11 @@ fn with_typed(live: &LiveTopic, mut f: impl FnMut(serde_json::Value) -> bool, id
         };
     }
     ambit_schemas::for_each_message_type!(dispatch);
-    bail!("topic `{}` carries `{}`, a type this build of ambit does not know", live.topic, live.type_name)
+    bail!(
+        "topic `{}` carries `{}`, a type this build of ambit does not know",
+        live.topic,
+        live.type_name
+    )
 }
 
 pub fn echo(a: EchoArgs) -> Result<ExitCode> {

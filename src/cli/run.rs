@@ -121,8 +121,14 @@ pub fn run(a: RunArgs) -> Result<ExitCode> {
         .map(parse_duration)
         .transpose()
         .map_err(|e| anyhow!("--duration: {e} (write e.g. 10s or 500ms)"))?;
-    let opts = RunOptions { clock: a.clock.map(Into::into), duration_ns, seed: a.seed, domain: a.domain };
-    let exe = std::env::current_exe().context("cannot find the ambit binary to start child processes")?;
+    let opts = RunOptions {
+        clock: a.clock.map(Into::into),
+        duration_ns,
+        seed: a.seed,
+        domain: a.domain,
+    };
+    let exe =
+        std::env::current_exe().context("cannot find the ambit binary to start child processes")?;
     let wall = std::time::Instant::now();
     let report = launcher::run(&checked, &ambit_actors::registry(), &opts, &exe)?;
     let wall_s = wall.elapsed().as_secs_f64();
@@ -136,15 +142,25 @@ pub fn run(a: RunArgs) -> Result<ExitCode> {
     for act in &report.actors {
         eprintln!(
             "  {:<16} {:<22} ticks {:>7}  misses {:>4}  tick p50 {:>8} ns  jitter p99 {:>8} ns",
-            act.name, act.kind, act.ticks, act.deadline_misses, act.tick_ns.p50, act.start_jitter_ns.p99
+            act.name,
+            act.kind,
+            act.ticks,
+            act.deadline_misses,
+            act.tick_ns.p50,
+            act.start_jitter_ns.p99
         );
     }
     if let Some(path) = a.report {
         let json = serde_json::to_string_pretty(&report)?;
-        std::fs::write(&path, json).with_context(|| format!("cannot write the report to {}", path.display()))?;
+        std::fs::write(&path, json)
+            .with_context(|| format!("cannot write the report to {}", path.display()))?;
     }
     let failed = report.processes.iter().any(|p| p.failure.is_some());
-    Ok(if failed { ExitCode::FAILURE } else { ExitCode::SUCCESS })
+    Ok(if failed {
+        ExitCode::FAILURE
+    } else {
+        ExitCode::SUCCESS
+    })
 }
 
 pub fn child(a: ChildArgs) -> Result<ExitCode> {
@@ -157,6 +173,12 @@ pub fn child(a: ChildArgs) -> Result<ExitCode> {
         who: a.process.clone(),
         start_ns: a.start_ns,
     };
-    launcher::run_child(&checked, &ambit_actors::registry(), &a.process, opts, &a.report_out)?;
+    launcher::run_child(
+        &checked,
+        &ambit_actors::registry(),
+        &a.process,
+        opts,
+        &a.report_out,
+    )?;
     Ok(ExitCode::SUCCESS)
 }

@@ -7,9 +7,15 @@ use ambit_schemas::{Blob, Blob1K, Blob4K, Blob64, Blob256};
 pub const SIZES: [usize; 4] = [64, 256, 1024, 4096];
 
 fn size_class(payload_bytes: usize) -> Result<usize, ActorError> {
-    SIZES.iter().copied().find(|&s| payload_bytes <= s).ok_or_else(|| {
-        ActorError::Config(format!("payload_bytes = {payload_bytes} exceeds the largest blob (4096): use 1..=4096"))
-    })
+    SIZES
+        .iter()
+        .copied()
+        .find(|&s| payload_bytes <= s)
+        .ok_or_else(|| {
+            ActorError::Config(format!(
+                "payload_bytes = {payload_bytes} exceeds the largest blob (4096): use 1..=4096"
+            ))
+        })
 }
 
 /// A publisher of the smallest blob type that holds `payload_bytes`.
@@ -49,7 +55,11 @@ impl BlobPub {
 
     /// Publishes `len` bytes written by `fill` in place.
     pub fn publish(&mut self, len: usize, fill: impl FnOnce(&mut [u8])) -> Result<(), ActorError> {
-        fn go<B: Blob>(p: &mut Pub<B>, len: usize, fill: impl FnOnce(&mut [u8])) -> Result<(), ActorError> {
+        fn go<B: Blob>(
+            p: &mut Pub<B>,
+            len: usize,
+            fill: impl FnOnce(&mut [u8]),
+        ) -> Result<(), ActorError> {
             p.publish_with(|m| fill(m.fill(len)))
         }
         match self {
@@ -73,8 +83,14 @@ impl BlobSub {
     }
 
     /// Calls `f(header, bytes)` for every sample that arrived, oldest first.
-    pub fn drain(&mut self, mut f: impl FnMut(&ambit_schemas::Header, &[u8])) -> Result<usize, ActorError> {
-        fn go<B: Blob>(s: &mut Sub<B>, f: &mut impl FnMut(&ambit_schemas::Header, &[u8])) -> Result<usize, ActorError> {
+    pub fn drain(
+        &mut self,
+        mut f: impl FnMut(&ambit_schemas::Header, &[u8]),
+    ) -> Result<usize, ActorError> {
+        fn go<B: Blob>(
+            s: &mut Sub<B>,
+            f: &mut impl FnMut(&ambit_schemas::Header, &[u8]),
+        ) -> Result<usize, ActorError> {
             s.drain(|m| f(m.header(), m.bytes()))
         }
         match self {
@@ -102,5 +118,9 @@ pub fn check_pattern(buf: &[u8]) -> Option<u64> {
         return None;
     }
     let origin = u64::from_le_bytes(buf[..8].try_into().ok()?);
-    buf.iter().enumerate().skip(8).all(|(i, b)| *b == (origin as usize).wrapping_add(i) as u8).then_some(origin)
+    buf.iter()
+        .enumerate()
+        .skip(8)
+        .all(|(i, b)| *b == (origin as usize).wrapping_add(i) as u8)
+        .then_some(origin)
 }

@@ -39,19 +39,31 @@ impl Actor for Counter {
 
     fn new(c: CounterConfig, ports: &mut Ports) -> Result<Self, ActorError> {
         if c.payload_bytes < 8 {
-            return Err(ActorError::Config(format!("payload_bytes = {} is below 8: the origin sequence needs 8 bytes", c.payload_bytes)));
+            return Err(ActorError::Config(format!(
+                "payload_bytes = {} is below 8: the origin sequence needs 8 bytes",
+                c.payload_bytes
+            )));
         }
         if c.burst == 0 || c.burst > 10_000 {
-            return Err(ActorError::Config(format!("burst = {} must be in 1..=10000", c.burst)));
+            return Err(ActorError::Config(format!(
+                "burst = {} must be in 1..=10000",
+                c.burst
+            )));
         }
-        Ok(Self { out: BlobPub::new(ports, "out", c.payload_bytes)?, len: c.payload_bytes, burst: c.burst, origin: 0 })
+        Ok(Self {
+            out: BlobPub::new(ports, "out", c.payload_bytes)?,
+            len: c.payload_bytes,
+            burst: c.burst,
+            origin: 0,
+        })
     }
 
     fn tick(&mut self, _ctx: &mut Context) -> Result<(), ActorError> {
         for _ in 0..self.burst {
             self.origin += 1;
             let origin = self.origin;
-            self.out.publish(self.len, |buf| write_pattern(buf, origin))?;
+            self.out
+                .publish(self.len, |buf| write_pattern(buf, origin))?;
         }
         Ok(())
     }

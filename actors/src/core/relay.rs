@@ -30,7 +30,10 @@ impl Actor for Relay {
     type Config = RelayConfig;
 
     fn new(c: RelayConfig, ports: &mut Ports) -> Result<Self, ActorError> {
-        Ok(Self { input: BlobSub::new(ports, "in", c.payload_bytes)?, out: BlobPub::new(ports, "out", c.payload_bytes)? })
+        Ok(Self {
+            input: BlobSub::new(ports, "in", c.payload_bytes)?,
+            out: BlobPub::new(ports, "out", c.payload_bytes)?,
+        })
     }
 
     fn tick(&mut self, _ctx: &mut Context) -> Result<(), ActorError> {

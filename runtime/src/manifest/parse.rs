@@ -90,7 +90,7 @@ pub fn parse_duration(s: &str) -> Result<u64, String> {
         u => return Err(format!("`{s}` has unknown unit `{u}`")),
     };
     let ns = value * scale;
-    if !ns.is_finite() || ns < 0.0 || ns > 1e18 {
+    if !ns.is_finite() || !(0.0..=1e18).contains(&ns) {
         return Err(format!("`{s}` is out of range"));
     }
     Ok(ns.round() as u64)
@@ -172,14 +172,14 @@ pub(super) fn parse(file: &str, text: &str) -> Result<Manifest, Vec<Diagnostic>>
             ));
         }
     }
-    if let Some(p) = &rt.fifo_priority {
-        if !(1..=99).contains(p.get_ref()) {
-            diags.push(map.at(
-                Some(p.span()),
-                format!("fifo_priority {} is out of range", p.get_ref()),
-                "SCHED_FIFO priorities are 1..=99",
-            ));
-        }
+    if let Some(p) = &rt.fifo_priority
+        && !(1..=99).contains(p.get_ref())
+    {
+        diags.push(map.at(
+            Some(p.span()),
+            format!("fifo_priority {} is out of range", p.get_ref()),
+            "SCHED_FIFO priorities are 1..=99",
+        ));
     }
     let runtime = RuntimeSpec {
         cycle_ns,
@@ -395,9 +395,9 @@ fn fmt_hz(hz: f64) -> String {
 }
 
 pub(crate) fn fmt_ns(ns: u64) -> String {
-    if ns % 1_000_000 == 0 {
+    if ns.is_multiple_of(1_000_000) {
         format!("{} ms", ns / 1_000_000)
-    } else if ns % 1_000 == 0 {
+    } else if ns.is_multiple_of(1_000) {
         format!("{} us", ns / 1_000)
     } else {
         format!("{ns} ns")

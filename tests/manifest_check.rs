@@ -1,0 +1,281 @@
+//! `ambit check`: every kind of bad manifest is refused at its file:line:column with a
+//! hint that says how to fix it.
+
+use ambit_runtime::{Diagnostic, Manifest};
+
+fn diags(text: &str) -> Vec<Diagnostic> {
+    match Manifest::parse("bad.toml", text).and_then(|m| m.check(&ambit_actors::registry())) {
+        Ok(_) => panic!("manifest was accepted:\n{text}"),
+        Err(d) => d.0,
+    }
+}
+
+/// Asserts the first diagnostic is at `line:col`, its message contains `msg` and its hint `hint`.
+fn expect(text: &str, line: usize, col: usize, msg: &str, hint: &str) {
+    let d = diags(text);
+    let first = &d[0];
+    assert_eq!(
+        (first.line, first.column),
+        (line, col),
+        "wrong place for: {first}"
+    );
+    assert!(
+        first.message.contains(msg),
+        "message `{}` lacks `{msg}`",
+        first.message
+    );
+    assert!(
+        first.hint.contains(hint),
+        "hint `{}` lacks `{hint}`",
+        first.hint
+    );
+    assert_eq!(first.file, "bad.toml");
+    assert!(
+        first
+            .to_string()
+            .starts_with(&format!("bad.toml:{line}:{col}: error: "))
+    );
+}
+
+const RT: &str = "[runtime]\ncycle = \"20ms\"\n";
+
+#[test]
+fn toml_syntax_error_points_at_the_break() {
+    expect(
+        &format!("{RT}[[actor]]\nname = \"a\nkind = \"core.counter\"\n"),
+        4,
+        10,
+        "invalid basic string",
+        "TOML syntax",
+    );
+}
+
+#[test]
+fn unknown_field_in_actor() {
+    let d = diags(&format!(
+        "{RT}[[actor]]\nname = \"a\"\nkind = \"core.counter\"\nrate_hz = 50\nrat_hz = 50\n"
+    ));
+    assert_eq!(d[0].line, 7);
+    assert!(d[0].message.contains("unknown field `rat_hz`"), "{}", d[0]);
+    assert!(d[0].hint.contains("remove the field"));
+}
+
+#[test]
+fn unknown_field_in_runtime() {
+    let d = diags(
+        "[runtime]\ncycle = \"20ms\"\nclok = \"sim\"\n[[actor]]\nname = \"a\"\nkind = \"core.counter\"\nrate_hz = 50\n",
+    );
+    assert_eq!(d[0].line, 3, "{}", d[0]);
+    assert!(d[0].message.contains("unknown field `clok`"));
+}
+
+#[test]
+fn missing_runtime_table() {
+    expect(
+        "[[actor]]\nname = \"a\"\nkind = \"core.counter\"\nrate_hz = 50\n",
+        1,
+        1,
+        "missing [runtime]",
+        "cycle = \"20ms\"",
+    );
+}
+
+#[test]
+fn bad_duration_unit() {
+    expect(
+        "[runtime]\ncycle = \"20 parsecs\"\n[[actor]]\nname = \"a\"\nkind = \"core.counter\"\nrate_hz = 50\n",
+        2,
+        9,
+        "unknown unit",
+        "\"20ms\"",
+    );
+}
+
+#[test]
+fn unknown_clock() {
+    expect(
+        "[runtime]\ncycle = \"20ms\"\nclock = \"wall\"\n[[actor]]\nname = \"a\"\nkind = \"core.counter\"\nrate_hz = 50\n",
+        3,
+        9,
+        "unknown clock `wall`",
+        "\"sim\"",
+    );
+}
+
+#[test]
+fn unknown_kind_suggests_the_closest() {
+    expect(
+        &format!("{RT}[[actor]]\nname = \"a\"\nkind = \"core.countr\"\nrate_hz = 50\n"),
+        5,
+        8,
+        "unknown actor kind `core.countr`",
+        "did you mean `core.counter`",
+    );
+}
+
+#[test]
+fn rate_that_does_not_divide_the_cycle() {
+    expect(
+        &format!("{RT}[[actor]]\nname = \"a\"\nkind = \"core.counter\"\nrate_hz = 30\n"),
+        6,
+        11,
+        "rate_hz = 30 does not divide into the 20 ms cycle",
+        "cycle = \"100ms\"",
+    );
+}
+
+#[test]
+fn slower_rates_that_fit_are_accepted() {
+    let text = "[runtime]\ncycle = \"100ms\"\n[[actor]]\nname = \"k\"\nkind = \"core.counter\"\nrate_hz = 30\n[[actor]]\nname = \"c\"\nkind = \"core.counter\"\nrate_hz = 2\npublish = { out = \"x\" }\n";
+    let m = Manifest::parse("ok.toml", text).unwrap();
+    assert_eq!(
+        (m.actors[0].ticks_per_cycle, m.actors[0].every_cycles),
+        (3, 1)
+    );
+    assert_eq!(
+        (m.actors[1].ticks_per_cycle, m.actors[1].every_cycles),
+        (1, 5)
+    );
+}
+
+#[test]
+fn unknown_config_field_is_located_inside_config() {
+    let d = diags(&format!(
+        "{RT}[[actor]]\nname = \"a\"\nkind = \"core.counter\"\nrate_hz = 50\nconfig = {{ payload_bytes = 64, brust = 2 }}\n"
+    ));
+    assert_eq!((d[0].line, d[0].column), (7, 32), "{}", d[0]);
+    assert!(d[0].message.contains("unknown field `brust`"), "{}", d[0]);
+    assert!(
+        d[0].message.contains("burst"),
+        "serde lists the expected fields: {}",
+        d[0]
+    );
+}
+
+#[test]
+fn invalid_config_value_names_the_range() {
+    let d = diags(&format!(
+        "{RT}[[actor]]\nname = \"a\"\nkind = \"core.counter\"\nrate_hz = 50\nconfig = {{ payload_bytes = 9000 }}\n"
+    ));
+    assert_eq!(d[0].line, 7);
+    assert!(d[0].message.contains("payload_bytes = 9000"), "{}", d[0]);
+}
+
+#[test]
+fn topic_type_mismatch_is_refused() {
+    let text = format!(
+        "{RT}[[actor]]\nname = \"src\"\nkind = \"core.counter\"\nrate_hz = 50\npublish = {{ out = \"t\" }}\nconfig = {{ payload_bytes = 64 }}\n\
+         [[actor]]\nname = \"dst\"\nkind = \"core.checker\"\nrate_hz = 50\nsubscribe = {{ in = \"t\" }}\nconfig = {{ payload_bytes = 1024 }}\n"
+    );
+    let d = diags(&text);
+    assert_eq!(d[0].line, 13, "{}", d[0]);
+    assert!(d[0].message.contains("topic `t` is published as ambit::Blob64 by actor `src` but subscribed as ambit::Blob1K by actor `dst`"), "{}", d[0]);
+    assert!(d[0].hint.contains("one type"));
+}
+
+#[test]
+fn two_publishers_where_one_is_allowed() {
+    let text = format!(
+        "{RT}[[actor]]\nname = \"a\"\nkind = \"core.counter\"\nrate_hz = 50\npublish = {{ out = \"t\" }}\n\
+         [[actor]]\nname = \"b\"\nkind = \"core.counter\"\nrate_hz = 50\npublish = {{ out = \"t\" }}\n"
+    );
+    let d = diags(&text);
+    assert_eq!(d[0].line, 12, "{}", d[0]);
+    assert!(d[0].message.contains("2 publishers but allows 1"));
+    assert!(d[0].hint.contains("max_publishers = 2"));
+    // ... and the hint works.
+    let fixed = format!("{text}[[topic]]\nname = \"t\"\nmax_publishers = 2\n");
+    Manifest::parse("ok.toml", &fixed)
+        .unwrap()
+        .check(&ambit_actors::registry())
+        .unwrap();
+}
+
+#[test]
+fn port_that_the_kind_does_not_have() {
+    expect(
+        &format!(
+            "{RT}[[actor]]\nname = \"a\"\nkind = \"core.counter\"\nrate_hz = 50\npublish = {{ output = \"t\" }}\n"
+        ),
+        7,
+        22,
+        "has no publish port `output`",
+        "its publish ports are: out",
+    );
+}
+
+#[test]
+fn cycle_in_the_graph_and_its_fix() {
+    let text = format!(
+        "{RT}[[actor]]\nname = \"r1\"\nkind = \"core.relay\"\nrate_hz = 50\nsubscribe = {{ in = \"b\" }}\npublish = {{ out = \"a\" }}\n\
+         [[actor]]\nname = \"r2\"\nkind = \"core.relay\"\nrate_hz = 50\nsubscribe = {{ in = \"a\" }}\npublish = {{ out = \"b\" }}\n"
+    );
+    let d = diags(&text);
+    assert_eq!(d[0].line, 3, "{}", d[0]);
+    assert!(
+        d[0].message
+            .contains("cycle in the actor graph: r1 -[a]-> r2 -[b]-> r1"),
+        "{}",
+        d[0]
+    );
+    assert!(d[0].hint.contains("feedback = true"), "{}", d[0]);
+    let fixed = text.replace(
+        "subscribe = { in = \"b\" }",
+        "subscribe = { in = { topic = \"b\", feedback = true } }",
+    );
+    let c = Manifest::parse("ok.toml", &fixed)
+        .unwrap()
+        .check(&ambit_actors::registry())
+        .unwrap();
+    assert_eq!(c.order, vec![0, 1]);
+}
+
+#[test]
+fn duplicate_actor_names() {
+    expect(
+        &format!(
+            "{RT}[[actor]]\nname = \"a\"\nkind = \"core.counter\"\nrate_hz = 50\n[[actor]]\nname = \"a\"\nkind = \"core.counter\"\nrate_hz = 50\n"
+        ),
+        8,
+        8,
+        "used twice",
+        "unique name",
+    );
+}
+
+#[test]
+fn all_problems_are_reported_not_just_the_first() {
+    let text = format!(
+        "{RT}[[actor]]\nname = \"a\"\nkind = \"nope.x\"\nrate_hz = 50\n[[actor]]\nname = \"b\"\nkind = \"core.relay\"\nrate_hz = 50\nconfig = {{ payload_bytes = 0, x = 1 }}\n"
+    );
+    let d = diags(&text);
+    assert_eq!(d.len(), 2, "{d:?}");
+    assert!(d[0].message.contains("nope.x"));
+    assert!(d[1].message.contains("unknown field `x`"));
+}
+
+#[test]
+fn topological_order_ignores_manifest_order() {
+    let text = format!(
+        "{RT}[[actor]]\nname = \"sink\"\nkind = \"core.checker\"\nrate_hz = 50\nsubscribe = {{ in = \"b\" }}\n\
+         [[actor]]\nname = \"mid\"\nkind = \"core.relay\"\nrate_hz = 50\nsubscribe = {{ in = \"a\" }}\npublish = {{ out = \"b\" }}\n\
+         [[actor]]\nname = \"src\"\nkind = \"core.counter\"\nrate_hz = 50\npublish = {{ out = \"a\" }}\n"
+    );
+    let c = Manifest::parse("ok.toml", &text)
+        .unwrap()
+        .check(&ambit_actors::registry())
+        .unwrap();
+    assert_eq!(c.order, vec![2, 1, 0]);
+}
+
+#[test]
+fn shipped_manifests_pass() {
+    for entry in std::fs::read_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/manifests")).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "toml") {
+            Manifest::load(&path)
+                .and_then(|m| m.check(&ambit_actors::registry()))
+                .unwrap_or_else(|d| panic!("{d}"));
+        }
+    }
+}

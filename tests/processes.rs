@@ -1,0 +1,287 @@
+//! Runs across processes through the real binary: cross-process delivery, refusal of a
+//! mismatched type on a live bus, clean stop on SIGTERM, and a clean start after kill -9.
+
+use std::os::unix::process::CommandExt;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+use ambit_runtime::bus::live_topics;
+
+const AMBIT: &str = env!("CARGO_BIN_EXE_ambit");
+
+fn manifest(dir: &Path, duration: &str) -> PathBuf {
+    let text = format!(
+        "[runtime]\ncycle = \"20ms\"\nduration = \"{duration}\"\n\
+         [[actor]]\nname = \"src\"\nkind = \"core.counter\"\nrate_hz = 50\npublish = {{ out = \"demo/a\" }}\nconfig = {{ payload_bytes = 1024 }}\n\
+         [[actor]]\nname = \"fwd\"\nkind = \"core.relay\"\nrate_hz = 50\nprocess = \"edge\"\nsubscribe = {{ in = \"demo/a\" }}\npublish = {{ out = \"demo/b\" }}\nconfig = {{ payload_bytes = 1024 }}\n\
+         [[actor]]\nname = \"sink\"\nkind = \"core.checker\"\nrate_hz = 50\nsubscribe = {{ in = \"demo/b\" }}\nconfig = {{ payload_bytes = 1024 }}\n"
+    );
+    let p = dir.join("m.toml");
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+fn domain(tag: &str) -> String {
+    format!("test{tag}{}", std::process::id())
+}
+
+fn wait_for_topics(domain: &str, n: usize) {
+    let t0 = Instant::now();
+    while live_topics(Some(domain)).unwrap().len() < n {
+        assert!(
+            t0.elapsed() < Duration::from_secs(20),
+            "topics of {domain} never appeared"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+#[test]
+fn chain_across_two_processes_delivers_everything() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = manifest(dir.path(), "1s");
+    let report = dir.path().join("r.json");
+    let d = domain("x");
+    let out = Command::new(AMBIT)
+        .args([
+            "run",
+            m.to_str().unwrap(),
+            "--domain",
+            &d,
+            "--report",
+            report.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    assert_eq!(r["processes"].as_array().unwrap().len(), 2);
+    let sink = &r["results"]["sink"];
+    // The relay in the other process reads demo/a one cycle after it joins: allow a few.
+    assert!(sink["received"].as_u64().unwrap() >= 40, "{sink}");
+    assert_eq!(sink["corrupt"], 0);
+    assert_eq!(sink["out_of_order"], 0);
+    assert_eq!(sink["lost"], 0);
+    let fwd = r["actors"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|a| a["name"] == "fwd")
+        .unwrap();
+    assert_eq!(fwd["process"], "edge");
+    assert!(fwd["ticks"].as_u64().unwrap() >= 45);
+    // Clean stop: no service of the domain is left behind.
+    assert!(live_topics(Some(&d)).unwrap().is_empty());
+}
+
+#[test]
+fn check_refuses_a_type_mismatch_with_exit_code_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("bad.toml");
+    std::fs::write(
+        &p,
+        "[runtime]\ncycle = \"20ms\"\n[[actor]]\nname = \"a\"\nkind = \"core.counter\"\nrate_hz = 50\npublish = { out = \"t\" }\n\
+         [[actor]]\nname = \"b\"\nkind = \"core.checker\"\nrate_hz = 50\nsubscribe = { in = \"t\" }\nconfig = { payload_bytes = 4096 }\n",
+    )
+    .unwrap();
+    let out = Command::new(AMBIT)
+        .args(["check", p.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("bad.toml:12:"), "{err}");
+    assert!(err.contains("published as ambit::Blob64"), "{err}");
+    let run = Command::new(AMBIT)
+        .args(["run", p.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert_eq!(run.status.code(), Some(2), "run refuses what check refuses");
+}
+
+#[test]
+fn a_live_topic_of_another_type_is_refused_at_run_time() {
+    // Another participant already owns demo/a with a different payload type.
+    let d = domain("m");
+    let bus = ambit_runtime::Bus::new(&d, "intruder").unwrap();
+    let counters = std::rc::Rc::new(ambit_runtime::metrics::TopicCounters::default());
+    let _p = bus
+        .publisher::<ambit_schemas::Blob64>(
+            "demo/a",
+            &Default::default(),
+            Default::default(),
+            counters,
+        )
+        .unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let m = manifest(dir.path(), "1s");
+    let out = Command::new(AMBIT)
+        .args(["run", m.to_str().unwrap(), "--domain", &d])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("another payload type than ambit::Blob1K"),
+        "{err}"
+    );
+}
+
+#[test]
+fn sigterm_stops_every_process_and_leaves_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = manifest(dir.path(), "60s");
+    let d = domain("t");
+    let report = dir.path().join("r.json");
+    let mut child = Command::new(AMBIT)
+        .args([
+            "run",
+            m.to_str().unwrap(),
+            "--domain",
+            &d,
+            "--report",
+            report.to_str().unwrap(),
+        ])
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    wait_for_topics(&d, 2);
+    std::thread::sleep(Duration::from_millis(500));
+    // SAFETY (test): signal to our own child.
+    unsafe { libc::kill(child.id() as i32, libc::SIGTERM) };
+    let t0 = Instant::now();
+    let status = loop {
+        if let Some(s) = child.try_wait().unwrap() {
+            break s;
+        }
+        assert!(
+            t0.elapsed() < Duration::from_secs(10),
+            "run did not stop on SIGTERM"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    assert!(status.success(), "{status:?}");
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    assert!(r["results"]["sink"]["received"].as_u64().unwrap() > 0);
+    assert!(
+        live_topics(Some(&d)).unwrap().is_empty(),
+        "{:?}",
+        live_topics(Some(&d))
+    );
+}
+
+#[test]
+fn a_run_after_kill_9_starts_cleanly() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = manifest(dir.path(), "60s");
+    let d = domain("k");
+    let mut child = Command::new(AMBIT)
+        .args(["run", m.to_str().unwrap(), "--domain", &d])
+        .stderr(Stdio::null())
+        .process_group(0)
+        .spawn()
+        .unwrap();
+    wait_for_topics(&d, 2);
+    // SAFETY (test): SIGKILL to the process group we just created (launcher and child).
+    unsafe { libc::kill(-(child.id() as i32), libc::SIGKILL) };
+    let _ = child.wait();
+    std::thread::sleep(Duration::from_millis(200));
+    // kill -9 leaves the dead nodes' services behind (another test's run may already have
+    // cleaned them: every node creation removes dead nodes machine-wide).
+    let m2 = manifest(dir.path(), "1s");
+    let report = dir.path().join("r.json");
+    let out = Command::new(AMBIT)
+        .args([
+            "run",
+            m2.to_str().unwrap(),
+            "--domain",
+            &d,
+            "--report",
+            report.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    assert!(
+        r["results"]["sink"]["received"].as_u64().unwrap() >= 40,
+        "{}",
+        r["results"]
+    );
+    assert!(
+        live_topics(Some(&d)).unwrap().is_empty(),
+        "stale services cleaned: {:?}",
+        live_topics(Some(&d))
+    );
+}
+
+#[test]
+fn echo_and_hz_read_a_live_topic() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = manifest(dir.path(), "30s");
+    let d = domain("e");
+    let mut child = Command::new(AMBIT)
+        .args(["run", m.to_str().unwrap(), "--domain", &d])
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    wait_for_topics(&d, 2);
+    let topics = Command::new(AMBIT)
+        .args(["topics", "--domain", &d, "--json"])
+        .output()
+        .unwrap();
+    let list: serde_json::Value = serde_json::from_slice(&topics.stdout).unwrap();
+    assert!(
+        list.as_array()
+            .unwrap()
+            .iter()
+            .any(|t| t["topic"] == "demo/b" && t["type_name"] == "ambit::Blob1K"),
+        "{list}"
+    );
+    let echo = Command::new(AMBIT)
+        .args(["echo", "demo/a", "--domain", &d, "-n", "3"])
+        .output()
+        .unwrap();
+    assert!(
+        echo.status.success(),
+        "{}",
+        String::from_utf8_lossy(&echo.stderr)
+    );
+    let lines: Vec<serde_json::Value> = String::from_utf8_lossy(&echo.stdout)
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(lines.len(), 3);
+    let seqs: Vec<u64> = lines
+        .iter()
+        .map(|l| l["header"]["seq"].as_u64().unwrap())
+        .collect();
+    assert!(seqs.windows(2).all(|w| w[1] == w[0] + 1), "{seqs:?}");
+    assert_eq!(lines[0]["len"], 1024);
+    let hz = Command::new(AMBIT)
+        .args(["hz", "demo/a", "--domain", &d, "--windows", "2"])
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&hz.stdout);
+    let rates: Vec<f64> = text
+        .lines()
+        .filter_map(|l| l.split(": ").nth(1)?.trim_end_matches(" Hz").parse().ok())
+        .collect();
+    assert_eq!(rates.len(), 2, "{text}");
+    assert!(rates.iter().all(|r| (40.0..=60.0).contains(r)), "{rates:?}");
+    // SAFETY (test): signal to our own child.
+    unsafe { libc::kill(child.id() as i32, libc::SIGTERM) };
+    assert!(child.wait().unwrap().success());
+}
