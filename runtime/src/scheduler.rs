@@ -226,11 +226,11 @@ pub fn run_group(
                 clock::mono_ns()
             };
             last_release = release;
+            let _ = r.stats.start_jitter_ns.record((started - release).max(1));
             if !sim && started > release + r.deadline_ns {
                 r.stats.deadline_misses += 1; // skipped: never start late silently
                 continue;
             }
-            let _ = r.stats.start_jitter_ns.record(started - release);
             now.set(started);
             let spec = &m.actors[r.spec];
             let _span = tracing::trace_span!("tick", actor = spec.name.as_str()).entered();
