@@ -6,7 +6,13 @@
 //! `Σ Qe e_k² + Δx_kᵀ Qx Δx_k + R Δu_k²` (e = p - p_ref) on the augmented incremental
 //! system `x̃ = [e; Δx]`, `Ã = [[1, CA], [0, A]]`, `B̃ = [CB; B]`. Its DARE is solved by
 //! fixed-point iteration to convergence, and the control law is
-//! `u_k = -G_i Σ e_i - G_x x_k - Σ_{j=1..N} G_d(j) p_ref(k+j)`.
+//! `u_k = -G_i Σ e_i - G_x x_k - Σ_{j=1..N} G_d(j) p_ref(k+j) - G_tail p_ref(k+N)`.
+//!
+//! `G_tail = Σ_{j>N} G_d(j) = -(G_x[0] + Σ_{j<=N} G_d(j))` treats the reference as
+//! held at its last sample beyond the window. Kajita's law drops it (assumes N long
+//! enough), but at N = 40 it is ~0.8% of `G_x[0]`, which makes the law depend on where
+//! the origin is: a robot at rest 2 m from it would get a ~5 cm ZMP kick on its first
+//! tick. With the tail the law is exactly translation invariant.
 
 use nalgebra::{Matrix3, Matrix4, RowVector3, Vector3, Vector4};
 
@@ -63,6 +69,7 @@ pub struct PreviewController {
     gi: f64,
     gx: RowVector3<f64>,
     gd: Vec<f64>,
+    gtail: f64,
     dare_iterations: usize,
 }
 
@@ -167,6 +174,7 @@ impl PreviewController {
             gd.push((bt.transpose() * xj)[(0, 0)] / s);
             xj = ac.transpose() * xj;
         }
+        let gtail = -(gx[(0, 0)] + gd.iter().sum::<f64>());
         Ok(Self {
             config,
             a,
@@ -176,6 +184,7 @@ impl PreviewController {
             gi,
             gx: RowVector3::new(gx[(0, 0)], gx[(0, 1)], gx[(0, 2)]),
             gd,
+            gtail,
             dare_iterations: iterations,
         })
     }
@@ -195,6 +204,11 @@ impl PreviewController {
     /// Preview gains G_d(1..=N).
     pub fn gains_preview(&self) -> &[f64] {
         &self.gd
+    }
+    /// Tail gain on the last window sample: Σ_{j>N} G_d(j) (reference held beyond the
+    /// window).
+    pub fn gain_tail(&self) -> f64 {
+        self.gtail
     }
     /// Riccati solution P̃ (row-major 4x4).
     pub fn riccati(&self) -> Matrix4<f64> {
@@ -250,6 +264,7 @@ impl PreviewController {
         for (g, r) in self.gd.iter().zip(&reference[1..]) {
             u -= g * r;
         }
+        u -= self.gtail * reference[n];
         s.x = self.a * s.x + self.b * u;
         Ok(u)
     }
