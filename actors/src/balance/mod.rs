@@ -7,13 +7,31 @@
 //! - [`kinematics`]: [`Kinematics`], forward kinematics, frame and CoM Jacobians.
 //! - [`support`]: [`SupportPolygon`], convex hull of the soles in contact.
 //! - [`nullspace`]: [`NullSpace`], Householder null space used to eliminate the feet.
-//! - [`error`]: [`BalanceError`].
+//! - [`config`]: [`BalanceConfig`] (weights, limits, solver tolerances; serde).
+//! - [`layout`]: [`QpLayout`], the fixed index structure of the reduced QP.
+//! - [`qp`]: [`BalanceQp`], the whole-body QP on clarabel (eq. 12 of the paper).
+//! - [`target`]: [`BalanceTarget`] in, [`BalanceStep`] + [`BalanceStatus`] out.
+//! - [`kkt`]: [`kkt_residuals`], an independent optimality check of a solve.
+//! - [`stance`]: NAO's stand posture, base pose from a sole on the ground.
+//! - [`error`] holds [`BalanceError`].
 
+pub mod config;
 pub mod error;
 pub mod kinematics;
+pub mod kkt;
+pub mod layout;
 pub mod model;
 pub mod nullspace;
+pub mod qp;
+pub mod stance;
 pub mod support;
+pub mod target;
+
+pub use config::{BalanceConfig, ContactConfig, FrameTaskConfig};
+pub use kkt::{KktResiduals, kkt_residuals};
+pub use layout::QpLayout;
+pub use qp::{BalanceQp, pose_error};
+pub use target::{BalanceStatus, BalanceStep, BalanceTarget, FrameTarget};
 
 pub use error::BalanceError;
 pub use kinematics::{BASE_DOF, Kinematics};

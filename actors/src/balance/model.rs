@@ -222,7 +222,7 @@ impl RobotModel {
                             "swap <limit lower/upper>",
                         ));
                     }
-                    if !(j.limit.velocity > 0.0) {
+                    if j.limit.velocity.is_nan() || j.limit.velocity <= 0.0 {
                         return Err(invalid(
                             &format!("name=\"{}\"", j.name),
                             format!("joint `{}` has no positive velocity limit", j.name),

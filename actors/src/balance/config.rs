@@ -1,0 +1,173 @@
+//! `BalanceConfig`: weights, limits and solver settings of the balancer QP (serde/TOML).
+
+use serde::Deserialize;
+
+use super::error::BalanceError;
+use super::support::SoleRect;
+
+/// One sole in contact: the frame that stays fixed and its rectangle (sole frame, m).
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ContactConfig {
+    /// Link name of the sole frame (z up, on the ground), e.g. `l_sole`.
+    pub frame: String,
+    /// Rear edge x, m.
+    pub x_min: f64,
+    /// Toe edge x, m.
+    pub x_max: f64,
+    /// Right edge y, m.
+    pub y_min: f64,
+    /// Left edge y, m.
+    pub y_max: f64,
+}
+
+impl ContactConfig {
+    /// The sole rectangle.
+    pub fn rect(&self) -> SoleRect {
+        SoleRect {
+            x_min: self.x_min,
+            x_max: self.x_max,
+            y_min: self.y_min,
+            y_max: self.y_max,
+        }
+    }
+    fn nao(frame: &str, r: SoleRect) -> Self {
+        Self {
+            frame: frame.into(),
+            x_min: r.x_min,
+            x_max: r.x_max,
+            y_min: r.y_min,
+            y_max: r.y_max,
+        }
+    }
+}
+
+/// An optional Cartesian task on another frame (hands, head).
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct FrameTaskConfig {
+    /// Link name, e.g. `l_gripper` or `gaze`.
+    pub frame: String,
+    /// Weight on the linear velocity error, per (m/s)^2.
+    pub weight_linear: f64,
+    /// Weight on the angular velocity error, per (rad/s)^2.
+    pub weight_angular: f64,
+}
+
+/// Everything that shapes the balancer QP. Defaults are the NAO H25 hula-hoop setup.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct BalanceConfig {
+    /// Control period, s (20 ms in the paper).
+    pub dt_s: f64,
+    /// Joints the balancer does not move (velocity 0), e.g. the hands.
+    pub excluded_joints: Vec<String>,
+    /// Soles in contact (fixed in the world).
+    pub contacts: Vec<ContactConfig>,
+    /// Support polygon shrink for the CoM constraint, m.
+    pub com_margin_m: f64,
+    /// Torso linear task weight, per (m/s)^2.
+    pub torso_weight_linear: f64,
+    /// Torso angular task weight, per (rad/s)^2.
+    pub torso_weight_angular: f64,
+    /// Pose-error feedback gain of Cartesian tasks, 1/s.
+    pub task_gain_per_s: f64,
+    /// Posture regulariser weight, per (rad/s)^2.
+    pub posture_weight: f64,
+    /// Posture pull towards the reference posture, 1/s.
+    pub posture_gain_per_s: f64,
+    /// Damping weight on joint velocities, per (rad/s)^2.
+    pub damping_weight: f64,
+    /// Fraction of each foot's drift corrected per step (0..1).
+    pub foot_correction: f64,
+    /// Fraction of the URDF velocity limit the balancer may use (0..1].
+    pub velocity_fraction: f64,
+    /// Distance kept from joint position limits, rad.
+    pub joint_limit_margin_rad: f64,
+    /// Joint-limit rows enter the QP when their bound is within this speed of the
+    /// joint's last velocity, rad/s (others are checked after the solve).
+    pub limit_screen_rad_s: f64,
+    /// Rows reserved for joint limits that can bind this step.
+    pub limit_slots: usize,
+    /// Optional extra Cartesian tasks (hands, head).
+    pub frame_tasks: Vec<FrameTaskConfig>,
+    /// clarabel gap and feasibility tolerance (absolute and relative).
+    pub tolerance: f64,
+    /// clarabel iteration cap.
+    pub max_iterations: u32,
+}
+
+impl Default for BalanceConfig {
+    fn default() -> Self {
+        Self {
+            dt_s: 0.02,
+            excluded_joints: vec!["LHand".into(), "RHand".into()],
+            contacts: vec![
+                ContactConfig::nao("l_sole", SoleRect::NAO_LEFT),
+                ContactConfig::nao("r_sole", SoleRect::NAO_RIGHT),
+            ],
+            com_margin_m: 0.01,
+            torso_weight_linear: 1.0,
+            torso_weight_angular: 0.1,
+            task_gain_per_s: 25.0,
+            posture_weight: 1e-4,
+            posture_gain_per_s: 1.0,
+            damping_weight: 1e-6,
+            foot_correction: 0.5,
+            velocity_fraction: 0.98,
+            joint_limit_margin_rad: 1e-3,
+            limit_screen_rad_s: 1.0,
+            limit_slots: 6,
+            frame_tasks: Vec::new(),
+            tolerance: 1e-8,
+            max_iterations: 50,
+        }
+    }
+}
+
+impl BalanceConfig {
+    /// Rejects values the QP cannot work with, naming the field and the fix.
+    pub fn validate(&self) -> Result<(), BalanceError> {
+        let bad = |m: &str| Err(BalanceError::Config(m.to_string()));
+        let pos = |v: f64| v.is_finite() && v > 0.0;
+        let nonneg = |v: f64| v.is_finite() && v >= 0.0;
+        if !pos(self.dt_s) {
+            return bad("dt_s must be > 0 s (e.g. 0.02)");
+        }
+        if self.contacts.is_empty() || self.contacts.len() > super::support::MAX_CONTACTS {
+            return bad("contacts: give 1 or 2 soles (e.g. l_sole and r_sole)");
+        }
+        if !nonneg(self.com_margin_m) {
+            return bad("com_margin_m must be >= 0 m");
+        }
+        if !nonneg(self.torso_weight_linear) || !nonneg(self.torso_weight_angular) {
+            return bad("torso weights must be >= 0");
+        }
+        if !nonneg(self.posture_weight) || !pos(self.damping_weight) {
+            return bad(
+                "posture_weight must be >= 0 and damping_weight > 0 (it keeps the QP strictly convex)",
+            );
+        }
+        if !nonneg(self.task_gain_per_s) || !nonneg(self.posture_gain_per_s) {
+            return bad("gains must be >= 0 1/s");
+        }
+        if !(0.0..=1.0).contains(&self.foot_correction) {
+            return bad("foot_correction must be in [0, 1]");
+        }
+        if !(self.velocity_fraction > 0.0 && self.velocity_fraction <= 1.0) {
+            return bad("velocity_fraction must be in (0, 1]");
+        }
+        if !nonneg(self.joint_limit_margin_rad) || !nonneg(self.limit_screen_rad_s) {
+            return bad("joint_limit_margin_rad and limit_screen_rad_s must be >= 0");
+        }
+        if !pos(self.tolerance) || self.max_iterations == 0 {
+            return bad("tolerance must be > 0 and max_iterations >= 1");
+        }
+        for t in &self.frame_tasks {
+            if !nonneg(t.weight_linear) || !nonneg(t.weight_angular) {
+                return bad("frame_tasks weights must be >= 0");
+            }
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,380 @@
+//! `BalanceQp`: the whole-body balancer of the paper's eq. 12 on clarabel.
+//!
+//! `min 1/2 |Y - Y_des|_Q^2 (+ frame tasks)  s.t.  A Y + B = 0 (soles fixed),
+//! C Y + D >= 0 (joint position limits over dt, velocity limits, CoM inside the support
+//! polygon shrunk by a margin)`.
+//!
+//! Structure (see [`QpLayout`]): the equalities are eliminated through a null space
+//! (`Y = Y_p + T z`, 17 unknowns for NAO), the CoM rows are always present, and only
+//! joint-limit rows that can bind this step occupy a few fixed slots; every other limit
+//! is checked on the solution and, if violated, added and the QP re-solved. Because all
+//! limits hold at the solution and the QP is convex, the answer is the optimum of the
+//! full problem. The clarabel solver is built once and reused with `update_*`.
+
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, SupportedConeT};
+use nalgebra::{DMatrix, DVector, Isometry3, Vector2, Vector6};
+
+mod steps;
+
+use super::config::BalanceConfig;
+use super::error::BalanceError;
+use super::kinematics::{BASE_DOF, Kinematics};
+use super::kkt::{KktResiduals, kkt_residuals};
+use super::layout::QpLayout;
+use super::model::RobotModel;
+use super::nullspace::NullSpace;
+use super::support::{SoleRect, SupportPolygon};
+use super::target::{BalanceStatus, BalanceStep, BalanceTarget, FrameTarget};
+
+/// Pose error `[p_des - p; log(R_des R^T)]` in the world frame (m, rad).
+pub fn pose_error(current: &Isometry3<f64>, desired: &Isometry3<f64>) -> Vector6<f64> {
+    let dp = desired.translation.vector - current.translation.vector;
+    let dr = (desired.rotation * current.rotation.inverse()).scaled_axis();
+    Vector6::new(dp.x, dp.y, dp.z, dr.x, dr.y, dr.z)
+}
+
+/// The balancer: model, kinematics, the reduced QP structure and a reused clarabel solver.
+pub struct BalanceQp {
+    model: RobotModel,
+    config: BalanceConfig,
+    layout: QpLayout,
+    kin: Kinematics,
+    solver: DefaultSolver<f64>,
+    polygon: SupportPolygon,
+    foot_ref: Vec<Isometry3<f64>>,
+    q_ref: Vec<f64>,
+    // workspaces
+    jac: DMatrix<f64>,
+    jcom: DMatrix<f64>,
+    a_eq: DMatrix<f64>,
+    b_eq: DVector<f64>,
+    ns: NullSpace,
+    yp_chain: DVector<f64>,
+    yp: DVector<f64>,
+    t: DMatrix<f64>,
+    p_y: DMatrix<f64>,
+    q_y: DVector<f64>,
+    w_y: DVector<f64>,
+    tmp: DMatrix<f64>,
+    p_z: DMatrix<f64>,
+    jc_y: DMatrix<f64>,
+    jc_z: DMatrix<f64>,
+    task_y: DMatrix<f64>,
+    lo: Vec<f64>,
+    up: Vec<f64>,
+    candidates: Vec<(f64, usize)>,
+    slots: Vec<Option<usize>>,
+    a_rows: DMatrix<f64>,
+    // problem data handed to clarabel (kept for KKT checks)
+    p_nz: Vec<f64>,
+    q_z: Vec<f64>,
+    a_nz: Vec<f64>,
+    b: Vec<f64>,
+    y: DVector<f64>,
+    y_prev: DVector<f64>,
+    step: BalanceStep,
+}
+
+impl BalanceQp {
+    /// Builds the balancer for `model` at the configuration `(base, q)`: the soles' poses
+    /// there become the fixed contacts and `q` the posture reference.
+    pub fn new(
+        model: RobotModel,
+        config: BalanceConfig,
+        base: &Isometry3<f64>,
+        q: &[f64],
+    ) -> Result<Self, BalanceError> {
+        config.validate()?;
+        let layout = QpLayout::new(&model, &config)?;
+        let mut kin = Kinematics::new(&model);
+        kin.update(&model, base, q)?;
+        let nf = BASE_DOF + model.dof_count();
+        let (ny, nz, m_eq) = (layout.ny(), layout.nz(), layout.eq_rows());
+        let nchain = layout.chain.len();
+        let nj = ny - BASE_DOF;
+        let foot_ref: Vec<Isometry3<f64>> =
+            layout.contact_links.iter().map(|&l| *kin.pose(l)).collect();
+        let polygon = Self::polygon_of(&config, &foot_ref);
+        let m = polygon.edge_count() + config.limit_slots;
+        let solver = Self::make_solver(&config, &layout, m)?;
+        let step = BalanceStep {
+            status: BalanceStatus::Hold,
+            velocity: DVector::zeros(nf),
+            solves: 0,
+            iterations: 0,
+            limit_rows: 0,
+            com_margin_m: 0.0,
+            com_margin_next_m: 0.0,
+        };
+        Ok(Self {
+            jac: DMatrix::zeros(6, nf),
+            jcom: DMatrix::zeros(3, nf),
+            a_eq: DMatrix::zeros(m_eq, nchain),
+            b_eq: DVector::zeros(m_eq),
+            ns: NullSpace::new(m_eq, nchain),
+            yp_chain: DVector::zeros(nchain),
+            yp: DVector::zeros(ny),
+            t: DMatrix::zeros(ny, nz),
+            p_y: DMatrix::zeros(ny, ny),
+            q_y: DVector::zeros(ny),
+            w_y: DVector::zeros(ny),
+            tmp: DMatrix::zeros(ny, nz),
+            p_z: DMatrix::zeros(nz, nz),
+            jc_y: DMatrix::zeros(2, ny),
+            jc_z: DMatrix::zeros(2, nz),
+            task_y: DMatrix::zeros(6, ny),
+            lo: vec![0.0; nj],
+            up: vec![0.0; nj],
+            candidates: Vec::with_capacity(2 * nj),
+            slots: vec![None; config.limit_slots],
+            a_rows: DMatrix::zeros(m, nz),
+            p_nz: vec![0.0; layout.p_pattern.len()],
+            q_z: vec![0.0; nz],
+            a_nz: vec![0.0; m * nz],
+            b: vec![0.0; m],
+            y: DVector::zeros(ny),
+            y_prev: DVector::zeros(ny),
+            q_ref: q.to_vec(),
+            step,
+            model,
+            config,
+            layout,
+            kin,
+            solver,
+            polygon,
+            foot_ref,
+        })
+    }
+
+    fn polygon_of(config: &BalanceConfig, feet: &[Isometry3<f64>]) -> SupportPolygon {
+        let mut soles = [(Isometry3::identity(), SoleRect::NAO_LEFT); super::support::MAX_CONTACTS];
+        for (i, (pose, c)) in feet.iter().zip(&config.contacts).enumerate() {
+            soles[i] = (*pose, c.rect());
+        }
+        SupportPolygon::from_soles(&soles[..feet.len()])
+    }
+
+    fn make_solver(
+        config: &BalanceConfig,
+        layout: &QpLayout,
+        m: usize,
+    ) -> Result<DefaultSolver<f64>, BalanceError> {
+        let nz = layout.nz();
+        let rowval: Vec<usize> = layout.p_pattern.iter().map(|&(i, _)| i).collect();
+        let nzval: Vec<f64> = layout
+            .p_pattern
+            .iter()
+            .map(|&(i, j)| if i == j { 1.0 } else { 0.0 })
+            .collect();
+        let p = CscMatrix::new(nz, nz, layout.p_colptr.clone(), rowval, nzval);
+        let a = Self::dense_csc(m, nz, vec![0.0; m * nz]);
+        let settings = DefaultSettingsBuilder::<f64>::default()
+            .verbose(false)
+            .presolve_enable(false)
+            .equilibrate_enable(false) // rows are normalised by hand; slots start empty
+            .tol_gap_abs(config.tolerance)
+            .tol_gap_rel(config.tolerance)
+            .tol_feas(config.tolerance)
+            .tol_ktratio(1e-6)
+            .max_iter(config.max_iterations)
+            .build()
+            .map_err(|e| BalanceError::Solver(e.to_string()))?;
+        DefaultSolver::new(
+            &p,
+            &vec![0.0; nz],
+            &a,
+            &vec![1.0; m],
+            &[SupportedConeT::NonnegativeConeT(m)],
+            settings,
+        )
+        .map_err(|e| BalanceError::Solver(e.to_string()))
+    }
+
+    fn dense_csc(m: usize, n: usize, nzval: Vec<f64>) -> CscMatrix<f64> {
+        let colptr = (0..=n).map(|j| j * m).collect();
+        let rowval = (0..n).flat_map(|_| 0..m).collect();
+        CscMatrix::new(m, n, colptr, rowval, nzval)
+    }
+
+    /// The robot model.
+    pub fn model(&self) -> &RobotModel {
+        &self.model
+    }
+    /// The configuration.
+    pub fn config(&self) -> &BalanceConfig {
+        &self.config
+    }
+    /// The index layout of the reduced QP.
+    pub fn layout(&self) -> &QpLayout {
+        &self.layout
+    }
+    /// Kinematics at the configuration of the last `solve`.
+    pub fn kinematics(&self) -> &Kinematics {
+        &self.kin
+    }
+    /// Support polygon of the fixed soles (unshrunk).
+    pub fn support_polygon(&self) -> &SupportPolygon {
+        &self.polygon
+    }
+    /// Fixed world poses of the contact soles.
+    pub fn foot_references(&self) -> &[Isometry3<f64>] {
+        &self.foot_ref
+    }
+    /// Reduced problem size `(unknowns, inequality rows)`.
+    pub fn problem_size(&self) -> (usize, usize) {
+        (self.layout.nz(), self.b.len())
+    }
+    /// The last step's result.
+    pub fn last_step(&self) -> &BalanceStep {
+        &self.step
+    }
+
+    /// The reduced problem as last handed to clarabel: `(P upper, q, A, b)`.
+    pub fn problem(&self) -> (CscMatrix<f64>, Vec<f64>, CscMatrix<f64>, Vec<f64>) {
+        let nz = self.layout.nz();
+        let rowval = self.layout.p_pattern.iter().map(|&(i, _)| i).collect();
+        let p = CscMatrix::new(
+            nz,
+            nz,
+            self.layout.p_colptr.clone(),
+            rowval,
+            self.p_nz.clone(),
+        );
+        let a = Self::dense_csc(self.b.len(), nz, self.a_nz.clone());
+        (p, self.q_z.clone(), a, self.b.clone())
+    }
+
+    /// KKT residuals of the last solve against the problem that was built.
+    pub fn last_kkt(&self) -> KktResiduals {
+        let (p, q, a, b) = self.problem();
+        let sol = &self.solver.solution;
+        kkt_residuals(&p, &q, &a, &b, 0, &sol.x, &sol.s, &sol.z)
+    }
+
+    /// Last solution of the reduced QP: `(z, s, duals)`.
+    pub fn last_solution(&self) -> (&[f64], &[f64], &[f64]) {
+        let s = &self.solver.solution;
+        (&s.x, &s.s, &s.z)
+    }
+
+    /// Per controlled joint `(lower, upper)` velocity bounds of the last step, rad/s.
+    pub fn velocity_bounds(&self) -> (&[f64], &[f64]) {
+        (&self.lo, &self.up)
+    }
+
+    /// One balancer step at `(base, q)` towards `target`. Never returns NaN velocities: a
+    /// failed solve gives zero velocity with status `Hold`.
+    pub fn solve(
+        &mut self,
+        base: &Isometry3<f64>,
+        q: &[f64],
+        target: &BalanceTarget,
+    ) -> Result<&BalanceStep, BalanceError> {
+        if target.frames.len() != self.layout.task_links.len() {
+            return Err(BalanceError::Dimension {
+                what: "frame targets",
+                expected: self.layout.task_links.len(),
+                got: target.frames.len(),
+            });
+        }
+        let finite = |t: &FrameTarget| {
+            t.twist.iter().all(|v| v.is_finite())
+                && t.pose.translation.vector.iter().all(|v| v.is_finite())
+                && t.pose.rotation.coords.iter().all(|v| v.is_finite())
+        };
+        if !finite(&target.torso) || !target.frames.iter().all(finite) {
+            return Err(BalanceError::NonFinite("balance target"));
+        }
+        if !base.translation.vector.iter().all(|v| v.is_finite()) {
+            return Err(BalanceError::NonFinite("base pose"));
+        }
+        self.kin.update(&self.model, base, q)?;
+        self.build_equalities();
+        self.build_objective(q, target);
+        self.build_bounds(q);
+        let c = self.kin.com();
+        self.step.com_margin_m = self.polygon.margin(Vector2::new(c.x, c.y));
+
+        // z = 0 must be feasible (it is whenever Y_p is): otherwise drop the feet's drift
+        // correction, which makes z = 0 (no motion) feasible by construction.
+        let mut status = BalanceStatus::Tracking;
+        if !self.particular_is_feasible() {
+            self.yp.fill(0.0);
+            status = BalanceStatus::FeetRelaxed;
+        }
+        self.reduce_objective();
+        if !self.load_objective() {
+            return Err(BalanceError::Solver(
+                "update_P/update_q refused the data".into(),
+            ));
+        }
+        self.select_slots();
+        let mut solves = 0;
+        let mut limited = false;
+        loop {
+            self.fill_rows();
+            solves += 1;
+            if !self.run_solver() {
+                self.y.fill(0.0);
+                status = BalanceStatus::Hold;
+                break;
+            }
+            self.expand_solution();
+            match self.worst_unslotted_violation() {
+                Some(row) if solves < 4 => self.add_slot(row),
+                Some(_) => {
+                    self.scale_into_bounds();
+                    limited = true;
+                    break;
+                }
+                None => break,
+            }
+        }
+        if status == BalanceStatus::Tracking && (limited || self.any_active()) {
+            status = BalanceStatus::TaskLimited;
+        }
+        self.finish(status, solves);
+        Ok(&self.step)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::balance::stance::{base_from_sole, nao_left_sole_world, nao_stand};
+    use nalgebra::Translation3;
+
+    #[test]
+    fn torso_forward_step_is_kkt_optimal_and_keeps_feet() {
+        let model = RobotModel::nao_h25().unwrap();
+        let q = nao_stand(&model).unwrap();
+        let mut kin = Kinematics::new(&model);
+        let sole = model.link_index("l_sole").unwrap();
+        let base = base_from_sole(&model, &mut kin, &q, sole, &nao_left_sole_world()).unwrap();
+        let mut qp = BalanceQp::new(model, BalanceConfig::default(), &base, &q).unwrap();
+        assert_eq!(qp.problem_size(), (17, 4 + 6));
+        let goal = Isometry3::from_parts(
+            Translation3::from(base.translation.vector + nalgebra::Vector3::new(0.002, 0.0, 0.0)),
+            base.rotation,
+        );
+        let target = BalanceTarget {
+            torso: FrameTarget::hold(goal),
+            frames: vec![],
+        };
+        let step = qp.solve(&base, &q, &target).unwrap().clone();
+        let kkt = qp.last_kkt();
+        assert!(kkt.worst() < 1e-6, "{kkt:?}");
+        let v = step.velocity.clone();
+        // torso moves forward at gain * 2 mm
+        assert!((v[0] - 25.0 * 0.002).abs() < 5e-3, "{}", v[0]);
+        assert_eq!(step.status, BalanceStatus::Tracking);
+        // both soles stay (J_sole nu = drift correction, ~0 here)
+        let mut j = DMatrix::zeros(6, v.len());
+        for l in ["l_sole", "r_sole"] {
+            let li = qp.model().link_index(l).unwrap();
+            qp.kinematics().frame_jacobian(qp.model(), li, &mut j);
+            assert!((&j * &v).amax() < 1e-9, "{l}: {}", (&j * &v).amax());
+        }
+    }
+}

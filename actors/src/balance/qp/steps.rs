@@ -1,0 +1,374 @@
+//! The per-step assembly of `BalanceQp`: equalities and their null space, objective,
+//! bounds, row slots, the clarabel call and the solution checks. Nothing here allocates.
+
+use clarabel::solver::{IPSolver, SolverStatus};
+use nalgebra::Vector2;
+
+use super::{BalanceQp, pose_error};
+use crate::balance::kinematics::BASE_DOF;
+use crate::balance::target::{BalanceStatus, BalanceTarget};
+
+/// Limit violation below which an unslotted joint-limit row counts as satisfied, rad/s.
+const LIMIT_TOL: f64 = 1e-9;
+
+impl BalanceQp {
+    /// Sole Jacobians restricted to the chain, drift correction, null space, `T`.
+    pub(super) fn build_equalities(&mut self) {
+        let dt = self.config.dt_s;
+        let gain = self.config.foot_correction / dt;
+        for (ci, &link) in self.layout.contact_links.iter().enumerate() {
+            self.kin.frame_jacobian(&self.model, link, &mut self.jac);
+            for (col, &yi) in self.layout.chain.iter().enumerate() {
+                let full = self.layout.y_to_full[yi];
+                for r in 0..6 {
+                    self.a_eq[(6 * ci + r, col)] = self.jac[(r, full)];
+                }
+            }
+            let err = pose_error(self.kin.pose(link), &self.foot_ref[ci]);
+            for r in 0..6 {
+                self.b_eq[6 * ci + r] = gain * err[r];
+            }
+        }
+        self.ns.factor(&self.a_eq);
+        self.ns.particular(&self.b_eq, &mut self.yp_chain);
+        self.yp.fill(0.0);
+        self.t.fill(0.0);
+        let basis = self.ns.basis();
+        for (col, &yi) in self.layout.chain.iter().enumerate() {
+            self.yp[yi] = self.yp_chain[col];
+            for c in 0..self.layout.null_dim {
+                self.t[(yi, c)] = basis[(col, c)];
+            }
+        }
+        for (k, &yi) in self.layout.free.iter().enumerate() {
+            self.t[(yi, self.layout.null_dim + k)] = 1.0;
+        }
+    }
+
+    /// Full-space Hessian `P_Y` and gradient `q_Y`: torso task, posture, damping, frames.
+    pub(super) fn build_objective(&mut self, q: &[f64], target: &BalanceTarget) {
+        let cfg = &self.config;
+        let k_task = cfg.task_gain_per_s;
+        self.p_y.fill(0.0);
+        self.q_y.fill(0.0);
+        let err = pose_error(self.kin.base(), &target.torso.pose);
+        let v_des = target.torso.twist + err * k_task;
+        for r in 0..6 {
+            let w = if r < 3 {
+                cfg.torso_weight_linear
+            } else {
+                cfg.torso_weight_angular
+            };
+            self.p_y[(r, r)] += w;
+            self.q_y[r] -= w * v_des[r];
+        }
+        let (wp, wd) = (cfg.posture_weight, cfg.damping_weight);
+        for (k, &d) in self.layout.controlled.iter().enumerate() {
+            let i = BASE_DOF + k;
+            self.p_y[(i, i)] += wp + wd;
+            self.q_y[i] -= wp * cfg.posture_gain_per_s * (self.q_ref[d] - q[d]);
+        }
+        let ny = self.layout.ny();
+        for (ti, &link) in self.layout.task_links.iter().enumerate() {
+            let tc = &self.config.frame_tasks[ti];
+            self.kin.frame_jacobian(&self.model, link, &mut self.jac);
+            for (yi, &full) in self.layout.y_to_full.iter().enumerate() {
+                for r in 0..6 {
+                    self.task_y[(r, yi)] = self.jac[(r, full)];
+                }
+            }
+            let goal = &target.frames[ti];
+            let v = goal.twist + pose_error(self.kin.pose(link), &goal.pose) * k_task;
+            for r in 0..6 {
+                let w = if r < 3 {
+                    tc.weight_linear
+                } else {
+                    tc.weight_angular
+                };
+                if w == 0.0 {
+                    continue;
+                }
+                for i in 0..ny {
+                    let ji = self.task_y[(r, i)];
+                    if ji == 0.0 {
+                        continue;
+                    }
+                    self.q_y[i] -= w * ji * v[r];
+                    for j in 0..ny {
+                        self.p_y[(i, j)] += w * ji * self.task_y[(r, j)];
+                    }
+                }
+            }
+        }
+    }
+
+    /// Per-joint velocity bounds (position limits over dt, velocity limits) and the CoM
+    /// Jacobian on `Y`. Bounds always admit zero velocity.
+    pub(super) fn build_bounds(&mut self, q: &[f64]) {
+        let dt = self.config.dt_s;
+        let margin = self.config.joint_limit_margin_rad;
+        for (k, &d) in self.layout.controlled.iter().enumerate() {
+            let dof = &self.model.dofs()[d];
+            let vmax = self.config.velocity_fraction * dof.velocity;
+            self.lo[k] = ((dof.lower + margin - q[d]) / dt).max(-vmax).min(0.0);
+            self.up[k] = ((dof.upper - margin - q[d]) / dt).min(vmax).max(0.0);
+        }
+        self.kin.com_jacobian(&self.model, &mut self.jcom);
+        for (yi, &full) in self.layout.y_to_full.iter().enumerate() {
+            self.jc_y[(0, yi)] = self.jcom[(0, full)];
+            self.jc_y[(1, yi)] = self.jcom[(1, full)];
+        }
+    }
+
+    /// CoM edge `e` as `(unit normal, rhs)` of `n . dc <= rhs` for the CoM displacement.
+    fn com_edge(&self, e: usize) -> (Vector2<f64>, f64) {
+        let (n, d) = self.polygon.edge(e);
+        let c = self.kin.com();
+        let rhs = (d - self.config.com_margin_m - n.dot(&Vector2::new(c.x, c.y))).max(0.0);
+        (n, rhs)
+    }
+
+    fn com_step(&self, n: Vector2<f64>, y: &nalgebra::DVector<f64>) -> f64 {
+        let dt = self.config.dt_s;
+        let (mut vx, mut vy) = (0.0, 0.0);
+        for i in 0..y.len() {
+            vx += self.jc_y[(0, i)] * y[i];
+            vy += self.jc_y[(1, i)] * y[i];
+        }
+        dt * (n.x * vx + n.y * vy)
+    }
+
+    /// Does `Y_p` (feet drift correction alone) satisfy every bound?
+    pub(super) fn particular_is_feasible(&self) -> bool {
+        let eps = 1e-12;
+        for k in 0..self.lo.len() {
+            let v = self.yp[BASE_DOF + k];
+            if v > self.up[k] + eps || v < self.lo[k] - eps {
+                return false;
+            }
+        }
+        (0..self.polygon.edge_count()).all(|e| {
+            let (n, rhs) = self.com_edge(e);
+            self.com_step(n, &self.yp) <= rhs + eps
+        })
+    }
+
+    /// `P_z = T' P_Y T`, `q_z = T' (P_Y Y_p + q_Y)`, CoM Jacobian on `z`.
+    pub(super) fn reduce_objective(&mut self) {
+        self.tmp.gemm(1.0, &self.p_y, &self.t, 0.0);
+        self.p_z.gemm_tr(1.0, &self.t, &self.tmp, 0.0);
+        self.w_y.copy_from(&self.q_y);
+        self.w_y.gemv(1.0, &self.p_y, &self.yp, 1.0);
+        for c in 0..self.q_z.len() {
+            let mut s = 0.0;
+            for r in 0..self.w_y.len() {
+                s += self.t[(r, c)] * self.w_y[r];
+            }
+            self.q_z[c] = s;
+        }
+        for (k, &(i, j)) in self.layout.p_pattern.iter().enumerate() {
+            self.p_nz[k] = 0.5 * (self.p_z[(i, j)] + self.p_z[(j, i)]);
+        }
+        self.jc_z.gemm(1.0, &self.jc_y, &self.t, 0.0);
+    }
+
+    /// Hands `P` and `q` to clarabel.
+    pub(super) fn load_objective(&mut self) -> bool {
+        self.solver.update_P(&self.p_nz).is_ok() && self.solver.update_q(&self.q_z).is_ok()
+    }
+
+    /// Picks the joint-limit rows that can bind this step (bound within the screen speed
+    /// of the joint's last velocity), tightest first.
+    pub(super) fn select_slots(&mut self) {
+        self.candidates.clear();
+        let screen = self.config.limit_screen_rad_s;
+        for k in 0..self.lo.len() {
+            let v = self.y_prev[BASE_DOF + k];
+            let (su, sl) = (self.up[k] - v, v - self.lo[k]);
+            if su < screen {
+                self.candidates.push((su, 2 * k + 1));
+            }
+            if sl < screen {
+                self.candidates.push((sl, 2 * k));
+            }
+        }
+        self.candidates.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+        self.slots.fill(None);
+        for (slot, &(_, row)) in self.slots.iter_mut().zip(self.candidates.iter()) {
+            *slot = Some(row);
+        }
+    }
+
+    /// Writes the inequality rows (CoM edges, then slots), normalised, into `A`, `b`,
+    /// and hands them to clarabel.
+    pub(super) fn fill_rows(&mut self) {
+        let nz = self.layout.nz();
+        let edges = self.polygon.edge_count();
+        let dt = self.config.dt_s;
+        for e in 0..edges {
+            let (n, rhs) = self.com_edge(e);
+            let b = rhs - self.com_step(n, &self.yp);
+            let mut norm = 0.0;
+            for c in 0..nz {
+                let a = dt * (n.x * self.jc_z[(0, c)] + n.y * self.jc_z[(1, c)]);
+                self.a_rows[(e, c)] = a;
+                norm += a * a;
+            }
+            self.normalise_row(e, b, norm.sqrt());
+        }
+        for s in 0..self.slots.len() {
+            let row = edges + s;
+            match self.slots[s] {
+                Some(code) => {
+                    let (k, upper) = (code / 2, code % 2 == 1);
+                    let yi = BASE_DOF + k;
+                    let sign = if upper { 1.0 } else { -1.0 };
+                    let mut norm = 0.0;
+                    for c in 0..nz {
+                        let a = sign * self.t[(yi, c)];
+                        self.a_rows[(row, c)] = a;
+                        norm += a * a;
+                    }
+                    let b = if upper {
+                        self.up[k] - self.yp[yi]
+                    } else {
+                        self.yp[yi] - self.lo[k]
+                    };
+                    self.normalise_row(row, b, norm.sqrt());
+                }
+                None => {
+                    for c in 0..nz {
+                        self.a_rows[(row, c)] = 0.0;
+                    }
+                    self.b[row] = 1.0;
+                }
+            }
+        }
+        // Column-major DMatrix storage is exactly the dense CSC value order.
+        self.a_nz.copy_from_slice(self.a_rows.as_slice());
+    }
+
+    fn normalise_row(&mut self, row: usize, b: f64, norm: f64) {
+        if norm > 1e-12 {
+            for c in 0..self.layout.nz() {
+                self.a_rows[(row, c)] /= norm;
+            }
+            self.b[row] = b / norm;
+        } else {
+            // The row cannot move: 0 <= b (b >= 0 is guaranteed by the bounds).
+            for c in 0..self.layout.nz() {
+                self.a_rows[(row, c)] = 0.0;
+            }
+            self.b[row] = b.max(0.0);
+        }
+    }
+
+    /// Updates `A`, `b` and solves. True when clarabel reports a (near) optimum.
+    pub(super) fn run_solver(&mut self) -> bool {
+        if self.solver.update_A(&self.a_nz).is_err() || self.solver.update_b(&self.b).is_err() {
+            return false;
+        }
+        self.solver.solve();
+        let sol = &self.solver.solution;
+        matches!(
+            sol.status,
+            SolverStatus::Solved | SolverStatus::AlmostSolved
+        ) && sol.x.iter().all(|v| v.is_finite())
+    }
+
+    /// `Y = Y_p + T z`.
+    pub(super) fn expand_solution(&mut self) {
+        let x = &self.solver.solution.x;
+        for r in 0..self.y.len() {
+            let mut s = self.yp[r];
+            for (c, xc) in x.iter().enumerate() {
+                s += self.t[(r, c)] * xc;
+            }
+            self.y[r] = s;
+        }
+    }
+
+    /// Most violated joint-limit row not in the QP, if any.
+    pub(super) fn worst_unslotted_violation(&self) -> Option<usize> {
+        let mut worst: Option<(f64, usize)> = None;
+        for k in 0..self.lo.len() {
+            let v = self.y[BASE_DOF + k];
+            for (viol, code) in [(v - self.up[k], 2 * k + 1), (self.lo[k] - v, 2 * k)] {
+                if viol > LIMIT_TOL
+                    && !self.slots.contains(&Some(code))
+                    && worst.is_none_or(|(w, _)| viol > w)
+                {
+                    worst = Some((viol, code));
+                }
+            }
+        }
+        worst.map(|(_, c)| c)
+    }
+
+    /// Puts a violated row into a free slot, or in place of the most slack one.
+    pub(super) fn add_slot(&mut self, code: usize) {
+        if let Some(free) = self.slots.iter().position(Option::is_none) {
+            self.slots[free] = Some(code);
+            return;
+        }
+        let edges = self.polygon.edge_count();
+        let s = &self.solver.solution.s;
+        let slackest = (0..self.slots.len())
+            .max_by(|&a, &b| s[edges + a].total_cmp(&s[edges + b]))
+            .unwrap_or(0);
+        if !self.slots.is_empty() {
+            self.slots[slackest] = Some(code);
+        }
+    }
+
+    /// Last resort after repeated violations: shrink `Y` towards 0 (always feasible)
+    /// until every joint bound holds.
+    pub(super) fn scale_into_bounds(&mut self) {
+        let mut alpha: f64 = 1.0;
+        for k in 0..self.lo.len() {
+            let v = self.y[BASE_DOF + k];
+            if v > self.up[k] && v > 0.0 {
+                alpha = alpha.min(self.up[k] / v);
+            }
+            if v < self.lo[k] && v < 0.0 {
+                alpha = alpha.min(self.lo[k] / v);
+            }
+        }
+        self.y *= alpha.max(0.0);
+    }
+
+    /// Did an inequality bind (positive multiplier at zero slack)?
+    pub(super) fn any_active(&self) -> bool {
+        let sol = &self.solver.solution;
+        let scale = 1.0 + self.q_z.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        let used = self.polygon.edge_count() + self.slots.iter().filter(|s| s.is_some()).count();
+        let edges = self.polygon.edge_count();
+        (0..sol.z.len()).any(|i| {
+            let live = i < edges || self.slots.get(i - edges).is_some_and(Option::is_some);
+            live && used > 0 && sol.z[i] > 1e-6 * scale
+        })
+    }
+
+    /// Writes the step result; `y` becomes the next step's velocity prediction.
+    pub(super) fn finish(&mut self, status: BalanceStatus, solves: u32) {
+        self.step.velocity.fill(0.0);
+        for (yi, &full) in self.layout.y_to_full.iter().enumerate() {
+            self.step.velocity[full] = self.y[yi];
+        }
+        self.y_prev.copy_from(&self.y);
+        self.step.status = status;
+        self.step.solves = solves;
+        self.step.iterations = self.solver.solution.iterations;
+        self.step.limit_rows = self.slots.iter().filter(|s| s.is_some()).count();
+        let c = self.kin.com();
+        let dt = self.config.dt_s;
+        let (mut vx, mut vy) = (0.0, 0.0);
+        for i in 0..self.y.len() {
+            vx += self.jc_y[(0, i)] * self.y[i];
+            vy += self.jc_y[(1, i)] * self.y[i];
+        }
+        self.step.com_margin_next_m = self
+            .polygon
+            .margin(Vector2::new(c.x + dt * vx, c.y + dt * vy));
+    }
+}
