@@ -68,7 +68,11 @@ pub struct BalanceConfig {
     pub com_margin_m: f64,
     /// Torso linear task weight, per (m/s)^2.
     pub torso_weight_linear: f64,
-    /// Torso angular task weight, per (rad/s)^2.
+    /// Torso angular task weight, per (rad/s)^2. With both soles fixed NAO's torso has
+    /// 5 dof (the shared hip yaw-pitch cannot yaw the torso), so a 6D torso path leaves a
+    /// residual (mostly yaw, forced at second order by pitch x lateral lean); this weight
+    /// splits it between position and orientation (0.4: ~1.6 mm / ~0.49 deg RMS on the
+    /// hula-hoop; with orientation exact-as-possible the yaw floor is ~0.55 deg).
     pub torso_weight_angular: f64,
     /// Pose-error feedback gain of Cartesian tasks, 1/s.
     pub task_gain_per_s: f64,
@@ -108,7 +112,7 @@ impl Default for BalanceConfig {
             ],
             com_margin_m: 0.01,
             torso_weight_linear: 1.0,
-            torso_weight_angular: 0.1,
+            torso_weight_angular: 0.4,
             task_gain_per_s: 25.0,
             posture_weight: 1e-4,
             posture_gain_per_s: 1.0,

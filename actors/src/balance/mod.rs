@@ -12,25 +12,37 @@
 //! - [`qp`]: [`BalanceQp`], the whole-body QP on clarabel (eq. 12 of the paper).
 //! - [`target`]: [`BalanceTarget`] in, [`BalanceStep`] + [`BalanceStatus`] out.
 //! - [`kkt`]: [`kkt_residuals`], an independent optimality check of a solve.
+//! - [`se3`]: [`Se3Spline`], SE(3) spline through via points within speed limits.
+//! - [`hula_hoop`]: [`HulaHoop`], the checkpoints and path of NAO's hula-hoop motion.
+//! - [`body`]: [`SimulatedBody`] and the [`RobotBody`] interface a robot bridge implements.
+//! - [`hula_run`]: [`run_hula_hoop`], the closed loop (spline -> QP -> body) and its metrics.
 //! - [`stance`]: NAO's stand posture, base pose from a sole on the ground.
 //! - [`error`] holds [`BalanceError`].
 
+pub mod body;
 pub mod config;
 pub mod error;
+pub mod hula_hoop;
+pub mod hula_run;
 pub mod kinematics;
 pub mod kkt;
 pub mod layout;
 pub mod model;
 pub mod nullspace;
 pub mod qp;
+pub mod se3;
 pub mod stance;
 pub mod support;
 pub mod target;
 
+pub use body::{BodyStepReport, RobotBody, SimulatedBody};
 pub use config::{BalanceConfig, ContactConfig, FrameTaskConfig};
+pub use hula_hoop::{HULA_PATH, HulaHoop};
+pub use hula_run::{BalanceResults, HulaRunConfig, RecordedStep, SolveNs, run_hula_hoop};
 pub use kkt::{KktResiduals, kkt_residuals};
 pub use layout::QpLayout;
 pub use qp::{BalanceQp, pose_error};
+pub use se3::{Se3Spline, SpeedLimits, right_jacobian};
 pub use target::{BalanceStatus, BalanceStep, BalanceTarget, FrameTarget};
 
 pub use error::BalanceError;

@@ -6,16 +6,18 @@ use super::error::BalanceError;
 use super::kinematics::Kinematics;
 use super::model::RobotModel;
 
-/// NAO's crouched stand (bent knees keep the legs away from the straight-knee
-/// singularity; arms hang at the sides). Joint positions in rad, one per dof.
+/// NAO's crouched stand: knees at 0.7 rad keep the legs away from the straight-knee
+/// singularity while keeping them long (a longer leg tilts less for a lateral torso
+/// shift, which lowers the torso yaw that fixed feet force during the hula-hoop);
+/// feet flat (hip + knee + ankle pitch = 0), arms at the sides. rad, one per dof.
 pub fn nao_stand(model: &RobotModel) -> Result<Vec<f64>, BalanceError> {
     let pairs = [
-        ("LHipPitch", -0.45),
-        ("LKneePitch", 0.9),
-        ("LAnklePitch", -0.45),
-        ("RHipPitch", -0.45),
-        ("RKneePitch", 0.9),
-        ("RAnklePitch", -0.45),
+        ("LHipPitch", -0.35),
+        ("LKneePitch", 0.7),
+        ("LAnklePitch", -0.35),
+        ("RHipPitch", -0.35),
+        ("RKneePitch", 0.7),
+        ("RAnklePitch", -0.35),
         ("LShoulderPitch", 1.4),
         ("LShoulderRoll", 0.15),
         ("LElbowYaw", -1.2),
