@@ -324,3 +324,36 @@ pub fn run_group(
         None => Ok(out),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn table_spreads_ticks_evenly_and_keeps_topological_ties() {
+        // 100 ms cycle: actor 0 at 30 Hz (3 per cycle), actor 1 at 50 Hz (5), actor 2 every 5 cycles.
+        let t = build_table(100_000_000, &[(3, 1), (5, 1), (1, 5)]);
+        let offsets: Vec<(usize, u64)> = t.iter().map(|s| (s.actor, s.offset_ns)).collect();
+        assert_eq!(
+            offsets,
+            vec![
+                (0, 0),
+                (1, 0),
+                (2, 0),
+                (1, 20_000_000),
+                (0, 33_333_333),
+                (1, 40_000_000),
+                (1, 60_000_000),
+                (0, 66_666_666),
+                (1, 80_000_000)
+            ]
+        );
+        assert_eq!(t.iter().find(|s| s.actor == 2).unwrap().every, 5);
+    }
+
+    #[test]
+    fn name_hash_is_stable() {
+        // FNV-1a of "a" (published test vector).
+        assert_eq!(name_hash("a"), 0xaf63dc4c8601ec8c);
+    }
+}

@@ -403,3 +403,35 @@ pub(crate) fn fmt_ns(ns: u64) -> String {
         format!("{ns} ns")
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn durations_with_units() {
+        assert_eq!(parse_duration("20ms"), Ok(20_000_000));
+        assert_eq!(parse_duration("1.5s"), Ok(1_500_000_000));
+        assert_eq!(parse_duration("500us"), Ok(500_000));
+        assert_eq!(parse_duration("2min"), Ok(120_000_000_000));
+        assert_eq!(parse_duration("7ns"), Ok(7));
+        assert!(parse_duration("20").unwrap_err().contains("no unit"));
+        assert!(parse_duration("x ms").is_err());
+        assert!(
+            parse_duration("3 weeks")
+                .unwrap_err()
+                .contains("unknown unit")
+        );
+    }
+
+    #[test]
+    fn rates_fit_the_cycle_or_are_refused() {
+        assert_eq!(fit_rate(50.0, 20_000_000), Ok((1, 1)));
+        assert_eq!(fit_rate(1000.0, 20_000_000), Ok((20, 1)));
+        assert_eq!(fit_rate(10.0, 20_000_000), Ok((1, 5)));
+        assert_eq!(fit_rate(30.0, 100_000_000), Ok((3, 1)));
+        assert!(fit_rate(30.0, 20_000_000).is_err());
+        assert!(fit_rate(0.0, 20_000_000).is_err());
+        assert!(fit_rate(f64::NAN, 20_000_000).is_err());
+    }
+}
