@@ -15,6 +15,7 @@
 //! - `timeline`: the stand / step / settle segments and their ZMP reference.
 //! - [`engine`]: [`WalkEngine`] (per-tick CoM, ZMP, feet, support phase, torso pose).
 
+pub mod actor;
 pub mod engine;
 pub mod footstep;
 pub mod gait;
