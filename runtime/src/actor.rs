@@ -3,6 +3,7 @@
 use std::cell::Cell;
 use std::collections::BTreeMap;
 use std::rc::Rc;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use ambit_schemas::Message;
 use rand_chacha::ChaCha8Rng;
@@ -74,7 +75,7 @@ pub struct Context<'a> {
     pub(crate) period_ns: u64,
     pub(crate) tick: u64,
     pub(crate) rng: &'a mut ChaCha8Rng,
-    pub(crate) stop: &'a Cell<bool>,
+    pub(crate) stop: &'a AtomicBool,
     pub(crate) name: &'a str,
 }
 
@@ -103,9 +104,10 @@ impl Context<'_> {
     pub fn name(&self) -> &str {
         self.name
     }
-    /// Ends the run after this cycle (e.g. a task whose episodes are done).
+    /// Ends the run (every thread of this process) after this tick, e.g. a task whose
+    /// episodes are done.
     pub fn request_stop(&self) {
-        self.stop.set(true);
+        self.stop.store(true, Ordering::Relaxed);
     }
 }
 

@@ -12,7 +12,7 @@ use crate::error::RunError;
 use crate::manifest::{CheckedManifest, ClockKind};
 use crate::metrics::{ProcessReport, RunReport};
 use crate::registry::Registry;
-use crate::scheduler::{GroupOptions, run_group};
+use crate::scheduler::{GroupOptions, GroupOutcome, run_group};
 use crate::signals;
 
 /// Command-line overrides of the manifest's `[runtime]`.
@@ -44,6 +44,80 @@ fn group_members(checked: &CheckedManifest, process: &str) -> Vec<usize> {
     (0..checked.manifest.actors.len())
         .filter(|&i| checked.manifest.actors[i].process == process)
         .collect()
+}
+
+/// Runs `members` of one process: one scheduler thread per `thread` name (the sim
+/// clock keeps everything on this thread, in one deterministic schedule).
+pub fn run_threads(
+    checked: &CheckedManifest,
+    registry: &Registry,
+    members: &[usize],
+    opts: &GroupOptions,
+) -> Result<GroupOutcome, RunError> {
+    let actors = &checked.manifest.actors;
+    let mut threads: Vec<&str> = Vec::new();
+    for &i in members {
+        if !threads.contains(&actors[i].thread.as_str()) {
+            threads.push(&actors[i].thread);
+        }
+    }
+    if opts.clock == ClockKind::Sim || threads.len() <= 1 {
+        return run_group(checked, registry, members, opts);
+    }
+    let outcomes: Vec<Result<GroupOutcome, RunError>> = std::thread::scope(|scope| {
+        let handles: Vec<_> = threads
+            .iter()
+            .map(|t| {
+                let part: Vec<usize> = members
+                    .iter()
+                    .copied()
+                    .filter(|&i| actors[i].thread == *t)
+                    .collect();
+                let mut o = opts.clone();
+                o.who = format!("{}-{t}", opts.who);
+                std::thread::Builder::new()
+                    .name(format!("ambit-{t}"))
+                    .spawn_scoped(scope, move || {
+                        let r = run_group(checked, registry, &part, &o);
+                        if r.is_err() {
+                            o.stop.store(true, std::sync::atomic::Ordering::Relaxed); // one failure ends the run
+                        }
+                        r
+                    })
+                    .map_err(|e| RunError::Process {
+                        name: t.to_string(),
+                        reason: format!("cannot start thread: {e}"),
+                    })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| {
+                h.and_then(|h| {
+                    h.join()
+                        .map_err(|_| RunError::Bus("a scheduler thread panicked".into()))?
+                })
+            })
+            .collect()
+    });
+    let mut all = GroupOutcome::default();
+    for o in outcomes {
+        let o = o?;
+        all.actors.extend(o.actors);
+        for t in o.topics {
+            match all.topics.iter_mut().find(|x| x.name == t.name) {
+                Some(x) => {
+                    x.published += t.published;
+                    x.received += t.received;
+                    x.lost += t.lost;
+                }
+                None => all.topics.push(t),
+            }
+        }
+        all.results.extend(o.results);
+        all.elapsed_ns = all.elapsed_ns.max(o.elapsed_ns);
+    }
+    Ok(all)
 }
 
 fn base_report(checked: &CheckedManifest, clock: ClockKind, seed: u64) -> RunReport {
@@ -101,12 +175,22 @@ pub fn run(
         )
     };
     // Children need time to start and open their ports before cycle 0.
-    let start_ns = clock::mono_ns()
-        + if children.is_empty() {
-            2_000_000
-        } else {
-            400_000_000
-        };
+    let threads_here = {
+        let mut t: Vec<&str> = here
+            .iter()
+            .map(|&i| checked.manifest.actors[i].thread.as_str())
+            .collect();
+        t.sort();
+        t.dedup();
+        t.len()
+    };
+    let start_ns = if !children.is_empty() {
+        clock::mono_ns() + 400_000_000
+    } else if threads_here > 1 && clock == ClockKind::Real {
+        clock::mono_ns() + 200_000_000
+    } else {
+        0 // a single scheduler starts as soon as its actors are ready
+    };
     let tmp = std::env::temp_dir().join(format!("ambit-{domain}"));
     let mut spawned: Vec<(String, Child, PathBuf)> = Vec::new();
     if !children.is_empty() {
@@ -150,6 +234,7 @@ pub fn run(
         domain: domain.clone(),
         who: "main".into(),
         start_ns,
+        stop: Default::default(),
     };
     let outcome = if here.is_empty() {
         // Nothing runs in the launcher: wait for the children (or a signal).
@@ -162,7 +247,7 @@ pub fn run(
         }
         Ok(Default::default())
     } else {
-        run_group(checked, registry, &here, &opts_here)
+        run_threads(checked, registry, &here, &opts_here)
     };
 
     for (name, mut child, out) in spawned {
@@ -250,7 +335,7 @@ pub fn run_child(
 ) -> Result<(), RunError> {
     signals::install();
     let members = group_members(checked, process);
-    let outcome = run_group(checked, registry, &members, &opts)?;
+    let outcome = run_threads(checked, registry, &members, &opts)?;
     let mut part = base_report(checked, opts.clock, opts.seed);
     part.actors = outcome.actors;
     part.topics = outcome.topics;

@@ -8,6 +8,8 @@
 use std::cell::Cell;
 use std::collections::BTreeMap;
 use std::rc::Rc;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -75,8 +77,11 @@ pub struct GroupOptions {
     pub domain: String,
     /// Node name suffix (process name).
     pub who: String,
-    /// Release time of cycle 0 on CLOCK_MONOTONIC (real clock), ns.
+    /// Release time of cycle 0 on CLOCK_MONOTONIC (real clock), ns; 0 = as soon as
+    /// the group's actors are built and started.
     pub start_ns: u64,
+    /// Set by any actor's [`Context::request_stop`]; shared by the threads of a run.
+    pub stop: Arc<AtomicBool>,
 }
 
 struct Running {
@@ -143,9 +148,13 @@ pub fn run_group(
             deadline_ns: spec.deadline_ns,
         });
     }
-    let stop = Cell::new(false);
+    let stop = &*opts.stop;
     let sim = opts.clock == ClockKind::Sim;
-    let start_ns = if sim { 0 } else { opts.start_ns };
+    let start_ns = match (sim, opts.start_ns) {
+        (true, _) => 0,
+        (false, 0) => clock::mono_ns() + 1_000_000,
+        (false, t) => t,
+    };
     for r in running.iter_mut() {
         let spec = &m.actors[r.spec];
         now.set(start_ns);
@@ -154,7 +163,7 @@ pub fn run_group(
             period_ns: r.period_ns,
             tick: 0,
             rng: &mut r.rng,
-            stop: &stop,
+            stop,
             name: &spec.name,
         };
         r.actor.start(&mut ctx).map_err(|source| RunError::Actor {
@@ -215,7 +224,7 @@ pub fn run_group(
             if end_ns.is_some_and(|e| release >= e) {
                 break 'run;
             }
-            if stop.get() || signals::stop_requested() {
+            if stop.load(Ordering::Relaxed) || signals::stop_requested() {
                 break 'run;
             }
             let r = &mut running[slot.actor];
@@ -240,7 +249,7 @@ pub fn run_group(
                 period_ns: r.period_ns,
                 tick: r.ticks,
                 rng: &mut r.rng,
-                stop: &stop,
+                stop,
                 name: &spec.name,
             };
             let result = r.actor.tick(&mut ctx);
@@ -280,7 +289,7 @@ pub fn run_group(
             period_ns: r.period_ns,
             tick: r.ticks,
             rng: &mut r.rng,
-            stop: &stop,
+            stop,
             name: &spec.name,
         };
         r.actor.stop(&mut ctx);

@@ -172,6 +172,7 @@ pub fn child(a: ChildArgs) -> Result<ExitCode> {
         domain: a.domain,
         who: a.process.clone(),
         start_ns: a.start_ns,
+        stop: Default::default(),
     };
     launcher::run_child(
         &checked,

@@ -82,6 +82,9 @@ pub struct ActorSpec {
     pub every_cycles: u32,
     /// Process group (`main` runs in the launcher).
     pub process: String,
+    /// Scheduler thread within the process (default `main`); actors of one thread run
+    /// in topological order, threads run side by side (real clock only).
+    pub thread: String,
     /// A tick must finish within this time after its release, ns (default: the period).
     pub deadline_ns: u64,
     /// Port -> topic for publishers.

@@ -62,6 +62,7 @@ struct RawActor {
     kind: Spanned<String>,
     rate_hz: Spanned<f64>,
     process: Option<Spanned<String>>,
+    thread: Option<Spanned<String>>,
     deadline: Option<Spanned<String>>,
     #[serde(default)]
     publish: BTreeMap<String, Spanned<String>>,
@@ -329,6 +330,11 @@ pub(super) fn parse(file: &str, text: &str) -> Result<Manifest, Vec<Diagnostic>>
             every_cycles,
             process: a
                 .process
+                .as_ref()
+                .map(|p| p.get_ref().clone())
+                .unwrap_or_else(|| "main".into()),
+            thread: a
+                .thread
                 .as_ref()
                 .map(|p| p.get_ref().clone())
                 .unwrap_or_else(|| "main".into()),
