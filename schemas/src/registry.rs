@@ -17,7 +17,11 @@ pub struct TypeInfo {
 impl TypeInfo {
     /// The entry for `T`.
     pub const fn of<T: Message>() -> Self {
-        Self { name: T::TYPE_NAME, size: core::mem::size_of::<T>(), align: core::mem::align_of::<T>() }
+        Self {
+            name: T::TYPE_NAME,
+            size: core::mem::size_of::<T>(),
+            align: core::mem::align_of::<T>(),
+        }
     }
 }
 

@@ -1,0 +1,568 @@
+//! Fuzzy Q-Learning with eligibility traces, FQL(lambda) (Glorennec & Jouffe 1997;
+//! Jouffe 1998), exactly as DESIGN.md writes it:
+//!
+//! - `phi_i = alpha_i / sum(alpha)` from a [`FuzzyPartition`] (or any [`Firing`]);
+//! - per rule, pick `U_i` among its `m` candidate actions (epsilon-greedy, or Jouffe's
+//!   directed exploration `argmax_j q[i,j] + theta / exp(n[i,j]) + s_f * noise`);
+//! - continuous action `a(x) = sum_i phi_i a[i,U_i]`, and for discrete environments a
+//!   vote `argmax_k sum_i phi_i [U_i = k]` (ties to the lowest index);
+//! - `Q(x,a) = sum_i phi_i q[i,U_i]`, `V(x) = sum_i phi_i max_j q[i,j]`;
+//! - `delta = r + gamma V(x') - Q(x,a)` (`V = 0` past a terminal state);
+//! - traces `e = gamma lambda e + phi_i [j = U_i]` (accumulating) or replacing, and
+//!   `q += beta delta e`, touching only rules whose trace is nonzero.
+//!
+//! The hot path (`step`) allocates nothing: every buffer is sized at construction.
+
+use rand::Rng;
+use thiserror::Error;
+
+use super::partition::{Firing, FuzzyPartition, PartitionError};
+
+/// How a rule picks its action.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "snake_case")]
+pub enum Exploration {
+    /// Per rule: with probability epsilon a uniformly random action, else the greedy one.
+    /// Epsilon is multiplied by `decay` after each episode, down to `min`.
+    EpsilonGreedy {
+        /// Initial epsilon in [0, 1].
+        epsilon: f64,
+        /// Per-episode factor in [0, 1].
+        decay: f64,
+        /// Floor in [0, 1].
+        min: f64,
+    },
+    /// Jouffe's directed exploration: `argmax_j q[i,j] + theta / exp(n[i,j]) + s_f * u`,
+    /// `n[i,j]` = times rule i fired (phi > 0) having chosen j, `u` uniform in [0, 1).
+    Directed {
+        /// Weight of the novelty bonus (units of q).
+        theta: f64,
+        /// Scale of the random term (units of q).
+        noise: f64,
+    },
+}
+
+/// Eligibility trace kind.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TraceKind {
+    /// `e[i,U_i] += phi_i` after the decay.
+    Accumulating,
+    /// `e[i,U_i] = max(gamma lambda e[i,U_i], phi_i)` and the other actions of a firing
+    /// rule reset to 0 (Singh & Sutton's replacing traces, weighted by phi).
+    Replacing,
+}
+
+/// FQL(lambda) hyper-parameters.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FqlConfig {
+    /// Discount gamma in [0, 1].
+    pub gamma: f64,
+    /// Learning rate beta in (0, 1].
+    pub beta: f64,
+    /// Trace decay lambda in [0, 1].
+    pub lambda: f64,
+    /// Trace kind.
+    pub trace: TraceKind,
+    /// Exploration strategy.
+    pub exploration: Exploration,
+    /// Every q starts here (optimistic: `r_max / (1 - gamma)`).
+    pub initial_q: f64,
+    /// A rule whose largest trace falls below this is dropped from the update set
+    /// (0 keeps every touched rule forever).
+    pub trace_cutoff: f64,
+}
+
+impl Default for FqlConfig {
+    fn default() -> Self {
+        Self {
+            gamma: 0.99,
+            beta: 0.1,
+            lambda: 0.9,
+            trace: TraceKind::Accumulating,
+            exploration: Exploration::EpsilonGreedy {
+                epsilon: 0.0,
+                decay: 1.0,
+                min: 0.0,
+            },
+            initial_q: 0.0,
+            trace_cutoff: 1e-6,
+        }
+    }
+}
+
+/// Bad FQL set-up or use.
+#[derive(Debug, Error, PartialEq)]
+pub enum FqlError {
+    /// A hyper-parameter is out of range.
+    #[error("FQL config: {0}")]
+    Config(String),
+    /// The partition refused an input.
+    #[error(transparent)]
+    Partition(#[from] PartitionError),
+    /// `step` without `begin`.
+    #[error("FQL: step called outside an episode; call begin(x) first")]
+    NoEpisode,
+    /// An index outside the rule base or action set.
+    #[error("FQL: {0}")]
+    Index(String),
+}
+
+/// The action FQL proposes at one step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FqlAction {
+    /// Continuous global action `sum_i phi_i a[i,U_i]` (units of the action values).
+    pub value: f64,
+    /// Weighted vote `argmax_k sum_i phi_i [U_i = k]`, for discrete environments.
+    pub index: usize,
+}
+
+/// What one learning step produced.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FqlStep {
+    /// TD error delta of the transition just learnt.
+    pub delta: f64,
+    /// The next action, unless the episode ended.
+    pub action: Option<FqlAction>,
+}
+
+/// How a transition ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Transition {
+    /// The episode goes on from `x'`.
+    Continue,
+    /// `x'` is terminal: `V(x') = 0`, episode over.
+    Terminated,
+    /// Cut off by a time limit: bootstrap from `V(x')`, episode over.
+    Truncated,
+}
+
+/// An FQL(lambda) learner over a fuzzy partition with `m` candidate actions per rule.
+#[derive(Debug, Clone)]
+pub struct Fql {
+    pub(super) config: FqlConfig,
+    pub(super) partition: FuzzyPartition,
+    pub(super) n_rules: usize,
+    pub(super) m: usize,
+    /// Candidate action values, `[rule][j]`.
+    pub(super) actions: Vec<f64>,
+    pub(super) q: Vec<f64>,
+    pub(super) visits: Vec<f64>,
+    pub(super) epsilon: f64,
+    pub(super) episodes: u64,
+    e: Vec<f64>,
+    active: Vec<usize>,
+    in_active: Vec<bool>,
+    cur: Firing,
+    next: Firing,
+    chosen: Vec<usize>,
+    votes: Vec<f64>,
+    q_sa: f64,
+    in_episode: bool,
+}
+
+impl Fql {
+    /// A learner whose every rule has the same candidate actions `action_values`.
+    pub fn new(
+        partition: FuzzyPartition,
+        action_values: &[f64],
+        config: FqlConfig,
+    ) -> Result<Self, FqlError> {
+        let n = partition.n_rules();
+        let per_rule: Vec<f64> = (0..n).flat_map(|_| action_values.iter().copied()).collect();
+        Self::with_rule_actions(partition, action_values.len(), per_rule, config)
+    }
+
+    /// A learner with per-rule candidate actions, row-major `[rule][j]`, `m` per rule.
+    pub fn with_rule_actions(
+        partition: FuzzyPartition,
+        m: usize,
+        actions: Vec<f64>,
+        config: FqlConfig,
+    ) -> Result<Self, FqlError> {
+        let cfg = |ok: bool, msg: &str| {
+            if ok {
+                Ok(())
+            } else {
+                Err(FqlError::Config(msg.into()))
+            }
+        };
+        let n = partition.n_rules();
+        cfg(m > 0, "need at least one action per rule")?;
+        cfg(
+            actions.len() == n * m,
+            "per-rule actions must be n_rules x m",
+        )?;
+        cfg(
+            actions.iter().all(|a| a.is_finite()),
+            "action values must be finite",
+        )?;
+        cfg(
+            (0.0..=1.0).contains(&config.gamma),
+            "gamma must be in [0, 1]",
+        )?;
+        cfg(
+            config.beta > 0.0 && config.beta <= 1.0,
+            "beta must be in (0, 1]",
+        )?;
+        cfg(
+            (0.0..=1.0).contains(&config.lambda),
+            "lambda must be in [0, 1]",
+        )?;
+        cfg(config.initial_q.is_finite(), "initial_q must be finite")?;
+        cfg(
+            config.trace_cutoff >= 0.0 && config.trace_cutoff < 1.0,
+            "trace_cutoff must be in [0, 1)",
+        )?;
+        let epsilon = match config.exploration {
+            Exploration::EpsilonGreedy {
+                epsilon,
+                decay,
+                min,
+            } => {
+                for (v, name) in [(epsilon, "epsilon"), (decay, "decay"), (min, "min")] {
+                    cfg(
+                        (0.0..=1.0).contains(&v),
+                        &format!("exploration {name} must be in [0, 1]"),
+                    )?;
+                }
+                epsilon
+            }
+            Exploration::Directed { theta, noise } => {
+                cfg(
+                    theta.is_finite() && noise.is_finite() && theta >= 0.0 && noise >= 0.0,
+                    "directed theta and noise must be finite and >= 0",
+                )?;
+                0.0
+            }
+        };
+        let cap = partition
+            .firing_buffer()
+            .rules()
+            .len()
+            .max(1 << partition.n_inputs().min(16));
+        Ok(Self {
+            q: vec![config.initial_q; n * m],
+            visits: vec![0.0; n * m],
+            e: vec![0.0; n * m],
+            active: Vec::with_capacity(n),
+            in_active: vec![false; n],
+            cur: partition.firing_buffer(),
+            next: partition.firing_buffer(),
+            chosen: Vec::with_capacity(cap),
+            votes: vec![0.0; m],
+            q_sa: 0.0,
+            in_episode: false,
+            epsilon,
+            episodes: 0,
+            n_rules: n,
+            m,
+            actions,
+            partition,
+            config,
+        })
+    }
+
+    /// The partition (the FIS) this learner uses.
+    pub fn partition(&self) -> &FuzzyPartition {
+        &self.partition
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &FqlConfig {
+        &self.config
+    }
+
+    /// Number of rules.
+    pub fn n_rules(&self) -> usize {
+        self.n_rules
+    }
+
+    /// Candidate actions per rule.
+    pub fn n_actions(&self) -> usize {
+        self.m
+    }
+
+    /// The q table, row-major `[rule][j]`.
+    pub fn q(&self) -> &[f64] {
+        &self.q
+    }
+
+    /// Mutable q table (for prior knowledge set by hand).
+    pub fn q_mut(&mut self) -> &mut [f64] {
+        &mut self.q
+    }
+
+    /// Eligibility traces, row-major `[rule][j]`.
+    pub fn traces(&self) -> &[f64] {
+        &self.e
+    }
+
+    /// Current epsilon (0 under directed exploration).
+    pub fn epsilon(&self) -> f64 {
+        self.epsilon
+    }
+
+    /// Episodes completed.
+    pub fn episodes(&self) -> u64 {
+        self.episodes
+    }
+
+    /// The last firing (of the state the current action was chosen in).
+    pub fn firing(&self) -> &Firing {
+        &self.cur
+    }
+
+    /// `Q(x, a)` of the action chosen last.
+    pub fn q_chosen(&self) -> f64 {
+        self.q_sa
+    }
+
+    /// `V(x) = sum_i phi_i max_j q[i,j]` for a firing.
+    pub fn value_of(&self, firing: &Firing) -> f64 {
+        firing.iter().map(|(i, p)| p * self.row_max(i)).sum()
+    }
+
+    /// `V(x)` of a crisp input.
+    pub fn value(&self, x: &[f64]) -> Result<f64, FqlError> {
+        let mut f = self.partition.firing_buffer();
+        self.partition.fire(x, &mut f)?;
+        Ok(self.value_of(&f))
+    }
+
+    /// The greedy action at `x` (no exploration, no learning).
+    pub fn greedy_action(&self, x: &[f64]) -> Result<FqlAction, FqlError> {
+        let mut f = self.partition.firing_buffer();
+        self.partition.fire(x, &mut f)?;
+        let mut votes = vec![0.0; self.m];
+        let mut value = 0.0;
+        for (i, p) in f.iter() {
+            let j = self.row_argmax(i);
+            value += p * self.actions[i * self.m + j];
+            votes[j] += p;
+        }
+        Ok(FqlAction {
+            value,
+            index: argmax(&votes),
+        })
+    }
+
+    #[inline]
+    fn row_max(&self, i: usize) -> f64 {
+        self.q[i * self.m..(i + 1) * self.m]
+            .iter()
+            .copied()
+            .fold(f64::NEG_INFINITY, f64::max)
+    }
+
+    #[inline]
+    fn row_argmax(&self, i: usize) -> usize {
+        argmax(&self.q[i * self.m..(i + 1) * self.m])
+    }
+
+    /// Start an episode at `x`: clear traces, choose and return the first action.
+    pub fn begin(&mut self, x: &[f64], rng: &mut impl Rng) -> Result<FqlAction, FqlError> {
+        self.partition.fire(x, &mut self.next)?;
+        self.begin_prepared(rng)
+    }
+
+    /// [`Self::begin`] from a firing computed elsewhere (e.g. the fuzzy engine).
+    pub fn begin_firing(
+        &mut self,
+        firing: &Firing,
+        rng: &mut impl Rng,
+    ) -> Result<FqlAction, FqlError> {
+        self.load_next(firing)?;
+        self.begin_prepared(rng)
+    }
+
+    fn begin_prepared(&mut self, rng: &mut impl Rng) -> Result<FqlAction, FqlError> {
+        for &i in &self.active {
+            self.e[i * self.m..(i + 1) * self.m].fill(0.0);
+            self.in_active[i] = false;
+        }
+        self.active.clear();
+        std::mem::swap(&mut self.cur, &mut self.next);
+        self.in_episode = true;
+        Ok(self.choose(rng))
+    }
+
+    /// Learn from `(r, x')` and, unless the episode ended, choose the next action at `x'`.
+    pub fn step(
+        &mut self,
+        reward: f64,
+        x_next: &[f64],
+        end: Transition,
+        rng: &mut impl Rng,
+    ) -> Result<FqlStep, FqlError> {
+        if !self.in_episode {
+            return Err(FqlError::NoEpisode);
+        }
+        self.partition.fire(x_next, &mut self.next)?;
+        Ok(self.step_prepared(reward, end, rng))
+    }
+
+    /// [`Self::step`] from a firing computed elsewhere.
+    pub fn step_firing(
+        &mut self,
+        reward: f64,
+        firing: &Firing,
+        end: Transition,
+        rng: &mut impl Rng,
+    ) -> Result<FqlStep, FqlError> {
+        if !self.in_episode {
+            return Err(FqlError::NoEpisode);
+        }
+        self.load_next(firing)?;
+        Ok(self.step_prepared(reward, end, rng))
+    }
+
+    fn load_next(&mut self, firing: &Firing) -> Result<(), FqlError> {
+        if firing.n_rules() != self.n_rules {
+            return Err(FqlError::Index(format!(
+                "firing is over {} rules, the learner has {}",
+                firing.n_rules(),
+                self.n_rules
+            )));
+        }
+        self.next.clone_from(firing);
+        Ok(())
+    }
+
+    fn step_prepared(&mut self, reward: f64, end: Transition, rng: &mut impl Rng) -> FqlStep {
+        let v_next = if end == Transition::Terminated {
+            0.0
+        } else {
+            self.value_of(&self.next)
+        };
+        let delta = reward + self.config.gamma * v_next - self.q_sa;
+        let bd = self.config.beta * delta;
+        let m = self.m;
+        for &i in &self.active {
+            let (q, e) = (&mut self.q[i * m..(i + 1) * m], &self.e[i * m..(i + 1) * m]);
+            for (qv, ev) in q.iter_mut().zip(e) {
+                *qv += bd * ev;
+            }
+        }
+        if end != Transition::Continue {
+            self.in_episode = false;
+            return FqlStep {
+                delta,
+                action: None,
+            };
+        }
+        std::mem::swap(&mut self.cur, &mut self.next);
+        FqlStep {
+            delta,
+            action: Some(self.choose(rng)),
+        }
+    }
+
+    /// Per-rule choice on `cur`, global action, Q(x,a), then the trace update.
+    fn choose(&mut self, rng: &mut impl Rng) -> FqlAction {
+        let m = self.m;
+        self.chosen.clear();
+        self.votes.fill(0.0);
+        let (mut value, mut q_sa) = (0.0, 0.0);
+        for (i, p) in self.cur.iter() {
+            let row = &self.q[i * m..(i + 1) * m];
+            let j = match self.config.exploration {
+                Exploration::EpsilonGreedy { .. } => {
+                    if self.epsilon > 0.0 && rng.random::<f64>() < self.epsilon {
+                        rng.random_range(0..m)
+                    } else {
+                        argmax(row)
+                    }
+                }
+                Exploration::Directed { theta, noise } => {
+                    let visits = &self.visits[i * m..(i + 1) * m];
+                    let mut best = (0, f64::NEG_INFINITY);
+                    for (j, (&qv, &n)) in row.iter().zip(visits).enumerate() {
+                        let u = if noise > 0.0 {
+                            noise * rng.random::<f64>()
+                        } else {
+                            0.0
+                        };
+                        let score = qv + theta / n.exp() + u;
+                        if score > best.1 {
+                            best = (j, score);
+                        }
+                    }
+                    best.0
+                }
+            };
+            self.chosen.push(j);
+            self.visits[i * m + j] += 1.0;
+            value += p * self.actions[i * m + j];
+            q_sa += p * row[j];
+            self.votes[j] += p;
+        }
+        self.q_sa = q_sa;
+        self.update_traces();
+        FqlAction {
+            value,
+            index: argmax(&self.votes),
+        }
+    }
+
+    fn update_traces(&mut self) {
+        let m = self.m;
+        let decay = self.config.gamma * self.config.lambda;
+        let cutoff = self.config.trace_cutoff;
+        let mut k = 0;
+        while k < self.active.len() {
+            let i = self.active[k];
+            let row = &mut self.e[i * m..(i + 1) * m];
+            let mut peak: f64 = 0.0;
+            for ev in row.iter_mut() {
+                *ev *= decay;
+                peak = peak.max(ev.abs());
+            }
+            if peak < cutoff {
+                row.fill(0.0);
+                self.in_active[i] = false;
+                self.active.swap_remove(k);
+            } else {
+                k += 1;
+            }
+        }
+        for (k, (i, p)) in self.cur.iter().enumerate() {
+            let j = self.chosen[k];
+            let row = &mut self.e[i * m..(i + 1) * m];
+            match self.config.trace {
+                TraceKind::Accumulating => row[j] += p,
+                TraceKind::Replacing => {
+                    let keep = row[j].max(p);
+                    row.fill(0.0);
+                    row[j] = keep;
+                }
+            }
+            if !self.in_active[i] {
+                self.in_active[i] = true;
+                self.active.push(i);
+            }
+        }
+    }
+
+    /// Close an episode: count it and decay epsilon (epsilon-greedy only).
+    pub fn end_episode(&mut self) {
+        self.episodes += 1;
+        self.in_episode = false;
+        if let Exploration::EpsilonGreedy { decay, min, .. } = self.config.exploration {
+            self.epsilon = (self.epsilon * decay).max(min);
+        }
+    }
+}
+
+/// Index of the largest value, lowest index on ties.
+#[inline]
+pub fn argmax(v: &[f64]) -> usize {
+    let mut best = 0;
+    for (j, &x) in v.iter().enumerate().skip(1) {
+        if x > v[best] {
+            best = j;
+        }
+    }
+    best
+}
