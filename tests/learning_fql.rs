@@ -275,3 +275,27 @@ fn cartpole_is_solved_by_fql_for_seed_0() {
     // Before learning, the greedy optimistic policy falls within a few dozen steps.
     assert!(rets[0] < 100.0, "first return {}", rets[0]);
 }
+
+#[test]
+fn pendulum_continuous_action_improves() {
+    use ambit_actors::learning::Pendulum;
+    use ambit_actors::learning::recipes::{PendulumGrid, pendulum_config, pendulum_fql};
+    let mut fql = pendulum_fql(&PendulumGrid::default(), pendulum_config()).unwrap();
+    let mut env = Pendulum::new();
+    let rets: Vec<f64> = (0..400)
+        .map(|_| run_fql_episode(&mut fql, &mut env, 0).unwrap().ret)
+        .collect();
+    let mean = |r: &[f64]| r.iter().sum::<f64>() / r.len() as f64;
+    // A random or untrained policy scores about -1200 (Gymnasium's pendulum lore);
+    // 400 episodes of FQL swing the pendulum up in most of them.
+    assert!(
+        mean(&rets[..50]) < -1000.0,
+        "first 50: {}",
+        mean(&rets[..50])
+    );
+    assert!(
+        mean(&rets[300..]) > -700.0,
+        "last 100: {}",
+        mean(&rets[300..])
+    );
+}

@@ -66,3 +66,66 @@ pub fn cartpole_config() -> FqlConfig {
 pub fn cartpole_fql(grid: &CartPoleGrid, config: FqlConfig) -> Result<Fql, FqlError> {
     Fql::new(grid.partition()?, &[-1.0, 1.0], config)
 }
+
+/// Our "solved" for Pendulum-v1 (Gymnasium defines none): mean return over the last
+/// 100 episodes at least -400 (a random policy scores about -1200, a good one -150).
+pub const PENDULUM_SOLVED_RETURN: f64 = -400.0;
+
+/// Pendulum-v1 partition over the observation `(cos theta, sin theta, theta_dot)` and
+/// candidate torques (N m); the continuous action is `sum_i phi_i a[i,U_i]`.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PendulumGrid {
+    /// Terms per input `[cos, sin, theta_dot]`.
+    pub terms: [usize; 3],
+    /// Candidate torques per rule, N m.
+    pub torques: Vec<f64>,
+}
+
+impl Default for PendulumGrid {
+    fn default() -> Self {
+        Self {
+            terms: [7, 7, 9],
+            torques: vec![-2.0, -1.0, 0.0, 1.0, 2.0],
+        }
+    }
+}
+
+impl PendulumGrid {
+    /// The partition.
+    pub fn partition(&self) -> Result<FuzzyPartition, FqlError> {
+        let [c, s, w] = self.terms;
+        Ok(FuzzyPartition::new(vec![
+            InputTerms::uniform("cos_theta", -1.0, 1.0, c),
+            InputTerms::uniform("sin_theta", -1.0, 1.0, s),
+            InputTerms::uniform(
+                "theta_dot",
+                -super::pendulum::PENDULUM_MAX_SPEED,
+                super::pendulum::PENDULUM_MAX_SPEED,
+                w,
+            ),
+        ])?)
+    }
+}
+
+/// The FQL configuration used on Pendulum-v1: rewards are <= 0, so q0 = 0 is optimistic.
+pub fn pendulum_config() -> FqlConfig {
+    FqlConfig {
+        gamma: 0.98,
+        beta: 0.1,
+        lambda: 0.9,
+        trace: TraceKind::Accumulating,
+        exploration: Exploration::EpsilonGreedy {
+            epsilon: 0.1,
+            decay: 0.99,
+            min: 0.0,
+        },
+        initial_q: 0.0,
+        trace_cutoff: 1e-6,
+    }
+}
+
+/// An FQL learner for Pendulum-v1.
+pub fn pendulum_fql(grid: &PendulumGrid, config: FqlConfig) -> Result<Fql, FqlError> {
+    Fql::new(grid.partition()?, &grid.torques, config)
+}

@@ -49,6 +49,11 @@ pub fn episode_seed(seed: u64, episode: u64, stream: u64) -> u64 {
     z ^ (z >> 31)
 }
 
+/// A ChaCha8 RNG from a seed (the project's one RNG).
+pub fn seeded_rng(seed: u64) -> ChaCha8Rng {
+    ChaCha8Rng::seed_from_u64(seed)
+}
+
 /// The agent RNG of one episode.
 pub fn episode_rng(seed: u64, episode: u64) -> ChaCha8Rng {
     ChaCha8Rng::seed_from_u64(episode_seed(seed, episode, 1))
