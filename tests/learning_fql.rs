@@ -38,14 +38,10 @@ fn greedy(gamma: f64, beta: f64, lambda: f64, trace: TraceKind) -> FqlConfig {
 }
 
 fn assert_q(fql: &Fql, want: [[f64; 3]; 2]) {
-    for i in 0..2 {
-        for j in 0..3 {
+    for (i, row) in want.iter().enumerate() {
+        for (j, w) in row.iter().enumerate() {
             let got = fql.q()[i * 3 + j];
-            assert!(
-                close(got, want[i][j], 1e-6),
-                "q[{i}][{j}] = {got}, want {}",
-                want[i][j]
-            );
+            assert!(close(got, *w, 1e-6), "q[{i}][{j}] = {got}, want {w}");
         }
     }
 }

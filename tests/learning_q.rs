@@ -1,6 +1,8 @@
 //! Tabular Q-learning on the paper's six rooms against the converged Q of Fig. 3
 //! (gamma 0.8), by exact value iteration and by learning from episodes.
 
+#![allow(clippy::needless_range_loop)] // (s, a) indexes read as the paper writes them
+
 use ambit_actors::learning::six_rooms::{SIX_ROOMS_GOAL, SIX_ROOMS_R};
 use ambit_actors::learning::{Environment, QConfig, QLearner, SixRooms, q_value_iteration};
 use rand::SeedableRng;
