@@ -27,6 +27,7 @@ pub fn registry() -> ambit_runtime::Registry {
     let mut r = ambit_runtime::Registry::new();
     r.register::<core::Counter>()
         .register::<core::Relay>()
-        .register::<core::Checker>();
+        .register::<core::Checker>()
+        .register::<learning::FqlActor>();
     r
 }

@@ -54,8 +54,10 @@ pub enum TraceKind {
 }
 
 /// FQL(lambda) hyper-parameters.
+/// Missing fields take [`FqlConfig::default`]'s values (so a manifest names only what
+/// it changes).
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, default)]
 pub struct FqlConfig {
     /// Discount gamma in [0, 1].
     pub gamma: f64,

@@ -13,7 +13,9 @@
 //!   (CartPole-v1 by FQL).
 //! - [`persist`]: versioned, checksummed, atomically written checkpoints.
 //! - [`curve`]: learning-curve CSV and SVG.
+//! - [`actor`]: `learning.fql`, the thin binding of [`Fql`] to the bus.
 
+pub mod actor;
 pub mod cartpole;
 pub mod curve;
 pub mod env;
@@ -27,6 +29,7 @@ pub mod recipes;
 pub mod six_rooms;
 pub mod trainer;
 
+pub use actor::FqlActor;
 pub use cartpole::CartPole;
 pub use env::{EnvError, Environment, Space, Step};
 pub use fql::{Exploration, Fql, FqlAction, FqlConfig, FqlError, FqlStep, TraceKind, Transition};
