@@ -428,7 +428,7 @@ impl Fql {
                 self.n_rules
             )));
         }
-        self.next.clone_from(firing);
+        self.next.copy_from(firing);
         Ok(())
     }
 

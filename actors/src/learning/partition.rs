@@ -302,6 +302,16 @@ impl Firing {
         Ok(())
     }
 
+    /// Copy another firing into this one, reusing this one's buffers (no allocation
+    /// within capacity; derived `clone_from` would reallocate).
+    pub fn copy_from(&mut self, other: &Firing) {
+        self.rules.clear();
+        self.rules.extend_from_slice(&other.rules);
+        self.phi.clear();
+        self.phi.extend_from_slice(&other.phi);
+        self.n_rules = other.n_rules;
+    }
+
     /// Indices of the rules that fire.
     pub fn rules(&self) -> &[usize] {
         &self.rules
