@@ -332,3 +332,90 @@ impl Firing {
         self.rules.iter().copied().zip(self.phi.iter().copied())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// Textbook triangle / shoulder membership, written independently of `degrees`.
+    fn naive(peaks: &[f64], j: usize, x: f64) -> f64 {
+        let k = peaks.len();
+        if k == 1 {
+            return 1.0;
+        }
+        let left = if j == 0 {
+            1.0
+        } else {
+            ((x - peaks[j - 1]) / (peaks[j] - peaks[j - 1])).clamp(0.0, 1.0)
+        };
+        let right = if j == k - 1 {
+            1.0
+        } else {
+            ((peaks[j + 1] - x) / (peaks[j + 1] - peaks[j])).clamp(0.0, 1.0)
+        };
+        left.min(right)
+    }
+
+    fn input() -> impl Strategy<Value = Vec<f64>> {
+        prop::collection::vec(0.1f64..2.0, 1..6).prop_map(|gaps| {
+            let mut c = -2.0;
+            gaps.iter()
+                .map(|g| {
+                    c += g;
+                    c
+                })
+                .collect()
+        })
+    }
+
+    proptest! {
+        #[test]
+        fn strong_partition_product_tnorm(
+            peaks in prop::collection::vec(input(), 1..5),
+            xs in prop::collection::vec(-4.0f64..4.0, 4),
+        ) {
+            let inputs: Vec<InputTerms> = peaks.iter().enumerate()
+                .map(|(d, p)| InputTerms::new(format!("x{d}"), p.clone())).collect();
+            let part = FuzzyPartition::new(inputs).unwrap();
+            let x = &xs[..part.n_inputs()];
+            let mut f = part.firing_buffer();
+            part.fire(x, &mut f).unwrap();
+            prop_assert!(f.rules().len() <= 1 << part.n_inputs());
+            prop_assert!((f.phi().iter().sum::<f64>() - 1.0).abs() < 1e-12);
+            // Each nonzero rule's phi is the product of its terms' naive degrees, and
+            // every rule left out has a zero product.
+            let mut terms = vec![0; part.n_inputs()];
+            let mut listed = 0;
+            for rule in 0..part.n_rules() {
+                part.rule_terms(rule, &mut terms);
+                let alpha: f64 = terms.iter().enumerate().map(|(d, &t)| naive(&peaks[d], t, x[d])).product();
+                match f.rules().iter().position(|&r| r == rule) {
+                    Some(k) => { prop_assert!((f.phi()[k] - alpha).abs() < 1e-12); listed += 1; }
+                    None => prop_assert!(alpha == 0.0, "rule {rule} alpha {alpha} missing"),
+                }
+            }
+            prop_assert_eq!(listed, f.rules().len());
+        }
+    }
+
+    #[test]
+    fn bad_partitions_and_inputs_are_refused() {
+        assert!(FuzzyPartition::new(vec![]).is_err());
+        assert!(FuzzyPartition::new(vec![InputTerms::new("a", vec![1.0, 1.0])]).is_err());
+        assert!(FuzzyPartition::new(vec![InputTerms::new("a", vec![f64::NAN])]).is_err());
+        let p = FuzzyPartition::new(vec![InputTerms::new("a", vec![0.0, 1.0])]).unwrap();
+        let mut f = p.firing_buffer();
+        assert!(matches!(
+            p.fire(&[0.5, 0.5], &mut f),
+            Err(PartitionError::Arity { .. })
+        ));
+        let e = p.fire(&[f64::INFINITY], &mut f).unwrap_err();
+        assert!(e.to_string().contains("'a'"), "{e}");
+        assert!(f.set_strengths([(2, 0.5)]).is_err());
+        assert!(f.set_strengths([(0, 0.0), (1, 0.0)]).is_err());
+        f.set_strengths([(0, 0.2), (1, 0.6)]).unwrap();
+        assert_eq!(f.rules(), &[0, 1]);
+        assert!((f.phi()[1] - 0.75).abs() < 1e-12);
+    }
+}
