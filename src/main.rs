@@ -31,6 +31,8 @@ enum Command {
     /// Benchmarks that print JSON reports with a baseline measured in the same run.
     #[command(subcommand)]
     Bench(cli::bench::BenchCommand),
+    /// Train a learner (Q-learning or FQL) on an environment, per seed.
+    Learn(cli::learn::LearnArgs),
     /// Internal: one process group of a run (started by `ambit run`).
     #[command(name = "__child", hide = true)]
     Child(cli::run::ChildArgs),
@@ -54,6 +56,7 @@ fn main() -> ExitCode {
         Command::Echo(a) => cli::inspect::echo(a),
         Command::Hz(a) => cli::inspect::hz(a),
         Command::Bench(b) => cli::bench::run(b),
+        Command::Learn(a) => cli::learn::run(a).map(|()| ExitCode::SUCCESS),
         Command::Child(a) => cli::run::child(a),
     };
     match result {

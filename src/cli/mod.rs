@@ -4,4 +4,5 @@ pub mod bench;
 pub mod bench_bus;
 pub mod bench_cycle;
 pub mod inspect;
+pub mod learn;
 pub mod run;
