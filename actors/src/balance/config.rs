@@ -76,6 +76,10 @@ pub struct BalanceConfig {
     pub torso_weight_angular: f64,
     /// Pose-error feedback gain of Cartesian tasks, 1/s.
     pub task_gain_per_s: f64,
+    /// Cap on a task's desired linear speed (feed-forward + feedback), m/s.
+    pub max_task_linear_m_s: f64,
+    /// Cap on a task's desired angular speed, rad/s.
+    pub max_task_angular_rad_s: f64,
     /// Posture regulariser weight, per (rad/s)^2.
     pub posture_weight: f64,
     /// Posture pull towards the reference posture, 1/s.
@@ -114,9 +118,11 @@ impl Default for BalanceConfig {
             torso_weight_linear: 1.0,
             torso_weight_angular: 0.4,
             task_gain_per_s: 25.0,
+            max_task_linear_m_s: 0.5,
+            max_task_angular_rad_s: 2.0,
             posture_weight: 1e-4,
             posture_gain_per_s: 1.0,
-            damping_weight: 1e-6,
+            damping_weight: 1e-4,
             foot_correction: 0.5,
             velocity_fraction: 0.98,
             joint_limit_margin_rad: 1e-3,
@@ -151,6 +157,9 @@ impl BalanceConfig {
             return bad(
                 "posture_weight must be >= 0 and damping_weight > 0 (it keeps the QP strictly convex)",
             );
+        }
+        if !pos(self.max_task_linear_m_s) || !pos(self.max_task_angular_rad_s) {
+            return bad("max_task_linear_m_s and max_task_angular_rad_s must be > 0");
         }
         if !nonneg(self.task_gain_per_s) || !nonneg(self.posture_gain_per_s) {
             return bad("gains must be >= 0 1/s");

@@ -41,7 +41,7 @@ pub use hula_hoop::{HULA_PATH, HulaHoop};
 pub use hula_run::{BalanceResults, HulaRunConfig, RecordedStep, SolveNs, run_hula_hoop};
 pub use kkt::{KktResiduals, kkt_residuals};
 pub use layout::QpLayout;
-pub use qp::{BalanceQp, pose_error};
+pub use qp::{BalanceQp, StepCheck, pose_error};
 pub use se3::{Se3Spline, SpeedLimits, right_jacobian};
 pub use target::{BalanceStatus, BalanceStep, BalanceTarget, FrameTarget};
 

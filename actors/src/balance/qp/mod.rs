@@ -16,6 +16,9 @@ use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, SupportedConeT};
 use nalgebra::{DMatrix, DVector, Isometry3, Vector2, Vector6};
 
 mod steps;
+mod verify;
+
+pub use verify::StepCheck;
 
 use super::config::BalanceConfig;
 use super::error::BalanceError;
@@ -73,6 +76,9 @@ pub struct BalanceQp {
     b: Vec<f64>,
     y: DVector<f64>,
     y_prev: DVector<f64>,
+    /// Fraction of the feet's drift correction in the last step (1, 0 relaxed, or the
+    /// shrink factor).
+    feet_scale: f64,
     step: BalanceStep,
 }
 
@@ -135,6 +141,7 @@ impl BalanceQp {
             b: vec![0.0; m],
             y: DVector::zeros(ny),
             y_prev: DVector::zeros(ny),
+            feet_scale: 1.0,
             q_ref: q.to_vec(),
             step,
             model,
@@ -296,39 +303,46 @@ impl BalanceQp {
         let c = self.kin.com();
         self.step.com_margin_m = self.polygon.margin(Vector2::new(c.x, c.y));
 
-        // z = 0 must be feasible (it is whenever Y_p is): otherwise drop the feet's drift
-        // correction, which makes z = 0 (no motion) feasible by construction.
+        // Balance first, feet second, task last: solve with the feet's drift correction;
+        // if that is infeasible with the bounds, drop the correction (then zero motion is
+        // feasible by construction, because every bound admits zero velocity).
         let mut status = BalanceStatus::Tracking;
-        if !self.particular_is_feasible() {
-            self.yp.fill(0.0);
-            status = BalanceStatus::FeetRelaxed;
-        }
-        self.reduce_objective();
-        if !self.load_objective() {
-            return Err(BalanceError::Solver(
-                "update_P/update_q refused the data".into(),
-            ));
-        }
-        self.select_slots();
+        self.feet_scale = 1.0;
         let mut solves = 0;
         let mut limited = false;
-        loop {
-            self.fill_rows();
-            solves += 1;
-            if !self.run_solver() {
-                self.y.fill(0.0);
-                status = BalanceStatus::Hold;
-                break;
+        'attempt: loop {
+            self.reduce_objective();
+            if !self.load_objective() {
+                return Err(BalanceError::Solver(
+                    "update_P/update_q refused the data".into(),
+                ));
             }
-            self.expand_solution();
-            match self.worst_unslotted_violation() {
-                Some(row) if solves < 4 => self.add_slot(row),
-                Some(_) => {
-                    self.scale_into_bounds();
-                    limited = true;
-                    break;
+            self.select_slots();
+            loop {
+                self.fill_rows();
+                solves += 1;
+                if !self.run_solver() {
+                    if self.feet_scale > 0.0 {
+                        self.feet_scale = 0.0;
+                        self.yp.fill(0.0);
+                        status = BalanceStatus::FeetRelaxed;
+                        continue 'attempt;
+                    }
+                    self.y.fill(0.0);
+                    status = BalanceStatus::Hold;
+                    break 'attempt;
                 }
-                None => break,
+                self.expand_solution();
+                match self.worst_unslotted_violation() {
+                    Some(row) if solves <= self.slots.len() as u32 => self.add_slot(row),
+                    Some(_) => {
+                        // Y = 0 is feasible and the bounds are convex: shrink Y into them.
+                        self.scale_into_bounds();
+                        limited = true;
+                        break 'attempt;
+                    }
+                    None => break 'attempt,
+                }
             }
         }
         if status == BalanceStatus::Tracking && (limited || self.any_active()) {

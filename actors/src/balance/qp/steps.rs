@@ -52,7 +52,7 @@ impl BalanceQp {
         self.p_y.fill(0.0);
         self.q_y.fill(0.0);
         let err = pose_error(self.kin.base(), &target.torso.pose);
-        let v_des = target.torso.twist + err * k_task;
+        let v_des = self.clamp_twist(target.torso.twist + err * k_task);
         for r in 0..6 {
             let w = if r < 3 {
                 cfg.torso_weight_linear
@@ -78,7 +78,8 @@ impl BalanceQp {
                 }
             }
             let goal = &target.frames[ti];
-            let v = goal.twist + pose_error(self.kin.pose(link), &goal.pose) * k_task;
+            let v =
+                self.clamp_twist(goal.twist + pose_error(self.kin.pose(link), &goal.pose) * k_task);
             for r in 0..6 {
                 let w = if r < 3 {
                     tc.weight_linear
@@ -138,19 +139,21 @@ impl BalanceQp {
         dt * (n.x * vx + n.y * vy)
     }
 
-    /// Does `Y_p` (feet drift correction alone) satisfy every bound?
-    pub(super) fn particular_is_feasible(&self) -> bool {
-        let eps = 1e-12;
-        for k in 0..self.lo.len() {
-            let v = self.yp[BASE_DOF + k];
-            if v > self.up[k] + eps || v < self.lo[k] - eps {
-                return false;
-            }
+    /// Caps a task's desired twist at the configured task speeds (keeps far targets from
+    /// asking for absurd velocities; the direction is kept).
+    fn clamp_twist(&self, v: nalgebra::Vector6<f64>) -> nalgebra::Vector6<f64> {
+        let mut out = v;
+        let lin = v.fixed_rows::<3>(0).norm();
+        let ang = v.fixed_rows::<3>(3).norm();
+        if lin > self.config.max_task_linear_m_s {
+            let f = self.config.max_task_linear_m_s / lin;
+            out.fixed_rows_mut::<3>(0).scale_mut(f);
         }
-        (0..self.polygon.edge_count()).all(|e| {
-            let (n, rhs) = self.com_edge(e);
-            self.com_step(n, &self.yp) <= rhs + eps
-        })
+        if ang > self.config.max_task_angular_rad_s {
+            let f = self.config.max_task_angular_rad_s / ang;
+            out.fixed_rows_mut::<3>(3).scale_mut(f);
+        }
+        out
     }
 
     /// `P_z = T' P_Y T`, `q_z = T' (P_Y Y_p + q_Y)`, CoM Jacobian on `z`.
@@ -179,17 +182,28 @@ impl BalanceQp {
 
     /// Picks the joint-limit rows that can bind this step (bound within the screen speed
     /// of the joint's last velocity), tightest first.
+    /// Rows that bound the previous solution (positive multiplier) come first, so the
+    /// working set carries over from step to step.
     pub(super) fn select_slots(&mut self) {
         self.candidates.clear();
+        let edges = self.polygon.edge_count();
+        let z = &self.solver.solution.z;
+        for (s, slot) in self.slots.iter().enumerate() {
+            if let Some(code) = *slot
+                && z.get(edges + s).is_some_and(|&d| d > 1e-9)
+            {
+                self.candidates.push((f64::NEG_INFINITY, code));
+            }
+        }
+        let carried = self.candidates.len();
         let screen = self.config.limit_screen_rad_s;
         for k in 0..self.lo.len() {
             let v = self.y_prev[BASE_DOF + k];
             let (su, sl) = (self.up[k] - v, v - self.lo[k]);
-            if su < screen {
-                self.candidates.push((su, 2 * k + 1));
-            }
-            if sl < screen {
-                self.candidates.push((sl, 2 * k));
+            for (slack, code) in [(su, 2 * k + 1), (sl, 2 * k)] {
+                if slack < screen && !self.candidates[..carried].iter().any(|c| c.1 == code) {
+                    self.candidates.push((slack, code));
+                }
             }
         }
         self.candidates.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
@@ -249,7 +263,7 @@ impl BalanceQp {
     }
 
     fn normalise_row(&mut self, row: usize, b: f64, norm: f64) {
-        if norm > 1e-12 {
+        if norm > 1e-9 {
             for c in 0..self.layout.nz() {
                 self.a_rows[(row, c)] /= norm;
             }
@@ -270,6 +284,9 @@ impl BalanceQp {
         }
         self.solver.solve();
         let sol = &self.solver.solution;
+        if !matches!(sol.status, SolverStatus::Solved) {
+            tracing::debug!(status = ?sol.status, iterations = sol.iterations, "balance QP not solved");
+        }
         matches!(
             sol.status,
             SolverStatus::Solved | SolverStatus::AlmostSolved
@@ -334,7 +351,9 @@ impl BalanceQp {
                 alpha = alpha.min(self.lo[k] / v);
             }
         }
-        self.y *= alpha.max(0.0);
+        let alpha = alpha.max(0.0);
+        self.y *= alpha;
+        self.feet_scale *= alpha;
     }
 
     /// Did an inequality bind (positive multiplier at zero slack)?
@@ -370,5 +389,19 @@ impl BalanceQp {
         self.step.com_margin_next_m = self
             .polygon
             .margin(Vector2::new(c.x + dt * vx, c.y + dt * vy));
+    }
+}
+
+impl BalanceQp {
+    /// Joint-limit rows in the last QP as `(dof name, upper?)` (allocates; diagnostics).
+    pub fn active_limits(&self) -> Vec<(String, bool)> {
+        self.slots
+            .iter()
+            .flatten()
+            .map(|&code| {
+                let d = self.layout.controlled[code / 2];
+                (self.model.dofs()[d].name.clone(), code % 2 == 1)
+            })
+            .collect()
     }
 }
