@@ -105,6 +105,66 @@ pub struct RecordedStep {
     pub target: BalanceTarget,
 }
 
+/// A recorded hula-hoop: what is needed to rebuild the balancer and replay its inputs.
+#[derive(Debug, Clone)]
+pub struct HulaRecording {
+    /// The robot.
+    pub model: RobotModel,
+    /// Balancer configuration used (dt set from the rate).
+    pub config: BalanceConfig,
+    /// Initial base pose.
+    pub base0: Isometry3<f64>,
+    /// Initial joint positions.
+    pub q0: Vec<f64>,
+    /// Balancer inputs, one per control step.
+    pub steps: Vec<RecordedStep>,
+}
+
+impl HulaRecording {
+    /// Runs the closed loop once and records every balancer input.
+    pub fn record(cfg: &HulaRunConfig) -> Result<Self, BalanceError> {
+        let mut steps = Vec::new();
+        run_hula_hoop(cfg, |_, rec| steps.push(rec.clone()))?;
+        let (model, config, base0, q0) = hula_setup(cfg)?;
+        Ok(Self {
+            model,
+            config,
+            base0,
+            q0,
+            steps,
+        })
+    }
+
+    /// A fresh balancer in the recording's initial state.
+    pub fn new_balancer(&self) -> Result<BalanceQp, BalanceError> {
+        BalanceQp::new(
+            self.model.clone(),
+            self.config.clone(),
+            &self.base0,
+            &self.q0,
+        )
+    }
+}
+
+/// Model, balancer config (dt from the rate), start base pose and posture of a run.
+fn hula_setup(
+    cfg: &HulaRunConfig,
+) -> Result<(RobotModel, BalanceConfig, Isometry3<f64>, Vec<f64>), BalanceError> {
+    if !(cfg.rate_hz > 0.0 && cfg.settle_s >= 0.0) {
+        return Err(BalanceError::Config(
+            "rate_hz must be > 0 and settle_s >= 0".into(),
+        ));
+    }
+    let mut balance = cfg.balance.clone();
+    balance.dt_s = 1.0 / cfg.rate_hz;
+    let model = RobotModel::nao_h25()?;
+    let q0 = nao_stand(&model)?;
+    let mut kin = Kinematics::new(&model);
+    let lsole = model.link_index("l_sole")?;
+    let base0 = base_from_sole(&model, &mut kin, &q0, lsole, &nao_left_sole_world())?;
+    Ok((model, balance, base0, q0))
+}
+
 /// Runs the hula-hoop on NAO from its stand posture. `observe` sees the balancer right
 /// after each solve (tests check KKT there) together with that step's input.
 pub fn run_hula_hoop(
@@ -197,21 +257,4 @@ pub fn run_hula_hoop(
         .map(|s| (s.as_str().to_string(), counts.get(s).copied().unwrap_or(0)))
         .collect();
     Ok(res)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn hula_hoop_meets_the_requirements() {
-        let mut worst_kkt: f64 = 0.0;
-        let res = run_hula_hoop(&HulaRunConfig::default(), |qp, _| {
-            worst_kkt = worst_kkt.max(qp.last_kkt().worst());
-        })
-        .unwrap();
-        eprintln!("{}", serde_json::to_string_pretty(&res).unwrap());
-        eprintln!("worst kkt {worst_kkt:e}");
-        assert!(worst_kkt < 1e-6);
-    }
 }

@@ -38,7 +38,9 @@ pub mod target;
 pub use body::{BodyStepReport, RobotBody, SimulatedBody};
 pub use config::{BalanceConfig, ContactConfig, FrameTaskConfig};
 pub use hula_hoop::{HULA_PATH, HulaHoop};
-pub use hula_run::{BalanceResults, HulaRunConfig, RecordedStep, SolveNs, run_hula_hoop};
+pub use hula_run::{
+    BalanceResults, HulaRecording, HulaRunConfig, RecordedStep, SolveNs, run_hula_hoop,
+};
 pub use kkt::{KktResiduals, kkt_residuals};
 pub use layout::QpLayout;
 pub use qp::{BalanceQp, StepCheck, pose_error};

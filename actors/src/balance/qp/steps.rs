@@ -156,23 +156,61 @@ impl BalanceQp {
         out
     }
 
-    /// `P_z = T' P_Y T`, `q_z = T' (P_Y Y_p + q_Y)`, CoM Jacobian on `z`.
+    /// `P_z = T' P_Y T`, `q_z = T' (P_Y Y_p + q_Y)`, CoM Jacobian on `z`. Products use
+    /// the structure of `T = blockdiag(N, I)` (and allocate nothing, unlike a general
+    /// gemm, whose packing buffers are heap-allocated per call).
     pub(super) fn reduce_objective(&mut self) {
-        self.tmp.gemm(1.0, &self.p_y, &self.t, 0.0);
-        self.p_z.gemm_tr(1.0, &self.t, &self.tmp, 0.0);
-        self.w_y.copy_from(&self.q_y);
-        self.w_y.gemv(1.0, &self.p_y, &self.yp, 1.0);
-        for c in 0..self.q_z.len() {
-            let mut s = 0.0;
-            for r in 0..self.w_y.len() {
-                s += self.t[(r, c)] * self.w_y[r];
+        let (nd, ny) = (self.layout.null_dim, self.layout.ny());
+        // tmp = P_Y T
+        for c in 0..nd {
+            for i in 0..ny {
+                let mut s = 0.0;
+                for &r in &self.layout.chain {
+                    s += self.p_y[(i, r)] * self.t[(r, c)];
+                }
+                self.tmp[(i, c)] = s;
             }
-            self.q_z[c] = s;
         }
+        for (k, &r) in self.layout.free.iter().enumerate() {
+            for i in 0..ny {
+                self.tmp[(i, nd + k)] = self.p_y[(i, r)];
+            }
+        }
+        // P_z = T' tmp, only the entries clarabel needs (upper-triangular pattern).
         for (k, &(i, j)) in self.layout.p_pattern.iter().enumerate() {
-            self.p_nz[k] = 0.5 * (self.p_z[(i, j)] + self.p_z[(j, i)]);
+            self.p_nz[k] = self.t_column_dot(i, |r| self.tmp[(r, j)]);
         }
-        self.jc_z.gemm(1.0, &self.jc_y, &self.t, 0.0);
+        // q_z = T' (P_Y Y_p + q_Y)
+        for i in 0..ny {
+            let mut s = self.q_y[i];
+            for &r in &self.layout.chain {
+                s += self.p_y[(i, r)] * self.yp[r];
+            }
+            self.w_y[i] = s;
+        }
+        for c in 0..self.q_z.len() {
+            self.q_z[c] = self.t_column_dot(c, |r| self.w_y[r]);
+        }
+        // CoM Jacobian on z
+        for c in 0..self.layout.nz() {
+            for row in 0..2 {
+                self.jc_z[(row, c)] = self.t_column_dot(c, |r| self.jc_y[(row, r)]);
+            }
+        }
+    }
+
+    /// `sum_r T[r, c] * f(r)` over the structural non-zeros of column `c` of `T`.
+    fn t_column_dot(&self, c: usize, f: impl Fn(usize) -> f64) -> f64 {
+        let nd = self.layout.null_dim;
+        if c < nd {
+            self.layout
+                .chain
+                .iter()
+                .map(|&r| self.t[(r, c)] * f(r))
+                .sum()
+        } else {
+            f(self.layout.free[c - nd])
+        }
     }
 
     /// Hands `P` and `q` to clarabel.

@@ -1,0 +1,3 @@
+//! Subcommands of the `ambit` CLI, one module each.
+
+pub mod bench_qp;
