@@ -1,3 +1,8 @@
-//! Subcommands of the `ambit` CLI, one module each.
+//! Sub-commands of the `ambit` binary, one file each.
 
+pub mod bench;
+pub mod bench_bus;
+pub mod bench_cycle;
 pub mod bench_qp;
+pub mod inspect;
+pub mod run;
