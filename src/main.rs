@@ -5,6 +5,13 @@ mod cli;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
+use stats_alloc::{INSTRUMENTED_SYSTEM, StatsAlloc};
+use std::alloc::System;
+
+/// Counts heap allocations so benches can report allocations per operation
+/// (`ambit bench qp` reads it).
+#[global_allocator]
+static GLOBAL: &StatsAlloc<System> = &INSTRUMENTED_SYSTEM;
 
 /// Ambit: a zero-copy runtime for robot learning from demonstration.
 #[derive(Parser)]
