@@ -193,9 +193,15 @@ fn random_commands_never_unbalance_or_exceed_limits() {
         cmds.extend(repeat(cmd, hold));
     }
     let mut e = engine();
+    let capacity = e.queue_capacity();
     let run = walk(&mut e, cmds);
     assert!(run.min_margin > 0.01, "min margin {}", run.min_margin);
     check_landings(&run, e.gait());
+    assert_eq!(
+        e.queue_capacity(),
+        capacity,
+        "the segment queue reallocated"
+    );
 }
 
 #[test]
@@ -330,4 +336,27 @@ fn reset_places_the_robot_and_torso_follows_the_feet() {
     // Walked along its heading of 0.5 rad.
     let (dx, dy) = (s.com[0] - 1.0, s.com[1] - 2.0);
     assert!((dy.atan2(dx) - 0.5).abs() < 0.1, "{}", dy.atan2(dx));
+}
+
+#[test]
+fn balancer_views_of_feet_and_torso() {
+    let mut e = engine();
+    e.reset(Pose2::new(0.0, 0.0, std::f64::consts::FRAC_PI_2));
+    let s = *e.tick(&VelocityCommand::default()).unwrap();
+    // Left ankle at (-0.05, 0) facing +y: sole centre 0.0315 ahead, 0.006 outward.
+    let c = s.left.sole_centre_position(Foot::Left);
+    assert!((c[0] - (-0.05 - 0.006)).abs() < 1e-12 && (c[1] - 0.0315).abs() < 1e-12);
+    let q = s.left.orientation_quat();
+    let h = std::f64::consts::FRAC_1_SQRT_2;
+    assert!((q[2] - h).abs() < 1e-12 && (q[3] - h).abs() < 1e-12);
+    let t = s.torso.orientation_quat();
+    assert!((t[2] - h).abs() < 1e-12 && (t[3] - h).abs() < 1e-12);
+    assert!(s.in_contact(Foot::Left) && s.in_contact(Foot::Right));
+    // Torso roll alone: quaternion about x.
+    let roll = ambit_actors::walk::TorsoPose {
+        roll: 0.1,
+        ..Default::default()
+    };
+    let q = roll.orientation_quat();
+    assert!((q[0] - 0.05f64.sin()).abs() < 1e-12 && (q[3] - 0.05f64.cos()).abs() < 1e-12);
 }

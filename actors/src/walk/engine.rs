@@ -81,6 +81,22 @@ pub struct TorsoPose {
     pub yaw: f64,
 }
 
+impl TorsoPose {
+    /// Orientation as a unit quaternion `[x, y, z, w]` from roll, pitch, yaw applied
+    /// as `Rz(yaw) Ry(pitch) Rx(roll)`.
+    pub fn orientation_quat(&self) -> [f64; 4] {
+        let (sr, cr) = (0.5 * self.roll).sin_cos();
+        let (sp, cp) = (0.5 * self.pitch).sin_cos();
+        let (sy, cy) = (0.5 * self.yaw).sin_cos();
+        [
+            sr * cp * cy - cr * sp * sy,
+            cr * sp * cy + sr * cp * sy,
+            cr * cp * sy - sr * sp * cy,
+            cr * cp * cy + sr * sp * sy,
+        ]
+    }
+}
+
 /// Everything one tick produces.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WalkState {
@@ -114,6 +130,17 @@ pub struct WalkState {
     pub falling: bool,
     /// The step in progress, if walking.
     pub step: Option<Footstep>,
+}
+
+impl WalkState {
+    /// Whether `foot` bears weight (stance) in this state.
+    pub fn in_contact(&self, foot: Foot) -> bool {
+        match self.phase {
+            SupportPhase::Double => true,
+            SupportPhase::Left => foot == Foot::Left,
+            SupportPhase::Right => foot == Foot::Right,
+        }
+    }
 }
 
 /// The walk engine: footstep planner, ZMP preview controller, swing trajectories.
@@ -261,6 +288,12 @@ impl WalkEngine {
     pub fn state(&self) -> &WalkState {
         &self.state
     }
+    /// Slots of the segment queue; it never grows after [`WalkEngine::new`] (the tick
+    /// does not allocate), which tests check through this.
+    pub fn queue_capacity(&self) -> usize {
+        self.queue.capacity()
+    }
+
     /// Whether the engine stands still with nothing planned.
     pub fn is_standing(&self) -> bool {
         self.queue.len() == 1

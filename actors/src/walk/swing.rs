@@ -5,7 +5,7 @@
 //! follows `z(τ) = 64 h τ³ (1 - τ)³`, which peaks at `h` at mid-swing and has zero
 //! velocity and acceleration at lift-off and touch-down.
 
-use super::support::{Pose2, wrap_angle};
+use super::support::{Foot, Pose2, sole_centre, wrap_angle};
 
 /// A foot pose in 3D: ground pose plus height of the sole above the ground (m).
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
@@ -14,6 +14,22 @@ pub struct FootPose {
     pub pose: Pose2,
     /// Sole height above the ground (m); 0 in contact.
     pub z: f64,
+}
+
+impl FootPose {
+    /// Sole-centre position `[x, y, z]` (m) of this foot (the point schemas'
+    /// `FootState.position` names): the ankle pose moved to NAO's sole-box centre.
+    pub fn sole_centre_position(&self, foot: Foot) -> [f64; 3] {
+        let p = self.pose.transform_point(sole_centre(foot));
+        [p[0], p[1], self.z]
+    }
+
+    /// Orientation as a unit quaternion `[x, y, z, w]` (a yaw about z; soles stay
+    /// parallel to the ground).
+    pub fn orientation_quat(&self) -> [f64; 4] {
+        let (s, c) = (0.5 * self.pose.theta).sin_cos();
+        [0.0, 0.0, s, c]
+    }
 }
 
 /// One swing from `from` to `to` with apex `height` (m).
