@@ -360,3 +360,32 @@ fn balancer_views_of_feet_and_torso() {
     let q = roll.orientation_quat();
     assert!((q[0] - 0.05f64.sin()).abs() < 1e-12 && (q[3] - 0.05f64.cos()).abs() < 1e-12);
 }
+
+#[test]
+fn extreme_gait_settings_stay_balanced() {
+    // Every settable limit at its Table I maximum (and minimum step height), random
+    // commands that saturate them.
+    let mut cfg = WalkConfig::default();
+    cfg.gait.max_step_x = Some(0.08);
+    cfg.gait.max_step_y = Some(0.16);
+    cfg.gait.max_step_theta = Some(0.524);
+    cfg.gait.step_height = Some(0.04);
+    let mut e = WalkEngine::new(&cfg).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let mut cmds = Vec::new();
+    while cmds.len() < 2000 {
+        let cmd = VelocityCommand::new(
+            rng.random_range(-0.5..0.5),
+            rng.random_range(-0.3..0.3),
+            rng.random_range(-2.0..2.0),
+        );
+        cmds.extend(repeat(cmd, rng.random_range(20..120)));
+    }
+    let run = walk(&mut e, cmds);
+    assert!(run.min_margin > 0.01, "min margin {}", run.min_margin);
+    check_landings(&run, e.gait());
+    // The limits are reached: some step at 0.08 m forward, some at 0.524 rad.
+    let rel: Vec<Pose2> = run.landings.iter().map(|(_, l, s)| s.relative(l)).collect();
+    assert!(rel.iter().any(|r| (r.x - 0.08).abs() < 1e-9));
+    assert!(rel.iter().any(|r| (r.theta.abs() - 0.524).abs() < 1e-9));
+}

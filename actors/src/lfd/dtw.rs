@@ -6,7 +6,7 @@
 //! tslearn's `dtw` reports the square root of this cost.
 
 use super::LfdError;
-use super::trajectory::squared_distance;
+use super::trajectory::{Trajectory, squared_distance};
 
 /// Result of a DTW alignment.
 #[derive(Debug, Clone, PartialEq)]
@@ -124,9 +124,45 @@ pub fn dtw(
     Ok(DtwAlignment { cost, path })
 }
 
+/// Eq. 8 with time warping instead of resampling: `M = -Σ_n DTW(x^n, y^n)` over paired
+/// trajectories (robot trial n against demonstration n), each aligned within `band`.
+pub fn path_matching_dtw(
+    robot: &[Trajectory],
+    demos: &[Trajectory],
+    band: Option<usize>,
+) -> Result<f64, LfdError> {
+    if robot.len() != demos.len() || robot.is_empty() {
+        return Err(LfdError::CountMismatch {
+            robot: robot.len(),
+            demos: demos.len(),
+        });
+    }
+    let mut sum = 0.0;
+    for (x, y) in robot.iter().zip(demos) {
+        if x.dim() != y.dim() {
+            return Err(LfdError::DimensionMismatch {
+                what: "paired trajectory",
+                expected: y.dim(),
+                got: x.dim(),
+            });
+        }
+        sum += dtw(x.points(), y.points(), x.dim(), band)?.cost;
+    }
+    Ok(-sum)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn path_matching_dtw_sums_pair_costs() {
+        let a = Trajectory::uniform(1, 0.1, vec![0.0, 2.0]).unwrap();
+        let b = Trajectory::uniform(1, 0.1, vec![1.0, 1.0, 3.0]).unwrap();
+        let m = path_matching_dtw(&[a.clone(), a.clone()], &[b.clone(), b], None).unwrap();
+        assert_eq!(m, -6.0);
+        assert!(path_matching_dtw(std::slice::from_ref(&a), &[], None).is_err());
+    }
 
     #[test]
     fn repeated_samples_cost_nothing() {

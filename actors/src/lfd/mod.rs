@@ -9,7 +9,8 @@
 //!   by time or arc length.
 //! - [`matching`]: eq. 7 [`end_point_mse`]; eq. 8 [`path_matching`] after
 //!   [`Resampling`].
-//! - [`dtw`]: eq. 8 by dynamic time warping with a Sakoe-Chiba band, [`dtw()`].
+//! - [`dtw`]: eq. 8 by dynamic time warping with a Sakoe-Chiba band, [`dtw()`],
+//!   [`path_matching_dtw`].
 //! - [`features`]: eq. 9 [`path_similarity`] on a [`Feature`]: [`jerk_cost`],
 //!   duration, [`peak_speed`], arc length.
 //! - [`reward`]: eq. 10 [`discounted_return`], [`reward_metric`].
@@ -22,7 +23,7 @@ pub mod matching;
 pub mod reward;
 pub mod trajectory;
 
-pub use dtw::{DtwAlignment, dtw};
+pub use dtw::{DtwAlignment, dtw, path_matching_dtw};
 pub use features::{Feature, PathSimilarity, jerk_cost, path_similarity, peak_speed};
 pub use gmm::{CovarianceType, Gmm, GmmConfig, GmmInit, probabilistic_metric};
 pub use matching::{Resampling, end_point_mse, mean_end_point, path_matching, path_sse};

@@ -288,6 +288,15 @@ impl WalkEngine {
     pub fn state(&self) -> &WalkState {
         &self.state
     }
+    /// The committed footsteps, from the one in progress to the last planned (world
+    /// poses), e.g. for plots.
+    pub fn planned_steps(&self) -> impl Iterator<Item = &Footstep> {
+        self.queue.iter().filter_map(|s| match &s.segment {
+            Segment::Step { step, .. } => Some(step),
+            _ => None,
+        })
+    }
+
     /// Slots of the segment queue; it never grows after [`WalkEngine::new`] (the tick
     /// does not allocate), which tests check through this.
     pub fn queue_capacity(&self) -> usize {
