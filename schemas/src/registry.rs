@@ -17,7 +17,11 @@ pub struct TypeInfo {
 impl TypeInfo {
     /// The entry for `T`.
     pub const fn of<T: Message>() -> Self {
-        Self { name: T::TYPE_NAME, size: core::mem::size_of::<T>(), align: core::mem::align_of::<T>() }
+        Self {
+            name: T::TYPE_NAME,
+            size: core::mem::size_of::<T>(),
+            align: core::mem::align_of::<T>(),
+        }
     }
 }
 
@@ -30,6 +34,17 @@ macro_rules! for_each_message_type {
         $visit!($crate::Blob256);
         $visit!($crate::Blob1K);
         $visit!($crate::Blob4K);
+        $visit!($crate::Skeleton);
+        $visit!($crate::Pose);
+        $visit!($crate::Odometry);
+        $visit!($crate::HumanState);
+        $visit!($crate::WalkCommand);
+        $visit!($crate::JointState);
+        $visit!($crate::JointTargets);
+        $visit!($crate::BalanceTarget);
+        $visit!($crate::FuzzyActivation);
+        $visit!($crate::LearnerTelemetry);
+        $visit!($crate::ContextEvent);
     };
 }
 
