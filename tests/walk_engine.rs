@@ -389,3 +389,59 @@ fn extreme_gait_settings_stay_balanced() {
     assert!(rel.iter().any(|r| (r.x - 0.08).abs() < 1e-9));
     assert!(rel.iter().any(|r| (r.theta.abs() - 0.524).abs() < 1e-9));
 }
+
+#[test]
+fn committed_reference_never_changes_once_seen() {
+    // With the default commit horizon (the whole window), sample j of tick k's window is
+    // sample j-1 of tick k+1's, whatever the commands do; a 0.6 s horizon keeps this
+    // for the first 30 samples only (beyond, the provisional step's timing follows the
+    // commanded frequency).
+    for (horizon, exact) in [(None, 40usize), (Some(0.6), 30)] {
+        let mut cfg = WalkConfig::default();
+        cfg.timing.commit_horizon = horizon;
+        let mut e = WalkEngine::new(&cfg).unwrap();
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let mut prev: Option<(Vec<f64>, Vec<f64>)> = None;
+        let mut changed_beyond = false;
+        for _ in 0..1500 {
+            let cmd = VelocityCommand {
+                vx: rng.random_range(-0.2..0.2),
+                vy: rng.random_range(-0.1..0.1),
+                vtheta: rng.random_range(-1.0..1.0),
+                frequency: rng.random_range(0.0..=1.0),
+            };
+            let s = *e.tick(&cmd).unwrap();
+            assert!(
+                s.support_margin > 0.01,
+                "{horizon:?}: margin {}",
+                s.support_margin
+            );
+            let (x, y) = e.reference_window();
+            if let Some((px, py)) = &prev {
+                for j in 1..=exact {
+                    // Equal up to the rounding of t = (k + j) dt.
+                    assert!(
+                        (px[j] - x[j - 1]).abs() < 1e-12,
+                        "{horizon:?}: x sample {j}"
+                    );
+                    assert!(
+                        (py[j] - y[j - 1]).abs() < 1e-12,
+                        "{horizon:?}: y sample {j}"
+                    );
+                }
+                changed_beyond |= (exact + 1..=40)
+                    .any(|j| (px[j] - x[j - 1]).abs() > 1e-9 || (py[j] - y[j - 1]).abs() > 1e-9);
+            }
+            prev = Some((x.to_vec(), y.to_vec()));
+        }
+        assert_eq!(
+            changed_beyond,
+            horizon.is_some(),
+            "provisional samples follow the command"
+        );
+    }
+    let mut cfg = WalkConfig::default();
+    cfg.timing.commit_horizon = Some(0.9);
+    let e = WalkEngine::new(&cfg).unwrap_err().to_string();
+    assert!(e.contains("commit_horizon"), "{e}");
+}

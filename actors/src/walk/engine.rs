@@ -44,6 +44,12 @@ pub struct TimingConfig {
     pub start_duration: f64,
     /// Double support back to the middle after the last step (s), > 0.
     pub settle_duration: f64,
+    /// How far ahead segments are committed (s), in [0, preview window]. Beyond it the
+    /// window is filled with provisional segments re-planned from each tick's command.
+    /// The full window (the default, `None`) never changes a reference sample once
+    /// seen; shorter horizons react faster to a new command but let abrupt changes
+    /// kick the ZMP.
+    pub commit_horizon: Option<f64>,
 }
 
 impl Default for TimingConfig {
@@ -52,6 +58,7 @@ impl Default for TimingConfig {
             double_support_ratio: 0.25,
             start_duration: 0.4,
             settle_duration: 0.4,
+            commit_horizon: None,
         }
     }
 }
@@ -154,8 +161,10 @@ pub struct WalkEngine {
     feet: Feet,
     /// Feet after every queued segment.
     tail_feet: Feet,
-    /// Committed segments from now to beyond the preview window.
+    /// Committed segments from now to beyond the commit horizon.
     queue: VecDeque<Scheduled>,
+    /// Commit horizon (s).
+    commit_horizon: f64,
     tick: u64,
     reference: [Vec<f64>; 2],
     state: WalkState,
@@ -192,6 +201,15 @@ impl WalkEngine {
             }
         }
         let preview = PreviewController::new(config.preview)?;
+        let window_s = preview.gains_preview().len() as f64 * config.preview.dt;
+        let commit_horizon = t.commit_horizon.unwrap_or(window_s);
+        if !(commit_horizon.is_finite() && (0.0..=window_s + 1e-12).contains(&commit_horizon)) {
+            return Err(WalkError::BadWalkConfig {
+                field: "timing.commit_horizon",
+                value: commit_horizon,
+                hint: "must be within [0, preview window = horizon x dt] seconds",
+            });
+        }
         let n = preview.gains_preview().len();
         // Enough slots for the window plus the segment in progress and the one after.
         let shortest = gait
@@ -219,6 +237,7 @@ impl WalkEngine {
                 right: Pose2::default(),
             },
             queue: VecDeque::with_capacity(capacity),
+            commit_horizon,
             tick: 0,
             reference: [vec![0.0; n + 1], vec![0.0; n + 1]],
             state: WalkState {
@@ -288,6 +307,12 @@ impl WalkEngine {
     pub fn state(&self) -> &WalkState {
         &self.state
     }
+    /// The ZMP reference window the last tick used, p_ref(k + j) for j = 0..=N, as
+    /// (x samples, y samples) in m.
+    pub fn reference_window(&self) -> (&[f64], &[f64]) {
+        (&self.reference[0], &self.reference[1])
+    }
+
     /// The committed footsteps, from the one in progress to the last planned (world
     /// poses), e.g. for plots.
     pub fn planned_steps(&self) -> impl Iterator<Item = &Footstep> {
@@ -321,16 +346,16 @@ impl WalkEngine {
         &self.queue[0]
     }
 
-    /// Commit segments with this command until the queue covers the preview window.
+    /// Commit segments with this command until the queue covers the commit horizon.
     fn extend(&mut self, cmd: &VelocityCommand) {
-        let horizon_end = self.now() + self.preview.gains_preview().len() as f64 * self.dt();
+        let horizon_end = self.now() + self.commit_horizon;
         if let Some(last) = self.queue.back_mut()
             && let Segment::Stand { duration, .. } = &mut last.segment
             && duration.is_infinite()
             && !cmd.is_zero()
         {
-            // Start walking where the window ends, so the first step enters the
-            // preview from its far end.
+            // Start walking where the commit horizon ends (by default the window's
+            // far end, so the first step enters the preview from there).
             *duration = (horizon_end - last.start).max(0.0);
         }
         while let Some(last) = self.queue.back().copied()
@@ -364,19 +389,34 @@ impl WalkEngine {
     pub fn tick(&mut self, cmd: &VelocityCommand) -> Result<&WalkState, WalkError> {
         cmd.validate()?;
         let dt = self.dt();
-        // 1. Commit segments to cover the window, then sample p_ref(k + j), j = 0..=N.
+        // 1. Commit segments to cover the commit horizon, then sample p_ref(k + j),
+        //    j = 0..=N, from the queue and, beyond it, provisional segments.
         self.extend(cmd);
         {
             let now = self.now();
             let mut i = 0;
+            let mut cur = self.queue[0];
+            let mut provisional_feet = self.tail_feet;
             let [rx, ry] = &mut self.reference;
             for (j, (x, y)) in rx.iter_mut().zip(ry.iter_mut()).enumerate() {
                 let t = now + j as f64 * dt;
-                while t >= self.queue[i].end() && i + 1 < self.queue.len() {
-                    i += 1;
+                while t >= cur.end() {
+                    if i + 1 < self.queue.len() {
+                        i += 1;
+                        cur = self.queue[i];
+                    } else {
+                        i = self.queue.len();
+                        let next =
+                            cur.segment
+                                .next(&provisional_feet, cmd, &self.planner, &self.timing);
+                        next.land(&mut provisional_feet);
+                        cur = Scheduled {
+                            segment: next,
+                            start: cur.end(),
+                        };
+                    }
                 }
-                let s = &self.queue[i];
-                let p = s.segment.zmp_at(t - s.start);
+                let p = cur.segment.zmp_at(t - cur.start);
                 *x = p[0];
                 *y = p[1];
             }
