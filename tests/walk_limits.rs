@@ -174,3 +174,31 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn walk_config_deserialises_sections_and_rejects_unknown_fields() {
+    use ambit_actors::walk::{WalkConfig, WalkEngine};
+    let c: WalkConfig = serde_json::from_str(
+        r#"{"gait": {"MaxStepX": 0.06}, "preview": {"com_height": 0.28},
+            "timing": {"commit_horizon": 0.6}}"#,
+    )
+    .unwrap();
+    let e = WalkEngine::new(&c).unwrap();
+    assert_eq!(e.gait().max_step_x(), 0.06);
+    assert_eq!(e.preview().config().com_height, 0.28);
+    assert_eq!(
+        e.preview().config().horizon,
+        40,
+        "unset fields keep defaults"
+    );
+    for bad in [
+        r#"{"gait": {"MaxStepZ": 0.06}}"#,
+        r#"{"preview": {"horizon_s": 0.8}}"#,
+        r#"{"walk": {}}"#,
+    ] {
+        assert!(serde_json::from_str::<WalkConfig>(bad).is_err(), "{bad}");
+    }
+    let c: WalkConfig = serde_json::from_str(r#"{"gait": {"MaxStepY": 0.2}}"#).unwrap();
+    let e = WalkEngine::new(&c).unwrap_err().to_string();
+    assert!(e.contains("MaxStepY") && e.contains("0.16"), "{e}");
+}
