@@ -208,3 +208,23 @@ fn metrics_rank_a_close_imitation_above_a_poor_one() {
     assert_eq!(gmm.dim(), 3);
     assert!(lg > lp + 1.0, "good {lg} poor {lp}");
 }
+
+#[test]
+fn duplicate_data_leaves_no_component_undefined() {
+    // Three distinct values, four components: one starts or ends empty and must still
+    // be a proper Gaussian with a finite likelihood.
+    let pts = [0.0, 0.0, 0.0, 0.0, 5.0, 5.0, 5.0, 9.0];
+    for init in [GmmInit::Deterministic, GmmInit::KMeansPlusPlus { seed: 1 }] {
+        let cfg = GmmConfig {
+            init,
+            ..GmmConfig::new(4)
+        };
+        let g = Gmm::fit(&pts, 1, &cfg).unwrap();
+        let w: f64 = g.components.iter().map(|c| c.weight).sum();
+        assert!((w - 1.0).abs() < 1e-12);
+        for c in &g.components {
+            assert!(c.mean[0].is_finite() && c.covariance[(0, 0)] > 0.0);
+        }
+        assert!(g.mean_log_likelihood(&pts).unwrap().is_finite());
+    }
+}

@@ -286,33 +286,37 @@ fn m_step(
     let d = data[0].len();
     let mut out = Vec::with_capacity(resp.ncols());
     for k in 0..resp.ncols() {
-        // Guard an empty component: tiny weight, mean and covariance of all the data.
+        // An empty component (duplicate seeds, or starved by EM) keeps a tiny weight
+        // and takes the mean and covariance of all the data, so it stays well defined.
         let nk_raw: f64 = resp.column(k).sum();
-        let nk = nk_raw.max(10.0 * f64::EPSILON);
+        let empty = nk_raw < 1e-10;
+        let r = |i: usize| if empty { 1.0 } else { resp[(i, k)] };
+        let total = if empty { n as f64 } else { nk_raw };
         let mut mean = DVector::zeros(d);
         for (i, x) in data.iter().enumerate() {
-            mean += x * resp[(i, k)];
+            mean += x * r(i);
         }
-        mean /= nk;
+        mean /= total;
         let mut cov = DMatrix::zeros(d, d);
         for (i, x) in data.iter().enumerate() {
             let diff = x - &mean;
             match c.covariance {
-                CovarianceType::Full => cov += &diff * diff.transpose() * resp[(i, k)],
+                CovarianceType::Full => cov += &diff * diff.transpose() * r(i),
                 CovarianceType::Diagonal => {
                     for j in 0..d {
-                        cov[(j, j)] += diff[j] * diff[j] * resp[(i, k)];
+                        cov[(j, j)] += diff[j] * diff[j] * r(i);
                     }
                 }
             }
         }
-        cov /= nk;
+        cov /= total;
         for j in 0..d {
             cov[(j, j)] += c.reg_covar;
         }
+        let nk = nk_raw.max(1e-10);
         out.push(Component::new(nk / n as f64, mean, cov, k)?);
     }
-    // Renormalise weights (the empty-component guard may add a few ulps).
+    // Renormalise weights (the empty-component floor adds a little).
     let s: f64 = out.iter().map(|c| c.weight).sum();
     out.iter_mut().for_each(|c| c.weight /= s);
     Ok(out)
