@@ -9,7 +9,7 @@
 //!   by time or arc length.
 //! - [`matching`]: eq. 7 [`end_point_mse`]; eq. 8 [`path_matching`] after
 //!   [`Resampling`].
-//! - [`dtw`]: eq. 8 by dynamic time warping with a Sakoe-Chiba band, [`dtw()`],
+//! - [`mod@dtw`]: eq. 8 by dynamic time warping with a Sakoe-Chiba band, [`dtw()`],
 //!   [`path_matching_dtw`].
 //! - [`features`]: eq. 9 [`path_similarity`] on a [`Feature`]: [`jerk_cost`],
 //!   duration, [`peak_speed`], arc length.

@@ -4,11 +4,13 @@
 //! Each tick first extends a queue of committed segments (stand, steps, settle) with
 //! the current command until it covers the preview window, samples the ZMP reference
 //! from it, applies the preview control law on both horizontal axes, then advances
-//! time by one period. Committing the whole window means a reference sample never
-//! changes after the controller has seen it (an abrupt change would kick the ZMP out
-//! of a single foot); the price is latency: a new command shapes the steps that start
-//! after the window, 0.8 s plus the step in progress. Nothing is allocated after
-//! [`WalkEngine::new`].
+//! time by one period. Committing the whole window (the default commit horizon) means
+//! a reference sample never changes after the controller has seen it (an abrupt change
+//! would kick the ZMP out of a single foot); the price is latency: a new command shapes
+//! the steps that start after the window, 0.8 s plus the step in progress (first
+//! lift-off 1.22 s after a command from standing). `timing.commit_horizon` trades this
+//! back: 0.6 s still kept a 28 mm worst margin under random commands, 0.3 s fell.
+//! Nothing is allocated after [`WalkEngine::new`].
 
 use std::collections::VecDeque;
 
