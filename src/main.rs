@@ -40,6 +40,9 @@ enum Command {
     Bench(cli::bench::BenchCommand),
     /// Train a learner (Q-learning or FQL) on an environment, per seed.
     Learn(cli::learn::LearnArgs),
+    /// Inspect MCAP recordings.
+    #[command(subcommand)]
+    Mcap(cli::mcap::McapCommand),
     /// Internal: one process group of a run (started by `ambit run`).
     #[command(name = "__child", hide = true)]
     Child(cli::run::ChildArgs),
@@ -64,6 +67,7 @@ fn main() -> ExitCode {
         Command::Hz(a) => cli::inspect::hz(a),
         Command::Bench(b) => cli::bench::run(b),
         Command::Learn(a) => cli::learn::run(a).map(|()| ExitCode::SUCCESS),
+        Command::Mcap(c) => cli::mcap::run(c),
         Command::Child(a) => cli::run::child(a),
     };
     match result {

@@ -147,6 +147,7 @@ pub struct Ports<'a> {
     pub(crate) clock: Rc<Cell<u64>>,
     pub(crate) declared: Vec<PortDecl>,
     pub(crate) counters: Vec<Rc<TopicCounters>>,
+    pub(crate) recorder: Option<&'a crate::recorder::RecordingHub>,
 }
 
 impl<'a> Ports<'a> {
@@ -167,6 +168,7 @@ impl<'a> Ports<'a> {
             clock,
             declared: Vec::new(),
             counters: Vec::new(),
+            recorder: None,
         }
     }
 
@@ -197,13 +199,19 @@ impl<'a> Ports<'a> {
         let counters = self.counters_for::<T>(&topic);
         match self.bus {
             None => Ok(Pub::dry(counters)),
-            Some(bus) => bus
-                .publisher::<T>(&topic, &(self.limits)(&topic), self.clock.clone(), counters)
-                .map_err(|reason| ActorError::Port {
-                    port: port.to_string(),
-                    topic,
-                    reason,
-                }),
+            Some(bus) => {
+                let mut p = bus
+                    .publisher::<T>(&topic, &(self.limits)(&topic), self.clock.clone(), counters)
+                    .map_err(|reason| ActorError::Port {
+                        port: port.to_string(),
+                        topic: topic.clone(),
+                        reason,
+                    })?;
+                if let Some(tap) = self.recorder.and_then(|r| r.tap::<T>(&topic)) {
+                    p.set_tap(tap);
+                }
+                Ok(p)
+            }
         }
     }
 
@@ -232,6 +240,11 @@ impl<'a> Ports<'a> {
                     reason,
                 }),
         }
+    }
+
+    /// Records the samples of every publisher declared from now on into `hub`.
+    pub fn record_into(&mut self, hub: &'a crate::recorder::RecordingHub) {
+        self.recorder = Some(hub);
     }
 
     /// The ports declared so far.

@@ -154,6 +154,7 @@ impl Bus {
             clock,
             frame: 0,
             counters,
+            tap: None,
         })
     }
 
@@ -182,6 +183,7 @@ pub struct Pub<T: Message> {
     clock: Rc<Cell<u64>>,
     frame: u32,
     counters: Rc<TopicCounters>,
+    tap: Option<crate::recorder::Tap<T>>,
 }
 
 impl<T: Message> Pub<T> {
@@ -193,6 +195,7 @@ impl<T: Message> Pub<T> {
             clock: Rc::new(Cell::new(0)),
             frame: 0,
             counters,
+            tap: None,
         }
     }
 
@@ -229,6 +232,9 @@ impl<T: Message> Pub<T> {
         h.seq = self.seq;
         h.stamp_ns = self.clock.get();
         h.frame = frame;
+        if let Some(tap) = &self.tap {
+            tap.push(sample.payload());
+        }
         sample
             .send()
             .map_err(|e| self.err(format!("send failed: {e:?}")))?;
@@ -236,6 +242,11 @@ impl<T: Message> Pub<T> {
             .published
             .set(self.counters.published.get() + 1);
         Ok(())
+    }
+
+    /// Records every sample this port publishes through `tap`.
+    pub fn set_tap(&mut self, tap: crate::recorder::Tap<T>) {
+        self.tap = Some(tap);
     }
 
     /// Sequence number of the last published sample (0 before the first).

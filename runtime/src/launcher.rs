@@ -26,6 +26,10 @@ pub struct RunOptions {
     pub seed: Option<u64>,
     /// Domain override.
     pub domain: Option<String>,
+    /// Record published samples to this MCAP file.
+    pub record: Option<PathBuf>,
+    /// Record only these topics (`None`: all).
+    pub record_topics: Option<Vec<String>>,
 }
 
 /// The hidden sub-command a child process is started with.
@@ -131,6 +135,7 @@ fn base_report(checked: &CheckedManifest, clock: ClockKind, seed: u64) -> RunRep
         actors: Vec::new(),
         topics: Vec::new(),
         results: Default::default(),
+        recording: None,
     }
 }
 
@@ -215,6 +220,12 @@ pub fn run(
         if let Some(d) = duration_ns {
             cmd.args(["--duration-ns", &d.to_string()]);
         }
+        if let Some(r) = &opts.record {
+            cmd.arg("--record").arg(part_path(r, name));
+            if let Some(t) = &opts.record_topics {
+                cmd.args(["--record-topics", &t.join(",")]);
+            }
+        }
         let child = cmd.spawn().map_err(|e| RunError::Process {
             name: name.clone(),
             reason: format!("cannot spawn {}: {e}", exe.display()),
@@ -227,6 +238,15 @@ pub fn run(
         spawned.push((name.clone(), child, out));
     }
 
+    let recording = match &opts.record {
+        Some(path) => {
+            let hub = crate::recorder::RecordingHub::new(opts.record_topics.clone());
+            let writer = crate::recorder::RecordingWriter::start(hub.clone(), path)
+                .map_err(RunError::Bus)?;
+            Some((hub, writer, path.clone()))
+        }
+        None => None,
+    };
     let opts_here = GroupOptions {
         clock,
         duration_ns,
@@ -235,6 +255,7 @@ pub fn run(
         who: "main".into(),
         start_ns,
         stop: Default::default(),
+        record: recording.as_ref().map(|(hub, _, _)| hub.clone()),
     };
     let outcome = if here.is_empty() {
         // Nothing runs in the launcher: wait for the children (or a signal).
@@ -273,6 +294,22 @@ pub fn run(
         let _ = std::fs::remove_file(&out);
     }
     let _ = std::fs::remove_dir(&tmp);
+    if let Some((_, writer, path)) = recording {
+        let (mut sink, dropped) = writer.stop().map_err(RunError::Bus)?;
+        for name in &children {
+            let part = part_path(&path, name);
+            match sink.append_file(&part) {
+                Ok(_) => {}
+                Err(e) => tracing::warn!("recording part of process `{name}` not merged: {e}"),
+            }
+            let _ = std::fs::remove_file(&part);
+        }
+        let messages = sink.finish().map_err(RunError::Bus)?;
+        let r = report.recording.get_or_insert_with(Default::default);
+        r.file = path.display().to_string();
+        r.messages = messages;
+        r.dropped += dropped;
+    }
     let outcome = outcome?;
     report.duration_ns = outcome.elapsed_ns;
     let mut main = base_report(checked, clock, seed);
@@ -290,6 +327,13 @@ pub fn run(
     };
     report.actors.sort_by_key(|a| order(&a.name));
     Ok(report)
+}
+
+/// Where a child process writes its part of the recording.
+fn part_path(record: &Path, process: &str) -> PathBuf {
+    let mut p = record.as_os_str().to_owned();
+    p.push(format!(".{process}.part"));
+    PathBuf::from(p)
 }
 
 fn wait_or_terminate(
@@ -330,13 +374,31 @@ pub fn run_child(
     checked: &CheckedManifest,
     registry: &Registry,
     process: &str,
-    opts: GroupOptions,
+    mut opts: GroupOptions,
     report_out: &Path,
+    record: Option<(&Path, Option<Vec<String>>)>,
 ) -> Result<(), RunError> {
     signals::install();
     let members = group_members(checked, process);
-    let outcome = run_threads(checked, registry, &members, &opts)?;
+    let writer = match record {
+        Some((path, topics)) => {
+            let hub = crate::recorder::RecordingHub::new(topics);
+            opts.record = Some(hub.clone());
+            Some(crate::recorder::RecordingWriter::start(hub, path).map_err(RunError::Bus)?)
+        }
+        None => None,
+    };
+    let outcome = run_threads(checked, registry, &members, &opts);
     let mut part = base_report(checked, opts.clock, opts.seed);
+    if let Some(w) = writer {
+        let (sink, dropped) = w.stop().map_err(RunError::Bus)?;
+        sink.finish().map_err(RunError::Bus)?;
+        part.recording = Some(crate::metrics::RecordingReport {
+            dropped,
+            ..Default::default()
+        });
+    }
+    let outcome = outcome?;
     part.actors = outcome.actors;
     part.topics = outcome.topics;
     part.results = outcome.results;

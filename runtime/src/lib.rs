@@ -11,6 +11,7 @@
 //! - [`scheduler`]: the release table and the run loop (real or sim clock).
 //! - [`launcher`]: process groups as child processes, shared start time, merged report.
 //! - [`metrics`]: histograms, counters and the JSON run report.
+//! - [`recorder`]: MCAP recording through lock-free per-port queues and a writer thread.
 //! - [`clock`], [`signals`]: CLOCK_MONOTONIC, absolute sleeps, RT knobs, SIGINT/SIGTERM.
 
 pub mod actor;
@@ -20,6 +21,7 @@ pub mod error;
 pub mod launcher;
 pub mod manifest;
 pub mod metrics;
+pub mod recorder;
 pub mod registry;
 pub mod scheduler;
 pub mod signals;

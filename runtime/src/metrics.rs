@@ -146,6 +146,20 @@ pub struct RunReport {
     pub topics: Vec<TopicReport>,
     /// Results that actors contribute (e.g. `balance`, `come_to_me`).
     pub results: serde_json::Map<String, serde_json::Value>,
+    /// The MCAP recording, when the run recorded.
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub recording: Option<RecordingReport>,
+}
+
+/// What the recorder wrote.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq, Default)]
+pub struct RecordingReport {
+    /// The MCAP file.
+    pub file: String,
+    /// Messages written.
+    pub messages: u64,
+    /// Samples dropped from the recording because the writer fell behind (never from the bus).
+    pub dropped: u64,
 }
 
 impl RunReport {
@@ -164,5 +178,12 @@ impl RunReport {
         }
         self.topics.sort_by(|a, b| a.name.cmp(&b.name));
         self.results.extend(other.results);
+        if let Some(r) = other.recording {
+            let mine = self.recording.get_or_insert_with(Default::default);
+            mine.dropped += r.dropped;
+            if mine.file.is_empty() {
+                mine.file = r.file;
+            }
+        }
     }
 }

@@ -82,6 +82,8 @@ pub struct GroupOptions {
     pub start_ns: u64,
     /// Set by any actor's [`Context::request_stop`]; shared by the threads of a run.
     pub stop: Arc<AtomicBool>,
+    /// Where published samples are recorded, if the run records.
+    pub record: Option<Arc<crate::recorder::RecordingHub>>,
 }
 
 struct Running {
@@ -133,6 +135,9 @@ pub fn run_group(
             &limits,
             now.clone(),
         );
+        if let Some(hub) = &opts.record {
+            ports.record_into(hub);
+        }
         let actor = factory(spec.config.clone(), &mut ports).map_err(|source| RunError::Actor {
             actor: spec.name.clone(),
             source,

@@ -6,4 +6,5 @@ pub mod bench_cycle;
 pub mod bench_qp;
 pub mod inspect;
 pub mod learn;
+pub mod mcap;
 pub mod run;

@@ -47,6 +47,12 @@ pub struct RunArgs {
     /// Write the JSON run report here.
     #[arg(long)]
     pub report: Option<PathBuf>,
+    /// Record every published sample to this MCAP file (JSON encoding, JSON Schemas).
+    #[arg(long)]
+    pub record: Option<PathBuf>,
+    /// With --record: only these topics (comma-separated).
+    #[arg(long, value_delimiter = ',')]
+    pub record_topics: Option<Vec<String>>,
 }
 
 #[derive(Args)]
@@ -70,6 +76,10 @@ pub struct ChildArgs {
     duration_ns: Option<u64>,
     #[arg(long)]
     report_out: PathBuf,
+    #[arg(long)]
+    record: Option<PathBuf>,
+    #[arg(long, value_delimiter = ',')]
+    record_topics: Option<Vec<String>>,
 }
 
 /// Loads and fully checks a manifest; diagnostics go to stderr.
@@ -126,6 +136,8 @@ pub fn run(a: RunArgs) -> Result<ExitCode> {
         duration_ns,
         seed: a.seed,
         domain: a.domain,
+        record: a.record,
+        record_topics: a.record_topics,
     };
     let exe =
         std::env::current_exe().context("cannot find the ambit binary to start child processes")?;
@@ -148,6 +160,12 @@ pub fn run(a: RunArgs) -> Result<ExitCode> {
             act.deadline_misses,
             act.tick_ns.p50,
             act.start_jitter_ns.p99
+        );
+    }
+    if let Some(rec) = &report.recording {
+        eprintln!(
+            "recorded {} messages to {} ({} dropped from the recording)",
+            rec.messages, rec.file, rec.dropped
         );
     }
     if let Some(path) = a.report {
@@ -173,6 +191,7 @@ pub fn child(a: ChildArgs) -> Result<ExitCode> {
         who: a.process.clone(),
         start_ns: a.start_ns,
         stop: Default::default(),
+        record: None,
     };
     launcher::run_child(
         &checked,
@@ -180,6 +199,7 @@ pub fn child(a: ChildArgs) -> Result<ExitCode> {
         &a.process,
         opts,
         &a.report_out,
+        a.record.as_deref().map(|p| (p, a.record_topics.clone())),
     )?;
     Ok(ExitCode::SUCCESS)
 }

@@ -1,0 +1,409 @@
+//! Recording to MCAP: every published sample of a recorded topic is copied into a
+//! lock-free, preallocated queue (one per publisher port, `crossbeam::ArrayQueue`) and
+//! a writer thread serialises it as JSON into an MCAP file. An actor never waits for the
+//! disk: a full queue drops the sample from the recording (counted), never from the bus.
+//!
+//! One channel per topic, JSON message encoding, a JSON Schema per Ambit type (so
+//! Foxglove shows the fields), log and publish time from the header stamp. The writer
+//! uses chunks, so a file cut short by a crash stays readable up to its last chunk.
+
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+
+use ambit_schemas::Message;
+use crossbeam_queue::ArrayQueue;
+use serde_json::{Value, json};
+
+/// Samples a port's recording queue holds before it drops.
+pub const QUEUE_CAPACITY: usize = 4096;
+
+/// The sending half a publisher port holds.
+pub struct Tap<T: Message> {
+    queue: Arc<ArrayQueue<T>>,
+    dropped: Arc<AtomicU64>,
+}
+
+impl<T: Message> Tap<T> {
+    /// Copies `msg` into the queue; counts it as dropped when the queue is full.
+    pub fn push(&self, msg: &T) {
+        if self.queue.push(*msg).is_err() {
+            self.dropped.fetch_add(1, Ordering::Relaxed);
+        }
+    }
+}
+
+trait Drain: Send {
+    fn drain(&mut self, sink: &mut Sink) -> Result<u64, String>;
+}
+
+struct TypedDrain<T: Message> {
+    topic: String,
+    queue: Arc<ArrayQueue<T>>,
+    channel: Option<u16>,
+}
+
+impl<T: Message> Drain for TypedDrain<T> {
+    fn drain(&mut self, sink: &mut Sink) -> Result<u64, String> {
+        let mut n = 0;
+        while let Some(msg) = self.queue.pop() {
+            let channel = match self.channel {
+                Some(c) => c,
+                None => {
+                    let c = sink.channel(
+                        &self.topic,
+                        T::TYPE_NAME,
+                        &serde_json::to_value(T::default()).unwrap_or(Value::Null),
+                    )?;
+                    self.channel = Some(c);
+                    c
+                }
+            };
+            let data = serde_json::to_vec(&msg).map_err(|e| e.to_string())?;
+            let h = msg.header();
+            sink.write(channel, h.seq, h.stamp_ns, &data)?;
+            n += 1;
+        }
+        Ok(n)
+    }
+}
+
+/// The recording of one process: taps registered at setup, drained by a writer thread.
+pub struct RecordingHub {
+    topics: Option<Vec<String>>,
+    drains: Mutex<Vec<Box<dyn Drain>>>,
+    dropped: Arc<AtomicU64>,
+}
+
+impl std::fmt::Debug for RecordingHub {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("RecordingHub")
+            .field("topics", &self.topics)
+            .field("dropped", &self.dropped())
+            .finish()
+    }
+}
+
+impl RecordingHub {
+    /// A hub recording `topics` (`None`: all).
+    pub fn new(topics: Option<Vec<String>>) -> Arc<Self> {
+        Arc::new(Self {
+            topics,
+            drains: Mutex::new(Vec::new()),
+            dropped: Arc::new(AtomicU64::new(0)),
+        })
+    }
+
+    /// A tap for a publisher of `topic`, if the topic is recorded. Called at setup only.
+    pub fn tap<T: Message>(&self, topic: &str) -> Option<Tap<T>> {
+        if self
+            .topics
+            .as_ref()
+            .is_some_and(|t| !t.iter().any(|x| x == topic))
+        {
+            return None;
+        }
+        let queue = Arc::new(ArrayQueue::new(QUEUE_CAPACITY));
+        let drain = TypedDrain::<T> {
+            topic: topic.to_string(),
+            queue: queue.clone(),
+            channel: None,
+        };
+        self.drains.lock().ok()?.push(Box::new(drain));
+        Some(Tap {
+            queue,
+            dropped: self.dropped.clone(),
+        })
+    }
+
+    /// Samples dropped from the recording so far.
+    pub fn dropped(&self) -> u64 {
+        self.dropped.load(Ordering::Relaxed)
+    }
+}
+
+/// The MCAP writer with Ambit's schema and channel bookkeeping.
+pub struct Sink {
+    writer: mcap::Writer<BufWriter<File>>,
+    schemas: BTreeMap<String, u16>,
+    channels: BTreeMap<String, u16>,
+    messages: u64,
+}
+
+impl Sink {
+    /// Creates `path` (chunked, uncompressed: the writer thread must keep up cheaply).
+    pub fn create(path: &Path) -> Result<Self, String> {
+        let file =
+            File::create(path).map_err(|e| format!("cannot create {}: {e}", path.display()))?;
+        let writer = mcap::WriteOptions::new()
+            .compression(None)
+            .chunk_size(Some(256 * 1024))
+            .profile("ambit")
+            .library(concat!("ambit ", env!("CARGO_PKG_VERSION")))
+            .create(BufWriter::new(file))
+            .map_err(|e| format!("cannot start MCAP file {}: {e}", path.display()))?;
+        Ok(Self {
+            writer,
+            schemas: BTreeMap::new(),
+            channels: BTreeMap::new(),
+            messages: 0,
+        })
+    }
+
+    fn channel(&mut self, topic: &str, type_name: &str, example: &Value) -> Result<u16, String> {
+        if let Some(c) = self.channels.get(topic) {
+            return Ok(*c);
+        }
+        let schema = match self.schemas.get(type_name) {
+            Some(s) => *s,
+            None => {
+                let mut s = json_schema(example);
+                s["title"] = json!(type_name);
+                s["$schema"] = json!("https://json-schema.org/draft/2020-12/schema");
+                let id = self
+                    .writer
+                    .add_schema(type_name, "jsonschema", s.to_string().as_bytes())
+                    .map_err(|e| e.to_string())?;
+                self.schemas.insert(type_name.to_string(), id);
+                id
+            }
+        };
+        let c = self
+            .writer
+            .add_channel(schema, topic, "json", &BTreeMap::new())
+            .map_err(|e| e.to_string())?;
+        self.channels.insert(topic.to_string(), c);
+        Ok(c)
+    }
+
+    fn write(&mut self, channel: u16, seq: u64, stamp_ns: u64, data: &[u8]) -> Result<(), String> {
+        let header = mcap::records::MessageHeader {
+            channel_id: channel,
+            sequence: seq as u32,
+            log_time: stamp_ns,
+            publish_time: stamp_ns,
+        };
+        self.writer
+            .write_to_known_channel(&header, data)
+            .map_err(|e| e.to_string())?;
+        self.messages += 1;
+        Ok(())
+    }
+
+    /// Copies every message of another Ambit MCAP file (a child process's part).
+    pub fn append_file(&mut self, path: &Path) -> Result<u64, String> {
+        let bytes =
+            std::fs::read(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+        let mut n = 0;
+        for m in mcap::MessageStream::new(&bytes).map_err(|e| e.to_string())? {
+            let m = m.map_err(|e| format!("{}: {e}", path.display()))?;
+            let type_name = m
+                .channel
+                .schema
+                .as_ref()
+                .map(|s| s.name.clone())
+                .unwrap_or_default();
+            let schema = m
+                .channel
+                .schema
+                .as_ref()
+                .map(|s| s.data.to_vec())
+                .unwrap_or_default();
+            let c = match self.channels.get(&m.channel.topic) {
+                Some(c) => *c,
+                None => {
+                    let id = match self.schemas.get(&type_name) {
+                        Some(s) => *s,
+                        None => {
+                            let id = self
+                                .writer
+                                .add_schema(&type_name, "jsonschema", &schema)
+                                .map_err(|e| e.to_string())?;
+                            self.schemas.insert(type_name.clone(), id);
+                            id
+                        }
+                    };
+                    let c = self
+                        .writer
+                        .add_channel(id, &m.channel.topic, "json", &BTreeMap::new())
+                        .map_err(|e| e.to_string())?;
+                    self.channels.insert(m.channel.topic.clone(), c);
+                    c
+                }
+            };
+            self.write(c, m.sequence as u64, m.log_time, &m.data)?;
+            n += 1;
+        }
+        Ok(n)
+    }
+
+    /// Writes the summary and closes the file; returns the message count.
+    pub fn finish(mut self) -> Result<u64, String> {
+        self.writer.finish().map_err(|e| e.to_string())?;
+        Ok(self.messages)
+    }
+}
+
+/// A JSON Schema inferred from an example value (the type's all-zero message).
+pub fn json_schema(v: &Value) -> Value {
+    match v {
+        Value::Null => json!({}),
+        Value::Bool(_) => json!({"type": "boolean"}),
+        Value::Number(n) if n.is_f64() => json!({"type": "number"}),
+        Value::Number(_) => json!({"type": "integer"}),
+        Value::String(_) => json!({"type": "string"}),
+        Value::Array(a) => {
+            json!({"type": "array", "items": a.first().map(json_schema).unwrap_or(json!({}))})
+        }
+        Value::Object(o) => {
+            let props: serde_json::Map<String, Value> =
+                o.iter().map(|(k, v)| (k.clone(), json_schema(v))).collect();
+            json!({"type": "object", "properties": props})
+        }
+    }
+}
+
+/// The writer thread of a process's recording.
+pub struct RecordingWriter {
+    stop: Arc<AtomicBool>,
+    handle: std::thread::JoinHandle<Result<Sink, String>>,
+    hub: Arc<RecordingHub>,
+    path: PathBuf,
+}
+
+impl RecordingWriter {
+    /// Starts writing `hub`'s taps to `path`.
+    pub fn start(hub: Arc<RecordingHub>, path: &Path) -> Result<Self, String> {
+        let mut sink = Sink::create(path)?;
+        let stop = Arc::new(AtomicBool::new(false));
+        let (s, h) = (stop.clone(), hub.clone());
+        let handle = std::thread::Builder::new()
+            .name("ambit-recorder".into())
+            .spawn(move || {
+                loop {
+                    let done = s.load(Ordering::Acquire);
+                    let mut n = 0;
+                    if let Ok(mut drains) = h.drains.lock() {
+                        for d in drains.iter_mut() {
+                            n += d.drain(&mut sink)?;
+                        }
+                    }
+                    if done {
+                        return Ok(sink);
+                    }
+                    if n == 0 {
+                        std::thread::sleep(Duration::from_millis(2));
+                    }
+                }
+            })
+            .map_err(|e| format!("cannot start the recorder thread: {e}"))?;
+        Ok(Self {
+            stop,
+            handle,
+            hub,
+            path: path.to_path_buf(),
+        })
+    }
+
+    /// Drains what is left and returns the open sink (to append child parts, then finish).
+    pub fn stop(self) -> Result<(Sink, u64), String> {
+        self.stop.store(true, Ordering::Release);
+        let sink = self
+            .handle
+            .join()
+            .map_err(|_| "the recorder thread panicked".to_string())?;
+        let sink = sink.map_err(|e| format!("recording {}: {e}", self.path.display()))?;
+        Ok((sink, self.hub.dropped()))
+    }
+}
+
+/// One channel of a recording, as `ambit mcap info` shows it.
+#[derive(Debug, Clone, serde::Serialize, PartialEq)]
+pub struct ChannelInfo {
+    /// Topic.
+    pub topic: String,
+    /// Schema (Ambit type) name.
+    pub schema: String,
+    /// Message encoding.
+    pub encoding: String,
+    /// Messages read.
+    pub messages: u64,
+}
+
+/// What a recording holds, read message by message (so a file cut short by a crash is
+/// read up to its last complete chunk and reported as truncated).
+#[derive(Debug, Clone, serde::Serialize, PartialEq)]
+pub struct RecordingInfo {
+    /// Messages read.
+    pub messages: u64,
+    /// First log time, ns.
+    pub start_ns: u64,
+    /// Last log time, ns.
+    pub end_ns: u64,
+    /// Channels by topic.
+    pub channels: Vec<ChannelInfo>,
+    /// Whether the file ends with a summary (a clean stop).
+    pub has_summary: bool,
+    /// Why reading stopped early, if it did.
+    pub truncated: Option<String>,
+}
+
+/// Reads every message of an MCAP file and summarises it; `visit` sees each message
+/// (topic, log time, JSON bytes).
+pub fn read_recording(
+    path: &Path,
+    mut visit: impl FnMut(&str, u64, &[u8]),
+) -> Result<RecordingInfo, String> {
+    let bytes = std::fs::read(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    let has_summary = matches!(mcap::Summary::read(&bytes), Ok(Some(_)));
+    let mut info = RecordingInfo {
+        messages: 0,
+        start_ns: u64::MAX,
+        end_ns: 0,
+        channels: Vec::new(),
+        has_summary,
+        truncated: None,
+    };
+    let stream = mcap::MessageStream::new(&bytes)
+        .map_err(|e| format!("{} is not an MCAP file: {e}", path.display()))?;
+    for m in stream {
+        let m = match m {
+            Ok(m) => m,
+            Err(e) => {
+                info.truncated = Some(e.to_string());
+                break;
+            }
+        };
+        info.messages += 1;
+        info.start_ns = info.start_ns.min(m.log_time);
+        info.end_ns = info.end_ns.max(m.log_time);
+        match info
+            .channels
+            .iter_mut()
+            .find(|c| c.topic == m.channel.topic)
+        {
+            Some(c) => c.messages += 1,
+            None => info.channels.push(ChannelInfo {
+                topic: m.channel.topic.clone(),
+                schema: m
+                    .channel
+                    .schema
+                    .as_ref()
+                    .map(|s| s.name.clone())
+                    .unwrap_or_default(),
+                encoding: m.channel.message_encoding.clone(),
+                messages: 1,
+            }),
+        }
+        visit(&m.channel.topic, m.log_time, &m.data);
+    }
+    if info.messages == 0 {
+        info.start_ns = 0;
+    }
+    info.channels.sort_by(|a, b| a.topic.cmp(&b.topic));
+    Ok(info)
+}

@@ -1,0 +1,60 @@
+//! Helpers shared by integration tests.
+
+#![allow(dead_code)]
+
+use std::path::PathBuf;
+use std::process::Command;
+
+/// A Python interpreter with `packages` installed: the system one if it already has
+/// them, else a venv under `target/test-venv` that this helper creates with pip
+/// (PyPI is reachable on developer and CI machines). Panics with the fix if neither works.
+pub fn python_with(packages: &[&str]) -> PathBuf {
+    let imports = packages
+        .iter()
+        .map(|p| p.replace('-', "_"))
+        .collect::<Vec<_>>()
+        .join(", ");
+    let has = |py: &PathBuf| {
+        Command::new(py)
+            .args(["-c", &format!("import {imports}")])
+            .output()
+            .is_ok_and(|o| o.status.success())
+    };
+    let system = PathBuf::from("python3");
+    if has(&system) {
+        return system;
+    }
+    let venv = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/test-venv");
+    let py = venv.join("bin/python");
+    if !py.exists() {
+        let ok = Command::new("python3")
+            .args(["-m", "venv"])
+            .arg(&venv)
+            .status()
+            .is_ok_and(|s| s.success());
+        assert!(
+            ok,
+            "cannot create a Python venv at {} (install python3-venv)",
+            venv.display()
+        );
+    }
+    if !has(&py) {
+        let ok = Command::new(&py)
+            .args(["-m", "pip", "install", "-q"])
+            .args(packages)
+            .status()
+            .is_ok_and(|s| s.success());
+        assert!(
+            ok,
+            "pip install {} failed (needs PyPI): run `pip install {}` by hand",
+            packages.join(" "),
+            packages.join(" ")
+        );
+    }
+    assert!(
+        has(&py),
+        "python packages {packages:?} still missing in {}",
+        venv.display()
+    );
+    py
+}
