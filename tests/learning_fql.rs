@@ -295,3 +295,45 @@ fn pendulum_continuous_action_improves() {
         mean(&rets[300..])
     );
 }
+
+#[test]
+fn one_demonstration_makes_a_pessimistic_learner_solve_cartpole() {
+    use ambit_actors::learning::prior::DemoAction;
+    use ambit_actors::learning::recipes::cartpole_demonstrations;
+    // Without optimistic values (q0 = 0) greedy FQL never balances CartPole (the issue's
+    // prototype found the same); one episode of a PD demonstrator (500 state-action
+    // pairs, bonus 1) is enough prior knowledge.
+    let config = FqlConfig {
+        initial_q: 0.0,
+        ..cartpole_config()
+    };
+    let run = |demos: u64| {
+        let mut fql = cartpole_fql(&CartPoleGrid::default(), config.clone()).unwrap();
+        let pairs = cartpole_demonstrations(demos, 1_004_000).unwrap();
+        assert_eq!(
+            pairs.len(),
+            500 * demos as usize,
+            "the demonstrator balances"
+        );
+        fql.apply_demonstrations(
+            pairs.iter().map(|(x, a)| (&x[..], DemoAction::Index(*a))),
+            1.0,
+        )
+        .unwrap();
+        let mut env = CartPole::new();
+        (0..100)
+            .map(|_| run_fql_episode(&mut fql, &mut env, 4).unwrap().ret)
+            .collect::<Vec<f64>>()
+    };
+    let blind = run(0);
+    assert!(
+        blind.iter().all(|&r| r < 500.0),
+        "no episode balances without prior knowledge"
+    );
+    assert!(blind.iter().sum::<f64>() / 100.0 < 100.0);
+    let taught = run(1);
+    assert_eq!(
+        episodes_to_solve(&taught, SOLVE_WINDOW, CARTPOLE_SOLVED_RETURN),
+        Some(100)
+    );
+}

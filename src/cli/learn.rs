@@ -5,9 +5,10 @@ use std::path::PathBuf;
 
 use ambit_actors::learning::curve::write_curve;
 use ambit_actors::learning::persist::{load_matching, save_checkpoint};
+use ambit_actors::learning::prior::DemoAction;
 use ambit_actors::learning::recipes::{
     CARTPOLE_SOLVED_RETURN, CartPoleGrid, PENDULUM_SOLVED_RETURN, PendulumGrid, SOLVE_WINDOW,
-    cartpole_config, cartpole_fql, pendulum_config, pendulum_fql,
+    cartpole_config, cartpole_demonstrations, cartpole_fql, pendulum_config, pendulum_fql,
 };
 use ambit_actors::learning::six_rooms::SIX_ROOMS_R;
 use ambit_actors::learning::trainer::seeded_rng;
@@ -62,6 +63,13 @@ pub struct LearnArgs {
     /// Save each seed's FQL learner to FILE (seed k: FILE.k when K > 1).
     #[arg(long)]
     pub save: Option<PathBuf>,
+    /// CartPole: episodes of the PD demonstrator whose state-action pairs seed q (bonus 1
+    /// per pair, phi-weighted) before learning.
+    #[arg(long, default_value_t = 0)]
+    pub demos: u64,
+    /// Override the initial q (CartPole's default is the optimistic 1 / (1 - gamma)).
+    #[arg(long)]
+    pub initial_q: Option<f64>,
     /// Resume FQL from a checkpoint written by --save (with --seeds 1; the run seed is the
     /// file's, and episodes-to-solve count from the resume point).
     #[arg(long)]
@@ -231,7 +239,17 @@ fn fql_seed(args: &LearnArgs, seed: u64) -> anyhow::Result<(Vec<EpisodeStats>, O
             let grid = CartPoleGrid::default();
             let fql = match &args.resume {
                 Some(p) => load_matching(p, "CartPole-v1", &grid.partition()?, 2)?,
-                None => cartpole_fql(&grid, cartpole_config())?,
+                None => {
+                    let mut config = cartpole_config();
+                    config.initial_q = args.initial_q.unwrap_or(config.initial_q);
+                    let mut fql = cartpole_fql(&grid, config)?;
+                    let pairs = cartpole_demonstrations(args.demos, 1_000_000 + seed * 1000)?;
+                    fql.apply_demonstrations(
+                        pairs.iter().map(|(x, a)| (&x[..], DemoAction::Index(*a))),
+                        1.0,
+                    )?;
+                    fql
+                }
             };
             (fql, "CartPole-v1", 1000)
         }
@@ -239,7 +257,14 @@ fn fql_seed(args: &LearnArgs, seed: u64) -> anyhow::Result<(Vec<EpisodeStats>, O
             let grid = PendulumGrid::default();
             let fql = match &args.resume {
                 Some(p) => load_matching(p, "Pendulum-v1", &grid.partition()?, grid.torques.len())?,
-                None => pendulum_fql(&grid, pendulum_config())?,
+                None => {
+                    if args.demos > 0 {
+                        bail!("--demos is available for cartpole only");
+                    }
+                    let mut config = pendulum_config();
+                    config.initial_q = args.initial_q.unwrap_or(config.initial_q);
+                    pendulum_fql(&grid, config)?
+                }
             };
             (fql, "Pendulum-v1", 1000)
         }

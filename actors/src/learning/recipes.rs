@@ -129,3 +129,33 @@ pub fn pendulum_config() -> FqlConfig {
 pub fn pendulum_fql(grid: &PendulumGrid, config: FqlConfig) -> Result<Fql, FqlError> {
     Fql::new(grid.partition()?, &grid.torques, config)
 }
+
+/// A hand-made PD law that balances CartPole-v1 (push right when the pole leans or
+/// falls right, with light cart feedback): the demonstrator for prior knowledge.
+pub fn cartpole_demonstrator(x: &[f64; 4]) -> usize {
+    usize::from(x[2] + 0.5 * x[3] + 0.01 * x[0] + 0.1 * x[1] > 0.0)
+}
+
+/// `(state, action)` pairs of `episodes` demonstrator episodes on CartPole-v1, episode
+/// `k` reset with seed `seed + k`.
+pub fn cartpole_demonstrations(
+    episodes: u64,
+    seed: u64,
+) -> Result<Vec<([f64; 4], usize)>, super::env::EnvError> {
+    use super::env::Environment;
+    let mut env = super::cartpole::CartPole::new();
+    let mut pairs = Vec::new();
+    for k in 0..episodes {
+        let mut x = env.reset(Some(seed.wrapping_add(k)));
+        loop {
+            let a = cartpole_demonstrator(&x);
+            pairs.push((x, a));
+            let s = env.step(a)?;
+            if s.done() {
+                break;
+            }
+            x = s.observation;
+        }
+    }
+    Ok(pairs)
+}
