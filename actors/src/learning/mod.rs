@@ -8,7 +8,8 @@
 //! - [`partition`]: [`FuzzyPartition`] and [`Firing`], FQL's own strong fuzzy partition
 //!   (the fuzzy engine can feed a [`Firing`] instead).
 //! - [`fql`]: [`Fql`], FQL(lambda) with epsilon-greedy or directed exploration and
-//!   accumulating or replacing traces; [`prior`]: expert rules and demonstrations.
+//!   accumulating or replacing traces ([`fql_config`]: its hyper-parameters); [`prior`]:
+//!   expert rules and demonstrations.
 //! - [`trainer`]: episode loops, seeding, the solve criterion; [`recipes`]: tuned set-ups
 //!   (CartPole-v1 by FQL).
 //! - [`persist`]: versioned, checksummed, atomically written checkpoints.
@@ -20,6 +21,7 @@ pub mod cartpole;
 pub mod curve;
 pub mod env;
 pub mod fql;
+pub mod fql_config;
 pub mod partition;
 pub mod pendulum;
 pub mod persist;
