@@ -28,6 +28,7 @@ pub fn registry() -> ambit_runtime::Registry {
     r.register::<core::Counter>()
         .register::<core::Relay>()
         .register::<core::Checker>()
+        .register::<walk::actor::WalkActor>()
         .register::<learning::FqlActor>();
     r
 }

@@ -62,6 +62,7 @@ struct RawActor {
     kind: Spanned<String>,
     rate_hz: Spanned<f64>,
     process: Option<Spanned<String>>,
+    thread: Option<Spanned<String>>,
     deadline: Option<Spanned<String>>,
     #[serde(default)]
     publish: BTreeMap<String, Spanned<String>>,
@@ -332,6 +333,11 @@ pub(super) fn parse(file: &str, text: &str) -> Result<Manifest, Vec<Diagnostic>>
                 .as_ref()
                 .map(|p| p.get_ref().clone())
                 .unwrap_or_else(|| "main".into()),
+            thread: a
+                .thread
+                .as_ref()
+                .map(|p| p.get_ref().clone())
+                .unwrap_or_else(|| "main".into()),
             deadline_ns,
             publish,
             subscribe,
@@ -401,5 +407,37 @@ pub(crate) fn fmt_ns(ns: u64) -> String {
         format!("{} us", ns / 1_000)
     } else {
         format!("{ns} ns")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn durations_with_units() {
+        assert_eq!(parse_duration("20ms"), Ok(20_000_000));
+        assert_eq!(parse_duration("1.5s"), Ok(1_500_000_000));
+        assert_eq!(parse_duration("500us"), Ok(500_000));
+        assert_eq!(parse_duration("2min"), Ok(120_000_000_000));
+        assert_eq!(parse_duration("7ns"), Ok(7));
+        assert!(parse_duration("20").unwrap_err().contains("no unit"));
+        assert!(parse_duration("x ms").is_err());
+        assert!(
+            parse_duration("3 weeks")
+                .unwrap_err()
+                .contains("unknown unit")
+        );
+    }
+
+    #[test]
+    fn rates_fit_the_cycle_or_are_refused() {
+        assert_eq!(fit_rate(50.0, 20_000_000), Ok((1, 1)));
+        assert_eq!(fit_rate(1000.0, 20_000_000), Ok((20, 1)));
+        assert_eq!(fit_rate(10.0, 20_000_000), Ok((1, 5)));
+        assert_eq!(fit_rate(30.0, 100_000_000), Ok((3, 1)));
+        assert!(fit_rate(30.0, 20_000_000).is_err());
+        assert!(fit_rate(0.0, 20_000_000).is_err());
+        assert!(fit_rate(f64::NAN, 20_000_000).is_err());
     }
 }
