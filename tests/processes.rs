@@ -285,3 +285,65 @@ fn echo_and_hz_read_a_live_topic() {
     unsafe { libc::kill(child.id() as i32, libc::SIGTERM) };
     assert!(child.wait().unwrap().success());
 }
+
+#[test]
+fn a_child_killed_with_sigkill_is_restarted_and_its_topics_reconnect() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = dir.path().join("m.toml");
+    let text = std::fs::read_to_string(manifest(dir.path(), "4s"))
+        .unwrap()
+        .replace(
+            "process = \"edge\"\n",
+            "process = \"edge\"\nrestart = \"on-failure\"\n",
+        );
+    std::fs::write(&m, text).unwrap();
+    let d = domain("r");
+    let report = dir.path().join("r.json");
+    let mut run = Command::new(AMBIT)
+        .args([
+            "run",
+            m.to_str().unwrap(),
+            "--domain",
+            &d,
+            "--report",
+            report.to_str().unwrap(),
+        ])
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    wait_for_topics(&d, 2);
+    std::thread::sleep(Duration::from_millis(1200));
+    let pgrep = Command::new("pgrep")
+        .args(["-P", &run.id().to_string()])
+        .output()
+        .unwrap();
+    let child: i32 = String::from_utf8_lossy(&pgrep.stdout)
+        .lines()
+        .next()
+        .expect("the edge child")
+        .trim()
+        .parse()
+        .unwrap();
+    // SAFETY (test): SIGKILL to the run's own child process.
+    unsafe { libc::kill(child, libc::SIGKILL) };
+    assert!(run.wait().unwrap().success());
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    let edge = &r["processes"][1];
+    assert_eq!(edge["restarts"], 1, "{r}");
+    assert!(edge["failure"].is_null(), "{edge}");
+    assert_ne!(edge["pid"], child, "a new incarnation");
+    // 200 samples in 4 s; the restart costs well under a second of them.
+    let got = r["results"]["sink"]["received"].as_u64().unwrap();
+    assert!((120..=200).contains(&got), "{got}");
+    let fwd = r["actors"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|a| a["name"] == "fwd")
+        .unwrap();
+    assert!(
+        fwd["ticks"].as_u64().unwrap() >= 50,
+        "the second incarnation reports its ticks: {fwd}"
+    );
+}

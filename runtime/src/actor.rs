@@ -76,6 +76,7 @@ pub struct Context<'a> {
     pub(crate) tick: u64,
     pub(crate) rng: &'a mut ChaCha8Rng,
     pub(crate) stop: &'a AtomicBool,
+    pub(crate) safe: &'a AtomicBool,
     pub(crate) name: &'a str,
 }
 
@@ -104,6 +105,17 @@ impl Context<'_> {
     pub fn name(&self) -> &str {
         self.name
     }
+    /// Whether the run is in safe mode: the walk stands still and the balancer holds a
+    /// stable double-support stance; other actors may degrade as they see fit.
+    pub fn safe_mode(&self) -> bool {
+        self.safe.load(Ordering::Relaxed)
+    }
+
+    /// Puts the run (this process) in safe mode, e.g. a watchdog that sees stale inputs.
+    pub fn enter_safe_mode(&self) {
+        self.safe.store(true, Ordering::Relaxed);
+    }
+
     /// Ends the run (every thread of this process) after this tick, e.g. a task whose
     /// episodes are done.
     pub fn request_stop(&self) {

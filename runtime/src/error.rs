@@ -51,6 +51,14 @@ pub enum RunError {
         #[source]
         source: ActorError,
     },
+    /// An actor missed its deadline under `on_miss = "stop"`.
+    #[error("actor `{actor}` missed its deadline by {late_ns} ns (on_miss = \"stop\")")]
+    Deadline {
+        /// Actor name.
+        actor: String,
+        /// How late, ns.
+        late_ns: u64,
+    },
     /// The bus (iceoryx2) refused an operation.
     #[error("bus: {0}")]
     Bus(String),

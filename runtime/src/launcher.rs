@@ -4,9 +4,11 @@
 //! schedule.
 
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Stdio};
-use std::time::{Duration, Instant};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Duration;
 
+use crate::children::{ChildProcess, ChildSpec, Monitor, part_base};
 use crate::clock;
 use crate::error::RunError;
 use crate::manifest::{CheckedManifest, ClockKind};
@@ -14,6 +16,7 @@ use crate::metrics::{ProcessReport, RunReport};
 use crate::registry::Registry;
 use crate::scheduler::{GroupOptions, GroupOutcome, run_group};
 use crate::signals;
+use crate::supervisor::RestartPolicy;
 
 /// Command-line overrides of the manifest's `[runtime]`.
 #[derive(Debug, Clone, Default)]
@@ -84,7 +87,7 @@ pub fn run_threads(
                     .spawn_scoped(scope, move || {
                         let r = run_group(checked, registry, &part, &o);
                         if r.is_err() {
-                            o.stop.store(true, std::sync::atomic::Ordering::Relaxed); // one failure ends the run
+                            o.stop.store(true, Ordering::Relaxed); // one failure ends the run
                         }
                         r
                     })
@@ -135,6 +138,7 @@ fn base_report(checked: &CheckedManifest, clock: ClockKind, seed: u64) -> RunRep
         actors: Vec::new(),
         topics: Vec::new(),
         results: Default::default(),
+        safe_mode: false,
         recording: None,
     }
 }
@@ -168,6 +172,7 @@ pub fn run(
         name: "main".into(),
         pid: std::process::id(),
         failure: None,
+        restarts: 0,
     });
 
     let processes = checked.manifest.processes();
@@ -197,53 +202,74 @@ pub fn run(
         0 // a single scheduler starts as soon as its actors are ready
     };
     let tmp = std::env::temp_dir().join(format!("ambit-{domain}"));
-    let mut spawned: Vec<(String, Child, PathBuf)> = Vec::new();
     if !children.is_empty() {
         std::fs::create_dir_all(&tmp)?;
     }
+    let mut spawned = Vec::new();
     for name in &children {
-        let out = tmp.join(format!("{name}.json"));
-        let mut cmd = Command::new(exe);
-        cmd.arg(CHILD_COMMAND)
-            .arg(&checked.manifest.file)
-            .args([
-                "--process",
-                name,
-                "--domain",
-                &domain,
-                "--seed",
-                &seed.to_string(),
-            ])
-            .args(["--start-ns", &start_ns.to_string(), "--report-out"])
-            .arg(&out)
-            .stdin(Stdio::null());
+        let members = group_members(checked, name);
+        let actors = &checked.manifest.actors;
+        // A process restarts under the most permissive policy of its actors.
+        let restart = members
+            .iter()
+            .map(|&i| actors[i].supervision.restart)
+            .max_by_key(|r| match r {
+                RestartPolicy::Never => 0,
+                RestartPolicy::OnFailure => 1,
+                RestartPolicy::Always => 2,
+            });
+        let restart_limit = members
+            .iter()
+            .map(|&i| actors[i].supervision.restart_limit)
+            .max()
+            .unwrap_or(0);
+        let mut args: Vec<String> = vec![CHILD_COMMAND.into(), checked.manifest.file.clone()];
+        args.extend([
+            "--process".into(),
+            name.clone(),
+            "--domain".into(),
+            domain.clone(),
+            "--seed".into(),
+            seed.to_string(),
+        ]);
+        args.extend(["--start-ns".into(), start_ns.to_string()]);
         if let Some(d) = duration_ns {
-            cmd.args(["--duration-ns", &d.to_string()]);
+            args.extend(["--duration-ns".into(), d.to_string()]);
         }
-        if let Some(r) = &opts.record {
-            cmd.arg("--record").arg(part_path(r, name));
-            if let Some(t) = &opts.record_topics {
-                cmd.args(["--record-topics", &t.join(",")]);
-            }
+        if let Some(t) = &opts.record_topics {
+            args.extend(["--record-topics".into(), t.join(",")]);
         }
-        let child = cmd.spawn().map_err(|e| RunError::Process {
+        let spec = ChildSpec {
             name: name.clone(),
-            reason: format!("cannot spawn {}: {e}", exe.display()),
+            exe: exe.to_path_buf(),
+            args,
+            report_out: tmp.join(format!("{name}.json")),
+            record_part: opts.record.as_ref().map(|r| part_base(r, name)),
+            restart: restart.unwrap_or_default(),
+            restart_limit,
+        };
+        let child = ChildProcess::spawn(spec).map_err(|reason| RunError::Process {
+            name: name.clone(),
+            reason,
         })?;
         report.processes.push(ProcessReport {
             name: name.clone(),
-            pid: child.id(),
+            pid: child.pid,
             failure: None,
+            restarts: 0,
         });
-        spawned.push((name.clone(), child, out));
+        spawned.push(child);
     }
+    let all_children_ended = Arc::new(AtomicBool::new(false));
+    let monitor =
+        (!spawned.is_empty()).then(|| Monitor::start(spawned, all_children_ended.clone()));
 
     let recording = match &opts.record {
         Some(path) => {
             let hub = crate::recorder::RecordingHub::new(opts.record_topics.clone());
             let writer = crate::recorder::RecordingWriter::start(hub.clone(), path)
                 .map_err(RunError::Bus)?;
-            Some((hub, writer, path.clone()))
+            Some((writer, path.clone(), hub))
         }
         None => None,
     };
@@ -255,15 +281,12 @@ pub fn run(
         who: "main".into(),
         start_ns,
         stop: Default::default(),
-        record: recording.as_ref().map(|(hub, _, _)| hub.clone()),
+        safe_mode: Default::default(),
+        record: recording.as_ref().map(|(_, _, hub)| hub.clone()),
     };
     let outcome = if here.is_empty() {
         // Nothing runs in the launcher: wait for the children (or a signal).
-        while !signals::stop_requested()
-            && !spawned
-                .iter_mut()
-                .all(|(_, c, _)| c.try_wait().ok().flatten().is_some())
-        {
+        while !signals::stop_requested() && !all_children_ended.load(Ordering::Acquire) {
             std::thread::sleep(Duration::from_millis(20));
         }
         Ok(Default::default())
@@ -271,38 +294,36 @@ pub fn run(
         run_threads(checked, registry, &here, &opts_here)
     };
 
-    for (name, mut child, out) in spawned {
-        let waited = wait_or_terminate(&mut child, Duration::from_secs(5));
-        let failure = match waited {
-            Ok(status) if status.success() => None,
-            Ok(status) => Some(describe(status)),
-            Err(e) => Some(e),
-        };
+    let mut finished = monitor.map(Monitor::stop).unwrap_or_default();
+    for c in finished.iter_mut() {
+        let failure = c.finish(Duration::from_secs(5));
+        let name = c.spec.name.clone();
         if let Some(f) = &failure {
-            tracing::error!("process `{name}` (pid {}) failed: {f}", child.id());
+            tracing::error!("process `{name}` (pid {}) failed: {f}", c.pid);
         }
         if let Some(p) = report.processes.iter_mut().find(|p| p.name == name) {
             p.failure = failure;
+            p.restarts = c.restarts;
+            p.pid = c.pid;
         }
-        match std::fs::read_to_string(&out)
+        let out = &c.spec.report_out;
+        match std::fs::read_to_string(out)
             .ok()
             .and_then(|s| serde_json::from_str::<RunReport>(&s).ok())
         {
             Some(part) => report.merge(part),
             None => tracing::warn!("process `{name}` left no report at {}", out.display()),
         }
-        let _ = std::fs::remove_file(&out);
+        let _ = std::fs::remove_file(out);
     }
     let _ = std::fs::remove_dir(&tmp);
-    if let Some((_, writer, path)) = recording {
+    if let Some((writer, path, _)) = recording {
         let (mut sink, dropped) = writer.stop().map_err(RunError::Bus)?;
-        for name in &children {
-            let part = part_path(&path, name);
-            match sink.append_file(&part) {
-                Ok(_) => {}
-                Err(e) => tracing::warn!("recording part of process `{name}` not merged: {e}"),
+        for part in finished.iter().flat_map(|c| c.parts.iter()) {
+            if let Err(e) = sink.append_file(part) {
+                tracing::warn!("recording part {} not merged: {e}", part.display());
             }
-            let _ = std::fs::remove_file(&part);
+            let _ = std::fs::remove_file(part);
         }
         let messages = sink.finish().map_err(RunError::Bus)?;
         let r = report.recording.get_or_insert_with(Default::default);
@@ -310,6 +331,7 @@ pub fn run(
         r.messages = messages;
         r.dropped += dropped;
     }
+    report.safe_mode |= opts_here.safe_mode.load(Ordering::Relaxed);
     let outcome = outcome?;
     report.duration_ns = outcome.elapsed_ns;
     let mut main = base_report(checked, clock, seed);
@@ -327,46 +349,6 @@ pub fn run(
     };
     report.actors.sort_by_key(|a| order(&a.name));
     Ok(report)
-}
-
-/// Where a child process writes its part of the recording.
-fn part_path(record: &Path, process: &str) -> PathBuf {
-    let mut p = record.as_os_str().to_owned();
-    p.push(format!(".{process}.part"));
-    PathBuf::from(p)
-}
-
-fn wait_or_terminate(
-    child: &mut Child,
-    grace: Duration,
-) -> Result<std::process::ExitStatus, String> {
-    let deadline = Instant::now() + grace;
-    let mut termed = false;
-    loop {
-        match child.try_wait() {
-            Ok(Some(s)) => return Ok(s),
-            Ok(None) => {}
-            Err(e) => return Err(e.to_string()),
-        }
-        if !termed && (signals::stop_requested() || Instant::now() > deadline - grace / 2) {
-            signals::terminate(child.id());
-            termed = true;
-        }
-        if Instant::now() > deadline {
-            let _ = child.kill();
-            return child.wait().map_err(|e| e.to_string());
-        }
-        std::thread::sleep(Duration::from_millis(10));
-    }
-}
-
-fn describe(status: std::process::ExitStatus) -> String {
-    use std::os::unix::process::ExitStatusExt;
-    match (status.code(), status.signal()) {
-        (Some(c), _) => format!("exited with code {c}"),
-        (None, Some(s)) => format!("killed by signal {s}"),
-        _ => "ended abnormally".into(),
-    }
 }
 
 /// The body of a child process: runs one process group and writes its partial report.
@@ -398,6 +380,7 @@ pub fn run_child(
             ..Default::default()
         });
     }
+    part.safe_mode = opts.safe_mode.load(Ordering::Relaxed);
     let outcome = outcome?;
     part.actors = outcome.actors;
     part.topics = outcome.topics;

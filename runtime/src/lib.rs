@@ -10,12 +10,15 @@
 //! - [`manifest`]: TOML parsing and `ambit check` diagnostics (file:line:column + hint).
 //! - [`scheduler`]: the release table and the run loop (real or sim clock).
 //! - [`launcher`]: process groups as child processes, shared start time, merged report.
+//! - [`children`]: spawning, watching and restarting child processes.
 //! - [`metrics`]: histograms, counters and the JSON run report.
 //! - [`recorder`]: MCAP recording through lock-free per-port queues and a writer thread.
+//! - [`supervisor`]: restart with backoff, give-up and deadline-miss policies.
 //! - [`clock`], [`signals`]: CLOCK_MONOTONIC, absolute sleeps, RT knobs, SIGINT/SIGTERM.
 
 pub mod actor;
 pub mod bus;
+pub mod children;
 pub mod clock;
 pub mod error;
 pub mod launcher;
@@ -25,6 +28,7 @@ pub mod recorder;
 pub mod registry;
 pub mod scheduler;
 pub mod signals;
+pub mod supervisor;
 
 pub use actor::{Actor, Context, Direction, DynActor, PortDecl, Ports};
 pub use bus::{Bus, Overflow, Pub, Sub, TopicLimits};

@@ -86,6 +86,9 @@ pub struct ProcessReport {
     /// How the process ended, when it did not end cleanly (e.g. "killed by signal 9").
     #[serde(skip_serializing_if = "Option::is_none", default)]
     pub failure: Option<String>,
+    /// Times the process was restarted after dying.
+    #[serde(default)]
+    pub restarts: u32,
 }
 
 /// One actor's line in the report.
@@ -103,6 +106,9 @@ pub struct ActorReport {
     pub ticks: u64,
     /// Deadline misses (skipped or overrun).
     pub deadline_misses: u64,
+    /// Times the actor was rebuilt after a failure.
+    #[serde(default)]
+    pub restarts: u64,
     /// Tick duration, ns.
     pub tick_ns: Quantiles,
     /// Start jitter (start time minus release time), ns.
@@ -146,6 +152,9 @@ pub struct RunReport {
     pub topics: Vec<TopicReport>,
     /// Results that actors contribute (e.g. `balance`, `come_to_me`).
     pub results: serde_json::Map<String, serde_json::Value>,
+    /// Whether any process of the run entered safe mode.
+    #[serde(default)]
+    pub safe_mode: bool,
     /// The MCAP recording, when the run recorded.
     #[serde(skip_serializing_if = "Option::is_none", default)]
     pub recording: Option<RecordingReport>,
@@ -178,6 +187,7 @@ impl RunReport {
         }
         self.topics.sort_by(|a, b| a.name.cmp(&b.name));
         self.results.extend(other.results);
+        self.safe_mode |= other.safe_mode;
         if let Some(r) = other.recording {
             let mine = self.recording.get_or_insert_with(Default::default);
             mine.dropped += r.dropped;

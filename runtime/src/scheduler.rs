@@ -22,6 +22,7 @@ use crate::manifest::{CheckedManifest, ClockKind};
 use crate::metrics::{ActorReport, ActorStats, Quantiles, TopicCounters, TopicReport};
 use crate::registry::Registry;
 use crate::signals;
+use crate::supervisor::{GiveUp, Health, MissPolicy, Supervisor, Verdict};
 
 /// One release of one actor within the major cycle.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -82,13 +83,17 @@ pub struct GroupOptions {
     pub start_ns: u64,
     /// Set by any actor's [`Context::request_stop`]; shared by the threads of a run.
     pub stop: Arc<AtomicBool>,
+    /// Safe mode of the run (this process): set by supervision policies or actors.
+    pub safe_mode: Arc<AtomicBool>,
     /// Where published samples are recorded, if the run records.
     pub record: Option<Arc<crate::recorder::RecordingHub>>,
 }
 
 struct Running {
     spec: usize,
-    actor: Box<dyn DynActor>,
+    /// `None` while the actor is down (failed, waiting for its restart) or given up.
+    actor: Option<Box<dyn DynActor>>,
+    supervisor: Supervisor,
     stats: ActorStats,
     rng: ChaCha8Rng,
     ticks: u64,
@@ -103,8 +108,50 @@ fn name_hash(s: &str) -> u64 {
     })
 }
 
+/// Builds one actor with live ports; its topic counters are appended to `counters`.
+fn build(
+    checked: &CheckedManifest,
+    registry: &Registry,
+    spec_idx: usize,
+    bus: &Bus,
+    now: &Rc<Cell<u64>>,
+    opts: &GroupOptions,
+    counters: &mut Vec<Rc<TopicCounters>>,
+) -> Result<Box<dyn DynActor>, RunError> {
+    let m = &checked.manifest;
+    let spec = &m.actors[spec_idx];
+    let factory = registry
+        .get(&spec.kind)
+        .ok_or_else(|| RunError::Manifest(format!("unknown kind {}", spec.kind)))?;
+    let limits = |t: &str| m.limits(t);
+    let mut ports = Ports::standalone(
+        Some(bus),
+        &spec.publish,
+        &spec.subscribe,
+        &limits,
+        now.clone(),
+    );
+    if let Some(hub) = &opts.record {
+        ports.record_into(hub);
+    }
+    let actor = factory(spec.config.clone(), &mut ports).map_err(|source| RunError::Actor {
+        actor: spec.name.clone(),
+        source,
+    })?;
+    counters.append(&mut ports.counters);
+    Ok(actor)
+}
+
+fn panic_message(p: Box<dyn std::any::Any + Send>) -> String {
+    p.downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| p.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "unknown panic payload".into())
+}
+
 /// Builds, starts and runs the actors `members` (indices into the manifest, any order)
 /// on this thread until the duration ends, a signal arrives or an actor asks to stop.
+/// Failures and deadline misses are handled by each actor's supervision policy.
 pub fn run_group(
     checked: &CheckedManifest,
     registry: &Registry,
@@ -124,28 +171,18 @@ pub fn run_group(
     let mut counters: Vec<Rc<TopicCounters>> = Vec::new();
     for &i in &ordered {
         let spec = &m.actors[i];
-        let factory = registry
-            .get(&spec.kind)
-            .ok_or_else(|| RunError::Manifest(format!("unknown kind {}", spec.kind)))?;
-        let limits = |t: &str| m.limits(t);
-        let mut ports = Ports::standalone(
-            Some(&bus),
-            &spec.publish,
-            &spec.subscribe,
-            &limits,
-            now.clone(),
-        );
-        if let Some(hub) = &opts.record {
-            ports.record_into(hub);
-        }
-        let actor = factory(spec.config.clone(), &mut ports).map_err(|source| RunError::Actor {
-            actor: spec.name.clone(),
-            source,
-        })?;
-        counters.append(&mut ports.counters);
         running.push(Running {
             spec: i,
-            actor,
+            actor: Some(build(
+                checked,
+                registry,
+                i,
+                &bus,
+                &now,
+                opts,
+                &mut counters,
+            )?),
+            supervisor: Supervisor::new(spec.supervision),
             stats: ActorStats::default(),
             rng: ChaCha8Rng::seed_from_u64(opts.seed ^ name_hash(&spec.name)),
             ticks: 0,
@@ -153,7 +190,7 @@ pub fn run_group(
             deadline_ns: spec.deadline_ns,
         });
     }
-    let stop = &*opts.stop;
+    let (stop, safe) = (&*opts.stop, &*opts.safe_mode);
     let sim = opts.clock == ClockKind::Sim;
     let start_ns = match (sim, opts.start_ns) {
         (true, _) => 0,
@@ -169,12 +206,15 @@ pub fn run_group(
             tick: 0,
             rng: &mut r.rng,
             stop,
+            safe,
             name: &spec.name,
         };
-        r.actor.start(&mut ctx).map_err(|source| RunError::Actor {
-            actor: spec.name.clone(),
-            source,
-        })?;
+        if let Some(a) = r.actor.as_mut() {
+            a.start(&mut ctx).map_err(|source| RunError::Actor {
+                actor: spec.name.clone(),
+                source,
+            })?;
+        }
     }
     let cycle_ns = m.runtime.cycle_ns;
     let fit: Vec<(u32, u32)> = running
@@ -226,13 +266,64 @@ pub fn run_group(
                 continue;
             }
             let release = cycle_start + slot.offset_ns;
-            if end_ns.is_some_and(|e| release >= e) {
-                break 'run;
-            }
-            if stop.load(Ordering::Relaxed) || signals::stop_requested() {
+            if end_ns.is_some_and(|e| release >= e)
+                || stop.load(Ordering::Relaxed)
+                || signals::stop_requested()
+            {
                 break 'run;
             }
             let r = &mut running[slot.actor];
+            let spec = &m.actors[r.spec];
+            match r.supervisor.health {
+                Health::GaveUp => continue,
+                Health::Down { until_ns } if release < until_ns => continue,
+                Health::Down { .. } => {
+                    now.set(release);
+                    let rebuilt = build(checked, registry, r.spec, &bus, &now, opts, &mut counters)
+                        .and_then(|mut a| {
+                            let mut ctx = Context {
+                                now_ns: release,
+                                period_ns: r.period_ns,
+                                tick: r.ticks,
+                                rng: &mut r.rng,
+                                stop,
+                                safe,
+                                name: &spec.name,
+                            };
+                            a.start(&mut ctx).map_err(|source| RunError::Actor {
+                                actor: spec.name.clone(),
+                                source,
+                            })?;
+                            Ok(a)
+                        });
+                    match rebuilt {
+                        Ok(a) => {
+                            r.actor = Some(a);
+                            r.supervisor.restarted();
+                            tracing::warn!(
+                                actor = spec.name.as_str(),
+                                restarts = r.supervisor.restarts(),
+                                "actor restarted"
+                            );
+                        }
+                        Err(e) => {
+                            tracing::error!(actor = spec.name.as_str(), "restart failed: {e}");
+                            if let Some(f) = give_up_or_retry(
+                                &mut r.supervisor,
+                                release,
+                                &spec.name,
+                                e.to_string(),
+                                safe,
+                            ) {
+                                failure = Some(f);
+                                break 'run;
+                            }
+                            continue;
+                        }
+                    }
+                }
+                Health::Up => {}
+            }
             let started = if sim {
                 release
             } else {
@@ -242,11 +333,28 @@ pub fn run_group(
             last_release = release;
             let _ = r.stats.start_jitter_ns.record((started - release).max(1));
             if !sim && started > release + r.deadline_ns {
-                r.stats.deadline_misses += 1; // skipped: never start late silently
-                continue;
+                r.stats.deadline_misses += 1;
+                match spec.supervision.on_miss {
+                    MissPolicy::Skip => continue, // never start late silently
+                    MissPolicy::Warn => tracing::warn!(
+                        actor = spec.name.as_str(),
+                        late_ns = started - release,
+                        "deadline missed; running late"
+                    ),
+                    MissPolicy::SafeMode => {
+                        safe.store(true, Ordering::Relaxed);
+                        continue;
+                    }
+                    MissPolicy::Stop => {
+                        failure = Some(RunError::Deadline {
+                            actor: spec.name.clone(),
+                            late_ns: started - release - r.deadline_ns,
+                        });
+                        break 'run;
+                    }
+                }
             }
             now.set(started);
-            let spec = &m.actors[r.spec];
             let _span = tracing::trace_span!("tick", actor = spec.name.as_str()).entered();
             let t0 = clock::mono_ns();
             let mut ctx = Context {
@@ -255,22 +363,45 @@ pub fn run_group(
                 tick: r.ticks,
                 rng: &mut r.rng,
                 stop,
+                safe,
                 name: &spec.name,
             };
-            let result = r.actor.tick(&mut ctx);
+            let Some(actor) = r.actor.as_mut() else {
+                continue;
+            };
+            let result = match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                actor.tick(&mut ctx)
+            })) {
+                Ok(r) => r.map_err(|e| e.to_string()),
+                Err(p) => Err(format!("panicked: {}", panic_message(p))),
+            };
             let t1 = clock::mono_ns();
             let _ = r.stats.tick_ns.record((t1 - t0).max(1));
-            if !sim && t1 > release + r.deadline_ns {
-                r.stats.deadline_misses += 1;
-            }
             r.ticks += 1;
             r.stats.ticks += 1;
-            if let Err(source) = result {
-                failure = Some(RunError::Actor {
-                    actor: spec.name.clone(),
-                    source,
-                });
-                break 'run;
+            if !sim && t1 > release + r.deadline_ns {
+                r.stats.deadline_misses += 1;
+                match spec.supervision.on_miss {
+                    MissPolicy::Skip | MissPolicy::Warn => {}
+                    MissPolicy::SafeMode => safe.store(true, Ordering::Relaxed),
+                    MissPolicy::Stop => {
+                        failure = Some(RunError::Deadline {
+                            actor: spec.name.clone(),
+                            late_ns: t1 - release - r.deadline_ns,
+                        });
+                        break 'run;
+                    }
+                }
+            }
+            if let Err(reason) = result {
+                tracing::error!(actor = spec.name.as_str(), "tick failed: {reason}");
+                r.actor = None; // isolated: a failed actor is never ticked again
+                if let Some(f) =
+                    give_up_or_retry(&mut r.supervisor, release, &spec.name, reason, safe)
+                {
+                    failure = Some(f);
+                    break 'run;
+                }
             }
         }
         cycle += 1;
@@ -295,15 +426,18 @@ pub fn run_group(
             tick: r.ticks,
             rng: &mut r.rng,
             stop,
+            safe,
             name: &spec.name,
         };
-        r.actor.stop(&mut ctx);
-        if let Some(serde_json::Value::Object(map)) = r.actor.results() {
-            out.results.extend(map);
+        if let Some(a) = r.actor.as_mut() {
+            a.stop(&mut ctx);
+            if let Some(serde_json::Value::Object(map)) = a.results() {
+                out.results.extend(map);
+            }
         }
     }
-    for (spec_idx, r) in ordered.iter().zip(&running) {
-        let spec = &m.actors[*spec_idx];
+    for r in &running {
+        let spec = &m.actors[r.spec];
         out.actors.push(ActorReport {
             name: spec.name.clone(),
             kind: spec.kind.clone(),
@@ -311,6 +445,7 @@ pub fn run_group(
             rate_hz: spec.rate_hz,
             ticks: r.stats.ticks,
             deadline_misses: r.stats.deadline_misses,
+            restarts: r.supervisor.restarts() as u64,
             tick_ns: Quantiles::of(&r.stats.tick_ns),
             start_jitter_ns: Quantiles::of(&r.stats.start_jitter_ns),
         });
@@ -336,6 +471,33 @@ pub fn run_group(
     match failure {
         Some(e) => Err(e),
         None => Ok(out),
+    }
+}
+
+/// Applies the supervision verdict for a failure; returns the run's error when the
+/// policy ends the run.
+fn give_up_or_retry(
+    sup: &mut Supervisor,
+    now_ns: u64,
+    name: &str,
+    reason: String,
+    safe: &AtomicBool,
+) -> Option<RunError> {
+    match sup.failed(now_ns) {
+        Verdict::RestartAt(_) => None,
+        Verdict::GiveUp(GiveUp::StopRun) => Some(RunError::Actor {
+            actor: name.to_string(),
+            source: crate::ActorError::Other(reason),
+        }),
+        Verdict::GiveUp(GiveUp::SafeMode) => {
+            tracing::error!(actor = name, "actor given up: the run enters safe mode");
+            safe.store(true, Ordering::Relaxed);
+            None
+        }
+        Verdict::GiveUp(GiveUp::Continue) => {
+            tracing::error!(actor = name, "actor given up: the run continues without it");
+            None
+        }
     }
 }
 

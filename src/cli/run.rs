@@ -191,6 +191,7 @@ pub fn child(a: ChildArgs) -> Result<ExitCode> {
         who: a.process.clone(),
         start_ns: a.start_ns,
         stop: Default::default(),
+        safe_mode: Default::default(),
         record: None,
     };
     launcher::run_child(

@@ -113,10 +113,11 @@ impl Actor for WalkActor {
             self.current = c;
             self.last_command_ns = Some(now);
         }
-        if self
+        // Safe mode: stand still (the balancer holds the double-support stance).
+        let stale = self
             .last_command_ns
-            .is_none_or(|t| now.saturating_sub(t) > self.timeout_ns)
-        {
+            .is_none_or(|t| now.saturating_sub(t) > self.timeout_ns);
+        if ctx.safe_mode() || stale {
             self.current = VelocityCommand::default();
         }
         let s = self

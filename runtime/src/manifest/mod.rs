@@ -87,6 +87,8 @@ pub struct ActorSpec {
     pub thread: String,
     /// A tick must finish within this time after its release, ns (default: the period).
     pub deadline_ns: u64,
+    /// Restart, give-up and deadline-miss policies.
+    pub supervision: crate::supervisor::Supervision,
     /// Port -> topic for publishers.
     pub publish: BTreeMap<String, String>,
     /// Port -> topic for subscribers.

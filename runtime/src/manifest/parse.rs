@@ -64,6 +64,11 @@ struct RawActor {
     process: Option<Spanned<String>>,
     thread: Option<Spanned<String>>,
     deadline: Option<Spanned<String>>,
+    restart: Option<crate::supervisor::RestartPolicy>,
+    restart_limit: Option<u32>,
+    restart_backoff: Option<Spanned<String>>,
+    on_give_up: Option<crate::supervisor::GiveUp>,
+    on_miss: Option<crate::supervisor::MissPolicy>,
     #[serde(default)]
     publish: BTreeMap<String, Spanned<String>>,
     #[serde(default)]
@@ -265,6 +270,21 @@ pub(super) fn parse(file: &str, text: &str) -> Result<Manifest, Vec<Diagnostic>>
             }
         };
         let period_ns = (1e9 / rate.max(1e-9)).round() as u64;
+        let mut supervision = crate::supervisor::Supervision::default();
+        supervision.restart = a.restart.unwrap_or(supervision.restart);
+        supervision.restart_limit = a.restart_limit.unwrap_or(supervision.restart_limit);
+        supervision.on_give_up = a.on_give_up.unwrap_or(supervision.on_give_up);
+        supervision.on_miss = a.on_miss.unwrap_or(supervision.on_miss);
+        if let Some(b) = &a.restart_backoff {
+            match parse_duration(b.get_ref()) {
+                Ok(ns) => supervision.backoff_ns = ns,
+                Err(e) => diags.push(map.at(
+                    Some(b.span()),
+                    format!("restart_backoff: {e}"),
+                    DURATION_HINT,
+                )),
+            }
+        }
         let deadline_ns = match &a.deadline {
             None => period_ns,
             Some(d) => match parse_duration(d.get_ref()) {
@@ -339,6 +359,7 @@ pub(super) fn parse(file: &str, text: &str) -> Result<Manifest, Vec<Diagnostic>>
                 .map(|p| p.get_ref().clone())
                 .unwrap_or_else(|| "main".into()),
             deadline_ns,
+            supervision,
             publish,
             subscribe,
             feedback,
