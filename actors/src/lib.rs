@@ -12,6 +12,7 @@
 //! - [`balance`]: NAO H25 model, kinematics, whole-body QP balancer on clarabel.
 //! - [`walk`]: 3D-LIPM / ZMP preview walk within NAO's gait limits.
 //! - [`lfd`]: learning-from-demonstration metrics.
+//! - [`task`]: the come-to-me world and task (simulated NAO, Kinect, criterion).
 
 pub mod balance;
 pub mod core;
@@ -20,6 +21,7 @@ pub mod fuzzy;
 pub mod learning;
 pub mod lfd;
 pub mod perception;
+pub mod task;
 pub mod walk;
 
 /// Every built-in actor kind.

@@ -1,0 +1,135 @@
+//! Ground-plane poses and angles (m, rad), the shared vocabulary of the world.
+
+use serde::{Deserialize, Serialize};
+use std::f64::consts::{PI, TAU};
+
+/// Wraps an angle to (-pi, pi], rad.
+pub fn wrap_angle(a: f64) -> f64 {
+    let w = a.rem_euclid(TAU); // [0, 2pi)
+    if w > PI { w - TAU } else { w }
+}
+
+/// A pose on the ground plane: position `x`, `y` in m and heading `theta` in rad about
+/// +z from the frame's +x (counter-clockwise positive).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Pose2 {
+    /// Position along the frame's x, m.
+    pub x: f64,
+    /// Position along the frame's y, m.
+    pub y: f64,
+    /// Heading, rad in (-pi, pi].
+    pub theta: f64,
+}
+
+impl Pose2 {
+    /// A pose; `theta` is wrapped to (-pi, pi].
+    pub fn new(x: f64, y: f64, theta: f64) -> Self {
+        Self {
+            x,
+            y,
+            theta: wrap_angle(theta),
+        }
+    }
+
+    /// `self ⊕ delta`: applies a displacement expressed in this pose's own frame.
+    pub fn compose(&self, delta: &Pose2) -> Pose2 {
+        let (s, c) = self.theta.sin_cos();
+        Pose2::new(
+            self.x + c * delta.x - s * delta.y,
+            self.y + s * delta.x + c * delta.y,
+            self.theta + delta.theta,
+        )
+    }
+
+    /// `self⁻¹ ⊕ other`: `other` expressed in this pose's frame (the relative motion
+    /// from `self` to `other`).
+    pub fn between(&self, other: &Pose2) -> Pose2 {
+        let [x, y] = self.to_local([other.x, other.y]);
+        Pose2::new(x, y, other.theta - self.theta)
+    }
+
+    /// A point of the parent frame expressed in this pose's frame, m.
+    pub fn to_local(&self, p: [f64; 2]) -> [f64; 2] {
+        let (s, c) = self.theta.sin_cos();
+        let (dx, dy) = (p[0] - self.x, p[1] - self.y);
+        [c * dx + s * dy, -s * dx + c * dy]
+    }
+
+    /// A point of this pose's frame expressed in the parent frame, m.
+    pub fn to_parent(&self, p: [f64; 2]) -> [f64; 2] {
+        let (s, c) = self.theta.sin_cos();
+        [self.x + c * p[0] - s * p[1], self.y + s * p[0] + c * p[1]]
+    }
+
+    /// Ground distance (m) and bearing (rad, 0 ahead, + left, in (-pi, pi]) of a
+    /// parent-frame point as seen from this pose.
+    pub fn range_bearing(&self, p: [f64; 2]) -> (f64, f64) {
+        let [lx, ly] = self.to_local(p);
+        (lx.hypot(ly), ly.atan2(lx))
+    }
+
+    /// The position as a point, m.
+    pub fn position(&self) -> [f64; 2] {
+        [self.x, self.y]
+    }
+}
+
+/// Euclidean distance between two ground points, m.
+pub fn distance(a: [f64; 2], b: [f64; 2]) -> f64 {
+    (a[0] - b[0]).hypot(a[1] - b[1])
+}
+
+/// Shortest distance (m) from point `p` to the segment `a`-`b`.
+pub fn point_segment_distance(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
+    let (ux, uy) = (b[0] - a[0], b[1] - a[1]);
+    let len2 = ux * ux + uy * uy;
+    let t = if len2 > 0.0 {
+        (((p[0] - a[0]) * ux + (p[1] - a[1]) * uy) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    distance(p, [a[0] + t * ux, a[1] + t * uy])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn wrap_angle_maps_into_half_open_interval() {
+        assert!((wrap_angle(3.0 * PI) - PI).abs() < 1e-12);
+        assert!((wrap_angle(-PI) - PI).abs() < 1e-12);
+        assert!((wrap_angle(-0.5) + 0.5).abs() < 1e-12);
+        assert!((wrap_angle(TAU + 0.25) - 0.25).abs() < 1e-12);
+    }
+
+    #[test]
+    fn compose_then_between_round_trips() {
+        let a = Pose2::new(1.0, -2.0, 0.7);
+        let d = Pose2::new(0.3, 0.4, -1.2);
+        let b = a.compose(&d);
+        let back = a.between(&b);
+        assert!((back.x - d.x).abs() < 1e-12);
+        assert!((back.y - d.y).abs() < 1e-12);
+        assert!((back.theta - d.theta).abs() < 1e-12);
+    }
+
+    #[test]
+    fn range_bearing_hand_computed() {
+        // Robot at (1, 1) facing +y; point (0, 1) lies 1 m to its left.
+        let p = Pose2::new(1.0, 1.0, PI / 2.0);
+        let (r, b) = p.range_bearing([0.0, 1.0]);
+        assert!((r - 1.0).abs() < 1e-12);
+        assert!((b - PI / 2.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn segment_distance_hand_computed() {
+        assert!((point_segment_distance([0.0, 1.0], [-1.0, 0.0], [1.0, 0.0]) - 1.0).abs() < 1e-12);
+        assert!((point_segment_distance([3.0, 4.0], [0.0, 0.0], [0.0, 0.0]) - 5.0).abs() < 1e-12);
+        assert!(
+            (point_segment_distance([2.0, 1.0], [-1.0, 0.0], [1.0, 0.0]) - 2f64.sqrt()).abs()
+                < 1e-12
+        );
+    }
+}

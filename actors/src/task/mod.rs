@@ -1,0 +1,51 @@
+//! # task: the "come to me" world and task (pure science: no bus, no clock)
+//!
+//! The paper's experiment: a human beckons, the NAO must come to them. This family
+//! simulates the world on the ground plane at 20 ms steps and referees the task.
+//!
+//! - [`gait`]: NAO gait limits (Table I) -> velocity limits; [`WalkVelocity`].
+//! - [`body`]: the simulated body: acceleration limits, slip, odometry drift, and the
+//!   fall predicate (a stand-in for the ZMP test of the bus version).
+//! - [`human`]: the human, static or walking to a second spot.
+//! - [`head_camera`]: the robot's own camera (61 deg FOV, range, noise).
+//! - [`kinect`] + [`delay_line`]: the external Kinect v2 (0.5-4.5 m, 70 deg, noise,
+//!   50 ms latency, dropouts).
+//! - [`observation`]: the learner's [`Observation`] in both [`Condition`]s: Kinect
+//!   fusion (context) or head camera with memory (no context), with [`Visibility`].
+//! - [`world`]: [`ComeToMeWorld`], stepping all of the above.
+//! - [`episode`]: [`ComeToMeTask`]: seeded episodes, success predicate, time limit;
+//!   [`optimal`]: the reference time; [`reward`]: the shaped reward.
+//! - [`runner`]: [`run_episode`], [`EpisodeRun`] (step-wise), [`PathTrace`] (plots).
+//! - [`outcome`]: [`EpisodeOutcome`]; [`criterion`]: [`CriterionTracker`].
+//! - [`expert`]: a hand-written expert controller (feasibility proof, demonstrator).
+
+pub mod body;
+pub mod criterion;
+pub mod delay_line;
+pub mod episode;
+pub mod error;
+pub mod expert;
+pub mod gait;
+pub mod geometry;
+pub mod head_camera;
+pub mod human;
+pub mod kinect;
+pub mod noise;
+pub mod observation;
+pub mod optimal;
+pub mod outcome;
+pub mod reward;
+pub mod runner;
+pub mod world;
+
+pub use criterion::{CriterionReport, CriterionTracker};
+pub use episode::{ComeToMeTask, EpisodeSpec, TaskConfig};
+pub use error::TaskError;
+pub use expert::{ExpertConfig, ExpertPolicy};
+pub use gait::{GaitLimits, VelocityLimits, WalkVelocity};
+pub use geometry::Pose2;
+pub use human::{HumanWalk, SimHuman};
+pub use observation::{Condition, Observation, Visibility};
+pub use outcome::{EpisodeOutcome, Termination};
+pub use runner::{EpisodeRun, PathSample, PathTrace, Transition, run_episode, run_episode_traced};
+pub use world::{ComeToMeWorld, WorldConfig};

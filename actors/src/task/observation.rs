@@ -1,0 +1,220 @@
+//! What the learner sees: distance and bearing of the human as the robot knows them,
+//! with a discrete visibility state. One struct for both conditions.
+
+use super::geometry::Pose2;
+use super::head_camera::Sighting;
+use super::kinect::KinectFrame;
+use serde::{Deserialize, Serialize};
+
+/// Where the observation comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Condition {
+    /// From the external camera's view of both robot and human, fused with odometry.
+    Context,
+    /// From the robot's own head camera only, with memory of the last sighting.
+    NoContext,
+}
+
+impl Condition {
+    /// Both conditions, context first.
+    pub const BOTH: [Condition; 2] = [Condition::Context, Condition::NoContext];
+
+    /// `"context"` or `"no_context"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Condition::Context => "context",
+            Condition::NoContext => "no_context",
+        }
+    }
+}
+
+/// The discrete visibility of the human (fuzzy terms of the learner).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Visibility {
+    /// Seen in the latest frame (context: tracked by the external camera in a frame
+    /// captured within `context_fresh_s`).
+    Visible,
+    /// Not seen since the episode began.
+    NeverSeen,
+    /// Seen before, not now; last seen on the left (bearing > 0 at the last sighting).
+    LostLeft,
+    /// Seen before, not now; last seen on the right (bearing <= 0 at the last sighting).
+    LostRight,
+}
+
+impl Visibility {
+    /// A stable index 0..4 (Visible, NeverSeen, LostLeft, LostRight) for tables.
+    pub fn index(self) -> usize {
+        match self {
+            Visibility::Visible => 0,
+            Visibility::NeverSeen => 1,
+            Visibility::LostLeft => 2,
+            Visibility::LostRight => 3,
+        }
+    }
+
+    fn lost(bearing_at_sighting: f64) -> Self {
+        if bearing_at_sighting > 0.0 {
+            Visibility::LostLeft
+        } else {
+            Visibility::LostRight
+        }
+    }
+}
+
+/// The learner's input, identical in shape for both conditions.
+///
+/// `distance` (m) and `bearing` (rad, 0 ahead, + left, in (-pi, pi]) are the best
+/// current estimate: measured when `Visible`; when lost, the last estimate re-projected
+/// through the robot's odometry since then (so they move as the robot turns and walks);
+/// when `NeverSeen`, the placeholders [`Observation::NEVER_SEEN_DISTANCE`] and 0.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Observation {
+    /// Distance to the human, m.
+    pub distance: f64,
+    /// Bearing of the human, rad.
+    pub bearing: f64,
+    /// Visibility state.
+    pub visibility: Visibility,
+    /// Time since the human was last seen, s (0 when visible; episode time when never
+    /// seen).
+    pub since_seen_s: f64,
+    /// Episode time, s.
+    pub time_s: f64,
+}
+
+impl Observation {
+    /// The distance reported before any sighting, m (beyond the 4 m task range).
+    pub const NEVER_SEEN_DISTANCE: f64 = 5.0;
+
+    fn never_seen(time_s: f64) -> Self {
+        Self {
+            distance: Self::NEVER_SEEN_DISTANCE,
+            bearing: 0.0,
+            visibility: Visibility::NeverSeen,
+            since_seen_s: time_s,
+            time_s,
+        }
+    }
+}
+
+/// No context: the head camera's sightings, remembered as a point in the odometry
+/// frame so that the estimate follows the robot's own (drifting) motion.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct OwnCameraTracker {
+    last: Option<Memory>,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Memory {
+    point_odom: [f64; 2],
+    bearing_at_sighting: f64,
+    t_seen: f64,
+}
+
+impl OwnCameraTracker {
+    /// Forgets everything (episode start).
+    pub fn reset(&mut self) {
+        self.last = None;
+    }
+
+    /// The observation at `time_s` given this frame's sighting (if any) and the current
+    /// odometry pose.
+    pub fn update(
+        &mut self,
+        time_s: f64,
+        sighting: Option<Sighting>,
+        odometry: Pose2,
+    ) -> Observation {
+        if let Some(s) = sighting {
+            let local = [s.distance * s.bearing.cos(), s.distance * s.bearing.sin()];
+            self.last = Some(Memory {
+                point_odom: odometry.to_parent(local),
+                bearing_at_sighting: s.bearing,
+                t_seen: time_s,
+            });
+            return Observation {
+                distance: s.distance,
+                bearing: s.bearing,
+                visibility: Visibility::Visible,
+                since_seen_s: 0.0,
+                time_s,
+            };
+        }
+        match self.last {
+            None => Observation::never_seen(time_s),
+            Some(m) => {
+                let (distance, bearing) = odometry.range_bearing(m.point_odom);
+                Observation {
+                    distance,
+                    bearing,
+                    visibility: Visibility::lost(m.bearing_at_sighting),
+                    since_seen_s: time_s - m.t_seen,
+                    time_s,
+                }
+            }
+        }
+    }
+}
+
+/// Context: what pose fusion would give from the external camera. The robot's map pose
+/// is the latest Kinect fix carried forward by the odometry increment since that fix's
+/// capture (latency compensation); the human is the latest Kinect position.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct ContextFusion {
+    robot_fix: Option<(Pose2, Pose2)>,
+    human: Option<([f64; 2], f64)>,
+    bearing_at_sighting: f64,
+}
+
+impl ContextFusion {
+    /// Forgets everything (episode start).
+    pub fn reset(&mut self) {
+        *self = Self::default();
+    }
+
+    /// Takes in one delivered frame.
+    pub fn ingest(&mut self, frame: &KinectFrame) {
+        if let Some(r) = frame.robot {
+            self.robot_fix = Some((r, frame.odometry_at_capture));
+        }
+        if let Some(h) = frame.human {
+            self.human = Some((h, frame.t_capture));
+        }
+    }
+
+    /// The fused robot pose in the map frame at the current odometry pose.
+    pub fn robot_pose(&self, odometry: Pose2) -> Option<Pose2> {
+        self.robot_fix
+            .map(|(fix, odo_then)| fix.compose(&odo_then.between(&odometry)))
+    }
+
+    /// The observation at `time_s`: `Visible` if the human was in a frame captured
+    /// within `fresh_s` and the robot has been localised at least once.
+    pub fn observe(&mut self, time_s: f64, odometry: Pose2, fresh_s: f64) -> Observation {
+        let (Some(robot), Some((human, t_seen))) = (self.robot_pose(odometry), self.human) else {
+            return Observation::never_seen(time_s);
+        };
+        let (distance, bearing) = robot.range_bearing(human);
+        let since = time_s - t_seen;
+        let visibility = if since <= fresh_s + 1e-9 {
+            self.bearing_at_sighting = bearing;
+            Visibility::Visible
+        } else {
+            Visibility::lost(self.bearing_at_sighting)
+        };
+        Observation {
+            distance,
+            bearing,
+            visibility,
+            since_seen_s: if visibility == Visibility::Visible {
+                0.0
+            } else {
+                since
+            },
+            time_s,
+        }
+    }
+}
