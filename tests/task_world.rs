@@ -289,6 +289,15 @@ fn success_edge_cases_hand_computed() {
         ..o
     };
     assert!(!fell.success() && !fell.success_only() && fell.fell());
+    // The external fall hook ends the episode as a fall on the next step.
+    let mut w = world(polar(robot, 2.0, 0.0));
+    let mut run = EpisodeRun::begin(&mut w, &task, Condition::Context);
+    run.step(WalkVelocity::new(1.0, 0.0, 0.0));
+    run.fall();
+    let t = run.step(WalkVelocity::new(1.0, 0.0, 0.0));
+    let o = t.outcome.expect("a fall ends the episode");
+    assert!(o.fell() && o.steps == 2, "{o:?}");
+    assert!((t.reward - (-task.config().reward.fall_penalty - 0.01)).abs() < 1e-9);
     // A robot that never moves, human out of reach: timeout at 60 s.
     let mut w = world(polar(robot, 2.0, 90.0));
     let o = run_episode(&mut w, &task, Condition::Context, &mut |_| {

@@ -214,6 +214,13 @@ impl SimBody {
         false
     }
 
+    /// Marks the body fallen (it stands still for good): the hook for an external fall
+    /// detector, e.g. the bus version's ZMP-outside-the-support-polygon test.
+    pub fn fall(&mut self) {
+        self.fallen = true;
+        self.velocity = WalkVelocity::STOP;
+    }
+
     /// True pose in the map frame.
     pub fn truth(&self) -> Pose2 {
         self.truth

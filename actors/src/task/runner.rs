@@ -56,6 +56,12 @@ impl<'a> EpisodeRun<'a> {
         self.world
     }
 
+    /// Reports a fall detected outside the world (the bus version's ZMP test); the
+    /// next [`EpisodeRun::step`] ends the episode as [`Termination::Fell`].
+    pub fn fall(&mut self) {
+        self.world.fall();
+    }
+
     /// The outcome, once the episode has ended.
     pub fn outcome(&self) -> Option<EpisodeOutcome> {
         self.outcome

@@ -257,6 +257,15 @@ impl ComeToMeWorld {
     pub fn fused_robot_pose(&self) -> Option<Pose2> {
         self.fusion.robot_pose(self.body.odometry())
     }
+    /// Makes the robot fall now: the hook for an external fall detector (the bus
+    /// version's ZMP test from the walk engine). To rely on it alone, set
+    /// `body.fall_demand` to its maximum (10) so the built-in predicate never fires.
+    pub fn fall(&mut self) {
+        if !self.body.fallen() {
+            self.body.fall();
+            self.fell_at_s = Some(self.time_s);
+        }
+    }
     /// Whether the robot has fallen.
     pub fn fallen(&self) -> bool {
         self.body.fallen()
