@@ -18,10 +18,14 @@ fn benches(c: &mut Criterion) {
         b.iter(|| {
             k += 1;
             // Reset now and then so the robot stays in the scene (amortised: 1 in 3000).
-            if k % 3000 == 0 {
+            if k.is_multiple_of(3000) {
                 world.reset(&spec);
             }
-            let turn = if (k / 500) % 2 == 0 { 0.3 } else { -0.3 };
+            let turn = if (k / 500).is_multiple_of(2) {
+                0.3
+            } else {
+                -0.3
+            };
             world.step(black_box(WalkVelocity::new(0.05, 0.0, turn)));
             black_box(world.observation(Condition::Context));
         })
