@@ -47,6 +47,9 @@ fn expert_succeeds_in_both_conditions_within_the_time_criterion() {
     for condition in Condition::BOTH {
         let (tracker, specs) = run(condition, 1);
         let r = tracker.report();
+        // Seed 1 (the first tried) gives 100% / 97.5%. Over seeds 1-10 the no-context
+        // expert ranges 91.5-98.5% (pooled 95.1%): the blind search at the start is a
+        // structural cost of a 61 deg camera, see the failure check below.
         let rate = r.successes as f64 / r.episodes as f64;
         assert!(
             rate >= 0.95,

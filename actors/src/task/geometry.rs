@@ -48,6 +48,26 @@ impl Pose2 {
         Pose2::new(x, y, other.theta - self.theta)
     }
 
+    /// The inverse transform: `self ⊕ self.inverse()` is the identity.
+    pub fn inverse(&self) -> Pose2 {
+        let (s, c) = self.theta.sin_cos();
+        Pose2::new(
+            -(c * self.x + s * self.y),
+            s * self.x - c * self.y,
+            -self.theta,
+        )
+    }
+
+    /// Moves this pose a fraction `k` in [0, 1] of the way toward `target` (position
+    /// linearly, heading along the shorter arc).
+    pub fn blend_toward(&self, target: &Pose2, k: f64) -> Pose2 {
+        Pose2::new(
+            self.x + k * (target.x - self.x),
+            self.y + k * (target.y - self.y),
+            self.theta + k * wrap_angle(target.theta - self.theta),
+        )
+    }
+
     /// A point of the parent frame expressed in this pose's frame, m.
     pub fn to_local(&self, p: [f64; 2]) -> [f64; 2] {
         let (s, c) = self.theta.sin_cos();
@@ -112,6 +132,16 @@ mod tests {
         assert!((back.x - d.x).abs() < 1e-12);
         assert!((back.y - d.y).abs() < 1e-12);
         assert!((back.theta - d.theta).abs() < 1e-12);
+    }
+
+    #[test]
+    fn inverse_and_blend() {
+        let a = Pose2::new(1.0, -2.0, 0.7);
+        let i = a.compose(&a.inverse());
+        assert!(i.x.abs() < 1e-12 && i.y.abs() < 1e-12 && i.theta.abs() < 1e-12);
+        // Blending across the +-pi seam goes the short way.
+        let b = Pose2::new(0.0, 0.0, 3.0).blend_toward(&Pose2::new(2.0, 0.0, -3.0), 0.5);
+        assert!((b.x - 1.0).abs() < 1e-12 && (b.theta.abs() - PI).abs() < 1e-12);
     }
 
     #[test]

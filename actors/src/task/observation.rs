@@ -159,36 +159,63 @@ impl OwnCameraTracker {
     }
 }
 
-/// Context: what pose fusion would give from the external camera. The robot's map pose
-/// is the latest Kinect fix carried forward by the odometry increment since that fix's
-/// capture (latency compensation); the human is the latest Kinect position.
-#[derive(Debug, Clone, Copy, Default)]
+/// Context: what pose fusion would give from the external camera, as a light
+/// complementary filter (a stand-in for the fusion actor's EKF). The robot's map pose
+/// is `map_T_odom ⊕ odometry`; each Kinect fix corrects the pose predicted for its
+/// capture time (`map_T_odom ⊕ odometry_at_capture`, so the 50 ms latency is
+/// compensated exactly) a fraction `robot_gain` toward the fix. The human's position is
+/// smoothed with `human_gain` per frame, and reset on re-acquisition.
+#[derive(Debug, Clone, Copy)]
 pub struct ContextFusion {
-    robot_fix: Option<(Pose2, Pose2)>,
+    robot_gain: f64,
+    human_gain: f64,
+    map_t_odom: Option<Pose2>,
     human: Option<([f64; 2], f64)>,
     bearing_at_sighting: f64,
 }
 
 impl ContextFusion {
+    /// A filter with per-frame gains in (0, 1] (1 = take each fix as is).
+    pub fn new(robot_gain: f64, human_gain: f64) -> Self {
+        Self {
+            robot_gain,
+            human_gain,
+            map_t_odom: None,
+            human: None,
+            bearing_at_sighting: 0.0,
+        }
+    }
+
     /// Forgets everything (episode start).
     pub fn reset(&mut self) {
-        *self = Self::default();
+        *self = Self::new(self.robot_gain, self.human_gain);
     }
 
     /// Takes in one delivered frame.
-    pub fn ingest(&mut self, frame: &KinectFrame) {
-        if let Some(r) = frame.robot {
-            self.robot_fix = Some((r, frame.odometry_at_capture));
+    pub fn ingest(&mut self, frame: &KinectFrame, fresh_s: f64) {
+        let odo = frame.odometry_at_capture;
+        if let Some(fix) = frame.robot {
+            let corrected = match self.map_t_odom {
+                None => fix,
+                Some(m) => m.compose(&odo).blend_toward(&fix, self.robot_gain),
+            };
+            self.map_t_odom = Some(corrected.compose(&odo.inverse()));
         }
         if let Some(h) = frame.human {
-            self.human = Some((h, frame.t_capture));
+            let smoothed = match self.human {
+                Some((p, t)) if frame.t_capture - t <= fresh_s + 1e-9 => {
+                    let k = self.human_gain;
+                    [p[0] + k * (h[0] - p[0]), p[1] + k * (h[1] - p[1])]
+                }
+                _ => h,
+            };
+            self.human = Some((smoothed, frame.t_capture));
         }
     }
 
     /// The fused robot pose in the map frame at the current odometry pose.
     pub fn robot_pose(&self, odometry: Pose2) -> Option<Pose2> {
-        self.robot_fix
-            .map(|(fix, odo_then)| fix.compose(&odo_then.between(&odometry)))
+        self.map_t_odom.map(|m| m.compose(&odometry))
     }
 
     /// The observation at `time_s`: `Visible` if the human was in a frame captured

@@ -31,6 +31,12 @@ pub struct WorldConfig {
     /// How old the latest Kinect sighting of the human may be and still count as
     /// visible, s (0.25 s: latency plus a few lost frames).
     pub context_fresh_s: f64,
+    /// Context fusion: per-frame gain of a Kinect fix on the robot pose (0.2 at 30 Hz:
+    /// about 0.15 s time constant, noise SD down to a third).
+    pub context_robot_gain: f64,
+    /// Context fusion: per-frame gain on the human position (0.5: lag under 2 cm for a
+    /// human walking 0.4 m/s).
+    pub context_human_gain: f64,
 }
 
 impl Default for WorldConfig {
@@ -42,6 +48,8 @@ impl Default for WorldConfig {
             head_camera: HeadCameraConfig::default(),
             kinect: KinectConfig::default(),
             context_fresh_s: 0.25,
+            context_robot_gain: 0.2,
+            context_human_gain: 0.5,
         }
     }
 }
@@ -54,7 +62,9 @@ impl WorldConfig {
         self.body.validate()?;
         self.head_camera.validate()?;
         self.kinect.validate()?;
-        check_range("context_fresh_s", self.context_fresh_s, 0.0, 5.0, "s")
+        check_range("context_fresh_s", self.context_fresh_s, 0.0, 5.0, "s")?;
+        check_range("context_robot_gain", self.context_robot_gain, 0.01, 1.0, "")?;
+        check_range("context_human_gain", self.context_human_gain, 0.01, 1.0, "")
     }
 }
 
@@ -114,7 +124,7 @@ impl ComeToMeWorld {
             rng_head: stream(episode.seed, STREAM_HEAD),
             rng_kinect: stream(episode.seed, STREAM_KINECT),
             own: OwnCameraTracker::default(),
-            fusion: ContextFusion::default(),
+            fusion: ContextFusion::new(config.context_robot_gain, config.context_human_gain),
             sighting: None,
             obs_context: Observation {
                 distance: 0.0,
@@ -185,9 +195,10 @@ impl ComeToMeWorld {
             .measure(&truth, self.human_now, &mut self.rng_head);
         self.obs_own = self.own.update(t, self.sighting, odo);
         let fusion = &mut self.fusion;
+        let fresh = self.config.context_fresh_s;
         self.kinect
             .tick(t, truth, self.human_now, odo, &mut self.rng_kinect, |f| {
-                fusion.ingest(&f)
+                fusion.ingest(&f, fresh)
             });
         self.obs_context = self.fusion.observe(t, odo, self.config.context_fresh_s);
     }
