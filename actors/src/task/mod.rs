@@ -18,6 +18,28 @@
 //! - [`runner`]: [`run_episode`], [`EpisodeRun`] (step-wise), [`PathTrace`] (plots).
 //! - [`outcome`]: [`EpisodeOutcome`]; [`criterion`]: [`CriterionTracker`].
 //! - [`expert`]: a hand-written expert controller (feasibility proof, demonstrator).
+//!
+//! ```
+//! use ambit_actors::task::*;
+//! let wc = WorldConfig::default();
+//! let task = ComeToMeTask::new(TaskConfig { seed: 1, ..TaskConfig::default() }, &wc)?;
+//! let mut world = ComeToMeWorld::new(wc, &task.episode(0)?)?;
+//! let mut expert = ExpertPolicy::new(ExpertConfig::default(), world.limits(),
+//!                                    world.accel_limits(), wc.dt_s);
+//! let mut tracker = CriterionTracker::new(20, 0.9, 50);
+//! for i in 0..3 {
+//!     world.reset(&task.episode(i)?);
+//!     expert.reset();
+//!     // Any FnMut(&Observation) -> WalkVelocity (or ambit_schemas::WalkCommand).
+//!     let outcome = run_episode(&mut world, &task, Condition::Context, &mut |o| expert.act(o));
+//!     tracker.push(outcome);
+//! }
+//! assert_eq!(tracker.report().successes, 3);
+//! # Ok::<(), TaskError>(())
+//! ```
+//!
+//! Step-wise learners use [`EpisodeRun`]: `begin`, then `step(cmd)` returns the next
+//! observation, the reward and, at the end, the outcome.
 
 pub mod body;
 pub mod criterion;
