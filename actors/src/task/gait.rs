@@ -104,8 +104,9 @@ pub struct VelocityLimits {
 }
 
 impl VelocityLimits {
-    /// Clamps a command into the limits; non-finite components become 0 (stand still),
-    /// which is what NAOqi's walk does with an invalid target.
+    /// Clamps a command into the limits (NAOqi clamps to its gait limits too);
+    /// non-finite components become 0 (stand still on that axis), so a NaN from a
+    /// learner cannot reach the body.
     pub fn clamp(&self, v: WalkVelocity) -> WalkVelocity {
         let fin = |x: f64| if x.is_finite() { x } else { 0.0 };
         WalkVelocity {
