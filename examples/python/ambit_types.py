@@ -1,0 +1,235 @@
+"""ctypes mirrors of Ambit's message types (crate ambit-schemas).
+
+Each class has the same fields as the Rust `#[repr(C)]` struct, padding included, in
+the same order, and a `type_name()` staticmethod returning the Rust
+`#[type_name("ambit::X")]`, which is what iceoryx2 matches when a Python process opens a
+service that a Rust process created (name, size and alignment must all agree).
+
+Layout changes are pinned on the Rust side by tests/schemas_layout.rs, and
+tests/schemas_python_interop.rs checks that `python3 ambit_types.py --layout` prints
+the same offsets. Run that command to see them.
+"""
+
+import ctypes
+import json
+import sys
+
+c_u8 = ctypes.c_uint8
+c_u32 = ctypes.c_uint32
+c_u64 = ctypes.c_uint64
+c_f32 = ctypes.c_float
+c_f64 = ctypes.c_double
+
+JOINT_COUNT = 25
+MAX_BODIES = 6
+NAO_JOINT_COUNT = 26
+MAX_RULES = 128
+CONTEXT_CAPACITY = 4096
+
+# Microsoft's Kinect v2 JointType order.
+KINECT_JOINT_NAMES = [
+    "SpineBase", "SpineMid", "Neck", "Head", "ShoulderLeft", "ElbowLeft", "WristLeft",
+    "HandLeft", "ShoulderRight", "ElbowRight", "WristRight", "HandRight", "HipLeft",
+    "KneeLeft", "AnkleLeft", "FootLeft", "HipRight", "KneeRight", "AnkleRight",
+    "FootRight", "SpineShoulder", "HandTipLeft", "ThumbLeft", "HandTipRight", "ThumbRight",
+]
+
+# Frame ids of Header.frame.
+FRAME_NONE, FRAME_MAP, FRAME_KINECT, FRAME_ROBOT, FRAME_ODOM, FRAME_HEAD_CAMERA = range(6)
+# Joint.tracking values.
+NOT_TRACKED, INFERRED, TRACKED = 0, 1, 2
+
+
+class _Ambit(ctypes.Structure):
+    """Base: JSON form identical to the Rust serde form (padding fields left out)."""
+
+    _skip = ("reserved",)
+
+    def to_json(self):
+        return {name: _to_json(getattr(self, name))
+                for name, _ in self._fields_ if name not in self._skip}
+
+
+def _to_json(v):
+    if isinstance(v, _Ambit):
+        return v.to_json()
+    if isinstance(v, ctypes.Array):
+        return [_to_json(x) for x in v]
+    return v
+
+
+def _ambit(name):
+    """Class decorator adding the `type_name()` staticmethod iceoryx2 looks for."""
+    def wrap(cls):
+        cls.type_name = staticmethod(lambda: name)
+        return cls
+    return wrap
+
+
+@_ambit("ambit::Header")
+class Header(_Ambit):
+    """seq (from 1), stamp_ns (ns), frame (FRAME_*), explicit padding."""
+    _fields_ = [("seq", c_u64), ("stamp_ns", c_u64), ("frame", c_u32), ("reserved", c_u32)]
+
+
+@_ambit("ambit::Vec3")
+class Vec3(_Ambit):
+    _fields_ = [("x", c_f64), ("y", c_f64), ("z", c_f64)]
+
+
+@_ambit("ambit::Quat")
+class Quat(_Ambit):
+    """Scalar last."""
+    _fields_ = [("x", c_f64), ("y", c_f64), ("z", c_f64), ("w", c_f64)]
+
+
+@_ambit("ambit::Vec3f")
+class Vec3f(_Ambit):
+    _fields_ = [("x", c_f32), ("y", c_f32), ("z", c_f32)]
+
+
+@_ambit("ambit::Quatf")
+class Quatf(_Ambit):
+    _fields_ = [("x", c_f32), ("y", c_f32), ("z", c_f32), ("w", c_f32)]
+
+
+@_ambit("ambit::Joint")
+class Joint(_Ambit):
+    """position m (camera frame), orientation, tracking (NOT_TRACKED/INFERRED/TRACKED)."""
+    _fields_ = [("position", Vec3f), ("orientation", Quatf), ("tracking", c_u32)]
+
+
+@_ambit("ambit::Body")
+class Body(_Ambit):
+    _fields_ = [("tracking_id", c_u64), ("tracked", c_u32), ("reserved", c_u32),
+                ("joints", Joint * JOINT_COUNT)]
+
+
+@_ambit("ambit::Skeleton")
+class Skeleton(_Ambit):
+    """Kinect v2 frame: bodies[:body_count] are meaningful."""
+    _fields_ = [("header", Header), ("body_count", c_u32), ("reserved", c_u32),
+                ("bodies", Body * MAX_BODIES)]
+
+
+@_ambit("ambit::Pose")
+class Pose(_Ambit):
+    """position m, unit quaternion, 6x6 row-major covariance (x y z rx ry rz)."""
+    _fields_ = [("header", Header), ("position", Vec3), ("orientation", Quat),
+                ("covariance", c_f64 * 36)]
+
+
+@_ambit("ambit::Odometry")
+class Odometry(_Ambit):
+    _fields_ = [("header", Header), ("position", Vec3), ("orientation", Quat),
+                ("linear_velocity", Vec3), ("angular_velocity", Vec3),
+                ("covariance", c_f64 * 36)]
+
+
+@_ambit("ambit::HumanState")
+class HumanState(_Ambit):
+    """Map-frame human: heading rad, distance m and bearing rad from the robot."""
+    _fields_ = [("header", Header), ("tracking_id", c_u64), ("position", Vec3),
+                ("heading", c_f64), ("distance", c_f64), ("bearing", c_f64),
+                ("position_covariance", c_f64 * 9), ("heading_variance", c_f64),
+                ("visible", c_u32), ("reserved", c_u32)]
+
+
+@_ambit("ambit::WalkCommand")
+class WalkCommand(_Ambit):
+    """vx, vy m/s, vtheta rad/s, step_frequency in [0, 1]."""
+    _fields_ = [("header", Header), ("vx", c_f64), ("vy", c_f64), ("vtheta", c_f64),
+                ("step_frequency", c_f64)]
+
+
+@_ambit("ambit::JointState")
+class JointState(_Ambit):
+    _fields_ = [("header", Header), ("position", c_f64 * NAO_JOINT_COUNT),
+                ("velocity", c_f64 * NAO_JOINT_COUNT), ("effort", c_f64 * NAO_JOINT_COUNT)]
+
+
+@_ambit("ambit::JointTargets")
+class JointTargets(_Ambit):
+    _fields_ = [("header", Header), ("position", c_f64 * NAO_JOINT_COUNT),
+                ("velocity", c_f64 * NAO_JOINT_COUNT), ("stiffness", c_f64 * NAO_JOINT_COUNT)]
+
+
+@_ambit("ambit::FootState")
+class FootState(_Ambit):
+    _fields_ = [("position", Vec3), ("orientation", Quat), ("contact", c_u32),
+                ("reserved", c_u32)]
+
+
+@_ambit("ambit::BalanceTarget")
+class BalanceTarget(_Ambit):
+    _fields_ = [("header", Header), ("torso_position", Vec3), ("torso_orientation", Quat),
+                ("com", Vec3), ("left_foot", FootState), ("right_foot", FootState)]
+
+
+@_ambit("ambit::FuzzyActivation")
+class FuzzyActivation(_Ambit):
+    """strengths[:count] are the rule firing strengths."""
+    _fields_ = [("header", Header), ("count", c_u32), ("reserved", c_u32),
+                ("strengths", c_f64 * MAX_RULES)]
+
+    def to_json(self):
+        n = min(self.count, MAX_RULES)
+        return {"header": self.header.to_json(), "strengths": list(self.strengths[:n])}
+
+
+@_ambit("ambit::LearnerTelemetry")
+class LearnerTelemetry(_Ambit):
+    _fields_ = [("header", Header), ("episode", c_u64), ("step", c_u64), ("reward", c_f64),
+                ("episode_return", c_f64), ("td_error", c_f64), ("q", c_f64),
+                ("v_next", c_f64), ("epsilon", c_f64), ("done", c_u32), ("reserved", c_u32)]
+
+
+@_ambit("ambit::ContextEvent")
+class ContextEvent(_Ambit):
+    """A UTF-8 JSON-LD document in data[:len]."""
+    _fields_ = [("header", Header), ("len", c_u32), ("reserved", c_u32),
+                ("data", c_u8 * CONTEXT_CAPACITY)]
+
+    def document(self):
+        """The document text; raises ValueError on a bad length or bad UTF-8."""
+        if self.len > CONTEXT_CAPACITY:
+            raise ValueError(f"len {self.len} exceeds {CONTEXT_CAPACITY}")
+        return bytes(self.data[: self.len]).decode("utf-8")
+
+    def set_document(self, text):
+        raw = text.encode("utf-8")
+        if len(raw) > CONTEXT_CAPACITY:
+            raise ValueError(f"document is {len(raw)} bytes, at most {CONTEXT_CAPACITY}")
+        ctypes.memset(ctypes.addressof(self.data), 0, CONTEXT_CAPACITY)
+        ctypes.memmove(ctypes.addressof(self.data), raw, len(raw))
+        self.len = len(raw)
+
+    def to_json(self):
+        return {"header": self.header.to_json(), "document": self.document()}
+
+
+# Value types first, then messages (the Rust registry's order).
+ALL_TYPES = [Header, Vec3, Quat, Vec3f, Quatf, Joint, Body, FootState,
+             Skeleton, Pose, Odometry, HumanState, WalkCommand, JointState, JointTargets,
+             BalanceTarget, FuzzyActivation, LearnerTelemetry, ContextEvent]
+MESSAGES = {t.__name__: t for t in ALL_TYPES[8:]}
+
+
+def layout():
+    """{type_name: {"size", "align", "fields": [[name, offset], ...]}} for every type."""
+    return {
+        t.type_name(): {
+            "size": ctypes.sizeof(t),
+            "align": ctypes.alignment(t),
+            "fields": [[name, getattr(t, name).offset] for name, _ in t._fields_],
+        }
+        for t in ALL_TYPES
+    }
+
+
+if __name__ == "__main__":
+    if sys.argv[1:] == ["--layout"]:
+        print(json.dumps(layout(), indent=1))
+    else:
+        print("usage: python3 ambit_types.py --layout", file=sys.stderr)
+        sys.exit(2)

@@ -1,0 +1,433 @@
+//! Cross-language interop: the Python iceoryx2 client in `examples/python/` reads the
+//! Rust payloads byte for byte through its ctypes mirrors, and Rust reads what Python
+//! publishes.
+//!
+//! Needs a Python with `iceoryx2==0.10.0` (`$AMBIT_PYTHON`, default `python3`). Without
+//! it the iceoryx2 tests print `SKIPPED` with the pip line; with `AMBIT_REQUIRE_PYTHON=1`
+//! (CI) a missing package fails the test instead.
+
+use ambit_schemas::*;
+use core::mem::{align_of, offset_of, size_of};
+use iceoryx2::prelude::*;
+use std::io::{BufRead, BufReader};
+use std::path::PathBuf;
+use std::process::{Child, Command, Stdio};
+use std::sync::mpsc;
+use std::time::{Duration, Instant};
+
+const PIP_LINE: &str = "python3 -m pip install iceoryx2==0.10.0";
+
+fn python() -> String {
+    std::env::var("AMBIT_PYTHON").unwrap_or_else(|_| "python3".to_string())
+}
+
+fn script(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("examples/python")
+        .join(name)
+}
+
+fn required() -> bool {
+    std::env::var("AMBIT_REQUIRE_PYTHON").is_ok_and(|v| v == "1")
+}
+
+/// `true` when `$AMBIT_PYTHON` imports iceoryx2 0.10; otherwise prints SKIPPED (or
+/// panics when `AMBIT_REQUIRE_PYTHON=1`).
+fn python_iceoryx2_available(test: &str) -> bool {
+    let out = Command::new(python())
+        .args([
+            "-c",
+            "import importlib.metadata as m, iceoryx2; v = m.version('iceoryx2'); \
+             print(v); assert v.startswith('0.10.'), v",
+        ])
+        .output();
+    let reason = match out {
+        Ok(o) if o.status.success() => return true,
+        Ok(o) => String::from_utf8_lossy(&o.stderr)
+            .lines()
+            .last()
+            .unwrap_or("")
+            .to_string(),
+        Err(e) => format!("cannot run {}: {e}", python()),
+    };
+    let msg = format!(
+        "{test}: SKIPPED: {} has no iceoryx2 0.10 ({reason}). Install it with `{PIP_LINE}` \
+         or point AMBIT_PYTHON at a venv that has it.",
+        python()
+    );
+    assert!(
+        !required(),
+        "{msg} (AMBIT_REQUIRE_PYTHON=1 makes this a failure)"
+    );
+    eprintln!("{msg}");
+    false
+}
+
+/// A service name no other test or run uses.
+fn unique_service(topic: &str) -> String {
+    let nanos = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .unwrap();
+    format!(
+        "ambit/pytest-{}-{}/{topic}",
+        std::process::id(),
+        nanos.as_nanos()
+    )
+}
+
+/// Spawns a Python script and collects its stdout lines on a channel.
+fn spawn_python(args: &[&str]) -> (Child, mpsc::Receiver<String>) {
+    let mut child = Command::new(python())
+        .args(args)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::inherit())
+        .spawn()
+        .expect("spawn python");
+    let stdout = child.stdout.take().unwrap();
+    let (tx, rx) = mpsc::channel();
+    std::thread::spawn(move || {
+        for line in BufReader::new(stdout).lines().map_while(Result::ok) {
+            if tx.send(line).is_err() {
+                break;
+            }
+        }
+    });
+    (child, rx)
+}
+
+/// A skeleton whose every field depends on `seq`, so a mixed-up sample cannot match.
+fn skeleton(seq: u64) -> Skeleton {
+    let mut s = Skeleton {
+        header: Header {
+            seq,
+            stamp_ns: 1_700_000_000_000_000_000 + seq,
+            frame: 2,
+            reserved: 0,
+        },
+        body_count: 2,
+        ..Default::default()
+    };
+    for (b, body) in s.bodies.iter_mut().take(2).enumerate() {
+        body.tracking_id = (1 << 56) + seq * 10 + b as u64; // > 2^53: exact u64 needed
+        body.tracked = 1;
+        for (j, joint) in body.joints.iter_mut().enumerate() {
+            let k = (seq as f32) * 0.001 + j as f32 * 0.01 + b as f32;
+            joint.position = Vec3f::new(-0.5 + k, 0.1 * k, 2.0 + k);
+            joint.orientation = Quatf::new(0.1, -0.2, 0.3 * k, 0.9);
+            joint.tracking = ((j + b + seq as usize) % 3) as u32;
+        }
+    }
+    s
+}
+
+fn pose(seq: u64) -> Pose {
+    let mut p = Pose {
+        header: Header {
+            seq,
+            stamp_ns: 42 + seq,
+            frame: 1,
+            reserved: 0,
+        },
+        position: Vec3::new(1.25, -0.5 * seq as f64, 0.3125),
+        orientation: Quat::from_yaw(0.1 * seq as f64),
+        ..Default::default()
+    };
+    for (i, c) in p.covariance.iter_mut().enumerate() {
+        *c = 1e-4 * (i as f64 + 1.0) + seq as f64;
+    }
+    p
+}
+
+/// Publishes `make(seq)` for seq = 1, 2, ... every 10 ms until the Python subscriber has
+/// printed `want` samples, then checks each printed sample equals what was sent for its seq.
+fn rust_to_python<T: Message + PartialEq>(
+    topic: &str,
+    type_arg: &str,
+    want: usize,
+    make: fn(u64) -> T,
+) {
+    let name = unique_service(topic);
+    let node = NodeBuilder::new().create::<ipc::Service>().expect("node");
+    let service = node
+        .service_builder(&ServiceName::new(&name).unwrap())
+        .publish_subscribe::<T>()
+        .open_or_create()
+        .expect("service");
+    let publisher = service.publisher_builder().create().expect("publisher");
+    let sub = script("ambit_subscribe.py");
+    let want_s = want.to_string();
+    let (mut child, lines) = spawn_python(&[
+        sub.to_str().unwrap(),
+        "--service",
+        &name,
+        "--type",
+        type_arg,
+        "--count",
+        &want_s,
+        "--timeout",
+        "30",
+    ]);
+    let mut got = Vec::new();
+    let deadline = Instant::now() + Duration::from_secs(40);
+    let mut sent = 0;
+    while got.len() < want && Instant::now() < deadline {
+        sent += 1;
+        publisher
+            .loan_uninit()
+            .unwrap()
+            .write_payload(make(sent))
+            .send()
+            .unwrap();
+        std::thread::sleep(Duration::from_millis(10));
+        while let Ok(line) = lines.try_recv() {
+            got.push(line);
+        }
+        if let Ok(Some(status)) = child.try_wait() {
+            assert!(status.success(), "python subscriber failed: {status}");
+        }
+    }
+    let status = child.wait().unwrap();
+    got.extend(lines.try_iter());
+    assert!(status.success(), "python subscriber exited with {status}");
+    assert_eq!(got.len(), want, "samples printed by Python: {got:?}");
+    for line in &got {
+        let from_python: T = serde_json::from_str(line)
+            .unwrap_or_else(|e| panic!("Python's JSON is not the Rust JSON form: {e}: {line}"));
+        let seq = from_python.header().seq;
+        assert!(
+            (1..=sent).contains(&seq),
+            "seq {seq} was never sent (sent 1..={sent})"
+        );
+        assert_eq!(
+            from_python,
+            make(seq),
+            "sample {seq} differs between Rust and Python"
+        );
+    }
+}
+
+#[test]
+fn python_reads_rust_skeleton() {
+    if python_iceoryx2_available("python_reads_rust_skeleton") {
+        rust_to_python("human/skeleton", "Skeleton", 3, skeleton);
+    }
+}
+
+#[test]
+fn python_reads_rust_pose() {
+    if python_iceoryx2_available("python_reads_rust_pose") {
+        rust_to_python("map/robot", "Pose", 3, pose);
+    }
+}
+
+#[test]
+fn rust_reads_python_context_event() {
+    if !python_iceoryx2_available("rust_reads_python_context_event") {
+        return;
+    }
+    let doc = r#"{"@context":"https://ambit.invalid/context/ambit.jsonld","@type":"Observation","madeBySensor":"kinect-1","observedProperty":"room","hasResult":"Küche","resultTime":"2026-01-01T00:00:00Z"}"#;
+    let name = unique_service("context/events");
+    let node = NodeBuilder::new().create::<ipc::Service>().expect("node");
+    let service = node
+        .service_builder(&ServiceName::new(&name).unwrap())
+        .publish_subscribe::<ContextEvent>()
+        .open_or_create()
+        .expect("service");
+    let subscriber = service.subscriber_builder().create().expect("subscriber");
+    let publ = script("ambit_publish_context.py");
+    let (mut child, _lines) = spawn_python(&[
+        publ.to_str().unwrap(),
+        "--service",
+        &name,
+        "--document",
+        doc,
+        "--count",
+        "50",
+        "--rate",
+        "100",
+    ]);
+    let mut seqs = Vec::new();
+    let deadline = Instant::now() + Duration::from_secs(30);
+    while seqs.len() < 5 && Instant::now() < deadline {
+        while let Some(sample) = subscriber.receive().unwrap() {
+            let ev: &ContextEvent = &sample;
+            assert_eq!(ev.document().unwrap(), doc);
+            assert_eq!(ev.validate(), Ok(()));
+            assert!(ev.data[ev.len as usize..].iter().all(|&b| b == 0));
+            seqs.push(ev.header.seq);
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let _ = child.kill();
+    let _ = child.wait();
+    assert!(seqs.len() >= 5, "received {seqs:?}");
+    assert!(
+        seqs.windows(2).all(|w| w[0] < w[1]),
+        "seq increases: {seqs:?}"
+    );
+}
+
+/// The offsets Python's ctypes computes equal Rust's `offset_of!`, for every field of
+/// every type (this needs only python3, not iceoryx2).
+#[test]
+fn ctypes_layout_equals_rust_layout() {
+    let out = match Command::new(python())
+        .arg(script("ambit_types.py"))
+        .arg("--layout")
+        .output()
+    {
+        Ok(o) => o,
+        Err(e) => {
+            assert!(!required(), "cannot run {}: {e}", python());
+            eprintln!(
+                "ctypes_layout_equals_rust_layout: SKIPPED: cannot run {}: {e}",
+                python()
+            );
+            return;
+        }
+    };
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let py: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+
+    macro_rules! rust {
+        ($t:ty, $name:literal, [$($f:ident),*]) => {
+            ($name, size_of::<$t>(), align_of::<$t>(), vec![$((stringify!($f), offset_of!($t, $f))),*])
+        };
+    }
+    let rust = [
+        rust!(Header, "ambit::Header", [seq, stamp_ns, frame, reserved]),
+        rust!(Vec3, "ambit::Vec3", [x, y, z]),
+        rust!(Quat, "ambit::Quat", [x, y, z, w]),
+        rust!(Vec3f, "ambit::Vec3f", [x, y, z]),
+        rust!(Quatf, "ambit::Quatf", [x, y, z, w]),
+        rust!(Joint, "ambit::Joint", [position, orientation, tracking]),
+        rust!(
+            Body,
+            "ambit::Body",
+            [tracking_id, tracked, reserved, joints]
+        ),
+        rust!(
+            FootState,
+            "ambit::FootState",
+            [position, orientation, contact, reserved]
+        ),
+        rust!(
+            Skeleton,
+            "ambit::Skeleton",
+            [header, body_count, reserved, bodies]
+        ),
+        rust!(
+            Pose,
+            "ambit::Pose",
+            [header, position, orientation, covariance]
+        ),
+        rust!(
+            Odometry,
+            "ambit::Odometry",
+            [
+                header,
+                position,
+                orientation,
+                linear_velocity,
+                angular_velocity,
+                covariance
+            ]
+        ),
+        rust!(
+            HumanState,
+            "ambit::HumanState",
+            [
+                header,
+                tracking_id,
+                position,
+                heading,
+                distance,
+                bearing,
+                position_covariance,
+                heading_variance,
+                visible,
+                reserved
+            ]
+        ),
+        rust!(
+            WalkCommand,
+            "ambit::WalkCommand",
+            [header, vx, vy, vtheta, step_frequency]
+        ),
+        rust!(
+            JointState,
+            "ambit::JointState",
+            [header, position, velocity, effort]
+        ),
+        rust!(
+            JointTargets,
+            "ambit::JointTargets",
+            [header, position, velocity, stiffness]
+        ),
+        rust!(
+            BalanceTarget,
+            "ambit::BalanceTarget",
+            [
+                header,
+                torso_position,
+                torso_orientation,
+                com,
+                left_foot,
+                right_foot
+            ]
+        ),
+        rust!(
+            FuzzyActivation,
+            "ambit::FuzzyActivation",
+            [header, count, reserved, strengths]
+        ),
+        rust!(
+            LearnerTelemetry,
+            "ambit::LearnerTelemetry",
+            [
+                header,
+                episode,
+                step,
+                reward,
+                episode_return,
+                td_error,
+                q,
+                v_next,
+                epsilon,
+                done,
+                reserved
+            ]
+        ),
+        rust!(
+            ContextEvent,
+            "ambit::ContextEvent",
+            [header, len, reserved, data]
+        ),
+    ];
+    let py_types = py.as_object().unwrap();
+    assert_eq!(
+        py_types.len(),
+        rust.len(),
+        "Python mirrors {} types, Rust {}",
+        py_types.len(),
+        rust.len()
+    );
+    for (name, size, align, fields) in &rust {
+        let p = &py[*name];
+        assert_eq!(p["size"], *size, "{name} size");
+        assert_eq!(p["align"], *align, "{name} align");
+        let pf: Vec<(String, usize)> = serde_json::from_value(p["fields"].clone()).unwrap();
+        let pf: Vec<(&str, usize)> = pf.iter().map(|(f, o)| (f.as_str(), *o)).collect();
+        assert_eq!(&pf, fields, "{name}: field names, order and offsets");
+    }
+    // Every message type of the registry has a mirror.
+    for t in ambit_schemas::registry::all_types() {
+        if !t.name.starts_with("ambit::Blob") {
+            assert!(py.get(t.name).is_some(), "no Python mirror for {}", t.name);
+        }
+    }
+}
