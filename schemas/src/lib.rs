@@ -40,7 +40,7 @@ pub mod validate;
 pub mod walk_command;
 
 pub use balance_target::{BalanceTarget, FootState};
-pub use blob::{Blob1K, Blob4K, Blob64, Blob256};
+pub use blob::{Blob, Blob1K, Blob4K, Blob64, Blob256};
 pub use context_event::{CONTEXT_CAPACITY, ContextEvent};
 pub use fuzzy_activation::{FuzzyActivation, MAX_RULES};
 pub use geometry::{Quat, Quatf, Vec3, Vec3f};
