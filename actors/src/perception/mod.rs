@@ -1,1 +1,12 @@
-//! perception actor family (in progress).
+//! Perception: the external Kinect v2 and the context that reaches Ambit from outside.
+//!
+//! Pure science (no bus, no clock):
+//! - [`body_model`]: human proportions and forward kinematics to Kinect's 25 joints.
+//! - [`human_motion`]: what the demonstrator does (stand, walk to, beckon, hula-hoop).
+//! - [`kinect_camera`]: extrinsics, range / field of view, occlusion, noise.
+//! - [`kinect_sim`]: [`kinect_sim::KinectSim`], the simulated sensor writing `Skeleton`s.
+
+pub mod body_model;
+pub mod human_motion;
+pub mod kinect_camera;
+pub mod kinect_sim;
