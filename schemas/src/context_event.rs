@@ -7,6 +7,16 @@ use iceoryx2::prelude::ZeroCopySend;
 use serde::de::Error as _;
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
+/// The IRI under which Ambit's JSON-LD `@context` is known; documents say
+/// `"@context": AMBIT_CONTEXT_IRI`. The `.invalid` host never resolves: processors get
+/// the context from [`AMBIT_JSONLD_CONTEXT`] (a document loader), not the network.
+pub const AMBIT_CONTEXT_IRI: &str = "https://ambit.invalid/context/ambit.jsonld";
+
+/// Ambit's JSON-LD context (`schemas/context/ambit.jsonld`): W3C SOSA/SSN terms
+/// (`Observation`, `madeBySensor`, `observedProperty`, `hasResult`, `resultTime`, ...)
+/// plus Ambit's own (`stampNs`, `frame`, `position`, ...).
+pub const AMBIT_JSONLD_CONTEXT: &str = include_str!("../context/ambit.jsonld");
+
 /// Capacity of a [`ContextEvent`]'s document, bytes.
 pub const CONTEXT_CAPACITY: usize = 4096;
 

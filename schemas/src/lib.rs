@@ -41,7 +41,7 @@ pub mod walk_command;
 
 pub use balance_target::{BalanceTarget, FootState};
 pub use blob::{Blob, Blob1K, Blob4K, Blob64, Blob256};
-pub use context_event::{CONTEXT_CAPACITY, ContextEvent};
+pub use context_event::{AMBIT_CONTEXT_IRI, AMBIT_JSONLD_CONTEXT, CONTEXT_CAPACITY, ContextEvent};
 pub use fuzzy_activation::{FuzzyActivation, MAX_RULES};
 pub use geometry::{Quat, Quatf, Vec3, Vec3f};
 pub use header::{Frame, Header};

@@ -4,9 +4,15 @@
 //! - [`body_model`]: human proportions and forward kinematics to Kinect's 25 joints.
 //! - [`human_motion`]: what the demonstrator does (stand, walk to, beckon, hula-hoop).
 //! - [`kinect_camera`]: extrinsics, range / field of view, occlusion, noise.
+//! - [`kinect_json`]: the usual Kinect JSON shape, strictly parsed and written.
 //! - [`kinect_sim`]: [`kinect_sim::KinectSim`], the simulated sensor writing `Skeleton`s.
+//! - [`context_doc`]: JSON-LD SOSA observations checked into `ContextEvent`s.
+//! - [`throttle`]: [`throttle::TokenBucket`], the 1000 msg/s limiter (configurable, off).
 
 pub mod body_model;
+pub mod context_doc;
 pub mod human_motion;
 pub mod kinect_camera;
+pub mod kinect_json;
 pub mod kinect_sim;
+pub mod throttle;
