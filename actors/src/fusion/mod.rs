@@ -1,1 +1,12 @@
-//! fusion actor family (in progress).
+//! Fusion: the robot and the human in one map frame.
+//!
+//! Pure science (no bus, no clock):
+//! - [`pose_fusion`]: [`pose_fusion::PoseFusion`], the EKF of the robot's `(x, y, yaw)`
+//!   from odometry (prediction) and the external Kinect's view of the robot (update,
+//!   Mahalanobis-gated).
+//! - [`human_locator`]: [`human_locator::HumanLocator`], the demonstrator in the map
+//!   (SpineBase, facing from the shoulders) and their distance and bearing from the
+//!   robot, as a `HumanState`.
+
+pub mod human_locator;
+pub mod pose_fusion;

@@ -1,0 +1,561 @@
+//! `PoseFusion`: an extended Kalman filter of the robot's ground pose `(x, y, yaw)` in
+//! the map, predicted by dead reckoning from odometry and corrected by the external
+//! Kinect's view of the robot (the paper's common viewpoint: context widens what the
+//! robot knows about where it is).
+//!
+//! Motion model: an odometry increment `(dx, dy, dyaw)` in the previous robot frame,
+//! `x' = x + R(yaw) [dx dy]`, `yaw' = yaw + dyaw`, with noise that grows with the
+//! distance walked and the angle turned (wheel-less NAO odometry drifts with both).
+//! Measurement model: the camera observes `(x, y, yaw)` directly once its Kinect-frame
+//! pose is moved into the map with the camera extrinsics, so `H = I`. Observations whose
+//! normalised innovation squared exceeds the gate (chi-square, 3 dof) are rejected and
+//! counted; after `reinit_after` consecutive rejections the filter restarts from the
+//! observation (the robot was carried, or the start pose was wrong).
+
+use crate::perception::human_motion::wrap;
+use crate::perception::kinect_camera::CameraExtrinsics;
+use ambit_schemas::{Frame, Odometry, Pose, Quat, Validate, ValidationError, Vec3};
+use nalgebra::{Isometry3, Matrix3, Point3, UnitQuaternion, Vector3};
+use serde::Deserialize;
+
+/// 99.9 % quantile of chi-square with 3 degrees of freedom.
+pub const CHI2_3DOF_999: f64 = 16.266;
+
+/// Odometry noise model: standard deviations per step.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct OdometryNoise {
+    /// Translation sigma per metre walked, m/m.
+    pub trans_per_m: f64,
+    /// Yaw sigma per radian turned, rad/rad.
+    pub rot_per_rad: f64,
+    /// Yaw sigma per metre walked, rad/m.
+    pub rot_per_m: f64,
+    /// Translation sigma per step regardless of motion, m.
+    pub trans_floor: f64,
+    /// Yaw sigma per step regardless of motion, rad.
+    pub rot_floor: f64,
+}
+
+impl Default for OdometryNoise {
+    fn default() -> Self {
+        Self {
+            trans_per_m: 0.05,
+            rot_per_rad: 0.05,
+            rot_per_m: 0.05,
+            trans_floor: 1e-4,
+            rot_floor: 1e-4,
+        }
+    }
+}
+
+/// Configuration of [`PoseFusion`].
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PoseFusionConfig {
+    /// Start pose in the map `[x m, y m, yaw rad]`.
+    #[serde(default)]
+    pub initial: [f64; 3],
+    /// Start standard deviations `[m, m, rad]`.
+    #[serde(default = "default_initial_sigma")]
+    pub initial_sigma: [f64; 3],
+    /// Odometry noise.
+    #[serde(default)]
+    pub odometry: OdometryNoise,
+    /// The external camera's pose in the map.
+    pub camera: CameraExtrinsics,
+    /// Used when an observation carries no usable covariance: `[m, rad]`.
+    #[serde(default = "default_camera_sigma")]
+    pub camera_sigma: [f64; 2],
+    /// Mahalanobis gate on the normalised innovation squared.
+    #[serde(default = "default_gate")]
+    pub gate: f64,
+    /// Consecutive rejections after which the filter restarts from the observation.
+    #[serde(default = "default_reinit")]
+    pub reinit_after: u32,
+}
+
+fn default_initial_sigma() -> [f64; 3] {
+    [0.5, 0.5, 0.5]
+}
+fn default_camera_sigma() -> [f64; 2] {
+    [0.01, 0.02]
+}
+fn default_gate() -> f64 {
+    CHI2_3DOF_999
+}
+fn default_reinit() -> u32 {
+    30
+}
+
+/// What became of an observation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum UpdateOutcome {
+    /// Fused; the normalised innovation squared.
+    Accepted {
+        /// Normalised innovation squared.
+        nis: f64,
+    },
+    /// Outside the gate, not fused.
+    Rejected {
+        /// Normalised innovation squared.
+        nis: f64,
+    },
+    /// The filter restarted from this observation after too many rejections.
+    Reinitialised,
+}
+
+/// Why an input was refused.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum FusionError {
+    /// A message failed validation.
+    #[error("{what}: {source}")]
+    Invalid {
+        /// Which input.
+        what: &'static str,
+        /// The field that failed.
+        source: ValidationError,
+    },
+    /// The message is in another frame than the input expects.
+    #[error("{what}: header.frame is {got}, expected {want:?}")]
+    WrongFrame {
+        /// Which input.
+        what: &'static str,
+        /// Frame found.
+        got: u32,
+        /// Frame expected.
+        want: Frame,
+    },
+    /// The innovation covariance could not be inverted.
+    #[error("innovation covariance is singular: check the observation's covariance")]
+    Singular,
+}
+
+/// Counters of the filter's life.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize)]
+pub struct FusionStats {
+    /// Odometry predictions.
+    pub predictions: u64,
+    /// Observations fused.
+    pub accepted: u64,
+    /// Observations gated out.
+    pub rejected: u64,
+    /// Restarts from an observation.
+    pub reinitialised: u64,
+}
+
+/// The robot-pose EKF. Allocation-free after construction.
+#[derive(Debug, Clone)]
+pub struct PoseFusion {
+    x: Vector3<f64>,
+    p: Matrix3<f64>,
+    noise: OdometryNoise,
+    map_from_camera: Isometry3<f64>,
+    camera_sigma: [f64; 2],
+    gate: f64,
+    reinit_after: u32,
+    consecutive_rejections: u32,
+    last_odom: Option<Vector3<f64>>,
+    stats: FusionStats,
+}
+
+impl PoseFusion {
+    /// A filter at `c.initial` with covariance `diag(c.initial_sigma^2)`.
+    pub fn new(c: &PoseFusionConfig) -> Self {
+        let s = c.initial_sigma;
+        Self {
+            x: Vector3::from(c.initial),
+            p: Matrix3::from_diagonal(&Vector3::new(s[0] * s[0], s[1] * s[1], s[2] * s[2])),
+            noise: c.odometry,
+            map_from_camera: c.camera.map_from_camera(),
+            camera_sigma: c.camera_sigma,
+            gate: c.gate,
+            reinit_after: c.reinit_after,
+            consecutive_rejections: 0,
+            last_odom: None,
+            stats: FusionStats::default(),
+        }
+    }
+
+    /// The state `(x m, y m, yaw rad)`.
+    pub fn state(&self) -> Vector3<f64> {
+        self.x
+    }
+
+    /// The state covariance.
+    pub fn covariance(&self) -> Matrix3<f64> {
+        self.p
+    }
+
+    /// Counters.
+    pub fn stats(&self) -> FusionStats {
+        self.stats
+    }
+
+    /// The camera's pose in the map.
+    pub fn map_from_camera(&self) -> &Isometry3<f64> {
+        &self.map_from_camera
+    }
+
+    /// Dead reckoning: the increment between this odometry message and the previous one
+    /// (the first message only sets the reference).
+    pub fn predict_odometry(&mut self, odom: &Odometry) -> Result<(), FusionError> {
+        odom.validate().map_err(|source| FusionError::Invalid {
+            what: "odometry",
+            source,
+        })?;
+        let now = Vector3::new(odom.position.x, odom.position.y, odom.orientation.yaw());
+        if let Some(prev) = self.last_odom {
+            let (s, c) = prev.z.sin_cos();
+            let (gx, gy) = (now.x - prev.x, now.y - prev.y);
+            // Into the previous robot frame.
+            self.predict(c * gx + s * gy, -s * gx + c * gy, wrap(now.z - prev.z));
+        }
+        self.last_odom = Some(now);
+        Ok(())
+    }
+
+    /// Dead reckoning by an increment `(dx, dy)` m in the robot frame and `dyaw` rad.
+    pub fn predict(&mut self, dx: f64, dy: f64, dyaw: f64) {
+        let (s, c) = self.x.z.sin_cos();
+        let f = Matrix3::new(
+            1.0,
+            0.0,
+            -s * dx - c * dy,
+            0.0,
+            1.0,
+            c * dx - s * dy,
+            0.0,
+            0.0,
+            1.0,
+        );
+        let g = Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0);
+        let n = &self.noise;
+        let d = dx.hypot(dy);
+        let st = n.trans_per_m * d + n.trans_floor;
+        let sr = n.rot_per_rad * dyaw.abs() + n.rot_per_m * d + n.rot_floor;
+        let q_local = Matrix3::from_diagonal(&Vector3::new(st * st, st * st, sr * sr));
+        self.x.x += c * dx - s * dy;
+        self.x.y += s * dx + c * dy;
+        self.x.z = wrap(self.x.z + dyaw);
+        self.p = f * self.p * f.transpose() + g * q_local * g.transpose();
+        self.stats.predictions += 1;
+    }
+
+    /// The external camera's observation of the robot (a Kinect-frame [`Pose`] with
+    /// covariance), moved into the map and fused.
+    pub fn update_camera(&mut self, obs: &Pose) -> Result<UpdateOutcome, FusionError> {
+        obs.validate().map_err(|source| FusionError::Invalid {
+            what: "camera observation",
+            source,
+        })?;
+        if obs.header.frame != Frame::Kinect as u32 {
+            return Err(FusionError::WrongFrame {
+                what: "camera observation",
+                got: obs.header.frame,
+                want: Frame::Kinect,
+            });
+        }
+        let (z, r) = self.camera_to_map(obs);
+        self.update_map_pose(z, r)
+    }
+
+    /// A Kinect-frame pose as a map-frame `(x, y, yaw)` and its covariance.
+    pub fn camera_to_map(&self, obs: &Pose) -> (Vector3<f64>, Matrix3<f64>) {
+        let t = &self.map_from_camera;
+        let p = t * Point3::new(obs.position.x, obs.position.y, obs.position.z);
+        let o = obs.orientation;
+        let q = t.rotation
+            * UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(o.w, o.x, o.y, o.z));
+        let yaw = Quat::new(q.i, q.j, q.k, q.w).yaw();
+        let rot = t.rotation.to_rotation_matrix();
+        let block = |r0: usize| Matrix3::from_fn(|i, j| obs.cov(r0 + i, r0 + j));
+        let pos = rot * block(0) * rot.transpose();
+        let ang = rot * block(3) * rot.transpose();
+        let mut r = Matrix3::zeros();
+        r.fixed_view_mut::<2, 2>(0, 0)
+            .copy_from(&pos.fixed_view::<2, 2>(0, 0));
+        r[(2, 2)] = ang[(2, 2)];
+        if !(r[(0, 0)] > 0.0 && r[(1, 1)] > 0.0 && r[(2, 2)] > 0.0) {
+            let [sp, sy] = self.camera_sigma;
+            r = Matrix3::from_diagonal(&Vector3::new(sp * sp, sp * sp, sy * sy));
+        }
+        (Vector3::new(p.x, p.y, yaw), r)
+    }
+
+    /// Fuses a direct map-frame observation `z = (x, y, yaw)` with covariance `r`.
+    pub fn update_map_pose(
+        &mut self,
+        z: Vector3<f64>,
+        r: Matrix3<f64>,
+    ) -> Result<UpdateOutcome, FusionError> {
+        let mut nu = z - self.x;
+        nu.z = wrap(nu.z);
+        let s = self.p + r;
+        let s_inv = s.try_inverse().ok_or(FusionError::Singular)?;
+        let nis = (nu.transpose() * s_inv * nu)[(0, 0)];
+        if nis > self.gate {
+            self.consecutive_rejections += 1;
+            if self.consecutive_rejections >= self.reinit_after {
+                self.x = z;
+                self.p = r;
+                self.consecutive_rejections = 0;
+                self.stats.reinitialised += 1;
+                return Ok(UpdateOutcome::Reinitialised);
+            }
+            self.stats.rejected += 1;
+            return Ok(UpdateOutcome::Rejected { nis });
+        }
+        self.consecutive_rejections = 0;
+        let k = self.p * s_inv;
+        self.x += k * nu;
+        self.x.z = wrap(self.x.z);
+        // Joseph form keeps P symmetric and positive definite.
+        let ikh = Matrix3::identity() - k;
+        self.p = ikh * self.p * ikh.transpose() + k * r * k.transpose();
+        self.stats.accepted += 1;
+        Ok(UpdateOutcome::Accepted { nis })
+    }
+
+    /// Writes the estimate as a map-frame [`Pose`] (z = 0; covariance over x, y, yaw,
+    /// with tiny variances on the unobserved z, roll, pitch). Header seq/stamp are the
+    /// caller's.
+    pub fn write_pose(&self, out: &mut Pose) {
+        out.header.frame = Frame::Map as u32;
+        out.position = Vec3::new(self.x.x, self.x.y, 0.0);
+        out.orientation = Quat::from_yaw(self.x.z);
+        out.covariance = [0.0; 36];
+        let idx = [0usize, 1, 5];
+        for (a, &i) in idx.iter().enumerate() {
+            for (b, &j) in idx.iter().enumerate() {
+                out.covariance[i * 6 + j] = self.p[(a, b)];
+            }
+        }
+        for i in [2usize, 3, 4] {
+            out.covariance[i * 6 + i] = 1e-9;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use core::f64::consts::FRAC_PI_2;
+
+    fn config() -> PoseFusionConfig {
+        PoseFusionConfig {
+            initial: [1.0, 2.0, FRAC_PI_2],
+            initial_sigma: [0.1, 0.02f64.sqrt(), 0.03f64.sqrt()],
+            odometry: OdometryNoise {
+                trans_per_m: 0.0,
+                rot_per_rad: 0.0,
+                rot_per_m: 0.0,
+                trans_floor: 0.0,
+                rot_floor: 0.0,
+            },
+            camera: CameraExtrinsics {
+                position: [0.0, 0.0, 1.0],
+                yaw: 0.0,
+                pitch: 0.0,
+            },
+            camera_sigma: [0.01, 0.02],
+            gate: CHI2_3DOF_999,
+            reinit_after: 3,
+        }
+    }
+
+    fn close(a: f64, b: f64) -> bool {
+        (a - b).abs() < 1e-12
+    }
+
+    #[test]
+    fn predict_hand_computed() {
+        // Facing +y, 0.1 m forward: y grows. F = [[1,0,-0.1],[0,1,0],[0,0,1]] and
+        // P = F diag(0.01, 0.02, 0.03) F^T: P00 = 0.01 + 0.01 * 0.03 = 0.0103,
+        // P02 = -0.1 * 0.03 = -0.003.
+        let mut f = PoseFusion::new(&config());
+        f.predict(0.1, 0.0, 0.0);
+        let x = f.state();
+        assert!(
+            close(x.x, 1.0) && close(x.y, 2.1) && close(x.z, FRAC_PI_2),
+            "{x}"
+        );
+        let p = f.covariance();
+        assert!(close(p[(0, 0)], 0.0103) && close(p[(0, 2)], -0.003) && close(p[(2, 0)], -0.003));
+        assert!(close(p[(1, 1)], 0.02) && close(p[(2, 2)], 0.03) && close(p[(0, 1)], 0.0));
+    }
+
+    #[test]
+    fn predict_noise_grows_with_distance() {
+        let mut c = config();
+        c.odometry = OdometryNoise {
+            trans_per_m: 0.1,
+            rot_per_rad: 0.0,
+            rot_per_m: 0.0,
+            trans_floor: 0.0,
+            rot_floor: 0.0,
+        };
+        c.initial_sigma = [0.0; 3];
+        c.initial = [0.0; 3];
+        let mut f = PoseFusion::new(&c);
+        // 0.5 m: sigma 0.05 m per axis, variance 0.0025.
+        f.predict(0.5, 0.0, 0.0);
+        assert!(close(f.covariance()[(0, 0)], 0.0025) && close(f.covariance()[(1, 1)], 0.0025));
+    }
+
+    #[test]
+    fn update_hand_computed() {
+        let mut c = config();
+        c.initial = [0.0; 3];
+        c.initial_sigma = [0.2, 0.2, 0.1];
+        let mut f = PoseFusion::new(&c);
+        let r = Matrix3::from_diagonal(&Vector3::new(0.01, 0.01, 0.01));
+        // K = P (P + R)^-1 = diag(0.04/0.05, 0.04/0.05, 0.01/0.02) = diag(0.8, 0.8, 0.5).
+        let out = f
+            .update_map_pose(Vector3::new(0.1, -0.05, 0.02), r)
+            .unwrap();
+        // NIS = 0.01/0.05 + 0.0025/0.05 + 0.0004/0.02 = 0.27.
+        match out {
+            UpdateOutcome::Accepted { nis } => assert!(close(nis, 0.27), "{nis}"),
+            o => panic!("{o:?}"),
+        }
+        let x = f.state();
+        assert!(
+            close(x.x, 0.08) && close(x.y, -0.04) && close(x.z, 0.01),
+            "{x}"
+        );
+        let p = f.covariance();
+        assert!(
+            close(p[(0, 0)], 0.008) && close(p[(1, 1)], 0.008) && close(p[(2, 2)], 0.005),
+            "{p}"
+        );
+    }
+
+    #[test]
+    fn a_one_metre_jump_is_gated_out_then_reinitialises() {
+        let mut c = config();
+        c.initial = [0.0; 3];
+        c.initial_sigma = [0.2, 0.2, 0.1];
+        let mut f = PoseFusion::new(&c);
+        let r = Matrix3::from_diagonal(&Vector3::new(0.01, 0.01, 0.01));
+        // NIS = 1 / 0.05 = 20 > 16.27.
+        let jump = Vector3::new(1.0, 0.0, 0.0);
+        match f.update_map_pose(jump, r).unwrap() {
+            UpdateOutcome::Rejected { nis } => assert!((nis - 20.0).abs() < 1e-9, "{nis}"),
+            o => panic!("{o:?}"),
+        }
+        assert_eq!(f.state(), Vector3::zeros());
+        assert!(matches!(
+            f.update_map_pose(jump, r).unwrap(),
+            UpdateOutcome::Rejected { .. }
+        ));
+        assert_eq!(
+            f.update_map_pose(jump, r).unwrap(),
+            UpdateOutcome::Reinitialised
+        );
+        assert_eq!(f.state(), jump);
+        assert_eq!(
+            f.stats(),
+            FusionStats {
+                predictions: 0,
+                accepted: 0,
+                rejected: 2,
+                reinitialised: 1
+            }
+        );
+    }
+
+    #[test]
+    fn yaw_innovation_wraps() {
+        let mut c = config();
+        c.initial = [0.0, 0.0, 3.1];
+        c.initial_sigma = [0.1, 0.1, 0.1];
+        let mut f = PoseFusion::new(&c);
+        // -3.1 is 0.083 rad from 3.1 across pi, not 6.2.
+        let r = Matrix3::from_diagonal(&Vector3::new(0.01, 0.01, 0.01));
+        let UpdateOutcome::Accepted { .. } =
+            f.update_map_pose(Vector3::new(0.0, 0.0, -3.1), r).unwrap()
+        else {
+            panic!()
+        };
+        assert!(f.state().z.abs() > 3.1, "{}", f.state().z);
+    }
+
+    #[test]
+    fn camera_observation_in_the_map() {
+        // Level camera at (0, 0, 1): Kinect (0.5, -0.67, 2.0) is map (2.0, 0.5, 0.33);
+        // a robot with yaw 0.3 in the map has orientation R_cam^-1 * Rz(0.3) in Kinect.
+        let f = PoseFusion::new(&config());
+        let cam_from_map = f.map_from_camera().inverse();
+        let q = cam_from_map.rotation * UnitQuaternion::from_axis_angle(&Vector3::z_axis(), 0.3);
+        let mut obs = Pose {
+            position: Vec3::new(0.5, -0.67, 2.0),
+            orientation: Quat::new(q.i, q.j, q.k, q.w),
+            ..Default::default()
+        };
+        obs.header.frame = Frame::Kinect as u32;
+        for i in 0..3 {
+            obs.covariance[i * 6 + i] = 1e-4;
+        }
+        // Kinect y (up) rotation variance becomes map yaw variance.
+        obs.covariance[4 * 6 + 4] = 4e-4;
+        let (z, r) = f.camera_to_map(&obs);
+        assert!((z - Vector3::new(2.0, 0.5, 0.3)).norm() < 1e-12, "{z}");
+        assert!(
+            close(r[(0, 0)], 1e-4) && close(r[(1, 1)], 1e-4) && close(r[(2, 2)], 4e-4),
+            "{r}"
+        );
+        let mut bad = obs;
+        bad.header.frame = Frame::Map as u32;
+        let mut f = f;
+        assert!(matches!(
+            f.update_camera(&bad),
+            Err(FusionError::WrongFrame { .. })
+        ));
+        bad.header.frame = Frame::Kinect as u32;
+        bad.position.x = f64::NAN;
+        assert_eq!(
+            f.update_camera(&bad).unwrap_err().to_string(),
+            "camera observation: position.x is NaN: send a finite number"
+        );
+    }
+
+    #[test]
+    fn odometry_increments_are_taken_in_the_robot_frame() {
+        let mut c = config();
+        c.initial = [0.0; 3];
+        let mut f = PoseFusion::new(&c);
+        let odom = |x: f64, y: f64, yaw: f64| Odometry {
+            position: Vec3::new(x, y, 0.3),
+            orientation: Quat::from_yaw(yaw),
+            ..Default::default()
+        };
+        // The odometry frame is rotated 90 deg from the map: moving along odom +y is
+        // moving forward for a robot whose odom yaw is pi/2; in the map (yaw 0) that
+        // is +x.
+        f.predict_odometry(&odom(5.0, 5.0, FRAC_PI_2)).unwrap();
+        assert_eq!(
+            f.state(),
+            Vector3::zeros(),
+            "the first message is the reference"
+        );
+        f.predict_odometry(&odom(5.0, 5.2, FRAC_PI_2 + 0.1))
+            .unwrap();
+        let x = f.state();
+        assert!(
+            close(x.x, 0.2) && x.y.abs() < 1e-12 && close(x.z, 0.1),
+            "{x}"
+        );
+    }
+
+    #[test]
+    fn writes_a_valid_map_pose() {
+        let f = PoseFusion::new(&config());
+        let mut p = Pose::default();
+        f.write_pose(&mut p);
+        assert_eq!(p.header.frame, Frame::Map as u32);
+        assert!(close(p.orientation.yaw(), FRAC_PI_2));
+        assert!(close(p.cov(0, 0), 0.01) && close(p.cov(5, 5), 0.03));
+        assert_eq!(p.validate(), Ok(()));
+    }
+}

@@ -1,0 +1,67 @@
+//! One fusion update: an odometry prediction plus a camera observation of the robot
+//! (Kinect frame -> map, gated EKF update), and locating the human in a skeleton.
+
+use ambit_actors::fusion::human_locator::HumanLocator;
+use ambit_actors::fusion::pose_fusion::{PoseFusion, PoseFusionConfig};
+use ambit_actors::perception::kinect_camera::CameraExtrinsics;
+use ambit_actors::perception::kinect_sim::{HumanConfig, KinectSim, KinectSimConfig, PlanarPose};
+use ambit_schemas::{HumanState, Odometry, Pose, Quat, Skeleton, Vec3};
+use criterion::{Criterion, criterion_group, criterion_main};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use std::hint::black_box;
+
+fn bench(c: &mut Criterion) {
+    let camera = CameraExtrinsics { position: [0.0, 0.0, 0.8], yaw: 0.0, pitch: 0.1 };
+    let config: PoseFusionConfig = serde_json::from_value(serde_json::json!({
+        "initial": [2.0, 0.0, 0.0],
+        "camera": {"position": [0.0, 0.0, 0.8], "pitch": 0.1}
+    }))
+    .unwrap();
+    let sim = KinectSim::new(&KinectSimConfig {
+        camera,
+        limits: Default::default(),
+        humans: vec![HumanConfig { height: 1.75, position: [3.5, 0.5], heading: 3.14, script: vec![] }],
+        robot_sigma: 0.01,
+        robot_yaw_sigma: 0.02,
+    })
+    .unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    // A pool of real observations, so the update sees varied innovations.
+    let truth = PlanarPose { x: 2.0, y: 0.0, yaw: 0.0 };
+    let obs: Vec<Pose> = (0..64)
+        .map(|_| {
+            let mut p = Pose::default();
+            assert!(sim.observe_robot(truth, &mut rng, &mut p));
+            p
+        })
+        .collect();
+    let mut f = PoseFusion::new(&config);
+    let mut odom = Odometry { orientation: Quat::IDENTITY, ..Default::default() };
+    let mut i = 0usize;
+    c.bench_function("fusion/predict_and_camera_update", |b| {
+        b.iter(|| {
+            i += 1;
+            // Stand still in the odometry frame but jitter, so prediction does work.
+            odom.position = Vec3::new(1e-4 * (i % 7) as f64, 0.0, 0.33);
+            f.predict_odometry(black_box(&odom)).unwrap();
+            black_box(f.update_camera(black_box(&obs[i % obs.len()])).unwrap())
+        })
+    });
+
+    let mut sim = sim;
+    let mut skeleton = Skeleton::default();
+    sim.frame(1.0 / 30.0, Some(truth), &mut rng, &mut skeleton);
+    let mut locator = HumanLocator::new(camera.map_from_camera(), 0.01, 3.0);
+    let mut human = HumanState::default();
+    let robot = f.state();
+    c.bench_function("fusion/locate_human", |b| {
+        b.iter(|| black_box(locator.locate(black_box(&skeleton), &robot, &mut human)))
+    });
+    c.bench_function("perception/kinect_sim_frame", |b| {
+        b.iter(|| sim.frame(1.0 / 30.0, Some(truth), &mut rng, black_box(&mut skeleton)))
+    });
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
