@@ -21,7 +21,7 @@ fn bench(c: &mut Criterion) {
     let sim = KinectSim::new(&KinectSimConfig {
         camera,
         limits: Default::default(),
-        humans: vec![HumanConfig { height: 1.75, position: [3.5, 0.5], heading: 3.14, script: vec![] }],
+        humans: vec![HumanConfig { height: 1.75, position: [3.5, 0.5], heading: core::f64::consts::PI, script: vec![] }],
         robot_sigma: 0.01,
         robot_yaw_sigma: 0.02,
     })

@@ -7,11 +7,14 @@
 //! - [`kinect_json`]: the usual Kinect JSON shape, strictly parsed and written.
 //! - [`kinect_sim`]: [`kinect_sim::KinectSim`], the simulated sensor writing `Skeleton`s.
 //! - [`context_doc`]: JSON-LD SOSA observations checked into `ContextEvent`s.
+//! - [`ingress`]: [`ingress::IngressServer`], the WebSocket intermediary (Kinect JSON and
+//!   JSON-LD in, typed messages out, error frames and counters for bad input).
 //! - [`throttle`]: [`throttle::TokenBucket`], the 1000 msg/s limiter (configurable, off).
 
 pub mod body_model;
 pub mod context_doc;
 pub mod human_motion;
+pub mod ingress;
 pub mod kinect_camera;
 pub mod kinect_json;
 pub mod kinect_sim;

@@ -1,0 +1,464 @@
+//! The context-aware middleware's intermediary (paper, Fig. 10) as a plain server type:
+//! a WebSocket server (RFC 6455, tungstenite) on 127.0.0.1 that accepts Kinect frames
+//! in the usual JSON shape and JSON-LD context documents, turns valid ones into typed
+//! messages (`Skeleton`, `ContextEvent`) on a bounded lock-free queue for the bus side
+//! to drain, and answers everything else with an error frame naming the problem.
+//!
+//! Protocol (text frames, one JSON document each):
+//! - a Kinect frame `{"bodies": [...]}` -> `Ingested::Skeleton`;
+//! - a context document `{"@context": ..., "type": "Observation", ...}` ->
+//!   `Ingested::Context`;
+//! - `{"subscribe": "topic"}` -> the client receives, as text frames, the JSON that
+//!   the bus side hands to [`IngressServer::broadcast`] for that topic.
+//!
+//! Accepted producer messages get no reply (so producers can stream); refused ones get
+//! `{"error": "<reason>", "detail": "<what and where>"}`. Reasons: `syntax`,
+//! `missing_joint`, `non_finite`, `out_of_range`, `invalid`, `invalid_context`,
+//! `oversize` (> 64 KiB), `binary`, `unknown_kind`, `throttled`, `queue_full`. Excess
+//! over the throttle is rejected, never queued (see [`super::throttle`]); a full queue is
+//! rejected the same way, so nothing valid is ever dropped silently. A producer that
+//! disconnects and reconnects simply continues: the server keeps no per-stream state.
+//! A bad client never stops the server or other clients; each client has its own
+//! thread (up to `max_clients`).
+
+use super::context_doc::to_context_event;
+use super::kinect_json::parse_kinect_frame;
+use super::throttle::{Rate, TokenBucket};
+use ambit_schemas::{ContextEvent, Skeleton};
+use crossbeam_queue::ArrayQueue;
+use serde::Deserialize;
+use std::io::ErrorKind;
+use std::net::{SocketAddr, TcpListener, TcpStream};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::{Arc, Mutex};
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+use tungstenite::protocol::WebSocketConfig;
+use tungstenite::{Message as WsMessage, WebSocket};
+
+/// Largest accepted frame, bytes.
+pub const MAX_FRAME: usize = 64 * 1024;
+
+/// Configuration of the ingress server.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct IngressConfig {
+    /// Address to listen on (`127.0.0.1:9870`; port 0 picks a free one).
+    pub listen: String,
+    /// Throttle: messages per second over all producers, or `"off"`.
+    pub rate: Rate,
+    /// Throttle burst, messages.
+    pub burst: f64,
+    /// Capacity of the queue to the bus side, messages.
+    pub queue: usize,
+    /// Simultaneous clients.
+    pub max_clients: usize,
+}
+
+impl Default for IngressConfig {
+    fn default() -> Self {
+        Self {
+            listen: "127.0.0.1:9870".into(),
+            rate: Rate::default(),
+            burst: 50.0,
+            queue: 1024,
+            max_clients: 16,
+        }
+    }
+}
+
+/// A valid message from a producer.
+/// Held inline (no allocation between the socket and the bus).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[allow(clippy::large_enum_variant)] // both variants are ~4-5 KiB
+pub enum Ingested {
+    /// A Kinect frame (header `stamp_ns` = the frame's, if it carried one).
+    Skeleton(Skeleton),
+    /// A context document.
+    Context(ContextEvent),
+}
+
+/// Why the server could not start.
+#[derive(Debug, thiserror::Error)]
+pub enum IngressError {
+    /// The listen address is not an address.
+    #[error("listen = {0:?}: not an address, use e.g. \"127.0.0.1:9870\"")]
+    BadAddress(String),
+    /// Binding failed (port taken, not permitted).
+    #[error("cannot listen on {addr}: {source} (pick another port, or 0 for any free one)")]
+    Bind {
+        /// Address tried.
+        addr: String,
+        /// OS error.
+        source: std::io::Error,
+    },
+}
+
+/// Rejection reasons, in counter order.
+pub const REASONS: [&str; 11] = [
+    "syntax",
+    "missing_joint",
+    "non_finite",
+    "out_of_range",
+    "invalid",
+    "invalid_context",
+    "oversize",
+    "binary",
+    "unknown_kind",
+    "throttled",
+    "queue_full",
+];
+
+#[derive(Default)]
+struct Counters {
+    connections: AtomicU64,
+    accepted: AtomicU64,
+    rejected: AtomicU64,
+    by_reason: [AtomicU64; REASONS.len()],
+}
+
+/// A snapshot of the counters, in the run report's `results.ingress` shape.
+#[derive(Debug, Clone, PartialEq, Eq, serde::Serialize)]
+pub struct IngressStats {
+    /// Clients that connected.
+    pub connections: u64,
+    /// Messages that became typed messages.
+    pub accepted: u64,
+    /// Messages refused for any reason (throttled included).
+    pub rejected: u64,
+    /// Of `rejected`, refused by the throttle.
+    pub throttled: u64,
+    /// Refusals per reason (every reason listed, zeros included).
+    pub rejected_by_reason: std::collections::BTreeMap<String, u64>,
+}
+
+struct Shared {
+    queue: ArrayQueue<Ingested>,
+    bucket: Mutex<TokenBucket>,
+    counters: Counters,
+    stop: AtomicBool,
+    clients: AtomicU64,
+    max_clients: u64,
+    epoch: Instant,
+    /// Per topic, the subscribers' outboxes (each a bounded queue of JSON text).
+    subscribers: Mutex<Vec<(String, Arc<ArrayQueue<String>>)>>,
+}
+
+/// The running server; dropping it stops it.
+pub struct IngressServer {
+    shared: Arc<Shared>,
+    addr: SocketAddr,
+    accept: Option<JoinHandle<()>>,
+}
+
+impl IngressServer {
+    /// Binds and starts serving on a background thread.
+    pub fn start(c: &IngressConfig) -> Result<Self, IngressError> {
+        let addr: SocketAddr = c
+            .listen
+            .parse()
+            .map_err(|_| IngressError::BadAddress(c.listen.clone()))?;
+        let listener = TcpListener::bind(addr).map_err(|source| IngressError::Bind {
+            addr: c.listen.clone(),
+            source,
+        })?;
+        let addr = listener.local_addr().map_err(|source| IngressError::Bind {
+            addr: c.listen.clone(),
+            source,
+        })?;
+        listener
+            .set_nonblocking(true)
+            .map_err(|source| IngressError::Bind {
+                addr: c.listen.clone(),
+                source,
+            })?;
+        let shared = Arc::new(Shared {
+            queue: ArrayQueue::new(c.queue.max(1)),
+            bucket: Mutex::new(TokenBucket::new(c.rate, c.burst)),
+            counters: Counters::default(),
+            stop: AtomicBool::new(false),
+            clients: AtomicU64::new(0),
+            max_clients: c.max_clients as u64,
+            epoch: Instant::now(),
+            subscribers: Mutex::new(Vec::new()),
+        });
+        let s = shared.clone();
+        let accept = std::thread::Builder::new()
+            .name("ambit-ingress".into())
+            .spawn(move || accept_loop(listener, s))
+            .map_err(|source| IngressError::Bind {
+                addr: addr.to_string(),
+                source,
+            })?;
+        tracing::info!(%addr, "context ingress listening");
+        Ok(Self {
+            shared,
+            addr,
+            accept: Some(accept),
+        })
+    }
+
+    /// The address actually bound.
+    pub fn local_addr(&self) -> SocketAddr {
+        self.addr
+    }
+
+    /// Takes the next valid message, if any (lock-free; for the bus side's tick).
+    pub fn pop(&self) -> Option<Ingested> {
+        self.shared.queue.pop()
+    }
+
+    /// Hands `json` to every client subscribed to `topic` (dropped for a client whose
+    /// outbox is full: subscribers get the newest data, like the bus's drop-oldest).
+    pub fn broadcast(&self, topic: &str, json: &str) {
+        if let Ok(subs) = self.shared.subscribers.lock() {
+            for (t, outbox) in subs.iter() {
+                if t == topic {
+                    let _ = outbox.force_push(json.to_string());
+                }
+            }
+        }
+    }
+
+    /// Whether any client subscribed to `topic`.
+    pub fn has_subscribers(&self, topic: &str) -> bool {
+        self.shared
+            .subscribers
+            .lock()
+            .is_ok_and(|s| s.iter().any(|(t, _)| t == topic))
+    }
+
+    /// The counters now.
+    pub fn stats(&self) -> IngressStats {
+        let c = &self.shared.counters;
+        let get = |a: &AtomicU64| a.load(Ordering::Relaxed);
+        IngressStats {
+            connections: get(&c.connections),
+            accepted: get(&c.accepted),
+            rejected: get(&c.rejected),
+            throttled: get(&c.by_reason[9]),
+            rejected_by_reason: REASONS
+                .iter()
+                .zip(&c.by_reason)
+                .map(|(r, n)| (r.to_string(), get(n)))
+                .collect(),
+        }
+    }
+}
+
+impl Drop for IngressServer {
+    fn drop(&mut self) {
+        self.shared.stop.store(true, Ordering::Relaxed);
+        if let Some(h) = self.accept.take() {
+            let _ = h.join();
+        }
+    }
+}
+
+fn accept_loop(listener: TcpListener, shared: Arc<Shared>) {
+    let mut clients: Vec<JoinHandle<()>> = Vec::new();
+    while !shared.stop.load(Ordering::Relaxed) {
+        match listener.accept() {
+            Ok((stream, peer)) => {
+                clients.retain(|h| !h.is_finished());
+                if shared.clients.load(Ordering::Relaxed) >= shared.max_clients {
+                    tracing::warn!(%peer, "ingress: too many clients, refusing");
+                    drop(stream);
+                    continue;
+                }
+                shared.counters.connections.fetch_add(1, Ordering::Relaxed);
+                shared.clients.fetch_add(1, Ordering::Relaxed);
+                let s = shared.clone();
+                match std::thread::Builder::new()
+                    .name("ambit-ingress-client".into())
+                    .spawn(move || {
+                        serve_client(stream, &s);
+                        s.clients.fetch_sub(1, Ordering::Relaxed);
+                    }) {
+                    Ok(h) => clients.push(h),
+                    Err(e) => {
+                        tracing::warn!(%peer, "ingress: cannot start a client thread: {e}");
+                        shared.clients.fetch_sub(1, Ordering::Relaxed);
+                    }
+                }
+            }
+            Err(e) if e.kind() == ErrorKind::WouldBlock => {
+                std::thread::sleep(Duration::from_millis(5))
+            }
+            Err(e) => {
+                tracing::warn!("ingress: accept failed: {e}");
+                std::thread::sleep(Duration::from_millis(50));
+            }
+        }
+    }
+    for h in clients {
+        let _ = h.join();
+    }
+}
+
+fn serve_client(stream: TcpStream, shared: &Shared) {
+    // Blocking reads with a short timeout, so the thread notices shutdown and outbox data.
+    let _ = stream.set_nonblocking(false);
+    let _ = stream.set_read_timeout(Some(Duration::from_millis(20)));
+    let _ = stream.set_nodelay(true);
+    // Frames up to 1 MiB are read whole so that 64 KiB..1 MiB get an error frame and
+    // the connection stays up; beyond that tungstenite closes it (1009).
+    let config = WebSocketConfig::default()
+        .max_message_size(Some(1 << 20))
+        .max_frame_size(Some(1 << 20));
+    let mut ws = match tungstenite::accept_with_config(stream, Some(config)) {
+        Ok(ws) => ws,
+        Err(e) => {
+            tracing::debug!("ingress: handshake failed: {e}");
+            return;
+        }
+    };
+    let mut outbox: Option<Arc<ArrayQueue<String>>> = None;
+    let mut skeleton = Skeleton::default();
+    let mut event = ContextEvent::default();
+    while !shared.stop.load(Ordering::Relaxed) {
+        if let Some(o) = &outbox {
+            while let Some(json) = o.pop() {
+                if ws.send(WsMessage::text(json)).is_err() {
+                    return;
+                }
+            }
+        }
+        let msg = match ws.read() {
+            Ok(m) => m,
+            Err(tungstenite::Error::Io(e))
+                if matches!(e.kind(), ErrorKind::WouldBlock | ErrorKind::TimedOut) =>
+            {
+                continue;
+            }
+            Err(_) => break, // closed or broken: this client only
+        };
+        let reply = match msg {
+            WsMessage::Text(text) => handle_text(
+                text.as_str(),
+                shared,
+                &mut skeleton,
+                &mut event,
+                &mut outbox,
+            ),
+            WsMessage::Binary(_) => Some(refuse(
+                shared,
+                7,
+                "binary frames are not accepted: send JSON as a text frame",
+            )),
+            WsMessage::Close(_) => break,
+            _ => None, // ping/pong handled by tungstenite
+        };
+        if let Some(r) = reply
+            && ws.send(WsMessage::text(r)).is_err()
+        {
+            break;
+        }
+    }
+    unsubscribe(shared, &outbox);
+    let _ = close(&mut ws);
+}
+
+fn close(ws: &mut WebSocket<TcpStream>) -> tungstenite::Result<()> {
+    ws.close(None)?;
+    ws.flush()
+}
+
+fn unsubscribe(shared: &Shared, outbox: &Option<Arc<ArrayQueue<String>>>) {
+    if let (Some(o), Ok(mut subs)) = (outbox, shared.subscribers.lock()) {
+        subs.retain(|(_, q)| !Arc::ptr_eq(q, o));
+    }
+}
+
+/// Counts a refusal and builds its error frame.
+fn refuse(shared: &Shared, reason: usize, detail: &str) -> String {
+    shared.counters.rejected.fetch_add(1, Ordering::Relaxed);
+    shared.counters.by_reason[reason].fetch_add(1, Ordering::Relaxed);
+    serde_json::json!({ "error": REASONS[reason], "detail": detail }).to_string()
+}
+
+fn reason_index(r: &str) -> usize {
+    REASONS.iter().position(|x| *x == r).unwrap_or(4)
+}
+
+fn handle_text(
+    text: &str,
+    shared: &Shared,
+    skeleton: &mut Skeleton,
+    event: &mut ContextEvent,
+    outbox: &mut Option<Arc<ArrayQueue<String>>>,
+) -> Option<String> {
+    if text.len() > MAX_FRAME {
+        return Some(refuse(
+            shared,
+            6,
+            &format!("frame is {} bytes, at most {MAX_FRAME}", text.len()),
+        ));
+    }
+    let head = text.trim_start();
+    // Cheap routing on the first key, then a strict parse by the right parser.
+    let ingested = if head.contains("\"subscribe\"")
+        && !head.contains("\"bodies\"")
+        && !head.contains("\"@context\"")
+    {
+        #[derive(Deserialize)]
+        #[serde(deny_unknown_fields)]
+        struct Subscribe {
+            subscribe: String,
+        }
+        return Some(match serde_json::from_str::<Subscribe>(text) {
+            Ok(s) => {
+                let q = outbox
+                    .get_or_insert_with(|| Arc::new(ArrayQueue::new(64)))
+                    .clone();
+                if let Ok(mut subs) = shared.subscribers.lock() {
+                    subs.push((s.subscribe.clone(), q));
+                }
+                serde_json::json!({ "subscribed": s.subscribe }).to_string()
+            }
+            Err(e) => refuse(shared, 0, &format!("{}:{}: {e}", e.line(), e.column())),
+        });
+    } else if head.contains("\"@context\"") {
+        match to_context_event(text, event) {
+            Ok(()) => {
+                event.header.stamp_ns = shared.epoch.elapsed().as_nanos() as u64;
+                Ingested::Context(*event)
+            }
+            Err(e) => return Some(refuse(shared, reason_index(e.reason()), &e.to_string())),
+        }
+    } else if head.contains("\"bodies\"") {
+        match parse_kinect_frame(text, skeleton) {
+            Ok(info) => {
+                skeleton.header.stamp_ns = info
+                    .stamp_ns
+                    .unwrap_or_else(|| shared.epoch.elapsed().as_nanos() as u64);
+                Ingested::Skeleton(*skeleton)
+            }
+            Err(e) => return Some(refuse(shared, reason_index(e.reason()), &e.to_string())),
+        }
+    } else {
+        return Some(refuse(
+            shared,
+            8,
+            "expected a Kinect frame {\"bodies\": [...]}, a JSON-LD document {\"@context\": ...} or {\"subscribe\": \"topic\"}",
+        ));
+    };
+    let now_ns = shared.epoch.elapsed().as_nanos() as u64;
+    let allowed = shared
+        .bucket
+        .lock()
+        .map(|mut b| b.try_acquire(now_ns))
+        .unwrap_or(false);
+    if !allowed {
+        return Some(refuse(
+            shared,
+            9,
+            "over the ingress rate: slow down (see results.ingress.throttled)",
+        ));
+    }
+    if shared.queue.push(ingested).is_err() {
+        return Some(refuse(shared, 10, "the bus side is behind: retry later"));
+    }
+    shared.counters.accepted.fetch_add(1, Ordering::Relaxed);
+    None
+}
