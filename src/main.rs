@@ -5,6 +5,13 @@ mod cli;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
+use stats_alloc::{INSTRUMENTED_SYSTEM, StatsAlloc};
+use std::alloc::System;
+
+/// Counts heap allocations so benches can report allocations per operation
+/// (`ambit bench qp` reads it).
+#[global_allocator]
+static GLOBAL: &StatsAlloc<System> = &INSTRUMENTED_SYSTEM;
 
 /// Ambit: a zero-copy runtime for robot learning from demonstration.
 #[derive(Parser)]
@@ -31,6 +38,8 @@ enum Command {
     /// Benchmarks that print JSON reports with a baseline measured in the same run.
     #[command(subcommand)]
     Bench(cli::bench::BenchCommand),
+    /// Train a learner (Q-learning or FQL) on an environment, per seed.
+    Learn(cli::learn::LearnArgs),
     /// Internal: one process group of a run (started by `ambit run`).
     #[command(name = "__child", hide = true)]
     Child(cli::run::ChildArgs),
@@ -54,6 +63,7 @@ fn main() -> ExitCode {
         Command::Echo(a) => cli::inspect::echo(a),
         Command::Hz(a) => cli::inspect::hz(a),
         Command::Bench(b) => cli::bench::run(b),
+        Command::Learn(a) => cli::learn::run(a).map(|()| ExitCode::SUCCESS),
         Command::Child(a) => cli::run::child(a),
     };
     match result {

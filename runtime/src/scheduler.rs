@@ -8,6 +8,8 @@
 use std::cell::Cell;
 use std::collections::BTreeMap;
 use std::rc::Rc;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -75,8 +77,11 @@ pub struct GroupOptions {
     pub domain: String,
     /// Node name suffix (process name).
     pub who: String,
-    /// Release time of cycle 0 on CLOCK_MONOTONIC (real clock), ns.
+    /// Release time of cycle 0 on CLOCK_MONOTONIC (real clock), ns; 0 = as soon as
+    /// the group's actors are built and started.
     pub start_ns: u64,
+    /// Set by any actor's [`Context::request_stop`]; shared by the threads of a run.
+    pub stop: Arc<AtomicBool>,
 }
 
 struct Running {
@@ -143,9 +148,13 @@ pub fn run_group(
             deadline_ns: spec.deadline_ns,
         });
     }
-    let stop = Cell::new(false);
+    let stop = &*opts.stop;
     let sim = opts.clock == ClockKind::Sim;
-    let start_ns = if sim { 0 } else { opts.start_ns };
+    let start_ns = match (sim, opts.start_ns) {
+        (true, _) => 0,
+        (false, 0) => clock::mono_ns() + 1_000_000,
+        (false, t) => t,
+    };
     for r in running.iter_mut() {
         let spec = &m.actors[r.spec];
         now.set(start_ns);
@@ -154,7 +163,7 @@ pub fn run_group(
             period_ns: r.period_ns,
             tick: 0,
             rng: &mut r.rng,
-            stop: &stop,
+            stop,
             name: &spec.name,
         };
         r.actor.start(&mut ctx).map_err(|source| RunError::Actor {
@@ -177,15 +186,15 @@ pub fn run_group(
         if let Err(e) = clock::minimise_timer_slack() {
             tracing::warn!("timer slack not set: {e}");
         }
-        if let Some(p) = m.runtime.realtime.fifo_priority {
-            if let Err(e) = clock::set_fifo(p) {
-                tracing::warn!("SCHED_FIFO {p} not set: {e}");
-            }
+        if let Some(p) = m.runtime.realtime.fifo_priority
+            && let Err(e) = clock::set_fifo(p)
+        {
+            tracing::warn!("SCHED_FIFO {p} not set: {e}");
         }
-        if !m.runtime.realtime.cpus.is_empty() {
-            if let Err(e) = clock::pin_to(&m.runtime.realtime.cpus) {
-                tracing::warn!("CPU pinning not applied: {e}");
-            }
+        if !m.runtime.realtime.cpus.is_empty()
+            && let Err(e) = clock::pin_to(&m.runtime.realtime.cpus)
+        {
+            tracing::warn!("CPU pinning not applied: {e}");
         }
     }
     // A process that joins after cycle 0 starts at its first whole cycle still ahead.
@@ -208,14 +217,14 @@ pub fn run_group(
             break;
         }
         for slot in &table {
-            if slot.every > 1 && cycle % slot.every as u64 != 0 {
+            if slot.every > 1 && !cycle.is_multiple_of(slot.every as u64) {
                 continue;
             }
             let release = cycle_start + slot.offset_ns;
             if end_ns.is_some_and(|e| release >= e) {
                 break 'run;
             }
-            if stop.get() || signals::stop_requested() {
+            if stop.load(Ordering::Relaxed) || signals::stop_requested() {
                 break 'run;
             }
             let r = &mut running[slot.actor];
@@ -226,11 +235,11 @@ pub fn run_group(
                 clock::mono_ns()
             };
             last_release = release;
+            let _ = r.stats.start_jitter_ns.record((started - release).max(1));
             if !sim && started > release + r.deadline_ns {
                 r.stats.deadline_misses += 1; // skipped: never start late silently
                 continue;
             }
-            let _ = r.stats.start_jitter_ns.record(started - release);
             now.set(started);
             let spec = &m.actors[r.spec];
             let _span = tracing::trace_span!("tick", actor = spec.name.as_str()).entered();
@@ -240,7 +249,7 @@ pub fn run_group(
                 period_ns: r.period_ns,
                 tick: r.ticks,
                 rng: &mut r.rng,
-                stop: &stop,
+                stop,
                 name: &spec.name,
             };
             let result = r.actor.tick(&mut ctx);
@@ -280,7 +289,7 @@ pub fn run_group(
             period_ns: r.period_ns,
             tick: r.ticks,
             rng: &mut r.rng,
-            stop: &stop,
+            stop,
             name: &spec.name,
         };
         r.actor.stop(&mut ctx);
@@ -322,5 +331,38 @@ pub fn run_group(
     match failure {
         Some(e) => Err(e),
         None => Ok(out),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn table_spreads_ticks_evenly_and_keeps_topological_ties() {
+        // 100 ms cycle: actor 0 at 30 Hz (3 per cycle), actor 1 at 50 Hz (5), actor 2 every 5 cycles.
+        let t = build_table(100_000_000, &[(3, 1), (5, 1), (1, 5)]);
+        let offsets: Vec<(usize, u64)> = t.iter().map(|s| (s.actor, s.offset_ns)).collect();
+        assert_eq!(
+            offsets,
+            vec![
+                (0, 0),
+                (1, 0),
+                (2, 0),
+                (1, 20_000_000),
+                (0, 33_333_333),
+                (1, 40_000_000),
+                (1, 60_000_000),
+                (0, 66_666_666),
+                (1, 80_000_000)
+            ]
+        );
+        assert_eq!(t.iter().find(|s| s.actor == 2).unwrap().every, 5);
+    }
+
+    #[test]
+    fn name_hash_is_stable() {
+        // FNV-1a of "a" (published test vector).
+        assert_eq!(name_hash("a"), 0xaf63dc4c8601ec8c);
     }
 }

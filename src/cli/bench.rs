@@ -11,6 +11,8 @@ pub enum BenchCommand {
     Bus(super::bench_bus::BusArgs),
     /// Start jitter of the scheduler at 20 ms and 1 ms vs a bare absolute-deadline loop.
     Cycle(super::bench_cycle::CycleArgs),
+    /// The balancer QP over a recorded hula-hoop trajectory (solve time, allocations).
+    Qp(super::bench_qp::BenchQpArgs),
     /// Internal: the peer process of `bench bus`.
     #[command(name = "bus-peer", hide = true)]
     BusPeer(super::bench_bus::PeerArgs),
@@ -20,6 +22,7 @@ pub fn run(b: BenchCommand) -> Result<ExitCode> {
     match b {
         BenchCommand::Bus(a) => super::bench_bus::run(a),
         BenchCommand::Cycle(a) => super::bench_cycle::run(a),
+        BenchCommand::Qp(a) => super::bench_qp::run(a).map(|()| ExitCode::SUCCESS),
         BenchCommand::BusPeer(a) => super::bench_bus::peer(a),
     }
 }
