@@ -12,7 +12,11 @@ use rand_chacha::ChaCha8Rng;
 use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {
-    let camera = CameraExtrinsics { position: [0.0, 0.0, 0.8], yaw: 0.0, pitch: 0.1 };
+    let camera = CameraExtrinsics {
+        position: [0.0, 0.0, 0.8],
+        yaw: 0.0,
+        pitch: 0.1,
+    };
     let config: PoseFusionConfig = serde_json::from_value(serde_json::json!({
         "initial": [2.0, 0.0, 0.0],
         "camera": {"position": [0.0, 0.0, 0.8], "pitch": 0.1}
@@ -21,14 +25,23 @@ fn bench(c: &mut Criterion) {
     let sim = KinectSim::new(&KinectSimConfig {
         camera,
         limits: Default::default(),
-        humans: vec![HumanConfig { height: 1.75, position: [3.5, 0.5], heading: core::f64::consts::PI, script: vec![] }],
+        humans: vec![HumanConfig {
+            height: 1.75,
+            position: [3.5, 0.5],
+            heading: core::f64::consts::PI,
+            script: vec![],
+        }],
         robot_sigma: 0.01,
         robot_yaw_sigma: 0.02,
     })
     .unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(1);
     // A pool of real observations, so the update sees varied innovations.
-    let truth = PlanarPose { x: 2.0, y: 0.0, yaw: 0.0 };
+    let truth = PlanarPose {
+        x: 2.0,
+        y: 0.0,
+        yaw: 0.0,
+    };
     let obs: Vec<Pose> = (0..64)
         .map(|_| {
             let mut p = Pose::default();
@@ -37,7 +50,10 @@ fn bench(c: &mut Criterion) {
         })
         .collect();
     let mut f = PoseFusion::new(&config);
-    let mut odom = Odometry { orientation: Quat::IDENTITY, ..Default::default() };
+    let mut odom = Odometry {
+        orientation: Quat::IDENTITY,
+        ..Default::default()
+    };
     let mut i = 0usize;
     c.bench_function("fusion/predict_and_camera_update", |b| {
         b.iter(|| {

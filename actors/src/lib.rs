@@ -29,6 +29,10 @@ pub fn registry() -> ambit_runtime::Registry {
         .register::<core::Relay>()
         .register::<core::Checker>()
         .register::<walk::actor::WalkActor>()
-        .register::<learning::FqlActor>();
+        .register::<learning::FqlActor>()
+        .register::<perception::actor::KinectSimActor>()
+        .register::<perception::actor::ReplayActor>()
+        .register::<perception::actor::ContextIngressActor>()
+        .register::<fusion::actor::PoseFusionActor>();
     r
 }

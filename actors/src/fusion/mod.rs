@@ -1,5 +1,7 @@
 //! Fusion: the robot and the human in one map frame.
 //!
+//! On the bus: [`actor`] (`fusion.pose`).
+//!
 //! Pure science (no bus, no clock):
 //! - [`pose_fusion`]: [`pose_fusion::PoseFusion`], the EKF of the robot's `(x, y, yaw)`
 //!   from odometry (prediction) and the external Kinect's view of the robot (update,
@@ -8,5 +10,6 @@
 //!   (SpineBase, facing from the shoulders) and their distance and bearing from the
 //!   robot, as a `HumanState`.
 
+pub mod actor;
 pub mod human_locator;
 pub mod pose_fusion;

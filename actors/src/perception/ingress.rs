@@ -142,6 +142,8 @@ struct Shared {
     epoch: Instant,
     /// Per topic, the subscribers' outboxes (each a bounded queue of JSON text).
     subscribers: Mutex<Vec<(String, Arc<ArrayQueue<String>>)>>,
+    /// `subscribers.len()`, readable without the lock (the bus side checks it per tick).
+    subscriber_count: AtomicU64,
 }
 
 /// The running server; dropping it stops it.
@@ -181,6 +183,7 @@ impl IngressServer {
             max_clients: c.max_clients as u64,
             epoch: Instant::now(),
             subscribers: Mutex::new(Vec::new()),
+            subscriber_count: AtomicU64::new(0),
         });
         let s = shared.clone();
         let accept = std::thread::Builder::new()
@@ -367,6 +370,9 @@ fn close(ws: &mut WebSocket<TcpStream>) -> tungstenite::Result<()> {
 fn unsubscribe(shared: &Shared, outbox: &Option<Arc<ArrayQueue<String>>>) {
     if let (Some(o), Ok(mut subs)) = (outbox, shared.subscribers.lock()) {
         subs.retain(|(_, q)| !Arc::ptr_eq(q, o));
+        shared
+            .subscriber_count
+            .store(subs.len() as u64, Ordering::Relaxed);
     }
 }
 
@@ -413,6 +419,9 @@ fn handle_text(
                     .clone();
                 if let Ok(mut subs) = shared.subscribers.lock() {
                     subs.push((s.subscribe.clone(), q));
+                    shared
+                        .subscriber_count
+                        .store(subs.len() as u64, Ordering::Relaxed);
                 }
                 serde_json::json!({ "subscribed": s.subscribe }).to_string()
             }

@@ -1,5 +1,8 @@
 //! Perception: the external Kinect v2 and the context that reaches Ambit from outside.
 //!
+//! On the bus: [`actor`] (`perception.kinect_sim`, `perception.replay`,
+//! `perception.context_ingress`).
+//!
 //! Pure science (no bus, no clock):
 //! - [`body_model`]: human proportions and forward kinematics to Kinect's 25 joints.
 //! - [`human_motion`]: what the demonstrator does (stand, walk to, beckon, hula-hoop).
@@ -11,6 +14,7 @@
 //!   JSON-LD in, typed messages out, error frames and counters for bad input).
 //! - [`throttle`]: [`throttle::TokenBucket`], the 1000 msg/s limiter (configurable, off).
 
+pub mod actor;
 pub mod body_model;
 pub mod context_doc;
 pub mod human_motion;

@@ -1,0 +1,280 @@
+//! The perception kinds on the bus (thin bindings of the pure modules):
+//!
+//! - `perception.kinect_sim` ([`KinectSimActor`]): publishes `skeleton` (Skeleton, Kinect
+//!   frame) and `robot_observed` (Pose, Kinect frame: the robot as the camera sees it);
+//!   reads `robot_truth` (Pose, map frame: the simulated robot's true pose) when some
+//!   actor publishes it.
+//! - `perception.replay` ([`ReplayActor`]): publishes `skeleton` from a JSON-lines file
+//!   of Kinect frames (each with `stamp_ns` or `timestamp`) at their recorded timing.
+//! - `perception.context_ingress` ([`ContextIngressActor`]): the WebSocket intermediary;
+//!   publishes `skeleton` and `context` (ContextEvent); forwards `human` (HumanState)
+//!   and `robot` (Pose) as JSON to WebSocket subscribers of those topics. Its report
+//!   has `results.ingress`.
+
+use super::ingress::{Ingested, IngressConfig, IngressServer, IngressStats};
+use super::kinect_json::parse_kinect_frame;
+use super::kinect_sim::{KinectSim, KinectSimConfig, PlanarPose};
+use ambit_runtime::{Actor, ActorError, Context, Ports, Pub, Sub};
+use ambit_schemas::{ContextEvent, Frame, HumanState, Pose, Skeleton};
+use serde::Deserialize;
+
+/// `perception.kinect_sim`: the simulated Kinect v2 at its rate (normally 30 Hz).
+pub struct KinectSimActor {
+    sim: KinectSim,
+    skeleton: Pub<Skeleton>,
+    robot_observed: Pub<Pose>,
+    robot_truth: Sub<Pose>,
+    frame: Box<Skeleton>,
+    observed: Pose,
+    frames: u64,
+    robot_seen: u64,
+}
+
+impl Actor for KinectSimActor {
+    const KIND: &'static str = "perception.kinect_sim";
+    type Config = KinectSimConfig;
+
+    fn new(config: KinectSimConfig, ports: &mut Ports) -> Result<Self, ActorError> {
+        let sim = KinectSim::new(&config).map_err(|e| ActorError::Config(e.to_string()))?;
+        let mut skeleton = ports.publish("skeleton")?;
+        skeleton.set_frame(Frame::Kinect);
+        let mut robot_observed = ports.publish("robot_observed")?;
+        robot_observed.set_frame(Frame::Kinect);
+        Ok(Self {
+            sim,
+            skeleton,
+            robot_observed,
+            robot_truth: ports.subscribe("robot_truth")?,
+            frame: Box::default(),
+            observed: Pose::default(),
+            frames: 0,
+            robot_seen: 0,
+        })
+    }
+
+    fn tick(&mut self, ctx: &mut Context) -> Result<(), ActorError> {
+        self.robot_truth.latest()?;
+        let robot = self.robot_truth.last().map(|p| PlanarPose {
+            x: p.position.x,
+            y: p.position.y,
+            yaw: p.orientation.yaw(),
+        });
+        let dt = ctx.period_s();
+        self.sim.frame(dt, robot, ctx.rng(), &mut self.frame);
+        self.skeleton.publish(&self.frame)?;
+        self.frames += 1;
+        if let Some(r) = robot
+            && self.sim.observe_robot(r, ctx.rng(), &mut self.observed)
+        {
+            self.robot_observed.publish(&self.observed)?;
+            self.robot_seen += 1;
+        }
+        Ok(())
+    }
+
+    fn results(&self) -> Option<serde_json::Value> {
+        Some(
+            serde_json::json!({ "kinect_sim": { "frames": self.frames, "robot_observations": self.robot_seen } }),
+        )
+    }
+}
+
+/// Config of `perception.replay`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReplayConfig {
+    /// JSON-lines file of Kinect frames (one frame per line, each with a time stamp).
+    pub file: String,
+    /// Start again from the first frame after the last.
+    #[serde(default)]
+    pub repeat: bool,
+}
+
+/// `perception.replay`: recorded Kinect frames at their recorded timing.
+pub struct ReplayActor {
+    config: ReplayConfig,
+    frames: Vec<(u64, Skeleton)>,
+    next: usize,
+    start_ns: Option<u64>,
+    offset_ns: u64,
+    skeleton: Pub<Skeleton>,
+    published: u64,
+}
+
+impl ReplayActor {
+    /// Reads and checks every frame of `file` (`file:line:column` on error).
+    pub fn load(file: &str) -> Result<Vec<(u64, Skeleton)>, ActorError> {
+        let text =
+            std::fs::read_to_string(file).map_err(|e| ActorError::Input(format!("{file}: {e}")))?;
+        let mut frames = Vec::new();
+        for (i, line) in text
+            .lines()
+            .enumerate()
+            .filter(|(_, l)| !l.trim().is_empty())
+        {
+            let mut s = Skeleton::default();
+            let info = parse_kinect_frame(line, &mut s)
+                .map_err(|e| ActorError::Input(format!("{file}:{}:{e}", i + 1)))?;
+            let stamp = info.stamp_ns.ok_or_else(|| {
+                ActorError::Input(format!("{file}:{}: no stamp_ns or timestamp: a replay needs each frame's recorded time", i + 1))
+            })?;
+            if let Some((prev, _)) = frames.last()
+                && stamp < *prev
+            {
+                return Err(ActorError::Input(format!(
+                    "{file}:{}: stamp {stamp} ns goes back in time (previous {prev})",
+                    i + 1
+                )));
+            }
+            frames.push((stamp, s));
+        }
+        if frames.is_empty() {
+            return Err(ActorError::Input(format!("{file}: no frames")));
+        }
+        Ok(frames)
+    }
+}
+
+impl Actor for ReplayActor {
+    const KIND: &'static str = "perception.replay";
+    type Config = ReplayConfig;
+
+    fn new(config: ReplayConfig, ports: &mut Ports) -> Result<Self, ActorError> {
+        let mut skeleton = ports.publish("skeleton")?;
+        skeleton.set_frame(Frame::Kinect);
+        Ok(Self {
+            config,
+            frames: Vec::new(),
+            next: 0,
+            start_ns: None,
+            offset_ns: 0,
+            skeleton,
+            published: 0,
+        })
+    }
+
+    fn start(&mut self, _ctx: &mut Context) -> Result<(), ActorError> {
+        self.frames = Self::load(&self.config.file)?;
+        Ok(())
+    }
+
+    fn tick(&mut self, ctx: &mut Context) -> Result<(), ActorError> {
+        if self.frames.is_empty() {
+            // `start` is skipped by dry runs; load lazily then.
+            self.frames = Self::load(&self.config.file)?;
+        }
+        let start = *self.start_ns.get_or_insert(ctx.now_ns());
+        let first = self.frames[0].0;
+        let elapsed = ctx.now_ns().saturating_sub(start);
+        loop {
+            if self.next == self.frames.len() {
+                if !self.config.repeat {
+                    return Ok(());
+                }
+                // The next pass starts one mean frame interval after the last frame.
+                let last = self.frames[self.frames.len() - 1].0;
+                let gap = (last - first) / (self.frames.len() as u64 - 1).max(1);
+                self.offset_ns += last - first + gap.max(1);
+                self.next = 0;
+            }
+            let (stamp, frame) = &self.frames[self.next];
+            if stamp - first + self.offset_ns > elapsed {
+                return Ok(());
+            }
+            self.skeleton.publish(frame)?;
+            self.published += 1;
+            self.next += 1;
+        }
+    }
+
+    fn results(&self) -> Option<serde_json::Value> {
+        Some(
+            serde_json::json!({ "replay": { "frames": self.frames.len(), "published": self.published } }),
+        )
+    }
+}
+
+/// `perception.context_ingress`: the WebSocket intermediary on the bus.
+pub struct ContextIngressActor {
+    config: IngressConfig,
+    server: Option<IngressServer>,
+    final_stats: Option<IngressStats>,
+    skeleton: Pub<Skeleton>,
+    context: Pub<ContextEvent>,
+    human: Sub<HumanState>,
+    robot: Sub<Pose>,
+}
+
+impl Actor for ContextIngressActor {
+    const KIND: &'static str = "perception.context_ingress";
+    type Config = IngressConfig;
+
+    fn new(config: IngressConfig, ports: &mut Ports) -> Result<Self, ActorError> {
+        config.listen.parse::<std::net::SocketAddr>().map_err(|_| {
+            ActorError::Config(format!(
+                "listen = {:?}: not an address, use e.g. \"127.0.0.1:9870\"",
+                config.listen
+            ))
+        })?;
+        Ok(Self {
+            config,
+            server: None,
+            final_stats: None,
+            skeleton: ports.publish("skeleton")?,
+            context: ports.publish("context")?,
+            human: ports.subscribe("human")?,
+            robot: ports.subscribe("robot")?,
+        })
+    }
+
+    fn start(&mut self, _ctx: &mut Context) -> Result<(), ActorError> {
+        self.server =
+            Some(IngressServer::start(&self.config).map_err(|e| ActorError::Other(e.to_string()))?);
+        Ok(())
+    }
+
+    fn tick(&mut self, _ctx: &mut Context) -> Result<(), ActorError> {
+        let Some(server) = &self.server else {
+            return Ok(());
+        };
+        while let Some(m) = server.pop() {
+            match m {
+                Ingested::Skeleton(s) => self.skeleton.publish(&s)?,
+                Ingested::Context(c) => self.context.publish(&c)?,
+            }
+        }
+        // JSON only for topics someone asked for over the socket.
+        forward(server, &mut self.human)?;
+        forward(server, &mut self.robot)
+    }
+
+    fn stop(&mut self, _ctx: &mut Context) {
+        // Close the socket, keeping the final counts for the report.
+        self.final_stats = self.server.take().map(|s| s.stats());
+    }
+
+    fn results(&self) -> Option<serde_json::Value> {
+        let stats = self
+            .server
+            .as_ref()
+            .map(|s| s.stats())
+            .or_else(|| self.final_stats.clone());
+        Some(serde_json::json!({ "ingress": stats }))
+    }
+}
+
+/// Sends the newest sample of `sub` as JSON to the WebSocket subscribers of its topic
+/// (serialising only when someone subscribed).
+fn forward<T: ambit_schemas::Message>(
+    server: &IngressServer,
+    sub: &mut Sub<T>,
+) -> Result<(), ActorError> {
+    let wanted = server.has_subscribers(sub.topic());
+    let Some(m) = sub.latest()?.copied() else {
+        return Ok(());
+    };
+    if wanted && let Ok(json) = serde_json::to_string(&m) {
+        server.broadcast(sub.topic(), &json);
+    }
+    Ok(())
+}
