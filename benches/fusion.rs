@@ -1,5 +1,7 @@
 //! One fusion update: an odometry prediction plus a camera observation of the robot
-//! (Kinect frame -> map, gated EKF update), and locating the human in a skeleton.
+//! (Kinect frame -> map, gated EKF update), and locating the human in a skeleton; and
+//! the perception steps that feed it (a simulated Kinect frame, parsing and writing
+//! one Kinect JSON frame, the ingress's per-message cost without the socket).
 
 use ambit_actors::fusion::human_locator::HumanLocator;
 use ambit_actors::fusion::pose_fusion::{PoseFusion, PoseFusionConfig};
@@ -79,5 +81,38 @@ fn bench(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, bench);
+fn bench_json(c: &mut Criterion) {
+    use ambit_actors::perception::kinect_json::{parse_kinect_frame, write_kinect_frame};
+    let camera = CameraExtrinsics {
+        position: [0.0, 0.0, 0.8],
+        yaw: 0.0,
+        pitch: 0.1,
+    };
+    let mut sim = KinectSim::new(&KinectSimConfig {
+        camera,
+        limits: Default::default(),
+        humans: vec![HumanConfig {
+            height: 1.75,
+            position: [2.5, 0.2],
+            heading: core::f64::consts::PI,
+            script: vec![],
+        }],
+        robot_sigma: 0.01,
+        robot_yaw_sigma: 0.02,
+    })
+    .unwrap();
+    let mut skeleton = Skeleton::default();
+    sim.frame(0.0, None, &mut ChaCha8Rng::seed_from_u64(2), &mut skeleton);
+    let mut text = String::new();
+    write_kinect_frame(&skeleton, &mut text);
+    c.bench_function("perception/write_kinect_frame", |b| {
+        b.iter(|| write_kinect_frame(black_box(&skeleton), &mut text))
+    });
+    let mut out = Skeleton::default();
+    c.bench_function("perception/parse_kinect_frame", |b| {
+        b.iter(|| parse_kinect_frame(black_box(&text), &mut out).unwrap())
+    });
+}
+
+criterion_group!(benches, bench, bench_json);
 criterion_main!(benches);

@@ -13,6 +13,8 @@ pub enum BenchCommand {
     Cycle(super::bench_cycle::CycleArgs),
     /// The balancer QP over a recorded hula-hoop trajectory (solve time, allocations).
     Qp(super::bench_qp::BenchQpArgs),
+    /// Kinect JSON over WebSocket through the context ingress into the bus.
+    Ingress(super::bench_ingress::BenchIngressArgs),
     /// Internal: the peer process of `bench bus`.
     #[command(name = "bus-peer", hide = true)]
     BusPeer(super::bench_bus::PeerArgs),
@@ -23,6 +25,7 @@ pub fn run(b: BenchCommand) -> Result<ExitCode> {
         BenchCommand::Bus(a) => super::bench_bus::run(a),
         BenchCommand::Cycle(a) => super::bench_cycle::run(a),
         BenchCommand::Qp(a) => super::bench_qp::run(a).map(|()| ExitCode::SUCCESS),
+        BenchCommand::Ingress(a) => super::bench_ingress::run(a).map(|()| ExitCode::SUCCESS),
         BenchCommand::BusPeer(a) => super::bench_bus::peer(a),
     }
 }

@@ -3,6 +3,7 @@
 pub mod bench;
 pub mod bench_bus;
 pub mod bench_cycle;
+pub mod bench_ingress;
 pub mod bench_qp;
 pub mod inspect;
 pub mod learn;

@@ -12,6 +12,7 @@
 //! - [`context_doc`]: JSON-LD SOSA observations checked into `ContextEvent`s.
 //! - [`ingress`]: [`ingress::IngressServer`], the WebSocket intermediary (Kinect JSON and
 //!   JSON-LD in, typed messages out, error frames and counters for bad input).
+//! - [`ingress_bench`]: the measurement behind `ambit bench ingress --json`.
 //! - [`throttle`]: [`throttle::TokenBucket`], the 1000 msg/s limiter (configurable, off).
 
 pub mod actor;
@@ -19,6 +20,7 @@ pub mod body_model;
 pub mod context_doc;
 pub mod human_motion;
 pub mod ingress;
+pub mod ingress_bench;
 pub mod kinect_camera;
 pub mod kinect_json;
 pub mod kinect_sim;

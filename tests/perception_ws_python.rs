@@ -1,0 +1,90 @@
+//! A Python WebSocket producer (`examples/python/ambit_ws_producer.py`, the `websockets`
+//! package) against the ingress server: its frames and document arrive as typed
+//! messages, its bad inputs are refused with the right reasons.
+//!
+//! Needs `websockets` in `$AMBIT_PYTHON` (default `python3`); without it the test
+//! prints SKIPPED with the pip line, unless `AMBIT_REQUIRE_PYTHON=1`.
+
+use ambit_actors::perception::ingress::{Ingested, IngressConfig, IngressServer};
+use ambit_actors::perception::throttle::Rate;
+use std::process::Command;
+
+#[test]
+fn python_producer_feeds_the_ingress() {
+    let py = std::env::var("AMBIT_PYTHON").unwrap_or_else(|_| "python3".into());
+    let have = Command::new(&py)
+        .args(["-c", "import websockets.sync.client"])
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if !have {
+        let msg = format!(
+            "python_producer_feeds_the_ingress: SKIPPED: {py} has no websockets; `{py} -m pip install websockets` or set AMBIT_PYTHON"
+        );
+        assert!(
+            std::env::var("AMBIT_REQUIRE_PYTHON").as_deref() != Ok("1"),
+            "{msg}"
+        );
+        eprintln!("{msg}");
+        return;
+    }
+    let server = IngressServer::start(&IngressConfig {
+        listen: "127.0.0.1:0".into(),
+        rate: Rate::Off,
+        ..Default::default()
+    })
+    .unwrap();
+    let script = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("examples/python/ambit_ws_producer.py");
+    let out = Command::new(&py)
+        .arg(script)
+        .args([
+            "--url",
+            &format!("ws://{}/", server.local_addr()),
+            "--frames",
+            "12",
+            "--rate",
+            "200",
+            "--bad",
+            "--context",
+            "--linger",
+            "1.0",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let replies: Vec<serde_json::Value> = String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    let reasons: Vec<&str> = replies
+        .iter()
+        .map(|r| r["error"].as_str().unwrap())
+        .collect();
+    assert_eq!(
+        reasons,
+        ["syntax", "syntax", "missing_joint", "binary"],
+        "{replies:?}"
+    );
+    assert!(replies[2]["detail"].as_str().unwrap().contains("got 20"));
+    let (mut skeletons, mut contexts) = (0, 0);
+    while let Some(m) = server.pop() {
+        match m {
+            Ingested::Skeleton(s) => {
+                assert_eq!(s.bodies[0].tracking_id, 72_057_594_037_927_936);
+                assert!((s.bodies[0].joints[3].position.y - 0.84).abs() < 1e-6);
+                skeletons += 1;
+            }
+            Ingested::Context(c) => {
+                assert!(c.document().unwrap().contains("python-producer"));
+                contexts += 1;
+            }
+        }
+    }
+    assert_eq!((skeletons, contexts), (12, 1));
+    let st = server.stats();
+    assert_eq!((st.accepted, st.rejected, st.connections), (13, 4, 1));
+}
