@@ -112,6 +112,7 @@ impl Actor for PoseFusionActor {
             accepted,
             rejected,
             reinitialised,
+            ..
         } = self.filter.stats();
         let x = self.filter.state();
         Some(serde_json::json!({ "fusion": {

@@ -6,10 +6,13 @@
 //! - [`pose_fusion`]: [`pose_fusion::PoseFusion`], the EKF of the robot's `(x, y, yaw)`
 //!   from odometry (prediction) and the external Kinect's view of the robot (update,
 //!   Mahalanobis-gated).
+//! - [`landmarks`]: EKF-SLAM on the same filter: landmarks the robot's own camera sees
+//!   (range/bearing, by id) mapped and used to correct the robot.
 //! - [`human_locator`]: [`human_locator::HumanLocator`], the demonstrator in the map
 //!   (SpineBase, facing from the shoulders) and their distance and bearing from the
 //!   robot, as a `HumanState`.
 
 pub mod actor;
 pub mod human_locator;
+pub mod landmarks;
 pub mod pose_fusion;

@@ -15,11 +15,20 @@
 use crate::perception::human_motion::wrap;
 use crate::perception::kinect_camera::CameraExtrinsics;
 use ambit_schemas::{Frame, Odometry, Pose, Quat, Validate, ValidationError, Vec3};
-use nalgebra::{Isometry3, Matrix3, Point3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Matrix3, Point3, SMatrix, SVector, UnitQuaternion, Vector3};
 use serde::Deserialize;
 
 /// 99.9 % quantile of chi-square with 3 degrees of freedom.
 pub const CHI2_3DOF_999: f64 = 16.266;
+
+/// Landmarks the filter can map (EKF-SLAM, see [`super::landmarks`]).
+pub const MAX_LANDMARKS: usize = 8;
+/// State size: robot `(x, y, yaw)` then `(x, y)` per landmark slot.
+pub const STATE: usize = 3 + 2 * MAX_LANDMARKS;
+/// The full state vector.
+pub type StateVector = SVector<f64, STATE>;
+/// The full state covariance.
+pub type StateMatrix = SMatrix<f64, STATE, STATE>;
 
 /// Odometry noise model: standard deviations per step.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
@@ -126,6 +135,9 @@ pub enum FusionError {
         /// Frame expected.
         want: Frame,
     },
+    /// A landmark observation was refused.
+    #[error("{0}")]
+    BadLandmark(String),
     /// The innovation covariance could not be inverted.
     #[error("innovation covariance is singular: check the observation's covariance")]
     Singular,
@@ -142,30 +154,50 @@ pub struct FusionStats {
     pub rejected: u64,
     /// Restarts from an observation.
     pub reinitialised: u64,
+    /// Landmarks added to the map.
+    pub landmarks_mapped: u64,
+    /// Landmark observations fused.
+    pub landmark_updates: u64,
+    /// Landmark observations gated out.
+    pub landmark_rejected: u64,
 }
 
 /// The robot-pose EKF. Allocation-free after construction.
 #[derive(Debug, Clone)]
 pub struct PoseFusion {
-    x: Vector3<f64>,
-    p: Matrix3<f64>,
-    noise: OdometryNoise,
+    /// Robot `(x, y, yaw)` then landmark positions; slots past `landmarks` are unused.
+    pub(super) x: StateVector,
+    /// Covariance of `x` (unused slots: zero).
+    pub(super) p: StateMatrix,
+    /// Ids of the mapped landmarks, by slot.
+    pub(super) landmark_ids: [u32; MAX_LANDMARKS],
+    /// Slots in use.
+    pub(super) landmarks: usize,
+    pub(super) noise: OdometryNoise,
     map_from_camera: Isometry3<f64>,
     camera_sigma: [f64; 2],
     gate: f64,
     reinit_after: u32,
     consecutive_rejections: u32,
     last_odom: Option<Vector3<f64>>,
-    stats: FusionStats,
+    pub(super) stats: FusionStats,
 }
 
 impl PoseFusion {
     /// A filter at `c.initial` with covariance `diag(c.initial_sigma^2)`.
     pub fn new(c: &PoseFusionConfig) -> Self {
         let s = c.initial_sigma;
+        let mut x = StateVector::zeros();
+        x.fixed_rows_mut::<3>(0)
+            .copy_from(&Vector3::from(c.initial));
+        let mut p = StateMatrix::zeros();
+        let p0 = Matrix3::from_diagonal(&Vector3::new(s[0] * s[0], s[1] * s[1], s[2] * s[2]));
+        p.fixed_view_mut::<3, 3>(0, 0).copy_from(&p0);
         Self {
-            x: Vector3::from(c.initial),
-            p: Matrix3::from_diagonal(&Vector3::new(s[0] * s[0], s[1] * s[1], s[2] * s[2])),
+            x,
+            p,
+            landmark_ids: [0; MAX_LANDMARKS],
+            landmarks: 0,
             noise: c.odometry,
             map_from_camera: c.camera.map_from_camera(),
             camera_sigma: c.camera_sigma,
@@ -177,14 +209,14 @@ impl PoseFusion {
         }
     }
 
-    /// The state `(x m, y m, yaw rad)`.
+    /// The robot's state `(x m, y m, yaw rad)`.
     pub fn state(&self) -> Vector3<f64> {
-        self.x
+        self.x.fixed_rows::<3>(0).into_owned()
     }
 
-    /// The state covariance.
+    /// The robot's state covariance.
     pub fn covariance(&self) -> Matrix3<f64> {
-        self.p
+        self.p.fixed_view::<3, 3>(0, 0).into_owned()
     }
 
     /// Counters.
@@ -217,7 +249,7 @@ impl PoseFusion {
 
     /// Dead reckoning by an increment `(dx, dy)` m in the robot frame and `dyaw` rad.
     pub fn predict(&mut self, dx: f64, dy: f64, dyaw: f64) {
-        let (s, c) = self.x.z.sin_cos();
+        let (s, c) = self.x[2].sin_cos();
         let f = Matrix3::new(
             1.0,
             0.0,
@@ -235,10 +267,19 @@ impl PoseFusion {
         let st = n.trans_per_m * d + n.trans_floor;
         let sr = n.rot_per_rad * dyaw.abs() + n.rot_per_m * d + n.rot_floor;
         let q_local = Matrix3::from_diagonal(&Vector3::new(st * st, st * st, sr * sr));
-        self.x.x += c * dx - s * dy;
-        self.x.y += s * dx + c * dy;
-        self.x.z = wrap(self.x.z + dyaw);
-        self.p = f * self.p * f.transpose() + g * q_local * g.transpose();
+        self.x[0] += c * dx - s * dy;
+        self.x[1] += s * dx + c * dy;
+        self.x[2] = wrap(self.x[2] + dyaw);
+        // Only the robot rows move: P_rr = F P_rr F^T + G Q G^T, P_rl = F P_rl.
+        let prr = f * self.p.fixed_view::<3, 3>(0, 0) * f.transpose() + g * q_local * g.transpose();
+        self.p.fixed_view_mut::<3, 3>(0, 0).copy_from(&prr);
+        for j in (3..3 + 2 * self.landmarks).step_by(2) {
+            let prl = f * self.p.fixed_view::<3, 2>(0, j);
+            self.p.fixed_view_mut::<3, 2>(0, j).copy_from(&prl);
+            self.p
+                .fixed_view_mut::<2, 3>(j, 0)
+                .copy_from(&prl.transpose());
+        }
         self.stats.predictions += 1;
     }
 
@@ -289,16 +330,20 @@ impl PoseFusion {
         z: Vector3<f64>,
         r: Matrix3<f64>,
     ) -> Result<UpdateOutcome, FusionError> {
-        let mut nu = z - self.x;
+        let mut nu = z - self.state();
         nu.z = wrap(nu.z);
-        let s = self.p + r;
+        let s = self.covariance() + r;
         let s_inv = s.try_inverse().ok_or(FusionError::Singular)?;
         let nis = (nu.transpose() * s_inv * nu)[(0, 0)];
         if nis > self.gate {
             self.consecutive_rejections += 1;
             if self.consecutive_rejections >= self.reinit_after {
-                self.x = z;
-                self.p = r;
+                // The map built so far no longer relates to this pose: forget it too.
+                self.x = StateVector::zeros();
+                self.x.fixed_rows_mut::<3>(0).copy_from(&z);
+                self.p = StateMatrix::zeros();
+                self.p.fixed_view_mut::<3, 3>(0, 0).copy_from(&r);
+                self.landmarks = 0;
                 self.consecutive_rejections = 0;
                 self.stats.reinitialised += 1;
                 return Ok(UpdateOutcome::Reinitialised);
@@ -307,14 +352,28 @@ impl PoseFusion {
             return Ok(UpdateOutcome::Rejected { nis });
         }
         self.consecutive_rejections = 0;
-        let k = self.p * s_inv;
+        // H = [I3 0]: K = P H^T S^-1 = P[:, 0..3] S^-1.
+        let k: SMatrix<f64, STATE, 3> = self.p.fixed_columns::<3>(0) * s_inv;
         self.x += k * nu;
-        self.x.z = wrap(self.x.z);
-        // Joseph form keeps P symmetric and positive definite.
-        let ikh = Matrix3::identity() - k;
-        self.p = ikh * self.p * ikh.transpose() + k * r * k.transpose();
+        self.x[2] = wrap(self.x[2]);
+        let mut h = SMatrix::<f64, 3, STATE>::zeros();
+        h.fixed_view_mut::<3, 3>(0, 0)
+            .copy_from(&Matrix3::identity());
+        self.joseph(&k, &h, &r);
         self.stats.accepted += 1;
         Ok(UpdateOutcome::Accepted { nis })
+    }
+
+    /// Joseph-form covariance update `P = (I - K H) P (I - K H)^T + K R K^T`, which
+    /// keeps P symmetric and positive definite; unused landmark slots stay zero.
+    pub(super) fn joseph<const M: usize>(
+        &mut self,
+        k: &SMatrix<f64, STATE, M>,
+        h: &SMatrix<f64, M, STATE>,
+        r: &SMatrix<f64, M, M>,
+    ) {
+        let ikh = StateMatrix::identity() - k * h;
+        self.p = ikh * self.p * ikh.transpose() + k * r * k.transpose();
     }
 
     /// Writes the estimate as a map-frame [`Pose`] (z = 0; covariance over x, y, yaw,
@@ -322,8 +381,8 @@ impl PoseFusion {
     /// caller's.
     pub fn write_pose(&self, out: &mut Pose) {
         out.header.frame = Frame::Map as u32;
-        out.position = Vec3::new(self.x.x, self.x.y, 0.0);
-        out.orientation = Quat::from_yaw(self.x.z);
+        out.position = Vec3::new(self.x[0], self.x[1], 0.0);
+        out.orientation = Quat::from_yaw(self.x[2]);
         out.covariance = [0.0; 36];
         let idx = [0usize, 1, 5];
         for (a, &i) in idx.iter().enumerate() {
@@ -460,7 +519,8 @@ mod tests {
                 predictions: 0,
                 accepted: 0,
                 rejected: 2,
-                reinitialised: 1
+                reinitialised: 1,
+                ..Default::default()
             }
         );
     }
