@@ -116,7 +116,7 @@ impl PoseFusion {
         let k: SMatrix<f64, STATE, 2> = self.p * h.transpose() * s_inv;
         self.x += k * nu;
         self.x[2] = wrap(self.x[2]);
-        self.joseph(&k, &h, &r);
+        self.correct(&k, &s);
         self.stats.landmark_updates += 1;
         Ok(LandmarkOutcome::Updated { nis })
     }

@@ -356,24 +356,21 @@ impl PoseFusion {
         let k: SMatrix<f64, STATE, 3> = self.p.fixed_columns::<3>(0) * s_inv;
         self.x += k * nu;
         self.x[2] = wrap(self.x[2]);
-        let mut h = SMatrix::<f64, 3, STATE>::zeros();
-        h.fixed_view_mut::<3, 3>(0, 0)
-            .copy_from(&Matrix3::identity());
-        self.joseph(&k, &h, &r);
+        self.correct(&k, &s);
         self.stats.accepted += 1;
         Ok(UpdateOutcome::Accepted { nis })
     }
 
-    /// Joseph-form covariance update `P = (I - K H) P (I - K H)^T + K R K^T`, which
-    /// keeps P symmetric and positive definite; unused landmark slots stay zero.
-    pub(super) fn joseph<const M: usize>(
+    /// Covariance update with the optimal gain, `P = P - K S K^T`, symmetrised against
+    /// rounding: O(n^2 m) instead of the Joseph form's O(n^3) on the 19-wide state.
+    /// Unused landmark slots stay zero (their rows of K are zero).
+    pub(super) fn correct<const M: usize>(
         &mut self,
         k: &SMatrix<f64, STATE, M>,
-        h: &SMatrix<f64, M, STATE>,
-        r: &SMatrix<f64, M, M>,
+        s: &SMatrix<f64, M, M>,
     ) {
-        let ikh = StateMatrix::identity() - k * h;
-        self.p = ikh * self.p * ikh.transpose() + k * r * k.transpose();
+        self.p -= k * s * k.transpose();
+        self.p = (self.p + self.p.transpose()) * 0.5;
     }
 
     /// Writes the estimate as a map-frame [`Pose`] (z = 0; covariance over x, y, yaw,

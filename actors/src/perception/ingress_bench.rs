@@ -67,10 +67,33 @@ pub struct IngressBenchReport {
     pub lost: u64,
 }
 
-/// A Kinect frame whose `trackingId` carries the send time (ns since `epoch`).
-fn frame_text(buf: &mut String, frame: &mut Skeleton, sent_ns: u64) {
-    frame.bodies[0].tracking_id = sent_ns;
-    write_kinect_frame(frame, buf);
+/// Marker of the send-time digits in the pre-rendered frame.
+const STAMP_DIGITS: usize = 20;
+
+/// A Kinect frame rendered once, with `"trackingId":"<20 digits>"` as a decimal string
+/// (the parser accepts it) whose digits are patched per message with the send time
+/// (ns since the epoch): the producer then costs a copy, not a JSON rendering.
+fn frame_template() -> (String, usize) {
+    let mut s = template();
+    s.bodies[0].tracking_id = 12_345_678_901_234_567_890;
+    let mut text = String::new();
+    write_kinect_frame(&s, &mut text);
+    let text = text.replacen(
+        "\"trackingId\":12345678901234567890",
+        "\"trackingId\":\"12345678901234567890\"",
+        1,
+    );
+    let at = text
+        .find("12345678901234567890")
+        .expect("the id is in the frame");
+    (text, at)
+}
+
+fn frame_text(buf: &mut String, template: &(String, usize), sent_ns: u64) {
+    buf.clear();
+    buf.push_str(&template.0);
+    let digits = format!("{sent_ns:0STAMP_DIGITS$}");
+    buf.replace_range(template.1..template.1 + STAMP_DIGITS, &digits);
 }
 
 fn template() -> Skeleton {
@@ -103,7 +126,7 @@ fn producer(
         if let tungstenite::stream::MaybeTlsStream::Plain(t) = ws.get_ref() {
             let _ = t.set_nodelay(true);
         }
-        let mut frame = template();
+        let frame = frame_template();
         let mut text = String::with_capacity(8192);
         let start = Instant::now();
         for i in 0..n {
@@ -116,7 +139,7 @@ fn producer(
                     std::thread::sleep(due - now);
                 }
             }
-            frame_text(&mut text, &mut frame, epoch.elapsed().as_nanos() as u64);
+            frame_text(&mut text, &frame, epoch.elapsed().as_nanos() as u64);
             ws.write(tungstenite::Message::text(text.clone()))
                 .map_err(|e| format!("send: {e}"))?;
             if rate.is_some() || i % 16 == 15 {
