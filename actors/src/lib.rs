@@ -28,6 +28,9 @@ pub fn registry() -> ambit_runtime::Registry {
     r.register::<core::Counter>()
         .register::<core::Relay>()
         .register::<core::Checker>()
-        .register::<walk::actor::WalkActor>();
+        .register::<walk::actor::WalkActor>()
+        .register::<balance::actor::BalanceActor>()
+        .register::<balance::hula_actor::HulaHoopActor>()
+        .register::<balance::body_actor::SimBodyActor>();
     r
 }

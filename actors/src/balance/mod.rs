@@ -1,6 +1,8 @@
 //! # balance: the NAO H25 model, kinematics and the whole-body QP balancer
 //!
-//! Pure science, no bus (the actor binding lives in `actor.rs` when present).
+//! Pure science, no bus, except the thin bindings: [`actor`] (`balance.qp`),
+//! [`hula_actor`] (`balance.hula_hoop`, the SE(3) target source) and [`body_actor`]
+//! (`balance.sim_body`).
 //!
 //! - [`model`]: [`RobotModel`], a kinematic tree with inertials loaded from URDF
 //!   (`robots/nao_h25_v50.urdf` is embedded as [`NAO_H25_V50_URDF`]).
@@ -16,14 +18,19 @@
 //! - [`hula_hoop`]: [`HulaHoop`], the checkpoints and path of NAO's hula-hoop motion.
 //! - [`body`]: [`SimulatedBody`] and the [`RobotBody`] interface a robot bridge implements.
 //! - [`hula_run`]: [`run_hula_hoop`], the closed loop (spline -> QP -> body) and its metrics.
+//! - [`joint_map`]: [`JointMap`], model dofs <-> NAO's 26 joint slots.
 //! - [`stance`]: NAO's stand posture, base pose from a sole on the ground.
 //! - [`error`] holds [`BalanceError`].
 
+pub mod actor;
 pub mod body;
+pub mod body_actor;
 pub mod config;
 pub mod error;
+pub mod hula_actor;
 pub mod hula_hoop;
 pub mod hula_run;
+pub mod joint_map;
 pub mod kinematics;
 pub mod kkt;
 pub mod layout;
@@ -41,6 +48,7 @@ pub use hula_hoop::{HULA_PATH, HulaHoop};
 pub use hula_run::{
     BalanceResults, HulaRecording, HulaRunConfig, RecordedStep, SolveNs, run_hula_hoop,
 };
+pub use joint_map::JointMap;
 pub use kkt::{KktResiduals, kkt_residuals};
 pub use layout::QpLayout;
 pub use qp::{BalanceQp, StepCheck, pose_error};

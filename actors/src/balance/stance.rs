@@ -53,3 +53,26 @@ pub fn base_from_sole(
 pub fn nao_left_sole_world() -> Isometry3<f64> {
     Isometry3::from_parts(Translation3::new(0.0, 0.05, 0.0), Default::default())
 }
+
+/// World pose of link `sole` when the world is the robot frame of the stance at `q`:
+/// origin on the ground midway between the two soles, x along the first sole's heading,
+/// z up. `kin` is scratch.
+pub fn sole_in_robot_frame(
+    model: &RobotModel,
+    kin: &mut Kinematics,
+    q: &[f64],
+    sole: usize,
+    other_sole: usize,
+) -> Result<Isometry3<f64>, BalanceError> {
+    kin.update(model, &Isometry3::identity(), q)?;
+    let a = *kin.pose(sole);
+    let b = *kin.pose(other_sole);
+    let mid = (a.translation.vector + b.translation.vector) * 0.5;
+    let heading = a.rotation * nalgebra::Vector3::x();
+    let yaw = heading.y.atan2(heading.x);
+    let frame = Isometry3::from_parts(
+        Translation3::from(mid),
+        nalgebra::UnitQuaternion::from_euler_angles(0.0, 0.0, yaw),
+    );
+    Ok(frame.inverse() * a)
+}
