@@ -31,6 +31,9 @@ pub struct BenchQpReport {
     pub solves: u64,
     /// Wall time per solve, ns.
     pub solve_ns: SolveNs,
+    /// Per recorded step, the fastest of the replays: the solve's own cost with
+    /// preemption by other processes filtered out (the machine is shared), ns.
+    pub solve_ns_best_of_repeats: SolveNs,
     /// Heap allocations per solve, excluding each replay's first solve.
     pub allocations_per_solve: f64,
     /// Heap allocations of the first solve of a fresh balancer (setup that clarabel
@@ -65,6 +68,7 @@ pub fn measure(repeats: usize) -> anyhow::Result<BenchQpReport> {
     let (mut later_allocs, mut later_solves, mut first_allocs) = (0usize, 0usize, 0usize);
     let mut iterations = 0u64;
     let mut size = (0, 0);
+    let mut best = vec![u64::MAX; rec.steps.len()];
     for _ in 0..repeats {
         let mut qp = rec.new_balancer().context("building the balancer")?;
         size = qp.problem_size();
@@ -76,6 +80,7 @@ pub fn measure(repeats: usize) -> anyhow::Result<BenchQpReport> {
             let allocs = region.change().allocations;
             iterations += u64::from(step.iterations);
             times.push(ns);
+            best[i] = best[i].min(ns);
             if i == 0 {
                 first_allocs += allocs;
             } else {
@@ -88,6 +93,7 @@ pub fn measure(repeats: usize) -> anyhow::Result<BenchQpReport> {
     Ok(BenchQpReport {
         solves,
         solve_ns: SolveNs::from_samples(&mut times),
+        solve_ns_best_of_repeats: SolveNs::from_samples(&mut best),
         allocations_per_solve: later_allocs as f64 / later_solves.max(1) as f64,
         first_solve_allocations: first_allocs as f64 / repeats as f64,
         variables: size.0,
