@@ -38,6 +38,11 @@ enum Command {
     /// Benchmarks that print JSON reports with a baseline measured in the same run.
     #[command(subcommand)]
     Bench(cli::bench::BenchCommand),
+    /// Train a learner (Q-learning or FQL) on an environment, per seed.
+    Learn(cli::learn::LearnArgs),
+    /// Inspect MCAP recordings.
+    #[command(subcommand)]
+    Mcap(cli::mcap::McapCommand),
     /// Internal: one process group of a run (started by `ambit run`).
     #[command(name = "__child", hide = true)]
     Child(cli::run::ChildArgs),
@@ -61,6 +66,8 @@ fn main() -> ExitCode {
         Command::Echo(a) => cli::inspect::echo(a),
         Command::Hz(a) => cli::inspect::hz(a),
         Command::Bench(b) => cli::bench::run(b),
+        Command::Learn(a) => cli::learn::run(a).map(|()| ExitCode::SUCCESS),
+        Command::Mcap(c) => cli::mcap::run(c),
         Command::Child(a) => cli::run::child(a),
     };
     match result {

@@ -193,9 +193,15 @@ fn random_commands_never_unbalance_or_exceed_limits() {
         cmds.extend(repeat(cmd, hold));
     }
     let mut e = engine();
+    let capacity = e.queue_capacity();
     let run = walk(&mut e, cmds);
     assert!(run.min_margin > 0.01, "min margin {}", run.min_margin);
     check_landings(&run, e.gait());
+    assert_eq!(
+        e.queue_capacity(),
+        capacity,
+        "the segment queue reallocated"
+    );
 }
 
 #[test]
@@ -330,4 +336,112 @@ fn reset_places_the_robot_and_torso_follows_the_feet() {
     // Walked along its heading of 0.5 rad.
     let (dx, dy) = (s.com[0] - 1.0, s.com[1] - 2.0);
     assert!((dy.atan2(dx) - 0.5).abs() < 0.1, "{}", dy.atan2(dx));
+}
+
+#[test]
+fn balancer_views_of_feet_and_torso() {
+    let mut e = engine();
+    e.reset(Pose2::new(0.0, 0.0, std::f64::consts::FRAC_PI_2));
+    let s = *e.tick(&VelocityCommand::default()).unwrap();
+    // Left ankle at (-0.05, 0) facing +y: sole centre 0.0315 ahead, 0.006 outward.
+    let c = s.left.sole_centre_position(Foot::Left);
+    assert!((c[0] - (-0.05 - 0.006)).abs() < 1e-12 && (c[1] - 0.0315).abs() < 1e-12);
+    let q = s.left.orientation_quat();
+    let h = std::f64::consts::FRAC_1_SQRT_2;
+    assert!((q[2] - h).abs() < 1e-12 && (q[3] - h).abs() < 1e-12);
+    let t = s.torso.orientation_quat();
+    assert!((t[2] - h).abs() < 1e-12 && (t[3] - h).abs() < 1e-12);
+    assert!(s.in_contact(Foot::Left) && s.in_contact(Foot::Right));
+    // Torso roll alone: quaternion about x.
+    let roll = ambit_actors::walk::TorsoPose {
+        roll: 0.1,
+        ..Default::default()
+    };
+    let q = roll.orientation_quat();
+    assert!((q[0] - 0.05f64.sin()).abs() < 1e-12 && (q[3] - 0.05f64.cos()).abs() < 1e-12);
+}
+
+#[test]
+fn extreme_gait_settings_stay_balanced() {
+    // Every settable limit at its Table I maximum (and minimum step height), random
+    // commands that saturate them.
+    let mut cfg = WalkConfig::default();
+    cfg.gait.max_step_x = Some(0.08);
+    cfg.gait.max_step_y = Some(0.16);
+    cfg.gait.max_step_theta = Some(0.524);
+    cfg.gait.step_height = Some(0.04);
+    let mut e = WalkEngine::new(&cfg).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let mut cmds = Vec::new();
+    while cmds.len() < 2000 {
+        let cmd = VelocityCommand::new(
+            rng.random_range(-0.5..0.5),
+            rng.random_range(-0.3..0.3),
+            rng.random_range(-2.0..2.0),
+        );
+        cmds.extend(repeat(cmd, rng.random_range(20..120)));
+    }
+    let run = walk(&mut e, cmds);
+    assert!(run.min_margin > 0.01, "min margin {}", run.min_margin);
+    check_landings(&run, e.gait());
+    // The limits are reached: some step at 0.08 m forward, some at 0.524 rad.
+    let rel: Vec<Pose2> = run.landings.iter().map(|(_, l, s)| s.relative(l)).collect();
+    assert!(rel.iter().any(|r| (r.x - 0.08).abs() < 1e-9));
+    assert!(rel.iter().any(|r| (r.theta.abs() - 0.524).abs() < 1e-9));
+}
+
+#[test]
+fn committed_reference_never_changes_once_seen() {
+    // With the default commit horizon (the whole window), sample j of tick k's window is
+    // sample j-1 of tick k+1's, whatever the commands do; a 0.6 s horizon keeps this
+    // for the first 30 samples only (beyond, the provisional step's timing follows the
+    // commanded frequency).
+    for (horizon, exact) in [(None, 40usize), (Some(0.6), 30)] {
+        let mut cfg = WalkConfig::default();
+        cfg.timing.commit_horizon = horizon;
+        let mut e = WalkEngine::new(&cfg).unwrap();
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let mut prev: Option<(Vec<f64>, Vec<f64>)> = None;
+        let mut changed_beyond = false;
+        for _ in 0..1500 {
+            let cmd = VelocityCommand {
+                vx: rng.random_range(-0.2..0.2),
+                vy: rng.random_range(-0.1..0.1),
+                vtheta: rng.random_range(-1.0..1.0),
+                frequency: rng.random_range(0.0..=1.0),
+            };
+            let s = *e.tick(&cmd).unwrap();
+            assert!(
+                s.support_margin > 0.01,
+                "{horizon:?}: margin {}",
+                s.support_margin
+            );
+            let (x, y) = e.reference_window();
+            if let Some((px, py)) = &prev {
+                for j in 1..=exact {
+                    // Equal up to the rounding of t = (k + j) dt.
+                    assert!(
+                        (px[j] - x[j - 1]).abs() < 1e-12,
+                        "{horizon:?}: x sample {j}"
+                    );
+                    assert!(
+                        (py[j] - y[j - 1]).abs() < 1e-12,
+                        "{horizon:?}: y sample {j}"
+                    );
+                }
+                changed_beyond |= (exact + 1..=40)
+                    .any(|j| (px[j] - x[j - 1]).abs() > 1e-9 || (py[j] - y[j - 1]).abs() > 1e-9);
+            }
+            prev = Some((x.to_vec(), y.to_vec()));
+        }
+        assert_eq!(
+            changed_beyond,
+            horizon.is_some(),
+            "provisional samples follow the command"
+        );
+    }
+    let mut cfg = WalkConfig::default();
+    cfg.timing.commit_horizon = Some(0.9);
+    let e = WalkEngine::new(&cfg).unwrap_err().to_string();
+    assert!(e.contains("commit_horizon"), "{e}");
 }

@@ -3,6 +3,7 @@
 use std::cell::Cell;
 use std::collections::BTreeMap;
 use std::rc::Rc;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use ambit_schemas::Message;
 use rand_chacha::ChaCha8Rng;
@@ -74,7 +75,7 @@ pub struct Context<'a> {
     pub(crate) period_ns: u64,
     pub(crate) tick: u64,
     pub(crate) rng: &'a mut ChaCha8Rng,
-    pub(crate) stop: &'a Cell<bool>,
+    pub(crate) stop: &'a AtomicBool,
     pub(crate) name: &'a str,
 }
 
@@ -103,9 +104,10 @@ impl Context<'_> {
     pub fn name(&self) -> &str {
         self.name
     }
-    /// Ends the run after this cycle (e.g. a task whose episodes are done).
+    /// Ends the run (every thread of this process) after this tick, e.g. a task whose
+    /// episodes are done.
     pub fn request_stop(&self) {
-        self.stop.set(true);
+        self.stop.store(true, Ordering::Relaxed);
     }
 }
 
@@ -145,6 +147,7 @@ pub struct Ports<'a> {
     pub(crate) clock: Rc<Cell<u64>>,
     pub(crate) declared: Vec<PortDecl>,
     pub(crate) counters: Vec<Rc<TopicCounters>>,
+    pub(crate) recorder: Option<&'a crate::recorder::RecordingHub>,
 }
 
 impl<'a> Ports<'a> {
@@ -165,6 +168,7 @@ impl<'a> Ports<'a> {
             clock,
             declared: Vec::new(),
             counters: Vec::new(),
+            recorder: None,
         }
     }
 
@@ -195,13 +199,19 @@ impl<'a> Ports<'a> {
         let counters = self.counters_for::<T>(&topic);
         match self.bus {
             None => Ok(Pub::dry(counters)),
-            Some(bus) => bus
-                .publisher::<T>(&topic, &(self.limits)(&topic), self.clock.clone(), counters)
-                .map_err(|reason| ActorError::Port {
-                    port: port.to_string(),
-                    topic,
-                    reason,
-                }),
+            Some(bus) => {
+                let mut p = bus
+                    .publisher::<T>(&topic, &(self.limits)(&topic), self.clock.clone(), counters)
+                    .map_err(|reason| ActorError::Port {
+                        port: port.to_string(),
+                        topic: topic.clone(),
+                        reason,
+                    })?;
+                if let Some(tap) = self.recorder.and_then(|r| r.tap::<T>(&topic)) {
+                    p.set_tap(tap);
+                }
+                Ok(p)
+            }
         }
     }
 
@@ -230,6 +240,11 @@ impl<'a> Ports<'a> {
                     reason,
                 }),
         }
+    }
+
+    /// Records the samples of every publisher declared from now on into `hub`.
+    pub fn record_into(&mut self, hub: &'a crate::recorder::RecordingHub) {
+        self.recorder = Some(hub);
     }
 
     /// The ports declared so far.

@@ -12,7 +12,7 @@ use crate::error::RunError;
 use crate::manifest::{CheckedManifest, ClockKind};
 use crate::metrics::{ProcessReport, RunReport};
 use crate::registry::Registry;
-use crate::scheduler::{GroupOptions, run_group};
+use crate::scheduler::{GroupOptions, GroupOutcome, run_group};
 use crate::signals;
 
 /// Command-line overrides of the manifest's `[runtime]`.
@@ -26,6 +26,10 @@ pub struct RunOptions {
     pub seed: Option<u64>,
     /// Domain override.
     pub domain: Option<String>,
+    /// Record published samples to this MCAP file.
+    pub record: Option<PathBuf>,
+    /// Record only these topics (`None`: all).
+    pub record_topics: Option<Vec<String>>,
 }
 
 /// The hidden sub-command a child process is started with.
@@ -46,6 +50,80 @@ fn group_members(checked: &CheckedManifest, process: &str) -> Vec<usize> {
         .collect()
 }
 
+/// Runs `members` of one process: one scheduler thread per `thread` name (the sim
+/// clock keeps everything on this thread, in one deterministic schedule).
+pub fn run_threads(
+    checked: &CheckedManifest,
+    registry: &Registry,
+    members: &[usize],
+    opts: &GroupOptions,
+) -> Result<GroupOutcome, RunError> {
+    let actors = &checked.manifest.actors;
+    let mut threads: Vec<&str> = Vec::new();
+    for &i in members {
+        if !threads.contains(&actors[i].thread.as_str()) {
+            threads.push(&actors[i].thread);
+        }
+    }
+    if opts.clock == ClockKind::Sim || threads.len() <= 1 {
+        return run_group(checked, registry, members, opts);
+    }
+    let outcomes: Vec<Result<GroupOutcome, RunError>> = std::thread::scope(|scope| {
+        let handles: Vec<_> = threads
+            .iter()
+            .map(|t| {
+                let part: Vec<usize> = members
+                    .iter()
+                    .copied()
+                    .filter(|&i| actors[i].thread == *t)
+                    .collect();
+                let mut o = opts.clone();
+                o.who = format!("{}-{t}", opts.who);
+                std::thread::Builder::new()
+                    .name(format!("ambit-{t}"))
+                    .spawn_scoped(scope, move || {
+                        let r = run_group(checked, registry, &part, &o);
+                        if r.is_err() {
+                            o.stop.store(true, std::sync::atomic::Ordering::Relaxed); // one failure ends the run
+                        }
+                        r
+                    })
+                    .map_err(|e| RunError::Process {
+                        name: t.to_string(),
+                        reason: format!("cannot start thread: {e}"),
+                    })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| {
+                h.and_then(|h| {
+                    h.join()
+                        .map_err(|_| RunError::Bus("a scheduler thread panicked".into()))?
+                })
+            })
+            .collect()
+    });
+    let mut all = GroupOutcome::default();
+    for o in outcomes {
+        let o = o?;
+        all.actors.extend(o.actors);
+        for t in o.topics {
+            match all.topics.iter_mut().find(|x| x.name == t.name) {
+                Some(x) => {
+                    x.published += t.published;
+                    x.received += t.received;
+                    x.lost += t.lost;
+                }
+                None => all.topics.push(t),
+            }
+        }
+        all.results.extend(o.results);
+        all.elapsed_ns = all.elapsed_ns.max(o.elapsed_ns);
+    }
+    Ok(all)
+}
+
 fn base_report(checked: &CheckedManifest, clock: ClockKind, seed: u64) -> RunReport {
     RunReport {
         manifest: checked.manifest.file.clone(),
@@ -57,6 +135,7 @@ fn base_report(checked: &CheckedManifest, clock: ClockKind, seed: u64) -> RunRep
         actors: Vec::new(),
         topics: Vec::new(),
         results: Default::default(),
+        recording: None,
     }
 }
 
@@ -101,12 +180,22 @@ pub fn run(
         )
     };
     // Children need time to start and open their ports before cycle 0.
-    let start_ns = clock::mono_ns()
-        + if children.is_empty() {
-            2_000_000
-        } else {
-            400_000_000
-        };
+    let threads_here = {
+        let mut t: Vec<&str> = here
+            .iter()
+            .map(|&i| checked.manifest.actors[i].thread.as_str())
+            .collect();
+        t.sort();
+        t.dedup();
+        t.len()
+    };
+    let start_ns = if !children.is_empty() {
+        clock::mono_ns() + 400_000_000
+    } else if threads_here > 1 && clock == ClockKind::Real {
+        clock::mono_ns() + 200_000_000
+    } else {
+        0 // a single scheduler starts as soon as its actors are ready
+    };
     let tmp = std::env::temp_dir().join(format!("ambit-{domain}"));
     let mut spawned: Vec<(String, Child, PathBuf)> = Vec::new();
     if !children.is_empty() {
@@ -131,6 +220,12 @@ pub fn run(
         if let Some(d) = duration_ns {
             cmd.args(["--duration-ns", &d.to_string()]);
         }
+        if let Some(r) = &opts.record {
+            cmd.arg("--record").arg(part_path(r, name));
+            if let Some(t) = &opts.record_topics {
+                cmd.args(["--record-topics", &t.join(",")]);
+            }
+        }
         let child = cmd.spawn().map_err(|e| RunError::Process {
             name: name.clone(),
             reason: format!("cannot spawn {}: {e}", exe.display()),
@@ -143,6 +238,15 @@ pub fn run(
         spawned.push((name.clone(), child, out));
     }
 
+    let recording = match &opts.record {
+        Some(path) => {
+            let hub = crate::recorder::RecordingHub::new(opts.record_topics.clone());
+            let writer = crate::recorder::RecordingWriter::start(hub.clone(), path)
+                .map_err(RunError::Bus)?;
+            Some((hub, writer, path.clone()))
+        }
+        None => None,
+    };
     let opts_here = GroupOptions {
         clock,
         duration_ns,
@@ -150,6 +254,8 @@ pub fn run(
         domain: domain.clone(),
         who: "main".into(),
         start_ns,
+        stop: Default::default(),
+        record: recording.as_ref().map(|(hub, _, _)| hub.clone()),
     };
     let outcome = if here.is_empty() {
         // Nothing runs in the launcher: wait for the children (or a signal).
@@ -162,7 +268,7 @@ pub fn run(
         }
         Ok(Default::default())
     } else {
-        run_group(checked, registry, &here, &opts_here)
+        run_threads(checked, registry, &here, &opts_here)
     };
 
     for (name, mut child, out) in spawned {
@@ -188,6 +294,22 @@ pub fn run(
         let _ = std::fs::remove_file(&out);
     }
     let _ = std::fs::remove_dir(&tmp);
+    if let Some((_, writer, path)) = recording {
+        let (mut sink, dropped) = writer.stop().map_err(RunError::Bus)?;
+        for name in &children {
+            let part = part_path(&path, name);
+            match sink.append_file(&part) {
+                Ok(_) => {}
+                Err(e) => tracing::warn!("recording part of process `{name}` not merged: {e}"),
+            }
+            let _ = std::fs::remove_file(&part);
+        }
+        let messages = sink.finish().map_err(RunError::Bus)?;
+        let r = report.recording.get_or_insert_with(Default::default);
+        r.file = path.display().to_string();
+        r.messages = messages;
+        r.dropped += dropped;
+    }
     let outcome = outcome?;
     report.duration_ns = outcome.elapsed_ns;
     let mut main = base_report(checked, clock, seed);
@@ -205,6 +327,13 @@ pub fn run(
     };
     report.actors.sort_by_key(|a| order(&a.name));
     Ok(report)
+}
+
+/// Where a child process writes its part of the recording.
+fn part_path(record: &Path, process: &str) -> PathBuf {
+    let mut p = record.as_os_str().to_owned();
+    p.push(format!(".{process}.part"));
+    PathBuf::from(p)
 }
 
 fn wait_or_terminate(
@@ -245,13 +374,31 @@ pub fn run_child(
     checked: &CheckedManifest,
     registry: &Registry,
     process: &str,
-    opts: GroupOptions,
+    mut opts: GroupOptions,
     report_out: &Path,
+    record: Option<(&Path, Option<Vec<String>>)>,
 ) -> Result<(), RunError> {
     signals::install();
     let members = group_members(checked, process);
-    let outcome = run_group(checked, registry, &members, &opts)?;
+    let writer = match record {
+        Some((path, topics)) => {
+            let hub = crate::recorder::RecordingHub::new(topics);
+            opts.record = Some(hub.clone());
+            Some(crate::recorder::RecordingWriter::start(hub, path).map_err(RunError::Bus)?)
+        }
+        None => None,
+    };
+    let outcome = run_threads(checked, registry, &members, &opts);
     let mut part = base_report(checked, opts.clock, opts.seed);
+    if let Some(w) = writer {
+        let (sink, dropped) = w.stop().map_err(RunError::Bus)?;
+        sink.finish().map_err(RunError::Bus)?;
+        part.recording = Some(crate::metrics::RecordingReport {
+            dropped,
+            ..Default::default()
+        });
+    }
+    let outcome = outcome?;
     part.actors = outcome.actors;
     part.topics = outcome.topics;
     part.results = outcome.results;

@@ -5,4 +5,6 @@ pub mod bench_bus;
 pub mod bench_cycle;
 pub mod bench_qp;
 pub mod inspect;
+pub mod learn;
+pub mod mcap;
 pub mod run;

@@ -3,7 +3,6 @@
 
 use ambit_runtime::{Actor, ActorError, Context, Ports, Pub, Sub};
 use ambit_schemas::{BalanceTarget, FootState, Frame, Quat, Vec3, WalkCommand};
-use nalgebra::UnitQuaternion;
 
 use super::{SupportPhase, VelocityCommand, WalkConfig, WalkEngine};
 
@@ -128,21 +127,21 @@ impl Actor for WalkActor {
             self.falls += 1;
         }
         self.min_margin_m = self.min_margin_m.min(s.support_margin);
-        let q = UnitQuaternion::from_euler_angles(s.torso.roll, s.torso.pitch, s.torso.yaw);
-        let foot = |f: &super::FootPose, contact: bool| {
-            let fq = UnitQuaternion::from_euler_angles(0.0, 0.0, f.pose.theta);
+        let quat = |q: [f64; 4]| Quat {
+            x: q[0],
+            y: q[1],
+            z: q[2],
+            w: q[3],
+        };
+        let foot = |f: &super::FootPose, which: super::Foot, contact: bool| {
+            let p = f.sole_centre_position(which);
             FootState {
                 position: Vec3 {
-                    x: f.pose.x,
-                    y: f.pose.y,
-                    z: f.z,
+                    x: p[0],
+                    y: p[1],
+                    z: p[2],
                 },
-                orientation: Quat {
-                    x: fq.i,
-                    y: fq.j,
-                    z: fq.k,
-                    w: fq.w,
-                },
+                orientation: quat(f.orientation_quat()),
                 contact: contact as u32,
                 reserved: 0,
             }
@@ -158,19 +157,14 @@ impl Actor for WalkActor {
                 y: s.torso.position[1],
                 z: s.torso.position[2],
             },
-            torso_orientation: Quat {
-                x: q.i,
-                y: q.j,
-                z: q.k,
-                w: q.w,
-            },
+            torso_orientation: quat(s.torso.orientation_quat()),
             com: Vec3 {
                 x: s.com[0],
                 y: s.com[1],
                 z: s.com[2],
             },
-            left_foot: foot(&s.left, left_down),
-            right_foot: foot(&s.right, right_down),
+            left_foot: foot(&s.left, super::Foot::Left, left_down),
+            right_foot: foot(&s.right, super::Foot::Right, right_down),
             ..Default::default()
         };
         self.target.publish(&msg)
