@@ -315,3 +315,42 @@ fn config_errors_name_the_field() {
         .to_string();
     assert!(unknown.contains("com_margin"), "{unknown}");
 }
+
+#[test]
+fn single_support_pulls_the_com_over_the_stance_sole() {
+    use ambit_actors::balance::ContactConfig;
+    let model = RobotModel::nao_h25().unwrap();
+    let q0 = nao_stand(&model).unwrap();
+    let left = ContactConfig {
+        frame: "l_sole".into(),
+        x_min: -0.047,
+        x_max: 0.11,
+        y_min: -0.038,
+        y_max: 0.050,
+    };
+    let config = BalanceConfig {
+        contacts: vec![left],
+        ..BalanceConfig::default()
+    };
+    let mut rig = Rig::new(config, q0);
+    assert_eq!(
+        rig.qp.problem_size().0,
+        23,
+        "17 - 6 + 12 unknowns on one sole"
+    );
+    let start = rig.base();
+    let hold = BalanceTarget {
+        torso: FrameTarget::hold(start),
+        frames: vec![],
+    };
+    // The CoM starts between the feet, 0.012 m outside the left sole (+0.01 margin).
+    assert!(rig.com_margin() < 0.0);
+    for _ in 0..60 {
+        rig.step(&hold);
+    }
+    let m = rig.com_margin();
+    assert!(
+        m > 0.01 - 1e-4,
+        "CoM should be over the stance sole: margin {m}"
+    );
+}

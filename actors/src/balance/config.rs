@@ -66,6 +66,9 @@ pub struct BalanceConfig {
     pub contacts: Vec<ContactConfig>,
     /// Support polygon shrink for the CoM constraint, m.
     pub com_margin_m: f64,
+    /// When the CoM is outside the shrunk polygon (e.g. just after a contact change), it
+    /// must move back in at least this fast, m/s (dropped if that is infeasible).
+    pub com_recovery_m_s: f64,
     /// Torso linear task weight, per (m/s)^2.
     pub torso_weight_linear: f64,
     /// Torso angular task weight, per (rad/s)^2. With both soles fixed NAO's torso has
@@ -115,6 +118,7 @@ impl Default for BalanceConfig {
                 ContactConfig::nao("r_sole", SoleRect::NAO_RIGHT),
             ],
             com_margin_m: 0.01,
+            com_recovery_m_s: 0.05,
             torso_weight_linear: 1.0,
             torso_weight_angular: 0.4,
             task_gain_per_s: 25.0,
@@ -149,6 +153,9 @@ impl BalanceConfig {
         }
         if !nonneg(self.com_margin_m) {
             return bad("com_margin_m must be >= 0 m");
+        }
+        if !nonneg(self.com_recovery_m_s) {
+            return bad("com_recovery_m_s must be >= 0 m/s");
         }
         if !nonneg(self.torso_weight_linear) || !nonneg(self.torso_weight_angular) {
             return bad("torso weights must be >= 0");

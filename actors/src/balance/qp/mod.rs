@@ -78,6 +78,8 @@ pub struct BalanceQp {
     /// Fraction of the feet's drift correction in the last step (1, 0 relaxed, or the
     /// shrink factor).
     feet_scale: f64,
+    /// CoM recovery rows active (dropped when they make the QP infeasible).
+    recovery: bool,
     step: BalanceStep,
 }
 
@@ -140,6 +142,7 @@ impl BalanceQp {
             y: DVector::zeros(ny),
             y_prev: DVector::zeros(ny),
             feet_scale: 1.0,
+            recovery: true,
             q_ref: q.to_vec(),
             step,
             model,
@@ -301,11 +304,13 @@ impl BalanceQp {
         let c = self.kin.com();
         self.step.com_margin_m = self.polygon.margin(Vector2::new(c.x, c.y));
 
-        // Balance first, feet second, task last: solve with the feet's drift correction;
-        // if that is infeasible with the bounds, drop the correction (then zero motion is
-        // feasible by construction, because every bound admits zero velocity).
+        // Balance first, feet second, task last: solve with the feet's drift correction
+        // (and, if the CoM is outside the shrunk polygon, a demanded recovery); if that is
+        // infeasible, drop the correction, then the recovery (then zero motion is feasible
+        // by construction: every remaining bound admits zero velocity).
         let mut status = BalanceStatus::Tracking;
         self.feet_scale = 1.0;
+        self.recovery = true;
         let mut solves = 0;
         let mut limited = false;
         'attempt: loop {
@@ -324,6 +329,10 @@ impl BalanceQp {
                         self.feet_scale = 0.0;
                         self.yp.fill(0.0);
                         status = BalanceStatus::FeetRelaxed;
+                        continue 'attempt;
+                    }
+                    if self.recovery && self.com_outside() {
+                        self.recovery = false;
                         continue 'attempt;
                     }
                     self.y.fill(0.0);

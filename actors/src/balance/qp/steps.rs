@@ -122,11 +122,27 @@ impl BalanceQp {
     }
 
     /// CoM edge `e` as `(unit normal, rhs)` of `n . dc <= rhs` for the CoM displacement.
+    /// Outside the shrunk polygon the row demands recovery at `com_recovery_m_s` (while
+    /// `recovery` is on), else only that the CoM does not move further out.
     fn com_edge(&self, e: usize) -> (Vector2<f64>, f64) {
         let (n, d) = self.polygon.edge(e);
         let c = self.kin.com();
-        let rhs = (d - self.config.com_margin_m - n.dot(&Vector2::new(c.x, c.y))).max(0.0);
+        let slack = d - self.config.com_margin_m - n.dot(&Vector2::new(c.x, c.y));
+        let rhs = if slack >= 0.0 {
+            slack
+        } else if self.recovery {
+            slack.max(-self.config.com_recovery_m_s * self.config.dt_s)
+        } else {
+            0.0
+        };
         (n, rhs)
+    }
+
+    /// Is the CoM outside the shrunk polygon (so the CoM rows demand motion)?
+    pub(super) fn com_outside(&self) -> bool {
+        let c = self.kin.com();
+        let m = self.polygon.margin(Vector2::new(c.x, c.y));
+        m < self.config.com_margin_m && self.config.com_recovery_m_s > 0.0
     }
 
     fn com_step(&self, n: Vector2<f64>, y: &nalgebra::DVector<f64>) -> f64 {
