@@ -35,6 +35,9 @@ pub fn registry() -> ambit_runtime::Registry {
         .register::<perception::actor::KinectSimActor>()
         .register::<perception::actor::ReplayActor>()
         .register::<perception::actor::ContextIngressActor>()
-        .register::<fusion::actor::PoseFusionActor>();
+        .register::<fusion::actor::PoseFusionActor>()
+        .register::<balance::actor::BalanceActor>()
+        .register::<balance::hula_actor::HulaHoopActor>()
+        .register::<balance::body_actor::SimBodyActor>();
     r
 }
