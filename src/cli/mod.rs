@@ -1,0 +1,2 @@
+//! Subcommands of the `ambit` binary, one module each.
+pub mod fis;
