@@ -299,6 +299,8 @@ fn explanation(engine: &FuzzyEngine) -> String {
 #[derive(serde::Serialize)]
 struct BenchReport {
     engine: String,
+    /// Both sides report their best pass over the data (ns per evaluation).
+    statistic: &'static str,
     evaluations: usize,
     runs: usize,
     ambit_ns_per_eval: f64,
@@ -342,7 +344,19 @@ fn fuzzylite_bench(engine: &Path, fld: &Path, runs: usize) -> Result<f64, String
             .and_then(|v| v.parse().ok())
             .ok_or_else(|| format!("bad '{name}' value in fuzzylite output"))
     };
-    Ok(col("mean(t)")? / col("evaluations")?)
+    // best run (columns t1..tN), as for Ambit: the least disturbed by other load
+    let mut best = f64::INFINITY;
+    for (h, v) in head.iter().zip(&vals) {
+        if h.starts_with('t') && h[1..].chars().all(|c| c.is_ascii_digit()) && h.len() > 1 {
+            if let Ok(t) = v.parse::<f64>() {
+                best = best.min(t);
+            }
+        }
+    }
+    if !best.is_finite() {
+        best = col("mean(t)")?;
+    }
+    Ok(best / col("evaluations")?)
 }
 
 fn bench(path: &Path, fld: &Path, runs: usize, _json: bool) -> anyhow::Result<()> {
@@ -367,17 +381,18 @@ fn bench(path: &Path, fld: &Path, runs: usize, _json: bool) -> anyhow::Result<()
             .filter(|v| v.is_finite())
             .sum::<f64>();
     }
-    let start = Instant::now();
+    let mut best = f64::INFINITY;
     for _ in 0..runs {
+        let start = Instant::now();
         for row in data.chunks(n) {
             engine.set_inputs(std::hint::black_box(row));
             engine.process();
             sink += std::hint::black_box(engine.outputs()[0]);
         }
+        best = best.min(start.elapsed().as_nanos() as f64);
     }
-    let elapsed = start.elapsed().as_nanos() as f64;
     std::hint::black_box(sink);
-    let ambit = elapsed / (runs * rows) as f64;
+    let ambit = best / rows as f64;
 
     let mut note = None;
     let fl = match fuzzylite_bench(path, fld, runs) {
@@ -428,6 +443,7 @@ fn bench(path: &Path, fld: &Path, runs: usize, _json: bool) -> anyhow::Result<()
     }
     let report = BenchReport {
         engine: path.display().to_string(),
+        statistic: "best of runs",
         evaluations: rows,
         runs,
         ambit_ns_per_eval: ambit,

@@ -158,16 +158,63 @@ impl Defuzzifier {
     }
 }
 
+/// `(sum x y, sum y)` with eight independent accumulators, so the loop vectorises and
+/// the rounding resembles numpy's pairwise sum more than a single running sum does.
+#[inline]
+fn weighted_sums(x: &[f64], y: &[f64]) -> (f64, f64) {
+    let mut sxy = [0.0f64; 8];
+    let mut sy = [0.0f64; 8];
+    let xc = x.chunks_exact(8);
+    let yc = y.chunks_exact(8);
+    let (xr, yr) = (xc.remainder(), yc.remainder());
+    for (xs, ys) in xc.zip(yc) {
+        for k in 0..8 {
+            sxy[k] += xs[k] * ys[k];
+            sy[k] += ys[k];
+        }
+    }
+    for (k, (xi, yi)) in xr.iter().zip(yr).enumerate() {
+        sxy[k] += xi * yi;
+        sy[k] += yi;
+    }
+    let fold = |a: [f64; 8]| ((a[0] + a[1]) + (a[2] + a[3])) + ((a[4] + a[5]) + (a[6] + a[7]));
+    (fold(sxy), fold(sy))
+}
+
+/// Largest value (NaN if any value is NaN), vectorisable.
+#[inline]
+fn max_of(y: &[f64]) -> f64 {
+    let mut m = [f64::NEG_INFINITY; 8];
+    let mut nan = [false; 8];
+    let yc = y.chunks_exact(8);
+    let yr = yc.remainder();
+    for ys in yc {
+        for k in 0..8 {
+            m[k] = if ys[k] > m[k] { ys[k] } else { m[k] };
+            nan[k] |= ys[k].is_nan();
+        }
+    }
+    for (k, v) in yr.iter().enumerate() {
+        m[k] = if *v > m[k] { *v } else { m[k] };
+        nan[k] |= v.is_nan();
+    }
+    if nan.iter().any(|n| *n) {
+        return f64::NAN;
+    }
+    m.iter()
+        .fold(f64::NEG_INFINITY, |a, b| if *b > a { *b } else { a })
+}
+
 /// Defuzzify sampled memberships `y` at midpoints `x` (same length) with an integral
 /// defuzzifier; follows pyfuzzylite's numpy formulas (NaN when the set is empty).
+///
+/// For Centroid and the maximum-based methods the slices may be cut to any range that
+/// holds every non-zero `y`: zeros add nothing to the sums and never reach the maximum
+/// (which must be positive). Bisector needs the whole range.
 pub(crate) fn integral(kind: &Defuzzifier, x: &[f64], y: &[f64]) -> f64 {
     match kind {
         Defuzzifier::Centroid { .. } => {
-            let (mut sxy, mut sy) = (0.0, 0.0);
-            for (xi, yi) in x.iter().zip(y) {
-                sxy += xi * yi;
-                sy += yi;
-            }
+            let (sxy, sy) = weighted_sums(x, y);
             sxy / sy
         }
         Defuzzifier::Bisector { .. } => {
@@ -197,29 +244,38 @@ pub(crate) fn integral(kind: &Defuzzifier, x: &[f64], y: &[f64]) -> f64 {
         Defuzzifier::LargestOfMaximum { .. }
         | Defuzzifier::MeanOfMaximum { .. }
         | Defuzzifier::SmallestOfMaximum { .. } => {
-            let mut ymax = f64::NEG_INFINITY;
-            for v in y {
-                if v.is_nan() {
-                    return f64::NAN;
-                }
-                ymax = ymax.max(*v);
-            }
-            let (mut lo, mut hi, mut sum, mut n) = (f64::INFINITY, f64::NEG_INFINITY, 0.0, 0usize);
-            for (xi, v) in x.iter().zip(y) {
-                if *v > 0.0 && *v == ymax {
-                    lo = lo.min(*xi);
-                    hi = hi.max(*xi);
-                    sum += xi;
-                    n += 1;
-                }
-            }
-            if n == 0 {
+            let ymax = max_of(y);
+            if ymax.is_nan() || ymax <= 0.0 {
                 return f64::NAN;
             }
             match kind {
-                Defuzzifier::LargestOfMaximum { .. } => hi,
-                Defuzzifier::SmallestOfMaximum { .. } => lo,
-                _ => sum / n as f64,
+                Defuzzifier::LargestOfMaximum { .. } => y
+                    .iter()
+                    .rposition(|v| *v == ymax)
+                    .map_or(f64::NAN, |i| x[i]),
+                Defuzzifier::SmallestOfMaximum { .. } => {
+                    y.iter().position(|v| *v == ymax).map_or(f64::NAN, |i| x[i])
+                }
+                _ => {
+                    let mut sum = [0.0f64; 8];
+                    let mut n = [0.0f64; 8];
+                    let xc = x.chunks_exact(8);
+                    let yc = y.chunks_exact(8);
+                    let (xr, yr) = (xc.remainder(), yc.remainder());
+                    for (xs, ys) in xc.zip(yc) {
+                        for k in 0..8 {
+                            let hit = if ys[k] == ymax { 1.0 } else { 0.0 };
+                            sum[k] += hit * xs[k];
+                            n[k] += hit;
+                        }
+                    }
+                    for (k, (xi, v)) in xr.iter().zip(yr).enumerate() {
+                        let hit = if *v == ymax { 1.0 } else { 0.0 };
+                        sum[k] += hit * xi;
+                        n[k] += hit;
+                    }
+                    sum.iter().sum::<f64>() / n.iter().sum::<f64>()
+                }
             }
         }
         _ => f64::NAN,

@@ -692,7 +692,6 @@ impl FuzzyEngine {
         if self.outputs[o].activated.is_empty() {
             return f64::NAN;
         }
-        let centroid = matches!(defuzz, Defuzzifier::Centroid { .. });
         let builtin_agg = self.def.outputs[o]
             .aggregation
             .as_ref()
@@ -727,7 +726,7 @@ impl FuzzyEngine {
             let res = st.x.len();
             // the range to integrate: the union of the fired terms' supports (or everything)
             let (mut lo, mut hi) = (res, 0);
-            if centroid {
+            if !matches!(defuzz, Defuzzifier::Bisector { .. }) {
                 for a in &st.activated {
                     let (l, h) = table.support[a.term];
                     if l < h {
@@ -751,14 +750,15 @@ impl FuzzyEngine {
                     let row = &table.samples[t * res + l..t * res + h];
                     let ys = &mut y[l..h];
                     match implication {
-                        TNorm::Minimum => ys
-                            .iter_mut()
-                            .zip(row)
-                            .for_each(|(yv, m)| *yv = yv.max(d.min(*m))),
-                        TNorm::AlgebraicProduct => ys
-                            .iter_mut()
-                            .zip(row)
-                            .for_each(|(yv, m)| *yv = yv.max(d * m)),
+                        // plain comparisons compile to minpd/maxpd; samples are finite here
+                        TNorm::Minimum => ys.iter_mut().zip(row).for_each(|(yv, m)| {
+                            let t = if d < *m { d } else { *m };
+                            *yv = if t > *yv { t } else { *yv };
+                        }),
+                        TNorm::AlgebraicProduct => ys.iter_mut().zip(row).for_each(|(yv, m)| {
+                            let t = d * m;
+                            *yv = if t > *yv { t } else { *yv };
+                        }),
                         imp => ys
                             .iter_mut()
                             .zip(row)
