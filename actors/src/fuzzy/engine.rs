@@ -96,6 +96,10 @@ pub struct FuzzyEngine {
     outputs: Vec<OutputState>,
     order: Vec<(f64, usize)>,
     threshold: f64,
+    /// Memberships of every input term at the current inputs (computed once per process:
+    /// inputs do not change while rules are activated).
+    mu: Vec<f64>,
+    mu_start: Vec<usize>,
 }
 
 #[inline(always)]
@@ -130,6 +134,115 @@ fn grouped(activated: &[ActivatedTerm], term: usize, aggregation: Option<&SNorm>
         });
     }
     acc.unwrap_or(0.0)
+}
+
+/// Centroid sums `(sum x y, sum y)` over `x` (midpoints `lo..lo + x.len()`, the union
+/// of the groups' supports) of the aggregated set `y = max_g T(d_g, m_g)`, in few passes:
+/// the widest group writes `y` over its support (the rest of the range is zeroed), the
+/// others take the maximum over their supports, and the last one is fused with the sums
+/// over the whole range (zeros outside its support leave the maximum unchanged).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn max_centroid(
+    x: &[f64],
+    y: &mut [f64],
+    table: &Table,
+    res: usize,
+    lo: usize,
+    groups: &[usize],
+    degree: &[f64],
+    imp: impl Fn(f64, f64) -> f64,
+) -> (f64, f64) {
+    let n = x.len();
+    let samples = &table.samples;
+    let y = &mut y[..n];
+    let width = |t: usize| table.support[t].1.saturating_sub(table.support[t].0);
+    let Some(widest) = (0..groups.len()).max_by_key(|&g| width(groups[g])) else {
+        return (0.0, 0.0);
+    };
+    let last = if groups.len() == 1 {
+        widest
+    } else if widest == groups.len() - 1 {
+        groups.len() - 2
+    } else {
+        groups.len() - 1
+    };
+    if groups.len() == 1 {
+        y.iter_mut().for_each(|v| *v = 0.0);
+    } else {
+        let t = groups[widest];
+        let (l, h) = table.support[t];
+        let (l, h) = (l.max(lo) - lo, h.min(lo + n).max(lo) - lo);
+        y[..l].iter_mut().for_each(|v| *v = 0.0);
+        y[h..].iter_mut().for_each(|v| *v = 0.0);
+        let d = degree[t];
+        for (yv, m) in y[l..h]
+            .iter_mut()
+            .zip(&samples[t * res + lo + l..t * res + lo + h])
+        {
+            *yv = imp(d, *m);
+        }
+        for (g, &t) in groups.iter().enumerate() {
+            if g == widest || g == last {
+                continue;
+            }
+            let (l, h) = table.support[t];
+            let d = degree[t];
+            for (yv, m) in y[l - lo..h - lo]
+                .iter_mut()
+                .zip(&samples[t * res + l..t * res + h])
+            {
+                let v = imp(d, *m);
+                *yv = if v > *yv { v } else { *yv };
+            }
+        }
+    }
+    // the last group fused with the sums over its support, plain sums elsewhere
+    let t = groups[last];
+    let d = degree[t];
+    let (l, h) = table.support[t];
+    let (l, h) = (l.max(lo) - lo, h.min(lo + n).max(lo) - lo);
+    let mut sxy = [0.0f64; 8];
+    let mut sy = [0.0f64; 8];
+    let plain = |xs: &[f64], ys: &[f64], sxy: &mut [f64; 8], sy: &mut [f64; 8]| {
+        let xc = xs.chunks_exact(8);
+        let yc = ys.chunks_exact(8);
+        let (xr, yr) = (xc.remainder(), yc.remainder());
+        for (xs, ys) in xc.zip(yc) {
+            for k in 0..8 {
+                sxy[k] += xs[k] * ys[k];
+                sy[k] += ys[k];
+            }
+        }
+        for (k, (xi, yi)) in xr.iter().zip(yr).enumerate() {
+            sxy[k] += xi * yi;
+            sy[k] += yi;
+        }
+    };
+    plain(&x[..l], &y[..l], &mut sxy, &mut sy);
+    plain(&x[h..], &y[h..], &mut sxy, &mut sy);
+    let r = &samples[t * res + lo + l..t * res + lo + h];
+    let (x, y) = (&x[l..h], &y[l..h]);
+    let xc = x.chunks_exact(8);
+    let yc = y.chunks_exact(8);
+    let rc = r.chunks_exact(8);
+    let (xr, yr, rr) = (xc.remainder(), yc.remainder(), rc.remainder());
+    for ((xs, ys), ms) in xc.zip(yc).zip(rc) {
+        for k in 0..8 {
+            let v = imp(d, ms[k]);
+            let yv = if v > ys[k] { v } else { ys[k] };
+            sxy[k] += xs[k] * yv;
+            sy[k] += yv;
+        }
+    }
+    for (k, ((xi, yi), m)) in xr.iter().zip(yr).zip(rr).enumerate() {
+        let v = imp(d, *m);
+        let yv = if v > *yi { v } else { *yi };
+        sxy[k] += xi * yv;
+        sy[k] += yv;
+    }
+    let fold = |a: [f64; 8]| ((a[0] + a[1]) + (a[2] + a[3])) + ((a[4] + a[5]) + (a[6] + a[7]));
+    (fold(sxy), fold(sy))
 }
 
 impl FuzzyEngine {
@@ -326,6 +439,12 @@ impl FuzzyEngine {
         block_start.push(n_rules);
         let max_block = def.blocks.iter().map(|b| b.rules.len()).max().unwrap_or(0);
         let n_values = n_in + def.outputs.len();
+        let mut mu_start = Vec::with_capacity(n_in);
+        let mut mu_len = 0;
+        for v in &def.inputs {
+            mu_start.push(mu_len);
+            mu_len += v.terms.len();
+        }
         Ok(Self {
             def,
             n_in,
@@ -336,6 +455,8 @@ impl FuzzyEngine {
             outputs,
             order: Vec::with_capacity(max_block),
             threshold: FIRING_THRESHOLD,
+            mu: vec![0.0; mu_len],
+            mu_start,
         })
     }
 
@@ -427,6 +548,13 @@ impl FuzzyEngine {
         for o in &mut self.outputs {
             o.activated.clear();
         }
+        for (i, v) in self.def.inputs.iter().enumerate() {
+            let x = self.values[i];
+            let mu = &mut self.mu[self.mu_start[i]..self.mu_start[i] + v.terms.len()];
+            for (m, t) in mu.iter_mut().zip(&v.terms) {
+                *m = t.membership(x, &self.values, self.n_in);
+            }
+        }
         for b in 0..self.def.blocks.len() {
             if self.def.blocks[b].enabled {
                 self.activate_block(b);
@@ -456,11 +584,7 @@ impl FuzzyEngine {
                     return hedge_chain(hedges, f64::NAN);
                 };
                 let mu = match *variable {
-                    VariableRef::Input(i) => self.def.inputs[i].terms[t].membership(
-                        self.values[i],
-                        &self.values,
-                        self.n_in,
-                    ),
+                    VariableRef::Input(i) => self.mu[self.mu_start[i] + t],
                     VariableRef::Output(o) => grouped(
                         &self.outputs[o].activated,
                         t,
@@ -739,6 +863,22 @@ impl FuzzyEngine {
                 }
             } else {
                 (lo, hi) = (0, res);
+            }
+            if max_agg && matches!(defuzz, Defuzzifier::Centroid { .. }) {
+                let (groups, degree) = (&st.group_order[..], &st.group_degree[..]);
+                let (x, y) = (&st.x[lo..hi], &mut st.y[lo..hi]);
+                let (sxy, sy) = match implication {
+                    TNorm::Minimum => max_centroid(x, y, table, res, lo, groups, degree, |d, m| {
+                        if d < m { d } else { m }
+                    }),
+                    TNorm::AlgebraicProduct => {
+                        max_centroid(x, y, table, res, lo, groups, degree, |d, m| d * m)
+                    }
+                    imp => max_centroid(x, y, table, res, lo, groups, degree, |d, m| {
+                        imp.compute(d, m)
+                    }),
+                };
+                return sxy / sy;
             }
             st.y[lo..hi].iter_mut().for_each(|v| *v = 0.0);
             let y = &mut st.y;
