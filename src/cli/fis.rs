@@ -347,10 +347,10 @@ fn fuzzylite_bench(engine: &Path, fld: &Path, runs: usize) -> Result<f64, String
     // best run (columns t1..tN), as for Ambit: the least disturbed by other load
     let mut best = f64::INFINITY;
     for (h, v) in head.iter().zip(&vals) {
-        if h.starts_with('t') && h[1..].chars().all(|c| c.is_ascii_digit()) && h.len() > 1 {
-            if let Ok(t) = v.parse::<f64>() {
-                best = best.min(t);
-            }
+        let run_column =
+            h.len() > 1 && h.starts_with('t') && h[1..].chars().all(|c| c.is_ascii_digit());
+        if let (true, Ok(t)) = (run_column, v.parse::<f64>()) {
+            best = best.min(t);
         }
     }
     if !best.is_finite() {

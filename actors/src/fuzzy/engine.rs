@@ -265,14 +265,14 @@ impl FuzzyEngine {
                     TermKind::Function { expr } => expr.bind(lookup).map_err(|e| {
                         FuzzyError::new(format!("term '{var}.{tname}': {}", e.message))
                     })?,
-                    TermKind::Linear { coefficients } => {
-                        if coefficients.len() != n_in && coefficients.len() != n_in + 1 {
-                            return Err(FuzzyError::new(format!(
-                                "Linear term '{var}.{tname}' has {} coefficients; expected {n_in} (one per input) or {} (plus a constant)",
-                                coefficients.len(),
-                                n_in + 1
-                            )));
-                        }
+                    TermKind::Linear { coefficients }
+                        if coefficients.len() != n_in && coefficients.len() != n_in + 1 =>
+                    {
+                        return Err(FuzzyError::new(format!(
+                            "Linear term '{var}.{tname}' has {} coefficients; expected {n_in} (one per input) or {} (plus a constant)",
+                            coefficients.len(),
+                            n_in + 1
+                        )));
                     }
                     _ => {}
                 }
