@@ -1,2 +1,10 @@
-//! Subcommands of the `ambit` binary, one module each.
+//! Sub-commands of the `ambit` binary, one file each.
+
+pub mod bench;
+pub mod bench_bus;
+pub mod bench_cycle;
+pub mod bench_qp;
 pub mod fis;
+pub mod inspect;
+pub mod learn;
+pub mod run;
