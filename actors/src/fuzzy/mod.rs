@@ -26,7 +26,10 @@
 pub mod activation;
 pub mod defuzzifier;
 pub mod engine;
+mod engine_build;
 pub mod engine_def;
+mod engine_defuzz;
+mod engine_inspect;
 pub mod error;
 pub mod fll;
 pub mod fll_export;
@@ -36,6 +39,7 @@ pub mod norm;
 pub mod rule;
 pub mod rule_parser;
 pub mod term;
+mod term_fll;
 pub mod toml_form;
 pub mod variable;
 
