@@ -9,6 +9,8 @@
 //! - [`engine`]: [`FuzzyEngine`], the compiled engine: `set_input`, `process`, `output`,
 //!   plus introspection (rule degrees, activated terms, normalised firing strengths).
 //! - [`fll`] / [`fll_export`]: FLL import/export; [`toml_form`]: the same engine as TOML.
+//! - [`actor`]: `fuzzy.engine`, the engine on the bus (HumanState in, FuzzyActivation and
+//!   WalkCommand out).
 //!
 //! ```
 //! use ambit_actors::fuzzy::FuzzyEngine;
@@ -24,6 +26,7 @@
 //! ```
 
 pub mod activation;
+pub mod actor;
 pub mod defuzzifier;
 pub mod engine;
 mod engine_build;
@@ -44,6 +47,7 @@ pub mod toml_form;
 pub mod variable;
 
 pub use activation::{Activation, Comparator};
+pub use actor::{FuzzyActor, FuzzyActorConfig};
 pub use defuzzifier::{Defuzzifier, WeightedKind};
 pub use engine::{ActivatedTerm, EngineType, FIRING_THRESHOLD, FuzzyEngine};
 pub use engine_def::EngineDef;
