@@ -33,6 +33,9 @@ pub enum FisCommand {
         /// With --input: also print rule degrees and activated output terms (as # lines).
         #[arg(long, requires = "input")]
         explain: bool,
+        /// Degree a rule must exceed to fire (fuzzylite C++: 1e-6; pyfuzzylite: 0).
+        #[arg(long, default_value_t = ambit_actors::fuzzy::FIRING_THRESHOLD)]
+        firing_threshold: f64,
     },
     /// Time evaluation over an FLD file, side by side with `fuzzylite benchmark` if on PATH.
     Bench {
@@ -66,7 +69,8 @@ pub fn run(args: FisArgs) -> anyhow::Result<()> {
             fld,
             input,
             explain,
-        } => eval(&engine, fld.as_deref(), &input, explain),
+            firing_threshold,
+        } => eval(&engine, fld.as_deref(), &input, explain, firing_threshold),
         FisCommand::Bench {
             engine,
             fld,
@@ -175,8 +179,15 @@ fn write_row(engine: &FuzzyEngine, line: &mut String) {
     line.push('\n');
 }
 
-fn eval(path: &Path, fld: Option<&Path>, inputs: &[String], explain: bool) -> anyhow::Result<()> {
+fn eval(
+    path: &Path,
+    fld: Option<&Path>,
+    inputs: &[String],
+    explain: bool,
+    threshold: f64,
+) -> anyhow::Result<()> {
     let mut engine = load_engine(path)?;
+    engine.set_firing_threshold(threshold);
     let stdout = std::io::stdout();
     let mut out = std::io::BufWriter::new(stdout.lock());
     let mut line = String::new();

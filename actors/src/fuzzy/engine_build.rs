@@ -20,7 +20,8 @@ impl FuzzyEngine {
             .map(|v| v.name.clone())
             .chain(def.outputs.iter().map(|v| v.name.clone()))
             .collect();
-        let lookup = |n: &str| names.iter().position(|m| m == n);
+        // the last variable of a name wins, as in fuzzylite's name dict
+        let lookup = |n: &str| names.iter().rposition(|m| m == n);
         let bind_terms = |terms: &mut [Term], var: &str| -> Result<(), FuzzyError> {
             for t in terms {
                 let tname = t.name.clone();

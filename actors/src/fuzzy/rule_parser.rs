@@ -112,20 +112,22 @@ impl P<'_> {
         if name == "then" || name == ")" || name == "and" || name == "or" {
             return Err(self.err(format!("expected a variable, found '{name}'")));
         }
+        // fuzzylite looks names up in a dict built in declaration order (inputs, then
+        // outputs): a later declaration of the same name wins
         let (variable, terms): (VariableRef, Vec<&str>) =
-            if let Some(i) = self.inputs.iter().position(|v| v.name == name) {
+            if let Some(o) = self.outputs.iter().rposition(|v| v.name == name) {
                 (
-                    VariableRef::Input(i),
-                    self.inputs[i]
+                    VariableRef::Output(o),
+                    self.outputs[o]
                         .terms
                         .iter()
                         .map(|t| t.name.as_str())
                         .collect(),
                 )
-            } else if let Some(o) = self.outputs.iter().position(|v| v.name == name) {
+            } else if let Some(i) = self.inputs.iter().rposition(|v| v.name == name) {
                 (
-                    VariableRef::Output(o),
-                    self.outputs[o]
+                    VariableRef::Input(i),
+                    self.inputs[i]
                         .terms
                         .iter()
                         .map(|t| t.name.as_str())
@@ -165,7 +167,7 @@ impl P<'_> {
                 }
                 continue;
             }
-            if let Some(t) = terms.iter().position(|t| *t == word) {
+            if let Some(t) = terms.iter().rposition(|t| *t == word) {
                 self.pos += 1;
                 return Ok(Antecedent::Proposition {
                     variable,
@@ -186,7 +188,7 @@ impl P<'_> {
             let Some(name) = self.peek().map(str::to_string) else {
                 return Err(self.err("expected an output variable, found end of rule".into()));
             };
-            let Some(o) = self.outputs.iter().position(|v| v.name == name) else {
+            let Some(o) = self.outputs.iter().rposition(|v| v.name == name) else {
                 let msg = if self.inputs.iter().any(|v| v.name == name) {
                     format!("'{name}' is an input variable; a consequent needs an output variable")
                 } else {

@@ -64,9 +64,9 @@ impl InputVariable {
         }
     }
 
-    /// Index of the term called `name`.
+    /// Index of the term called `name` (the last one if several share it, as fuzzylite).
     pub fn term_index(&self, name: &str) -> Option<usize> {
-        self.terms.iter().position(|t| t.name == name)
+        self.terms.iter().rposition(|t| t.name == name)
     }
 }
 
@@ -88,8 +88,8 @@ impl OutputVariable {
         }
     }
 
-    /// Index of the term called `name`.
+    /// Index of the term called `name` (the last one if several share it, as fuzzylite).
     pub fn term_index(&self, name: &str) -> Option<usize> {
-        self.terms.iter().position(|t| t.name == name)
+        self.terms.iter().rposition(|t| t.name == name)
     }
 }
