@@ -1,4 +1,13 @@
 //! `ambit fis`: evaluate, benchmark and convert fuzzy engines (FLL or TOML).
+//!
+//! - `ambit fis eval ENGINE.fll --fld DATA.fld`: FLD out (header, inputs and outputs,
+//!   9 decimals, `nan` where no rule fired); `--input NAME=VALUE ... [--explain]` for one
+//!   point; `--firing-threshold 0` fires any positive degree, as pyfuzzylite does.
+//! - `ambit fis bench ENGINE.fll --fld DATA.fld [--runs N] --json`: best-run ns per
+//!   evaluation of Ambit and of `fuzzylite benchmark` (same file and data, same run),
+//!   plus fuzzylite on the file with the integration resolution written out (fuzzylite 6
+//!   integrates at 100 midpoints by default, pyfuzzylite and Ambit at 1000).
+//! - `ambit fis convert IN --to fll|toml`.
 
 use std::fmt::Write as _;
 use std::io::Write as _;
