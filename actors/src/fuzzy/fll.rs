@@ -38,6 +38,9 @@ fn as_identifier(name: &str) -> String {
     if s.chars().next().is_some_and(|c| c.is_numeric()) {
         s.insert(0, '_');
     }
+    if s != name {
+        tracing::warn!(name, renamed = %s, "FLL name is not an identifier; renamed as fuzzylite does");
+    }
     s
 }
 
