@@ -290,11 +290,13 @@ impl FuzzyEngine {
         }
     }
 
+    #[inline]
     fn rule_degree_of(&self, b: usize, r: usize) -> f64 {
         let rule = &self.def.blocks[b].rules[r];
         rule.weight * self.antecedent_degree(&rule.antecedent, b)
     }
 
+    #[inline]
     fn trigger(&mut self, b: usize, r: usize) {
         let k = self.block_start[b] + r;
         let rule = &self.def.blocks[b].rules[r];
@@ -318,6 +320,7 @@ impl FuzzyEngine {
     }
 
     /// Compute (and store) the degree of rule `r` of block `b`.
+    #[inline]
     fn compute_degree(&mut self, b: usize, r: usize) -> f64 {
         let d = self.rule_degree_of(b, r);
         self.rule_degree[self.block_start[b] + r] = d;
