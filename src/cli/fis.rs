@@ -53,8 +53,9 @@ pub enum FisCommand {
         /// FLD file with the input rows.
         #[arg(long)]
         fld: PathBuf,
-        /// Passes over the data.
-        #[arg(long, default_value_t = 10)]
+        /// Passes over the data; both sides report their best pass, so more passes
+        /// filter out more interference from other load.
+        #[arg(long, default_value_t = 100)]
         runs: usize,
         /// Print the JSON report (the only output format).
         #[arg(long)]
