@@ -43,6 +43,8 @@ enum Command {
     /// Inspect MCAP recordings.
     #[command(subcommand)]
     Mcap(cli::mcap::McapCommand),
+    /// Fuzzy inference systems: evaluate, benchmark and convert FLL/TOML engines.
+    Fis(cli::fis::FisArgs),
     /// Internal: one process group of a run (started by `ambit run`).
     #[command(name = "__child", hide = true)]
     Child(cli::run::ChildArgs),
@@ -68,6 +70,7 @@ fn main() -> ExitCode {
         Command::Bench(b) => cli::bench::run(b),
         Command::Learn(a) => cli::learn::run(a).map(|()| ExitCode::SUCCESS),
         Command::Mcap(c) => cli::mcap::run(c),
+        Command::Fis(a) => cli::fis::run(a).map(|()| ExitCode::SUCCESS),
         Command::Child(a) => cli::run::child(a),
     };
     match result {

@@ -22,6 +22,16 @@ fn manifest(dir: &Path, duration: &str) -> PathBuf {
     p
 }
 
+/// Sends a signal with kill(1) (no `unsafe` in tests).
+fn signal(sig: &str, target: &str) {
+    let ok = Command::new("kill")
+        .args([sig, "--", target])
+        .status()
+        .unwrap()
+        .success();
+    assert!(ok, "kill {sig} {target} failed");
+}
+
 fn domain(tag: &str) -> String {
     format!("test{tag}{}", std::process::id())
 }
@@ -153,8 +163,7 @@ fn sigterm_stops_every_process_and_leaves_nothing() {
         .unwrap();
     wait_for_topics(&d, 2);
     std::thread::sleep(Duration::from_millis(500));
-    // SAFETY (test): signal to our own child.
-    unsafe { libc::kill(child.id() as i32, libc::SIGTERM) };
+    signal("-TERM", &child.id().to_string());
     let t0 = Instant::now();
     let status = loop {
         if let Some(s) = child.try_wait().unwrap() {
@@ -189,8 +198,8 @@ fn a_run_after_kill_9_starts_cleanly() {
         .spawn()
         .unwrap();
     wait_for_topics(&d, 2);
-    // SAFETY (test): SIGKILL to the process group we just created (launcher and child).
-    unsafe { libc::kill(-(child.id() as i32), libc::SIGKILL) };
+    // SIGKILL to the process group we just created (launcher and child).
+    signal("-KILL", &format!("-{}", child.id()));
     let _ = child.wait();
     std::thread::sleep(Duration::from_millis(200));
     // kill -9 leaves the dead nodes' services behind (another test's run may already have
@@ -281,8 +290,7 @@ fn echo_and_hz_read_a_live_topic() {
         .collect();
     assert_eq!(rates.len(), 2, "{text}");
     assert!(rates.iter().all(|r| (40.0..=60.0).contains(r)), "{rates:?}");
-    // SAFETY (test): signal to our own child.
-    unsafe { libc::kill(child.id() as i32, libc::SIGTERM) };
+    signal("-TERM", &child.id().to_string());
     assert!(child.wait().unwrap().success());
 }
 
@@ -324,8 +332,7 @@ fn a_child_killed_with_sigkill_is_restarted_and_its_topics_reconnect() {
         .trim()
         .parse()
         .unwrap();
-    // SAFETY (test): SIGKILL to the run's own child process.
-    unsafe { libc::kill(child, libc::SIGKILL) };
+    signal("-KILL", &child.to_string());
     assert!(run.wait().unwrap().success());
     let r: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();

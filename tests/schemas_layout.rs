@@ -57,12 +57,9 @@ fn messages() {
 /// and the registry lists each type once with its real size.
 #[test]
 fn type_names_match_registry() {
-    use iceoryx2::prelude::ZeroCopySend;
     macro_rules! check {
         ($t:ty) => {{
-            // SAFETY-free: `type_name` is an unsafe fn only because implementors promise
-            // layout facts; calling it has no preconditions.
-            let iox = unsafe { <$t as ZeroCopySend>::type_name() };
+            let iox = <$t as Message>::registered_type_name();
             assert_eq!(iox, <$t as Message>::TYPE_NAME);
             assert!(iox.starts_with("ambit::"), "{iox}");
             let info =

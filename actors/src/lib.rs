@@ -38,6 +38,7 @@ pub fn registry() -> ambit_runtime::Registry {
         .register::<fusion::actor::PoseFusionActor>()
         .register::<balance::actor::BalanceActor>()
         .register::<balance::hula_actor::HulaHoopActor>()
-        .register::<balance::body_actor::SimBodyActor>();
+        .register::<balance::body_actor::SimBodyActor>()
+        .register::<fuzzy::FuzzyActor>();
     r
 }

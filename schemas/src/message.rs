@@ -15,6 +15,13 @@ pub trait Message:
 {
     /// The stable cross-language type name, identical to the `#[type_name]` attribute.
     const TYPE_NAME: &'static str;
+    /// The type name iceoryx2 registers for this type (from `#[type_name]`); equal to
+    /// [`Message::TYPE_NAME`] for every Ambit type (a test pins it).
+    fn registered_type_name() -> &'static str {
+        // SAFETY: `type_name` is `unsafe` only for implementors, who promise that the name
+        // identifies one memory layout; calling it has no preconditions.
+        unsafe { <Self as ZeroCopySend>::type_name() }
+    }
     /// The header.
     fn header(&self) -> &Header;
     /// The header, mutable (the bus stamps `seq` and `stamp_ns` on publish).

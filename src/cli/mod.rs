@@ -5,6 +5,7 @@ pub mod bench_bus;
 pub mod bench_cycle;
 pub mod bench_ingress;
 pub mod bench_qp;
+pub mod fis;
 pub mod inspect;
 pub mod learn;
 pub mod mcap;
