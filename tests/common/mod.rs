@@ -20,7 +20,7 @@ pub fn python_with(packages: &[&str]) -> PathBuf {
             .output()
             .is_ok_and(|o| o.status.success())
     };
-    let system = PathBuf::from("python3");
+    let system = PathBuf::from(std::env::var("AMBIT_PYTHON").unwrap_or_else(|_| "python3".into()));
     if has(&system) {
         return system;
     }
