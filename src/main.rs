@@ -43,6 +43,12 @@ enum Command {
     /// Inspect MCAP recordings.
     #[command(subcommand)]
     Mcap(cli::mcap::McapCommand),
+    /// Republish a recording's topics on a live bus with their recorded timing.
+    Replay(cli::replay::ReplayArgs),
+    /// Print the actor/topic graph of a manifest (Graphviz DOT or Mermaid).
+    Graph(cli::graph::GraphArgs),
+    /// Live view of a running domain: per-actor tick times, jitter, misses; topic rates.
+    Top(cli::top::TopArgs),
     /// Internal: one process group of a run (started by `ambit run`).
     #[command(name = "__child", hide = true)]
     Child(cli::run::ChildArgs),
@@ -68,6 +74,9 @@ fn main() -> ExitCode {
         Command::Bench(b) => cli::bench::run(b),
         Command::Learn(a) => cli::learn::run(a).map(|()| ExitCode::SUCCESS),
         Command::Mcap(c) => cli::mcap::run(c),
+        Command::Replay(a) => cli::replay::run(a),
+        Command::Graph(a) => cli::graph::run(a),
+        Command::Top(a) => cli::top::run(a),
         Command::Child(a) => cli::run::child(a),
     };
     match result {

@@ -29,6 +29,7 @@ pub fn registry() -> ambit_runtime::Registry {
         .register::<core::Relay>()
         .register::<core::Checker>()
         .register::<walk::actor::WalkActor>()
-        .register::<learning::FqlActor>();
+        .register::<learning::FqlActor>()
+        .register::<ambit_runtime::replay::ReplayActor>();
     r
 }

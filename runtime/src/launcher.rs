@@ -30,6 +30,9 @@ pub struct RunOptions {
     pub record: Option<PathBuf>,
     /// Record only these topics (`None`: all).
     pub record_topics: Option<Vec<String>>,
+    /// `--replay FILE --replace A,B`: the manifest was rewritten by
+    /// [`crate::replay::replace_with_replay`]; child processes are told to do the same.
+    pub replay: Option<(PathBuf, Vec<String>)>,
 }
 
 /// The hidden sub-command a child process is started with.
@@ -225,6 +228,10 @@ pub fn run(
             if let Some(t) = &opts.record_topics {
                 cmd.args(["--record-topics", &t.join(",")]);
             }
+        }
+        if let Some((file, actors)) = &opts.replay {
+            cmd.arg("--replay").arg(file);
+            cmd.args(["--replace", &actors.join(",")]);
         }
         let child = cmd.spawn().map_err(|e| RunError::Process {
             name: name.clone(),

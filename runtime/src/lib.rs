@@ -11,7 +11,9 @@
 //! - [`scheduler`]: the release table and the run loop (real or sim clock).
 //! - [`launcher`]: process groups as child processes, shared start time, merged report.
 //! - [`metrics`]: histograms, counters and the JSON run report.
+//! - [`live_metrics`]: the once-a-second `_metrics/<process>` topic `ambit top` reads.
 //! - [`recorder`]: MCAP recording through lock-free per-port queues and a writer thread.
+//! - [`replay`]: republishing MCAP recordings (`core.replay`, `--replay F --replace A`).
 //! - [`clock`], [`signals`]: CLOCK_MONOTONIC, absolute sleeps, RT knobs, SIGINT/SIGTERM.
 
 pub mod actor;
@@ -19,10 +21,12 @@ pub mod bus;
 pub mod clock;
 pub mod error;
 pub mod launcher;
+pub mod live_metrics;
 pub mod manifest;
 pub mod metrics;
 pub mod recorder;
 pub mod registry;
+pub mod replay;
 pub mod scheduler;
 pub mod signals;
 

@@ -214,12 +214,20 @@ pub fn run_group(
         }
     };
     let end_ns = opts.duration_ns.map(|d| start_ns + d);
+    let mut live =
+        crate::live_metrics::LiveMetrics::open(&bus, &opts.who, now.clone(), clock::mono_ns());
     let mut failure = None;
     let mut last_release = start_ns;
     'run: loop {
         let cycle_start = start_ns + cycle * cycle_ns;
         if end_ns.is_some_and(|e| cycle_start >= e) {
             break;
+        }
+        if let Some(l) = live.as_mut() {
+            let names = running
+                .iter()
+                .map(|r| (m.actors[r.spec].name.as_str(), &r.stats));
+            l.maybe_publish(clock::mono_ns(), names, &counters);
         }
         for slot in &table {
             if slot.every > 1 && !cycle.is_multiple_of(slot.every as u64) {
@@ -331,6 +339,7 @@ pub fn run_group(
         t.lost += c.lost.get();
     }
     out.topics = topics.into_values().collect();
+    drop(live);
     drop(running);
     drop(bus);
     match failure {

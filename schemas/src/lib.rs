@@ -19,6 +19,7 @@
 //! - [`context_event`]: [`ContextEvent`], a bounded JSON-LD document.
 //! - [`validate`]: [`Validate`] for messages from outside, [`ValidationError`].
 //! - [`blob`]: opaque fixed-size payloads for counters and benchmarks.
+//! - [`run_metrics`]: [`RunMetrics`], the live per-thread metrics `ambit top` reads.
 //! - [`registry`]: type name -> size, for `ambit echo` and recorders.
 
 pub mod balance_target;
@@ -34,6 +35,7 @@ pub mod nao_joints;
 pub mod odometry;
 pub mod pose;
 pub mod registry;
+pub mod run_metrics;
 pub(crate) mod serde_array;
 pub mod skeleton;
 pub mod validate;
@@ -53,6 +55,9 @@ pub use nao_joints::{
 };
 pub use odometry::Odometry;
 pub use pose::Pose;
+pub use run_metrics::{
+    ActorMetrics, METRICS_ACTORS, METRICS_NAME, METRICS_TOPICS, RunMetrics, TopicMetrics,
+};
 pub use skeleton::{
     Body, JOINT_COUNT, Joint, JointType, KINECT_JOINT_NAMES, MAX_BODIES, Skeleton, TrackingState,
 };

@@ -13,6 +13,8 @@ pub enum BenchCommand {
     Cycle(super::bench_cycle::CycleArgs),
     /// The balancer QP over a recorded hula-hoop trajectory (solve time, allocations).
     Qp(super::bench_qp::BenchQpArgs),
+    /// Recording overhead on the pipeline-demo chain (sim clock) and MCAP throughput.
+    Record(super::bench_record::RecordArgs),
     /// Internal: the peer process of `bench bus`.
     #[command(name = "bus-peer", hide = true)]
     BusPeer(super::bench_bus::PeerArgs),
@@ -23,6 +25,7 @@ pub fn run(b: BenchCommand) -> Result<ExitCode> {
         BenchCommand::Bus(a) => super::bench_bus::run(a),
         BenchCommand::Cycle(a) => super::bench_cycle::run(a),
         BenchCommand::Qp(a) => super::bench_qp::run(a).map(|()| ExitCode::SUCCESS),
+        BenchCommand::Record(a) => super::bench_record::run(a),
         BenchCommand::BusPeer(a) => super::bench_bus::peer(a),
     }
 }

@@ -5,6 +5,7 @@ use std::process::ExitCode;
 
 use ambit_runtime::launcher::{self, RunOptions};
 use ambit_runtime::manifest::parse_duration;
+use ambit_runtime::replay::{TimeBase, replace_with_replay};
 use ambit_runtime::scheduler::GroupOptions;
 use ambit_runtime::{CheckedManifest, ClockKind, Manifest};
 use anyhow::{Context as _, Result, anyhow};
@@ -53,6 +54,13 @@ pub struct RunArgs {
     /// With --record: only these topics (comma-separated).
     #[arg(long, value_delimiter = ',')]
     pub record_topics: Option<Vec<String>>,
+    /// Replay this MCAP recording in place of the actors named by --replace.
+    #[arg(long, requires = "replace")]
+    pub replay: Option<PathBuf>,
+    /// With --replay: actors (comma-separated) whose published topics come from the
+    /// recording instead (a `core.replay` actor takes their place).
+    #[arg(long, value_delimiter = ',', requires = "replay")]
+    pub replace: Option<Vec<String>>,
 }
 
 #[derive(Args)]
@@ -80,6 +88,28 @@ pub struct ChildArgs {
     record: Option<PathBuf>,
     #[arg(long, value_delimiter = ',')]
     record_topics: Option<Vec<String>>,
+    #[arg(long)]
+    replay: Option<PathBuf>,
+    #[arg(long, value_delimiter = ',')]
+    replace: Option<Vec<String>>,
+}
+
+/// Applies `--replay FILE --replace A,B` to a checked manifest.
+fn with_replay(
+    checked: CheckedManifest,
+    replay: Option<&(PathBuf, Vec<String>)>,
+    clock: ClockKind,
+) -> Result<CheckedManifest> {
+    let Some((file, actors)) = replay else {
+        return Ok(checked);
+    };
+    // Sim runs start at 0 ns like the recorded one; a real run shifts the recording to its start.
+    let time = match clock {
+        ClockKind::Sim => TimeBase::Log,
+        ClockKind::Real => TimeBase::Start,
+    };
+    replace_with_replay(&checked, &ambit_actors::registry(), file, actors, time)
+        .map_err(|e| anyhow!(e))
 }
 
 /// Loads and fully checks a manifest; diagnostics go to stderr.
@@ -131,13 +161,18 @@ pub fn run(a: RunArgs) -> Result<ExitCode> {
         .map(parse_duration)
         .transpose()
         .map_err(|e| anyhow!("--duration: {e} (write e.g. 10s or 500ms)"))?;
+    let replay = a.replay.zip(a.replace);
+    let clock = a.clock.map(Into::into);
+    let run_clock = clock.unwrap_or(checked.manifest.runtime.clock);
+    let checked = with_replay(checked, replay.as_ref(), run_clock)?;
     let opts = RunOptions {
-        clock: a.clock.map(Into::into),
+        clock,
         duration_ns,
         seed: a.seed,
         domain: a.domain,
         record: a.record,
         record_topics: a.record_topics,
+        replay,
     };
     let exe =
         std::env::current_exe().context("cannot find the ambit binary to start child processes")?;
@@ -183,6 +218,7 @@ pub fn run(a: RunArgs) -> Result<ExitCode> {
 
 pub fn child(a: ChildArgs) -> Result<ExitCode> {
     let checked = load(&a.manifest).map_err(|d| anyhow!("{d}"))?;
+    let checked = with_replay(checked, a.replay.zip(a.replace).as_ref(), ClockKind::Real)?;
     let opts = GroupOptions {
         clock: ClockKind::Real,
         duration_ns: a.duration_ns,

@@ -1,0 +1,474 @@
+//! Replay of MCAP recordings: samples are decoded from JSON into their concrete Ambit type
+//! (by the channel's schema name) once, at start, and republished through ordinary typed
+//! [`Pub`] ports at their recorded log times.
+//!
+//! - [`load_tracks`]: a recording as one typed [`Track`] per topic.
+//! - [`ReplayActor`] (`core.replay`): a registered actor kind that publishes recorded
+//!   topics at their log times on the run's clock.
+//! - [`replace_with_replay`]: rewrites a checked manifest so that a replay actor takes the
+//!   place of the named actors (`ambit run M --replay F --replace A,B`).
+//!
+//! Header fields: a republished sample keeps its recorded payload and `frame`; `seq` and
+//! `stamp_ns` are stamped by the port as on every publish (per port from 1, and the run's
+//! clock at the replay tick). With the sim clock and the replaced actor's rate both equal
+//! the recorded values, so a re-simulation is bit-identical; every sample whose stamp or
+//! sequence differs from the recording is counted in the actor's results
+//! (`restamped`), so a non-exact replay is never silent.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use ambit_schemas::Message;
+use serde::Deserialize;
+
+use crate::actor::{Actor, Context, Ports};
+use crate::bus::Pub;
+use crate::error::ActorError;
+use crate::manifest::{CheckedManifest, Manifest};
+use crate::registry::Registry;
+
+/// One recorded topic, decoded to its type and bound to a publisher port.
+pub trait Track {
+    /// Topic.
+    fn topic(&self) -> &str;
+    /// Log time of the next sample to publish, ns (`None` when done).
+    fn next_log_ns(&self) -> Option<u64>;
+    /// Publishes the next sample; returns whether the port's stamp or sequence number
+    /// differs from the recorded header.
+    fn publish_next(&mut self, stamp_ns: u64) -> Result<bool, ActorError>;
+    /// Samples published so far.
+    fn published(&self) -> usize;
+    /// Samples in the track.
+    fn len(&self) -> usize;
+    /// Decodes the recorded JSON samples `(log time ns, JSON)` into the track's type.
+    fn load(&mut self, samples: &[(u64, Vec<u8>)]) -> Result<(), ActorError>;
+    /// Whether the track has no samples.
+    fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
+
+struct TypedTrack<T: Message> {
+    topic: String,
+    port: Pub<T>,
+    samples: Vec<(u64, T)>,
+    next: usize,
+}
+
+impl<T: Message> Track for TypedTrack<T> {
+    fn topic(&self) -> &str {
+        &self.topic
+    }
+    fn next_log_ns(&self) -> Option<u64> {
+        self.samples.get(self.next).map(|(t, _)| *t)
+    }
+    fn publish_next(&mut self, stamp_ns: u64) -> Result<bool, ActorError> {
+        let Some((_, msg)) = self.samples.get(self.next) else {
+            return Ok(false);
+        };
+        self.next += 1;
+        self.port.publish(msg)?;
+        let h = msg.header();
+        Ok(h.seq != self.port.seq() || h.stamp_ns != stamp_ns)
+    }
+    fn published(&self) -> usize {
+        self.next
+    }
+    fn len(&self) -> usize {
+        self.samples.len()
+    }
+    fn load(&mut self, samples: &[(u64, Vec<u8>)]) -> Result<(), ActorError> {
+        self.samples.clear();
+        self.samples.reserve_exact(samples.len());
+        for (i, (t, data)) in samples.iter().enumerate() {
+            let msg: T = serde_json::from_slice(data).map_err(|e| {
+                ActorError::Config(format!(
+                    "sample {i} of topic `{}` (log time {t} ns) is not a valid {}: {e}",
+                    self.topic,
+                    T::TYPE_NAME
+                ))
+            })?;
+            self.samples.push((*t, msg));
+        }
+        self.next = 0;
+        Ok(())
+    }
+}
+
+/// The messages of a recording, grouped by topic: (schema name, [(log time ns, JSON)]).
+pub type RawTopics = BTreeMap<String, (String, Vec<(u64, Vec<u8>)>)>;
+
+/// Reads every message of `path` (of `topics` only, when given), by topic, in log-time
+/// order.
+pub fn read_topics(path: &Path, topics: Option<&[String]>) -> Result<RawTopics, String> {
+    let bytes = std::fs::read(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    let stream = mcap::MessageStream::new(&bytes)
+        .map_err(|e| format!("{} is not an MCAP file: {e}", path.display()))?;
+    let mut out: RawTopics = BTreeMap::new();
+    for m in stream {
+        let m = match m {
+            Ok(m) => m,
+            Err(e) => {
+                // A file cut by a crash is replayed up to its last complete chunk.
+                tracing::warn!("{}: reading stopped early: {e}", path.display());
+                break;
+            }
+        };
+        if topics.is_some_and(|t| !t.iter().any(|x| *x == m.channel.topic)) {
+            continue;
+        }
+        let schema = m
+            .channel
+            .schema
+            .as_ref()
+            .map(|s| s.name.clone())
+            .unwrap_or_default();
+        out.entry(m.channel.topic.clone())
+            .or_insert_with(|| (schema, Vec::new()))
+            .1
+            .push((m.log_time, m.data.to_vec()));
+    }
+    for (_, v) in out.values_mut() {
+        v.sort_by_key(|(t, _)| *t); // stable: equal times keep file order
+    }
+    if let Some(want) = topics
+        && let Some(missing) = want.iter().find(|t| !out.contains_key(*t))
+    {
+        return Err(format!(
+            "{} has no topic `{missing}` (hint: `ambit mcap info {}` lists its channels)",
+            path.display(),
+            path.display()
+        ));
+    }
+    Ok(out)
+}
+
+/// Builds one typed track per topic of `raw`, declaring a publisher port named after the
+/// topic on `ports`. A type this build does not know, or a sample that does not decode, is
+/// an error naming the topic and the sample.
+pub fn load_tracks(raw: &RawTopics, ports: &mut Ports) -> Result<Vec<Box<dyn Track>>, ActorError> {
+    let mut tracks: Vec<Box<dyn Track>> = Vec::new();
+    for (topic, (type_name, samples)) in raw {
+        let mut t = typed_track(topic, type_name, ports)?;
+        t.load(samples)?;
+        tracks.push(t);
+    }
+    Ok(tracks)
+}
+
+/// Declares a publisher port named `topic` of the type called `type_name` and returns
+/// its (empty) track.
+pub fn typed_track(
+    topic: &str,
+    type_name: &str,
+    ports: &mut Ports,
+) -> Result<Box<dyn Track>, ActorError> {
+    fn go<T: Message>(topic: &str, ports: &mut Ports) -> Result<Box<dyn Track>, ActorError> {
+        Ok(Box::new(TypedTrack {
+            topic: topic.to_string(),
+            port: ports.publish::<T>(topic)?,
+            samples: Vec::new(),
+            next: 0,
+        }))
+    }
+    macro_rules! dispatch {
+        ($t:ty) => {
+            if type_name == <$t as Message>::TYPE_NAME {
+                return go::<$t>(topic, ports);
+            }
+        };
+    }
+    ambit_schemas::for_each_message_type!(dispatch);
+    Err(ActorError::Config(format!(
+        "topic `{topic}` is recorded as `{type_name}`, a type this build of ambit does not know"
+    )))
+}
+
+/// How log times map onto the run's clock.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum TimeBase {
+    /// A sample is due at its log time itself (sim clock: both runs start at 0 ns).
+    #[default]
+    Log,
+    /// The recording's first log time is the replay actor's start time (real clock).
+    Start,
+}
+
+/// Config of `core.replay`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReplayConfig {
+    /// The MCAP recording.
+    pub file: PathBuf,
+    /// Topics to republish with their type names (each becomes a publisher port named
+    /// after the topic).
+    pub topics: BTreeMap<String, String>,
+    /// How log times map onto the run's clock.
+    #[serde(default)]
+    pub time: TimeBase,
+}
+
+/// `core.replay`: publishes recorded topics at their log times. Samples are decoded in
+/// `start` (reading the file is a side effect `new` must not have); each tick publishes
+/// every sample that is due, allocation-free.
+pub struct ReplayActor {
+    file: PathBuf,
+    topics: BTreeMap<String, String>,
+    time: TimeBase,
+    tracks: Vec<Box<dyn Track>>,
+    offset: i128,
+    restamped: u64,
+    late_max_ns: u64,
+}
+
+impl Actor for ReplayActor {
+    const KIND: &'static str = "core.replay";
+    type Config = ReplayConfig;
+
+    fn new(c: ReplayConfig, ports: &mut Ports) -> Result<Self, ActorError> {
+        if c.topics.is_empty() {
+            return Err(ActorError::Config(
+                "`topics` is empty: name at least one topic to replay".into(),
+            ));
+        }
+        // Declare the ports now (their types come from the config) so `ambit check` and
+        // the scheduler's topological order see them; samples are attached at start.
+        let mut tracks: Vec<Box<dyn Track>> = Vec::new();
+        for (topic, type_name) in &c.topics {
+            tracks.push(typed_track(topic, type_name, ports)?);
+        }
+        Ok(Self {
+            file: c.file,
+            topics: c.topics,
+            time: c.time,
+            tracks,
+            offset: 0,
+            restamped: 0,
+            late_max_ns: 0,
+        })
+    }
+
+    fn start(&mut self, ctx: &mut Context) -> Result<(), ActorError> {
+        let wanted: Vec<String> = self.topics.keys().cloned().collect();
+        let raw = read_topics(&self.file, Some(&wanted)).map_err(ActorError::Config)?;
+        for (topic, (type_name, _)) in &raw {
+            if self.topics.get(topic) != Some(type_name) {
+                return Err(ActorError::Config(format!(
+                    "topic `{topic}` is recorded as `{type_name}` but the run publishes it as `{}`",
+                    self.topics.get(topic).map(String::as_str).unwrap_or("?")
+                )));
+            }
+        }
+        for t in self.tracks.iter_mut() {
+            t.load(&raw[t.topic()].1)?;
+        }
+        self.offset = match self.time {
+            TimeBase::Log => 0,
+            TimeBase::Start => {
+                let first = raw
+                    .values()
+                    .filter_map(|(_, s)| s.first().map(|(t, _)| *t))
+                    .min()
+                    .unwrap_or(0);
+                ctx.now_ns() as i128 - first as i128
+            }
+        };
+        Ok(())
+    }
+
+    fn tick(&mut self, ctx: &mut Context) -> Result<(), ActorError> {
+        let now = ctx.now_ns() as i128;
+        for t in self.tracks.iter_mut() {
+            while let Some(log) = t.next_log_ns() {
+                let due = log as i128 + self.offset;
+                if due > now {
+                    break;
+                }
+                self.late_max_ns = self.late_max_ns.max((now - due) as u64);
+                if t.publish_next((due.max(0)) as u64)? {
+                    self.restamped += 1;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn results(&self) -> Option<serde_json::Value> {
+        let topics: serde_json::Map<String, serde_json::Value> = self
+            .tracks
+            .iter()
+            .map(|t| {
+                (
+                    t.topic().to_string(),
+                    serde_json::json!({"published": t.published(), "recorded": t.len()}),
+                )
+            })
+            .collect();
+        Some(serde_json::json!({"replay": {
+            "file": self.file.display().to_string(),
+            "topics": topics,
+            "restamped": self.restamped,
+            "late_max_ns": self.late_max_ns,
+        }}))
+    }
+}
+
+/// Rewrites `checked` so that one `core.replay` actor takes the place of the actors named
+/// in `replace`: it publishes the topics they published, read from `file`, at their log
+/// times. It takes the first replaced actor's place in the manifest (so ties in the
+/// schedule keep their order), its process and thread, and the fastest replaced rate.
+/// The result is checked again against `registry` (which must know `core.replay`).
+pub fn replace_with_replay(
+    checked: &CheckedManifest,
+    registry: &Registry,
+    file: &Path,
+    replace: &[String],
+    time: TimeBase,
+) -> Result<CheckedManifest, String> {
+    let m = &checked.manifest;
+    let mut idx = Vec::new();
+    for name in replace {
+        match m.actors.iter().position(|a| &a.name == name) {
+            Some(i) => idx.push(i),
+            None => {
+                return Err(format!(
+                    "--replace {name}: {} has no actor `{name}` (its actors: {})",
+                    m.file,
+                    m.actors
+                        .iter()
+                        .map(|a| a.name.as_str())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ));
+            }
+        }
+    }
+    if idx.is_empty() {
+        return Err("--replace needs at least one actor name".into());
+    }
+    idx.sort_unstable();
+    idx.dedup();
+    let mut topics = toml::map::Map::new();
+    for b in &checked.bindings {
+        if idx.contains(&b.actor) && b.direction == crate::actor::Direction::Publish {
+            topics.insert(b.topic.clone(), toml::Value::String(b.type_name.into()));
+        }
+    }
+    if topics.is_empty() {
+        return Err(format!(
+            "--replace: actor(s) {} publish nothing, so there is nothing to replay",
+            replace.join(", ")
+        ));
+    }
+    let info = crate::recorder::read_recording(file, |_, _, _| {})?;
+    for (topic, ty) in &topics {
+        let ty = ty.as_str().unwrap_or_default();
+        match info.channels.iter().find(|c| &c.topic == topic) {
+            None => {
+                return Err(format!(
+                    "{} has no topic `{topic}`, which the replaced actors publish \
+                     (hint: record it, e.g. --record-topics {topic})",
+                    file.display()
+                ));
+            }
+            Some(c) if c.schema != ty => {
+                return Err(format!(
+                    "{}: topic `{topic}` is recorded as `{}` but {} publishes `{ty}`",
+                    file.display(),
+                    c.schema,
+                    m.file
+                ));
+            }
+            Some(_) => {}
+        }
+    }
+    let fastest = *idx
+        .iter()
+        .min_by_key(|&&i| m.actors[i].period_ns)
+        .unwrap_or(&idx[0]);
+    let mut spec = m.actors[fastest].clone();
+    let first = &m.actors[idx[0]];
+    spec.process = first.process.clone();
+    spec.thread = first.thread.clone();
+    spec.name = (0..)
+        .map(|k| {
+            if k == 0 {
+                "replay".to_string()
+            } else {
+                format!("replay_{k}")
+            }
+        })
+        .find(|n| !m.actors.iter().any(|a| &a.name == n))
+        .unwrap_or_default();
+    spec.kind = ReplayActor::KIND.into();
+    spec.publish.clear();
+    spec.subscribe.clear();
+    spec.feedback.clear();
+    spec.port_spans.clear();
+    let abs = std::fs::canonicalize(file).unwrap_or_else(|_| file.to_path_buf());
+    let mut config = toml::map::Map::new();
+    config.insert("file".into(), abs.display().to_string().into());
+    config.insert("topics".into(), toml::Value::Table(topics));
+    config.insert(
+        "time".into(),
+        match time {
+            TimeBase::Log => "log",
+            TimeBase::Start => "start",
+        }
+        .into(),
+    );
+    spec.config = toml::Value::Table(config);
+    let mut manifest: Manifest = m.clone();
+    let mut actors = Vec::with_capacity(m.actors.len());
+    for (i, a) in m.actors.iter().enumerate() {
+        if i == idx[0] {
+            actors.push(spec.clone());
+        } else if !idx.contains(&i) {
+            actors.push(a.clone());
+        }
+    }
+    manifest.actors = actors;
+    manifest.check(registry).map_err(|d| d.to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_replay_config_without_topics_is_refused() {
+        let c: ReplayConfig = toml::from_str("file = \"x.mcap\"\ntopics = {}").unwrap();
+        let map = BTreeMap::new();
+        let limits = |_: &str| crate::bus::TopicLimits::default();
+        let mut ports = Ports::standalone(None, &map, &map, &limits, Default::default());
+        let err = ReplayActor::new(c, &mut ports).err().unwrap();
+        assert!(err.to_string().contains("topics"), "{err}");
+    }
+
+    #[test]
+    fn a_replay_declares_one_typed_port_per_topic_and_refuses_unknown_types() {
+        let c: ReplayConfig = toml::from_str(
+            "file = \"x.mcap\"\ntopics = { \"demo/a\" = \"ambit::Blob256\", \"w\" = \"ambit::WalkCommand\" }",
+        )
+        .unwrap();
+        let map = BTreeMap::new();
+        let limits = |_: &str| crate::bus::TopicLimits::default();
+        let mut ports = Ports::standalone(None, &map, &map, &limits, Default::default());
+        ReplayActor::new(c, &mut ports).unwrap();
+        let d: Vec<_> = ports
+            .declared()
+            .iter()
+            .map(|d| (d.topic.as_str(), d.type_name))
+            .collect();
+        assert_eq!(
+            d,
+            vec![("demo/a", "ambit::Blob256"), ("w", "ambit::WalkCommand")]
+        );
+        let bad: ReplayConfig =
+            toml::from_str("file = \"x.mcap\"\ntopics = { t = \"ambit::Nope\" }").unwrap();
+        let mut ports = Ports::standalone(None, &map, &map, &limits, Default::default());
+        let err = ReplayActor::new(bad, &mut ports).err().unwrap();
+        assert!(err.to_string().contains("ambit::Nope"), "{err}");
+    }
+}

@@ -1,0 +1,111 @@
+//! `ambit bench record`: what recording costs. The pipeline-demo graph runs on the sim
+//! clock with and without `--record` (alternating, same process); the cycle time is the
+//! wall time per cycle with the setup removed (a long run minus a short run). Then a
+//! 4 KiB stream is recorded to measure the writer's sustained throughput.
+
+use std::path::Path;
+use std::process::ExitCode;
+use std::time::Instant;
+
+use ambit_runtime::launcher::{self, RunOptions};
+use ambit_runtime::{CheckedManifest, ClockKind, Manifest};
+use anyhow::{Result, anyhow};
+use clap::Args;
+use serde_json::json;
+
+/// The representative graph: the pipeline demo (its clock is overridden to sim).
+const PIPELINE: &str = include_str!("../../manifests/pipeline-demo.toml");
+
+#[derive(Args)]
+pub struct RecordArgs {
+    /// Alternating with/without repetitions (the median of each is reported).
+    #[arg(long, default_value_t = 5)]
+    pub repeat: u32,
+    /// Sim duration of a long run, s (cycles of 20 ms).
+    #[arg(long, default_value_t = 30.0)]
+    pub seconds: f64,
+    /// Print only the JSON report.
+    #[arg(long)]
+    pub json: bool,
+}
+
+fn checked(name: &str, text: &str) -> Result<CheckedManifest> {
+    Manifest::parse(name, text)
+        .and_then(|m| m.check(&ambit_actors::registry()))
+        .map_err(|d| anyhow!("{d}"))
+}
+
+/// Wall time of one sim run, ns, and the recording's dropped count.
+fn timed(c: &CheckedManifest, duration_ns: u64, record: Option<&Path>) -> Result<(u64, u64)> {
+    let opts = RunOptions {
+        clock: Some(ClockKind::Sim),
+        duration_ns: Some(duration_ns),
+        record: record.map(Path::to_path_buf),
+        ..Default::default()
+    };
+    let exe = std::env::current_exe()?;
+    let t0 = Instant::now();
+    let report = launcher::run(c, &ambit_actors::registry(), &opts, &exe)?;
+    let wall = t0.elapsed().as_nanos() as u64;
+    Ok((wall, report.recording.map(|r| r.dropped).unwrap_or(0)))
+}
+
+fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+pub fn run(a: RecordArgs) -> Result<ExitCode> {
+    let pipeline = checked("pipeline-demo.toml", PIPELINE)?;
+    let cycle_ns = pipeline.manifest.runtime.cycle_ns;
+    let long_ns = (a.seconds.max(1.0) * 1e9) as u64;
+    let short_ns = 5 * cycle_ns;
+    let cycles = ((long_ns - short_ns) / cycle_ns) as f64;
+    let dir = std::env::temp_dir().join(format!("ambit-bench-record-{}", std::process::id()));
+    std::fs::create_dir_all(&dir)?;
+    let file = dir.join("bench.mcap");
+    let (mut without, mut with) = (Vec::new(), Vec::new());
+    let mut dropped = 0;
+    for _ in 0..a.repeat.max(1) {
+        let (l, _) = timed(&pipeline, long_ns, None)?;
+        let (s, _) = timed(&pipeline, short_ns, None)?;
+        without.push(l.saturating_sub(s) as f64 / cycles);
+        let (l, d) = timed(&pipeline, long_ns, Some(&file))?;
+        let (s, _) = timed(&pipeline, short_ns, Some(&file))?;
+        with.push(l.saturating_sub(s) as f64 / cycles);
+        dropped += d;
+    }
+    let (cw, cwo) = (median(&mut with), median(&mut without));
+    // Throughput: 4 KiB samples at 1 kHz for 4 s of sim time (4000 samples, within the
+    // recording queue, so none is dropped); wall time includes draining the queue.
+    let stream = checked(
+        "record-stream.toml",
+        "[runtime]\ncycle = \"20ms\"\nclock = \"sim\"\n[[actor]]\nname = \"src\"\nkind = \"core.counter\"\nrate_hz = 1000\npublish = { out = \"big\" }\nconfig = { payload_bytes = 4096 }\n",
+    )?;
+    let (wall, stream_dropped) = timed(&stream, 4_000_000_000, Some(&file))?;
+    let bytes = std::fs::metadata(&file)?.len();
+    let _ = std::fs::remove_dir_all(&dir);
+    let report = json!({
+        "graph": "manifests/pipeline-demo.toml (sim clock, 7 actors)",
+        "cycles_per_run": cycles,
+        "repeat": a.repeat.max(1),
+        "cycle_ns_without": cwo.round(),
+        "cycle_ns_with": cw.round(),
+        "overhead_percent": (cw / cwo - 1.0) * 100.0,
+        "dropped": dropped,
+        "throughput_mb_per_s": bytes as f64 / 1e6 / (wall as f64 * 1e-9),
+        "throughput_bytes": bytes,
+        "throughput_dropped": stream_dropped,
+    });
+    if !a.json {
+        eprintln!(
+            "recording overhead on the pipeline demo: {:.1} % ({:.0} ns/cycle with, {:.0} without); writer {:.1} MB/s",
+            report["overhead_percent"].as_f64().unwrap_or(f64::NAN),
+            cw,
+            cwo,
+            report["throughput_mb_per_s"].as_f64().unwrap_or(f64::NAN)
+        );
+    }
+    println!("{}", serde_json::to_string_pretty(&report)?);
+    Ok(ExitCode::SUCCESS)
+}
