@@ -140,8 +140,8 @@ fn render(
             "TICKS",
             "TICK p50 us",
             "TICK p99 us",
-            "JITTER p50",
-            "JITTER p99",
+            "JIT p50 us",
+            "JIT p99 us",
             "MISSES"
         );
     } else {
