@@ -77,16 +77,15 @@ pub fn run(a: ReplayArgs) -> Result<ExitCode> {
         a.file.display()
     );
     let t0 = clock::mono_ns();
-    loop {
-        // The track whose next sample is due first (ties: topic order).
-        let Some((i, log)) = tracks
+    // The track whose next sample is due first (ties: topic order).
+    let next = |tracks: &[Box<dyn ambit_runtime::replay::Track>]| {
+        tracks
             .iter()
             .enumerate()
             .filter_map(|(i, t)| t.next_log_ns().map(|l| (i, l)))
             .min_by_key(|&(_, l)| l)
-        else {
-            break;
-        };
+    };
+    while let Some((i, log)) = next(&tracks) {
         if signals::stop_requested() {
             break;
         }

@@ -76,15 +76,15 @@ pub fn run(a: TopArgs) -> Result<ExitCode> {
     while a.count.is_none_or(|n| refreshes < n) && !signals::stop_requested() {
         // Processes and threads can join late: look for new metrics topics each time.
         for (_, topic) in metrics_topics(Some(&domain))? {
-            if !subs.contains_key(&topic) {
+            if let std::collections::btree_map::Entry::Vacant(slot) = subs.entry(topic) {
                 let counters = Rc::new(TopicCounters {
-                    topic: topic.clone(),
+                    topic: slot.key().clone(),
                     type_name: RunMetrics::TYPE_NAME,
                     ..Default::default()
                 });
-                match bus.join::<RunMetrics>(&topic, counters) {
+                match bus.join::<RunMetrics>(slot.key(), counters) {
                     Ok(s) => {
-                        subs.insert(topic, s);
+                        slot.insert(s);
                     }
                     Err(e) => tracing::debug!("{e}"),
                 }
