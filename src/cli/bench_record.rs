@@ -1,7 +1,11 @@
 //! `ambit bench record`: what recording costs. The pipeline-demo graph runs on the sim
-//! clock with and without `--record` (alternating, same process); the cycle time is the
-//! wall time per cycle with the setup removed (a long run minus a short run). Then a
-//! 4 KiB stream is recorded to measure the writer's sustained throughput.
+//! clock (every actor on the calling thread) with and without `--record`, alternating in
+//! one process. Cycle compute is the scheduler thread's CPU time per cycle (from
+//! `/proc/thread-self/schedstat`, ns), with the setup removed (a long run minus a short
+//! one): it is what recording adds to the actors' ticks (the tap copies), not the writer
+//! thread's own work, which runs on another core (its wall-clock effect on a sim run is
+//! reported beside it). Then a 4 KiB stream is recorded to measure the writer's
+//! sustained throughput.
 
 use std::path::Path;
 use std::process::ExitCode;
@@ -35,8 +39,22 @@ fn checked(name: &str, text: &str) -> Result<CheckedManifest> {
         .map_err(|d| anyhow!("{d}"))
 }
 
-/// Wall time of one sim run, ns, and the recording's dropped count.
-fn timed(c: &CheckedManifest, duration_ns: u64, record: Option<&Path>) -> Result<(u64, u64)> {
+/// CPU time this thread has run, ns (the kernel's scheduler statistics).
+fn thread_cpu_ns() -> Result<u64> {
+    let s = std::fs::read_to_string("/proc/thread-self/schedstat")
+        .map_err(|e| anyhow!("cannot read /proc/thread-self/schedstat: {e} (Linux only)"))?;
+    s.split_whitespace()
+        .next()
+        .and_then(|v| v.parse().ok())
+        .ok_or_else(|| anyhow!("unexpected /proc/thread-self/schedstat: {s:?}"))
+}
+
+/// (Wall ns, this thread's CPU ns) of one sim run, and the recording's dropped count.
+fn timed(
+    c: &CheckedManifest,
+    duration_ns: u64,
+    record: Option<&Path>,
+) -> Result<((u64, u64), u64)> {
     let opts = RunOptions {
         clock: Some(ClockKind::Sim),
         duration_ns: Some(duration_ns),
@@ -44,10 +62,14 @@ fn timed(c: &CheckedManifest, duration_ns: u64, record: Option<&Path>) -> Result
         ..Default::default()
     };
     let exe = std::env::current_exe()?;
-    let t0 = Instant::now();
+    let (t0, cpu0) = (Instant::now(), thread_cpu_ns()?);
     let report = launcher::run(c, &ambit_actors::registry(), &opts, &exe)?;
+    let cpu = thread_cpu_ns()? - cpu0;
     let wall = t0.elapsed().as_nanos() as u64;
-    Ok((wall, report.recording.map(|r| r.dropped).unwrap_or(0)))
+    Ok((
+        (wall, cpu),
+        report.recording.map(|r| r.dropped).unwrap_or(0),
+    ))
 }
 
 fn median(v: &mut [f64]) -> f64 {
@@ -65,24 +87,29 @@ pub fn run(a: RecordArgs) -> Result<ExitCode> {
     std::fs::create_dir_all(&dir)?;
     let file = dir.join("bench.mcap");
     let (mut without, mut with) = (Vec::new(), Vec::new());
+    let (mut wall_without, mut wall_with) = (Vec::new(), Vec::new());
+    let per_cycle = |l: u64, s: u64| l.saturating_sub(s) as f64 / cycles;
     let mut dropped = 0;
     for _ in 0..a.repeat.max(1) {
-        let (l, _) = timed(&pipeline, long_ns, None)?;
-        let (s, _) = timed(&pipeline, short_ns, None)?;
-        without.push(l.saturating_sub(s) as f64 / cycles);
-        let (l, d) = timed(&pipeline, long_ns, Some(&file))?;
-        let (s, _) = timed(&pipeline, short_ns, Some(&file))?;
-        with.push(l.saturating_sub(s) as f64 / cycles);
+        let ((lw, lc), _) = timed(&pipeline, long_ns, None)?;
+        let ((sw, sc), _) = timed(&pipeline, short_ns, None)?;
+        without.push(per_cycle(lc, sc));
+        wall_without.push(per_cycle(lw, sw));
+        let ((lw, lc), d) = timed(&pipeline, long_ns, Some(&file))?;
+        let ((sw, sc), _) = timed(&pipeline, short_ns, Some(&file))?;
+        with.push(per_cycle(lc, sc));
+        wall_with.push(per_cycle(lw, sw));
         dropped += d;
     }
     let (cw, cwo) = (median(&mut with), median(&mut without));
+    let (ww, wwo) = (median(&mut wall_with), median(&mut wall_without));
     // Throughput: 4 KiB samples at 1 kHz for 4 s of sim time (4000 samples, within the
     // recording queue, so none is dropped); wall time includes draining the queue.
     let stream = checked(
         "record-stream.toml",
         "[runtime]\ncycle = \"20ms\"\nclock = \"sim\"\n[[actor]]\nname = \"src\"\nkind = \"core.counter\"\nrate_hz = 1000\npublish = { out = \"big\" }\nconfig = { payload_bytes = 4096 }\n",
     )?;
-    let (wall, stream_dropped) = timed(&stream, 4_000_000_000, Some(&file))?;
+    let ((wall, _), stream_dropped) = timed(&stream, 4_000_000_000, Some(&file))?;
     let bytes = std::fs::metadata(&file)?.len();
     let _ = std::fs::remove_dir_all(&dir);
     let report = json!({
@@ -93,6 +120,9 @@ pub fn run(a: RecordArgs) -> Result<ExitCode> {
         "cycle_ns_with": cw.round(),
         "overhead_percent": (cw / cwo - 1.0) * 100.0,
         "dropped": dropped,
+        "wall_cycle_ns_without": wwo.round(),
+        "wall_cycle_ns_with": ww.round(),
+        "wall_overhead_percent": (ww / wwo - 1.0) * 100.0,
         "throughput_mb_per_s": bytes as f64 / 1e6 / (wall as f64 * 1e-9),
         "throughput_bytes": bytes,
         "throughput_dropped": stream_dropped,
