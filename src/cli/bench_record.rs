@@ -123,6 +123,7 @@ pub fn run(a: RecordArgs) -> Result<ExitCode> {
         "wall_cycle_ns_without": wwo.round(),
         "wall_cycle_ns_with": ww.round(),
         "wall_overhead_percent": (ww / wwo - 1.0) * 100.0,
+        "wall_note": "wall time of a sim run includes the writer draining its queue at stop; a sim run outpaces the writer, so dropped counts samples a real-time run would keep",
         "throughput_mb_per_s": bytes as f64 / 1e6 / (wall as f64 * 1e-9),
         "throughput_bytes": bytes,
         "throughput_dropped": stream_dropped,
