@@ -39,6 +39,7 @@ pub fn registry() -> ambit_runtime::Registry {
         .register::<balance::actor::BalanceActor>()
         .register::<balance::hula_actor::HulaHoopActor>()
         .register::<balance::body_actor::SimBodyActor>()
-        .register::<fuzzy::FuzzyActor>();
+        .register::<fuzzy::FuzzyActor>()
+        .register::<ambit_runtime::replay::ReplayActor>();
     r
 }

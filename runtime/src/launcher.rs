@@ -33,6 +33,9 @@ pub struct RunOptions {
     pub record: Option<PathBuf>,
     /// Record only these topics (`None`: all).
     pub record_topics: Option<Vec<String>>,
+    /// `--replay FILE --replace A,B`: the manifest was rewritten by
+    /// [`crate::replay::replace_with_replay`]; child processes are told to do the same.
+    pub replay: Option<(PathBuf, Vec<String>)>,
 }
 
 /// The hidden sub-command a child process is started with.
@@ -238,6 +241,10 @@ pub fn run(
         }
         if let Some(t) = &opts.record_topics {
             args.extend(["--record-topics".into(), t.join(",")]);
+        }
+        if let Some((file, actors)) = &opts.replay {
+            args.extend(["--replay".into(), file.display().to_string()]);
+            args.extend(["--replace".into(), actors.join(",")]);
         }
         let spec = ChildSpec {
             name: name.clone(),

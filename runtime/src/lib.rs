@@ -12,8 +12,10 @@
 //! - [`launcher`]: process groups as child processes, shared start time, merged report.
 //! - [`children`]: spawning, watching and restarting child processes.
 //! - [`metrics`]: histograms, counters and the JSON run report.
+//! - [`live_metrics`]: the once-a-second `_metrics/<process>` topic `ambit top` reads.
 //! - [`recorder`]: MCAP recording through lock-free per-port queues and a writer thread.
 //! - [`supervisor`]: restart with backoff, give-up and deadline-miss policies.
+//! - [`replay`]: republishing MCAP recordings (`core.replay`, `--replay F --replace A`).
 //! - [`clock`], [`signals`]: CLOCK_MONOTONIC, absolute sleeps, RT knobs, SIGINT/SIGTERM.
 
 pub mod actor;
@@ -22,10 +24,12 @@ pub mod children;
 pub mod clock;
 pub mod error;
 pub mod launcher;
+pub mod live_metrics;
 pub mod manifest;
 pub mod metrics;
 pub mod recorder;
 pub mod registry;
+pub mod replay;
 pub mod scheduler;
 pub mod signals;
 pub mod supervisor;

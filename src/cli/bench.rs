@@ -15,6 +15,8 @@ pub enum BenchCommand {
     Qp(super::bench_qp::BenchQpArgs),
     /// Kinect JSON over WebSocket through the context ingress into the bus.
     Ingress(super::bench_ingress::BenchIngressArgs),
+    /// Recording overhead on the pipeline-demo chain (sim clock) and MCAP throughput.
+    Record(super::bench_record::RecordArgs),
     /// Internal: the peer process of `bench bus`.
     #[command(name = "bus-peer", hide = true)]
     BusPeer(super::bench_bus::PeerArgs),
@@ -26,6 +28,7 @@ pub fn run(b: BenchCommand) -> Result<ExitCode> {
         BenchCommand::Cycle(a) => super::bench_cycle::run(a),
         BenchCommand::Qp(a) => super::bench_qp::run(a).map(|()| ExitCode::SUCCESS),
         BenchCommand::Ingress(a) => super::bench_ingress::run(a).map(|()| ExitCode::SUCCESS),
+        BenchCommand::Record(a) => super::bench_record::run(a),
         BenchCommand::BusPeer(a) => super::bench_bus::peer(a),
     }
 }
