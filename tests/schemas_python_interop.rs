@@ -407,6 +407,37 @@ fn ctypes_layout_equals_rust_layout() {
             "ambit::ContextEvent",
             [header, len, reserved, data]
         ),
+        rust!(
+            ambit_schemas::run_metrics::ActorMetrics,
+            "ambit::ActorMetrics",
+            [
+                name,
+                ticks,
+                deadline_misses,
+                tick_p50_ns,
+                tick_p99_ns,
+                jitter_p50_ns,
+                jitter_p99_ns
+            ]
+        ),
+        rust!(
+            ambit_schemas::run_metrics::TopicMetrics,
+            "ambit::TopicMetrics",
+            [name, published, received, lost]
+        ),
+        rust!(
+            ambit_schemas::RunMetrics,
+            "ambit::RunMetrics",
+            [
+                header,
+                process,
+                actor_count,
+                topic_count,
+                uptime_ns,
+                actors,
+                topics
+            ]
+        ),
     ];
     let py_types = py.as_object().unwrap();
     assert_eq!(

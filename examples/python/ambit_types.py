@@ -208,11 +208,39 @@ class ContextEvent(_Ambit):
         return {"header": self.header.to_json(), "document": self.document()}
 
 
+METRICS_NAME = 48
+METRICS_ACTORS = 32
+METRICS_TOPICS = 32
+
+
+@_ambit("ambit::ActorMetrics")
+class ActorMetrics(_Ambit):
+    """One actor's live metrics (name NUL-padded)."""
+    _fields_ = [("name", c_u8 * METRICS_NAME), ("ticks", c_u64), ("deadline_misses", c_u64),
+                ("tick_p50_ns", c_u64), ("tick_p99_ns", c_u64),
+                ("jitter_p50_ns", c_u64), ("jitter_p99_ns", c_u64)]
+
+
+@_ambit("ambit::TopicMetrics")
+class TopicMetrics(_Ambit):
+    """One topic's live counters (name NUL-padded)."""
+    _fields_ = [("name", c_u8 * METRICS_NAME), ("published", c_u64), ("received", c_u64),
+                ("lost", c_u64)]
+
+
+@_ambit("ambit::RunMetrics")
+class RunMetrics(_Ambit):
+    """A process's live metrics, published once a second on `_metrics/<process>`."""
+    _fields_ = [("header", Header), ("process", c_u8 * METRICS_NAME), ("actor_count", c_u32),
+                ("topic_count", c_u32), ("uptime_ns", c_u64),
+                ("actors", ActorMetrics * METRICS_ACTORS), ("topics", TopicMetrics * METRICS_TOPICS)]
+
+
 # Value types first, then messages (the Rust registry's order).
-ALL_TYPES = [Header, Vec3, Quat, Vec3f, Quatf, Joint, Body, FootState,
+ALL_TYPES = [Header, Vec3, Quat, Vec3f, Quatf, Joint, Body, FootState, ActorMetrics, TopicMetrics,
              Skeleton, Pose, Odometry, HumanState, WalkCommand, JointState, JointTargets,
-             BalanceTarget, FuzzyActivation, LearnerTelemetry, ContextEvent]
-MESSAGES = {t.__name__: t for t in ALL_TYPES[8:]}
+             BalanceTarget, FuzzyActivation, LearnerTelemetry, ContextEvent, RunMetrics]
+MESSAGES = {t.__name__: t for t in ALL_TYPES[10:]}
 
 
 def layout():
