@@ -184,74 +184,64 @@ impl<'a> Ports<'a> {
         }
     }
 
-    fn counters_for<T: Message>(&mut self, topic: &str) -> Rc<TopicCounters> {
+    /// Maps `port` to its topic, records the declaration, and makes its counters.
+    fn declare<T: Message>(
+        &mut self,
+        port: &str,
+        direction: Direction,
+    ) -> (String, Rc<TopicCounters>) {
+        let map = match direction {
+            Direction::Publish => self.publish_map,
+            Direction::Subscribe => self.subscribe_map,
+        };
+        let topic = map.get(port).cloned().unwrap_or_else(|| port.to_string());
+        self.declared.push(PortDecl {
+            port: port.to_string(),
+            topic: topic.clone(),
+            type_name: T::TYPE_NAME,
+            size: core::mem::size_of::<T>(),
+            direction,
+        });
         let c = Rc::new(TopicCounters {
-            topic: topic.to_string(),
+            topic: topic.clone(),
             type_name: T::TYPE_NAME,
             ..Default::default()
         });
         self.counters.push(c.clone());
-        c
+        (topic, c)
     }
 
     /// Declares a publisher port of type `T`.
     pub fn publish<T: Message>(&mut self, port: &str) -> Result<Pub<T>, ActorError> {
-        let topic = self
-            .publish_map
-            .get(port)
-            .cloned()
-            .unwrap_or_else(|| port.to_string());
-        self.declared.push(PortDecl {
-            port: port.to_string(),
-            topic: topic.clone(),
-            type_name: T::TYPE_NAME,
-            size: core::mem::size_of::<T>(),
-            direction: Direction::Publish,
-        });
-        let counters = self.counters_for::<T>(&topic);
-        match self.bus {
-            None => Ok(Pub::dry(counters)),
-            Some(bus) => {
-                let mut p = bus
-                    .publisher::<T>(&topic, &(self.limits)(&topic), self.clock.clone(), counters)
-                    .map_err(|reason| ActorError::Port {
-                        port: port.to_string(),
-                        topic: topic.clone(),
-                        reason,
-                    })?;
-                if let Some(tap) = self.recorder.and_then(|r| r.tap::<T>(&topic)) {
-                    p.set_tap(tap);
-                }
-                Ok(p)
-            }
+        let (topic, counters) = self.declare::<T>(port, Direction::Publish);
+        let Some(bus) = self.bus else {
+            return Ok(Pub::dry(counters));
+        };
+        let mut p = bus
+            .publisher::<T>(&topic, &(self.limits)(&topic), self.clock.clone(), counters)
+            .map_err(|reason| ActorError::Port {
+                port: port.to_string(),
+                topic: topic.clone(),
+                reason,
+            })?;
+        if let Some(tap) = self.recorder.and_then(|r| r.tap::<T>(&topic)) {
+            p.set_tap(tap);
         }
+        Ok(p)
     }
 
     /// Declares a subscriber port of type `T`.
     pub fn subscribe<T: Message>(&mut self, port: &str) -> Result<Sub<T>, ActorError> {
-        let topic = self
-            .subscribe_map
-            .get(port)
-            .cloned()
-            .unwrap_or_else(|| port.to_string());
-        self.declared.push(PortDecl {
-            port: port.to_string(),
-            topic: topic.clone(),
-            type_name: T::TYPE_NAME,
-            size: core::mem::size_of::<T>(),
-            direction: Direction::Subscribe,
-        });
-        let counters = self.counters_for::<T>(&topic);
-        match self.bus {
-            None => Ok(Sub::dry(counters)),
-            Some(bus) => bus
-                .subscriber::<T>(&topic, &(self.limits)(&topic), counters)
-                .map_err(|reason| ActorError::Port {
-                    port: port.to_string(),
-                    topic,
-                    reason,
-                }),
-        }
+        let (topic, counters) = self.declare::<T>(port, Direction::Subscribe);
+        let Some(bus) = self.bus else {
+            return Ok(Sub::dry(counters));
+        };
+        bus.subscriber::<T>(&topic, &(self.limits)(&topic), counters)
+            .map_err(|reason| ActorError::Port {
+                port: port.to_string(),
+                topic,
+                reason,
+            })
     }
 
     /// Records the samples of every publisher declared from now on into `hub`.
