@@ -12,8 +12,11 @@
 //! - [`balance`]: NAO H25 model, kinematics, whole-body QP balancer on clarabel.
 //! - [`walk`]: 3D-LIPM / ZMP preview walk within NAO's gait limits.
 //! - [`lfd`]: learning-from-demonstration metrics.
+//! - `bridge` (feature `zenoh`): `bridge.zenoh`, topics across hosts over Zenoh.
 
 pub mod balance;
+#[cfg(feature = "zenoh")]
+pub mod bridge;
 pub mod core;
 pub mod fusion;
 pub mod fuzzy;
@@ -30,5 +33,7 @@ pub fn registry() -> ambit_runtime::Registry {
         .register::<core::Checker>()
         .register::<walk::actor::WalkActor>()
         .register::<learning::FqlActor>();
+    #[cfg(feature = "zenoh")]
+    r.register::<bridge::ZenohBridge>();
     r
 }

@@ -20,6 +20,7 @@
 //! - [`validate`]: [`Validate`] for messages from outside, [`ValidationError`].
 //! - [`blob`]: opaque fixed-size payloads for counters and benchmarks.
 //! - [`registry`]: type name -> size, for `ambit echo` and recorders.
+//! - [`wire`]: C layout byte views and layout hashes for transports beyond the bus.
 
 pub mod balance_target;
 pub mod blob;
@@ -38,6 +39,7 @@ pub(crate) mod serde_array;
 pub mod skeleton;
 pub mod validate;
 pub mod walk_command;
+pub mod wire;
 
 pub use balance_target::{BalanceTarget, FootState};
 pub use blob::{Blob, Blob1K, Blob4K, Blob64, Blob256};

@@ -10,6 +10,10 @@ use serde::de::DeserializeOwned;
 /// Implementors lead with a [`Header`], derive `ZeroCopySend` with
 /// `#[type_name("ambit::X")]` (the same string as [`Message::TYPE_NAME`]), and have a
 /// JSON form through serde. `Default` is the all-zero message.
+///
+/// Implementors are plain old data: only integers, floats and arrays/structs of them,
+/// every padding byte an explicit field, so any bit pattern is a valid value
+/// ([`crate::wire`] relies on this to send a message's bytes beyond the bus).
 pub trait Message:
     ZeroCopySend + Copy + Default + core::fmt::Debug + Serialize + DeserializeOwned + Send + 'static
 {

@@ -13,6 +13,13 @@ pub enum BenchCommand {
     Cycle(super::bench_cycle::CycleArgs),
     /// The balancer QP over a recorded hula-hoop trajectory (solve time, allocations).
     Qp(super::bench_qp::BenchQpArgs),
+    /// Cross-process latency over the Zenoh bridge vs the local bus, and Zenoh throughput.
+    #[cfg(feature = "zenoh")]
+    Bridge(super::bench_bridge::BridgeArgs),
+    /// Internal: the peer process of `bench bridge`.
+    #[cfg(feature = "zenoh")]
+    #[command(name = "bridge-peer", hide = true)]
+    BridgePeer(super::bench_bridge::BridgePeerArgs),
     /// Internal: the peer process of `bench bus`.
     #[command(name = "bus-peer", hide = true)]
     BusPeer(super::bench_bus::PeerArgs),
@@ -24,5 +31,9 @@ pub fn run(b: BenchCommand) -> Result<ExitCode> {
         BenchCommand::Cycle(a) => super::bench_cycle::run(a),
         BenchCommand::Qp(a) => super::bench_qp::run(a).map(|()| ExitCode::SUCCESS),
         BenchCommand::BusPeer(a) => super::bench_bus::peer(a),
+        #[cfg(feature = "zenoh")]
+        BenchCommand::Bridge(a) => super::bench_bridge::run(a),
+        #[cfg(feature = "zenoh")]
+        BenchCommand::BridgePeer(a) => super::bench_bridge::peer(a),
     }
 }

@@ -1,6 +1,8 @@
 //! Sub-commands of the `ambit` binary, one file each.
 
 pub mod bench;
+#[cfg(feature = "zenoh")]
+pub mod bench_bridge;
 pub mod bench_bus;
 pub mod bench_cycle;
 pub mod bench_qp;
