@@ -109,7 +109,7 @@ mod tests {
         // with size and align both 0 the hash continues over 16 zero bytes.
         let mut h: u64 = 0xaf63_dc4c_8601_ec8c; // FNV-1a("a")
         for _ in 0..16 {
-            h = (h ^ 0).wrapping_mul(0x0000_0100_0000_01b3);
+            h = h.wrapping_mul(0x0000_0100_0000_01b3); // xor with a zero byte is a no-op
         }
         assert_eq!(layout_hash_of("a", 0, 0), h);
     }
