@@ -13,8 +13,11 @@
 //! - [`walk`]: 3D-LIPM / ZMP preview walk within NAO's gait limits.
 //! - [`lfd`]: learning-from-demonstration metrics.
 //! - [`task`]: the come-to-me world and task (simulated NAO, Kinect, criterion).
+//! - `bridge` (feature `zenoh`): `bridge.zenoh`, topics across hosts over Zenoh.
 
 pub mod balance;
+#[cfg(feature = "zenoh")]
+pub mod bridge;
 pub mod core;
 pub mod fusion;
 pub mod fuzzy;
@@ -41,5 +44,7 @@ pub fn registry() -> ambit_runtime::Registry {
         .register::<balance::body_actor::SimBodyActor>()
         .register::<fuzzy::FuzzyActor>()
         .register::<ambit_runtime::replay::ReplayActor>();
+    #[cfg(feature = "zenoh")]
+    r.register::<bridge::ZenohBridge>();
     r
 }

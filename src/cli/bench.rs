@@ -17,6 +17,13 @@ pub enum BenchCommand {
     Ingress(super::bench_ingress::BenchIngressArgs),
     /// Recording overhead on the pipeline-demo chain (sim clock) and MCAP throughput.
     Record(super::bench_record::RecordArgs),
+    /// Cross-process latency over the Zenoh bridge vs the local bus, and Zenoh throughput.
+    #[cfg(feature = "zenoh")]
+    Bridge(super::bench_bridge::BridgeArgs),
+    /// Internal: the peer process of `bench bridge`.
+    #[cfg(feature = "zenoh")]
+    #[command(name = "bridge-peer", hide = true)]
+    BridgePeer(super::bench_bridge::BridgePeerArgs),
     /// Internal: the peer process of `bench bus`.
     #[command(name = "bus-peer", hide = true)]
     BusPeer(super::bench_bus::PeerArgs),
@@ -30,5 +37,9 @@ pub fn run(b: BenchCommand) -> Result<ExitCode> {
         BenchCommand::Ingress(a) => super::bench_ingress::run(a).map(|()| ExitCode::SUCCESS),
         BenchCommand::Record(a) => super::bench_record::run(a),
         BenchCommand::BusPeer(a) => super::bench_bus::peer(a),
+        #[cfg(feature = "zenoh")]
+        BenchCommand::Bridge(a) => super::bench_bridge::run(a),
+        #[cfg(feature = "zenoh")]
+        BenchCommand::BridgePeer(a) => super::bench_bridge::peer(a),
     }
 }
