@@ -22,6 +22,28 @@ fn manifest(dir: &Path, duration: &str) -> PathBuf {
     p
 }
 
+/// Runs a manifest to its end in `domain`; returns the parsed report (asserts success).
+fn run_to_report(m: &Path, domain: &str) -> serde_json::Value {
+    let report = m.with_extension("report.json");
+    let out = Command::new(AMBIT)
+        .args([
+            "run",
+            m.to_str().unwrap(),
+            "--domain",
+            domain,
+            "--report",
+            report.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap()
+}
+
 /// Sends a signal with kill(1) (no `unsafe` in tests).
 fn signal(sig: &str, target: &str) {
     let ok = Command::new("kill")
@@ -51,26 +73,8 @@ fn wait_for_topics(domain: &str, n: usize) {
 fn chain_across_two_processes_delivers_everything() {
     let dir = tempfile::tempdir().unwrap();
     let m = manifest(dir.path(), "1s");
-    let report = dir.path().join("r.json");
     let d = domain("x");
-    let out = Command::new(AMBIT)
-        .args([
-            "run",
-            m.to_str().unwrap(),
-            "--domain",
-            &d,
-            "--report",
-            report.to_str().unwrap(),
-        ])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let r: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    let r = run_to_report(&m, &d);
     assert_eq!(r["processes"].as_array().unwrap().len(), 2);
     let sink = &r["results"]["sink"];
     // The relay in the other process reads demo/a one cycle after it joins: allow a few.
@@ -204,26 +208,7 @@ fn a_run_after_kill_9_starts_cleanly() {
     std::thread::sleep(Duration::from_millis(200));
     // kill -9 leaves the dead nodes' services behind (another test's run may already have
     // cleaned them: every node creation removes dead nodes machine-wide).
-    let m2 = manifest(dir.path(), "1s");
-    let report = dir.path().join("r.json");
-    let out = Command::new(AMBIT)
-        .args([
-            "run",
-            m2.to_str().unwrap(),
-            "--domain",
-            &d,
-            "--report",
-            report.to_str().unwrap(),
-        ])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let r: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    let r = run_to_report(&manifest(dir.path(), "1s"), &d);
     assert!(
         r["results"]["sink"]["received"].as_u64().unwrap() >= 40,
         "{}",
