@@ -175,3 +175,18 @@ fn a_recording_cut_by_kill_9_is_readable_up_to_its_last_chunk() {
     assert!(info.messages > 50, "{info:?}");
     assert_eq!(info.channels[0].topic, "big");
 }
+
+#[test]
+fn a_sim_run_records_everything_even_when_it_outruns_the_writer() {
+    // 20,000 samples in one burst-heavy second: far more than a port's queue holds, and the
+    // sim clock runs as fast as the CPU: the taps wait for the writer instead of dropping.
+    let text = "[runtime]\ncycle = \"20ms\"\nclock = \"sim\"\nduration = \"1s\"\n\
+        [[actor]]\nname = \"src\"\nkind = \"core.counter\"\nrate_hz = 1000\npublish = { out = \"burst\" }\nconfig = { payload_bytes = 64, burst = 20 }\n";
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("burst.mcap");
+    let report = record(text, ClockKind::Sim, None, &file);
+    let rec = report.recording.unwrap();
+    assert_eq!((rec.messages, rec.dropped), (20_000, 0));
+    let info = read_recording(&file, |_, _, _| {}).unwrap();
+    assert_eq!(info.messages, 20_000);
+}

@@ -274,6 +274,7 @@ pub fn run(
     let recording = match &opts.record {
         Some(path) => {
             let hub = crate::recorder::RecordingHub::new(opts.record_topics.clone());
+            hub.set_lossless(clock == ClockKind::Sim);
             let writer = crate::recorder::RecordingWriter::start(hub.clone(), path)
                 .map_err(RunError::Bus)?;
             Some((writer, path.clone(), hub))

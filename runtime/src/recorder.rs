@@ -26,13 +26,28 @@ pub const QUEUE_CAPACITY: usize = 4096;
 pub struct Tap<T: Message> {
     queue: Arc<ArrayQueue<T>>,
     dropped: Arc<AtomicU64>,
+    lossless: bool,
 }
 
 impl<T: Message> Tap<T> {
-    /// Copies `msg` into the queue; counts it as dropped when the queue is full.
+    /// Copies `msg` into the queue. When the queue is full: on the real clock the sample
+    /// is dropped from the recording (counted) so the actor never waits; on the sim clock
+    /// (`lossless`) the tick waits for the writer, since simulated time does not pass
+    /// meanwhile and a complete recording is what re-simulation needs.
     pub fn push(&self, msg: &T) {
-        if self.queue.push(*msg).is_err() {
-            self.dropped.fetch_add(1, Ordering::Relaxed);
+        let mut item = *msg;
+        loop {
+            match self.queue.push(item) {
+                Ok(()) => return,
+                Err(back) if self.lossless => {
+                    item = back;
+                    std::thread::yield_now();
+                }
+                Err(_) => {
+                    self.dropped.fetch_add(1, Ordering::Relaxed);
+                    return;
+                }
+            }
         }
     }
 }
@@ -77,6 +92,7 @@ pub struct RecordingHub {
     topics: Option<Vec<String>>,
     drains: Mutex<Vec<Box<dyn Drain>>>,
     dropped: Arc<AtomicU64>,
+    lossless: std::sync::atomic::AtomicBool,
 }
 
 impl std::fmt::Debug for RecordingHub {
@@ -95,6 +111,7 @@ impl RecordingHub {
             topics,
             drains: Mutex::new(Vec::new()),
             dropped: Arc::new(AtomicU64::new(0)),
+            lossless: std::sync::atomic::AtomicBool::new(false),
         })
     }
 
@@ -117,7 +134,13 @@ impl RecordingHub {
         Some(Tap {
             queue,
             dropped: self.dropped.clone(),
+            lossless: self.lossless.load(Ordering::Relaxed),
         })
+    }
+
+    /// Makes taps created from now on wait for the writer instead of dropping (sim clock).
+    pub fn set_lossless(&self, lossless: bool) {
+        self.lossless.store(lossless, Ordering::Relaxed);
     }
 
     /// Samples dropped from the recording so far.
