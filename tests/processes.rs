@@ -44,6 +44,22 @@ fn run_to_report(m: &Path, domain: &str) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap()
 }
 
+/// Starts `ambit run` in the background with a report file (stderr silenced).
+fn spawn_run(m: &Path, domain: &str, report: &Path) -> std::process::Child {
+    Command::new(AMBIT)
+        .args([
+            "run",
+            m.to_str().unwrap(),
+            "--domain",
+            domain,
+            "--report",
+            report.to_str().unwrap(),
+        ])
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap()
+}
+
 /// Sends a signal with kill(1) (no `unsafe` in tests).
 fn signal(sig: &str, target: &str) {
     let ok = Command::new("kill")
@@ -153,18 +169,7 @@ fn sigterm_stops_every_process_and_leaves_nothing() {
     let m = manifest(dir.path(), "60s");
     let d = domain("t");
     let report = dir.path().join("r.json");
-    let mut child = Command::new(AMBIT)
-        .args([
-            "run",
-            m.to_str().unwrap(),
-            "--domain",
-            &d,
-            "--report",
-            report.to_str().unwrap(),
-        ])
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
+    let mut child = spawn_run(&m, &d, &report);
     wait_for_topics(&d, 2);
     std::thread::sleep(Duration::from_millis(500));
     signal("-TERM", &child.id().to_string());
@@ -292,18 +297,7 @@ fn a_child_killed_with_sigkill_is_restarted_and_its_topics_reconnect() {
     std::fs::write(&m, text).unwrap();
     let d = domain("r");
     let report = dir.path().join("r.json");
-    let mut run = Command::new(AMBIT)
-        .args([
-            "run",
-            m.to_str().unwrap(),
-            "--domain",
-            &d,
-            "--report",
-            report.to_str().unwrap(),
-        ])
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
+    let mut run = spawn_run(&m, &d, &report);
     wait_for_topics(&d, 2);
     std::thread::sleep(Duration::from_millis(1200));
     let pgrep = Command::new("pgrep")
