@@ -2,9 +2,11 @@
 //! in front of the simulated Kinect with drifting odometry; the fused `map/robot` must
 //! track the truth within centimetres and `map/human` must locate the demonstrator.
 
+mod common;
+
 use ambit_actors::perception::human_motion::wrap;
-use ambit_runtime::launcher::{self, RunOptions};
-use ambit_runtime::{Actor, ActorError, Context, Manifest, Ports, Pub, Registry, RunReport, Sub};
+use ambit_runtime::launcher::RunOptions;
+use ambit_runtime::{Actor, ActorError, Context, Ports, Pub, Registry, RunReport, Sub};
 use ambit_schemas::{HumanState, Odometry, Pose, Quat, Vec3};
 use serde::Deserialize;
 
@@ -147,14 +149,11 @@ config = { filter = { initial = [2.9, -0.9, 0.05], camera = { position = [0.0, 0
 fn run(seed: u64) -> RunReport {
     let mut reg: Registry = ambit_actors::registry();
     reg.register::<RobotCircle>();
-    let checked = Manifest::parse("fusion_actor.toml", MANIFEST)
-        .and_then(|m| m.check(&reg))
-        .unwrap_or_else(|d| panic!("{d}"));
     let opts = RunOptions {
         seed: Some(seed),
         ..Default::default()
     };
-    launcher::run(&checked, &reg, &opts, std::path::Path::new("/nonexistent")).unwrap()
+    common::run_manifest("fusion_actor.toml", MANIFEST, &reg, &opts).unwrap()
 }
 
 #[test]

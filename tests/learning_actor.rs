@@ -2,9 +2,11 @@
 //! activation of the distance to a goal and the reward; the learner drives `vx`. The
 //! episodes must get much shorter as it learns, and the run is bit-reproducible.
 
+mod common;
+
 use ambit_actors::learning::{FuzzyPartition, InputTerms};
-use ambit_runtime::launcher::{self, RunOptions};
-use ambit_runtime::{Actor, ActorError, Context, Manifest, Ports, Pub, Registry, RunReport, Sub};
+use ambit_runtime::launcher::RunOptions;
+use ambit_runtime::{Actor, ActorError, Context, Ports, Pub, Registry, RunReport, Sub};
 use ambit_schemas::{FuzzyActivation, LearnerTelemetry, WalkCommand};
 use serde::Deserialize;
 
@@ -121,14 +123,11 @@ config = { inputs = [{ name = "distance", peaks = [0.0, 0.5, 1.0, 1.5, 2.0, 2.5]
 fn run(seed: u64) -> RunReport {
     let mut reg: Registry = ambit_actors::registry();
     reg.register::<LineTask>();
-    let checked = Manifest::parse("learning_actor.toml", MANIFEST)
-        .and_then(|m| m.check(&reg))
-        .unwrap_or_else(|d| panic!("{d}"));
     let opts = RunOptions {
         seed: Some(seed),
         ..Default::default()
     };
-    launcher::run(&checked, &reg, &opts, std::path::Path::new("/nonexistent")).unwrap()
+    common::run_manifest("learning_actor.toml", MANIFEST, &reg, &opts).unwrap()
 }
 
 #[test]

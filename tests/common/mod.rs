@@ -58,3 +58,22 @@ pub fn python_with(packages: &[&str]) -> PathBuf {
     );
     py
 }
+
+/// Parses and checks manifest `text` against `registry` (panicking with the diagnostics)
+/// and runs it in this process with `opts`: the shared body of the in-process run tests.
+pub fn run_manifest(
+    name: &str,
+    text: &str,
+    registry: &ambit_runtime::Registry,
+    opts: &ambit_runtime::launcher::RunOptions,
+) -> Result<ambit_runtime::RunReport, ambit_runtime::RunError> {
+    let checked = ambit_runtime::Manifest::parse(name, text)
+        .and_then(|m| m.check(registry))
+        .unwrap_or_else(|d| panic!("{d}"));
+    ambit_runtime::launcher::run(
+        &checked,
+        registry,
+        opts,
+        std::path::Path::new(env!("CARGO_BIN_EXE_ambit")),
+    )
+}
