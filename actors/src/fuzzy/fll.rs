@@ -61,45 +61,11 @@ fn parse_bool(v: &str, line: usize, col: usize) -> Result<bool, FuzzyError> {
 }
 
 fn parse_tnorm(v: &str, line: usize, col: usize) -> Result<Option<TNorm>, FuzzyError> {
-    if v.is_empty() || v == "none" {
-        return Ok(None);
-    }
-    if let Some(f) = v.strip_prefix("Function ") {
-        return Expr::parse_norm(f)
-            .map(|e| Some(TNorm::Function(e)))
-            .map_err(|e| FuzzyError::at(line, col, e.message));
-    }
-    TNorm::from_name(v).map(Some).ok_or_else(|| {
-        FuzzyError::at(
-            line,
-            col,
-            format!(
-                "unknown t-norm '{v}'; expected one of: {}, Function <formula>, none",
-                TNorm::NAMES.join(", ")
-            ),
-        )
-    })
+    TNorm::parse_spec(v).map_err(|m| FuzzyError::at(line, col, m))
 }
 
 fn parse_snorm(v: &str, line: usize, col: usize) -> Result<Option<SNorm>, FuzzyError> {
-    if v.is_empty() || v == "none" {
-        return Ok(None);
-    }
-    if let Some(f) = v.strip_prefix("Function ") {
-        return Expr::parse_norm(f)
-            .map(|e| Some(SNorm::Function(e)))
-            .map_err(|e| FuzzyError::at(line, col, e.message));
-    }
-    SNorm::from_name(v).map(Some).ok_or_else(|| {
-        FuzzyError::at(
-            line,
-            col,
-            format!(
-                "unknown s-norm '{v}'; expected one of: {}, Function <formula>, none",
-                SNorm::NAMES.join(", ")
-            ),
-        )
-    })
+    SNorm::parse_spec(v).map_err(|m| FuzzyError::at(line, col, m))
 }
 
 fn parse_range(v: &str, line: usize, col: usize) -> Result<(f64, f64), FuzzyError> {

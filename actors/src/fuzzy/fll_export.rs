@@ -32,29 +32,11 @@ pub fn fmt_number(v: f64) -> String {
 }
 
 fn tnorm(t: &Option<TNorm>) -> Result<String, FuzzyError> {
-    Ok(match t {
-        None => "none".into(),
-        Some(TNorm::Function(e)) => format!("Function {}", e.formula()),
-        Some(TNorm::Lambda(_)) => {
-            return Err(FuzzyError::new(
-                "a Lambda t-norm cannot be written as FLL; use a Function norm",
-            ));
-        }
-        Some(n) => n.name().into(),
-    })
+    TNorm::spec(t).map_err(|m| FuzzyError::new(format!("{m} (FLL)")))
 }
 
 fn snorm(s: &Option<SNorm>) -> Result<String, FuzzyError> {
-    Ok(match s {
-        None => "none".into(),
-        Some(SNorm::Function(e)) => format!("Function {}", e.formula()),
-        Some(SNorm::Lambda(_)) => {
-            return Err(FuzzyError::new(
-                "a Lambda s-norm cannot be written as FLL; use a Function norm",
-            ));
-        }
-        Some(n) => n.name().into(),
-    })
+    SNorm::spec(s).map_err(|m| FuzzyError::new(format!("{m} (FLL)")))
 }
 
 /// The parameter text of a term (after its kind) in FLL.

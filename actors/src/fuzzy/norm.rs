@@ -234,6 +234,69 @@ impl SNorm {
     }
 }
 
+/// How FLL and the TOML form spell an optional norm: a name, `Function <formula>`, or
+/// `none` (also empty). One parser for both formats so they accept the same texts.
+fn parse_spec<N>(
+    s: &str,
+    kind: &str,
+    names: &[&str],
+    from_name: fn(&str) -> Option<N>,
+    function: fn(Expr) -> N,
+) -> Result<Option<N>, String> {
+    if s.is_empty() || s == "none" {
+        return Ok(None);
+    }
+    if let Some(f) = s.strip_prefix("Function ") {
+        return Expr::parse_norm(f)
+            .map(|e| Some(function(e)))
+            .map_err(|e| e.message);
+    }
+    from_name(s).map(Some).ok_or_else(|| {
+        format!(
+            "unknown {kind} '{s}'; expected one of: {}, Function <formula>, none",
+            names.join(", ")
+        )
+    })
+}
+
+impl TNorm {
+    /// Parses `none`, a name of [`TNorm::NAMES`] or `Function <formula>`.
+    pub fn parse_spec(s: &str) -> Result<Option<Self>, String> {
+        parse_spec(s, "t-norm", &Self::NAMES, Self::from_name, Self::Function)
+    }
+
+    /// The text [`TNorm::parse_spec`] reads back; a Lambda (code, not text) has none.
+    pub fn spec(t: &Option<Self>) -> Result<String, &'static str> {
+        Ok(match t {
+            None => "none".into(),
+            Some(Self::Function(e)) => format!("Function {}", e.formula()),
+            Some(Self::Lambda(_)) => {
+                return Err("a Lambda t-norm has no text form; use a Function norm");
+            }
+            Some(n) => n.name().into(),
+        })
+    }
+}
+
+impl SNorm {
+    /// Parses `none`, a name of [`SNorm::NAMES`] or `Function <formula>`.
+    pub fn parse_spec(s: &str) -> Result<Option<Self>, String> {
+        parse_spec(s, "s-norm", &Self::NAMES, Self::from_name, Self::Function)
+    }
+
+    /// The text [`SNorm::parse_spec`] reads back; a Lambda (code, not text) has none.
+    pub fn spec(t: &Option<Self>) -> Result<String, &'static str> {
+        Ok(match t {
+            None => "none".into(),
+            Some(Self::Function(e)) => format!("Function {}", e.formula()),
+            Some(Self::Lambda(_)) => {
+                return Err("a Lambda s-norm has no text form; use a Function norm");
+            }
+            Some(n) => n.name().into(),
+        })
+    }
+}
+
 impl PartialEq for TNorm {
     fn eq(&self, other: &Self) -> bool {
         match (self, other) {

@@ -234,59 +234,19 @@ fn term_to(t: &Term) -> TermToml {
 }
 
 fn tnorm(s: &str, what: &str) -> Result<Option<TNorm>, FuzzyError> {
-    if s == "none" || s.is_empty() {
-        return Ok(None);
-    }
-    if let Some(f) = s.strip_prefix("Function ") {
-        return Expr::parse_norm(f)
-            .map(|e| Some(TNorm::Function(e)))
-            .map_err(|e| FuzzyError::new(format!("{what}: {}", e.message)));
-    }
-    TNorm::from_name(s).map(Some).ok_or_else(|| {
-        FuzzyError::new(format!(
-            "{what}: unknown t-norm '{s}'; expected one of: {}, none",
-            TNorm::NAMES.join(", ")
-        ))
-    })
+    TNorm::parse_spec(s).map_err(|m| FuzzyError::new(format!("{what}: {m}")))
 }
 
 fn snorm(s: &str, what: &str) -> Result<Option<SNorm>, FuzzyError> {
-    if s == "none" || s.is_empty() {
-        return Ok(None);
-    }
-    if let Some(f) = s.strip_prefix("Function ") {
-        return Expr::parse_norm(f)
-            .map(|e| Some(SNorm::Function(e)))
-            .map_err(|e| FuzzyError::new(format!("{what}: {}", e.message)));
-    }
-    SNorm::from_name(s).map(Some).ok_or_else(|| {
-        FuzzyError::new(format!(
-            "{what}: unknown s-norm '{s}'; expected one of: {}, none",
-            SNorm::NAMES.join(", ")
-        ))
-    })
+    SNorm::parse_spec(s).map_err(|m| FuzzyError::new(format!("{what}: {m}")))
 }
 
 fn tn_text(t: &Option<TNorm>) -> Result<String, FuzzyError> {
-    Ok(match t {
-        None => "none".into(),
-        Some(TNorm::Function(e)) => format!("Function {}", e.formula()),
-        Some(TNorm::Lambda(_)) => {
-            return Err(FuzzyError::new("a Lambda t-norm cannot be written as TOML"));
-        }
-        Some(n) => n.name().into(),
-    })
+    TNorm::spec(t).map_err(|m| FuzzyError::new(format!("{m} (TOML form)")))
 }
 
 fn sn_text(t: &Option<SNorm>) -> Result<String, FuzzyError> {
-    Ok(match t {
-        None => "none".into(),
-        Some(SNorm::Function(e)) => format!("Function {}", e.formula()),
-        Some(SNorm::Lambda(_)) => {
-            return Err(FuzzyError::new("a Lambda s-norm cannot be written as TOML"));
-        }
-        Some(n) => n.name().into(),
-    })
+    SNorm::spec(t).map_err(|m| FuzzyError::new(format!("{m} (TOML form)")))
 }
 
 impl EngineToml {
