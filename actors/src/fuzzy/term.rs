@@ -121,6 +121,24 @@ pub const TERM_KINDS: [&str; 23] = [
     "ZShape",
 ];
 
+/// fuzzylite's Trapezoid membership (infinite feet are shoulders; NaN in, NaN out).
+fn trapezoid(x: f64, a: f64, b: f64, c: f64, d: f64) -> f64 {
+    if x < a || x > d {
+        0.0
+    } else if (b <= x && x <= c)
+        || (a == f64::NEG_INFINITY && x < b)
+        || (d == f64::INFINITY && x > c)
+    {
+        1.0
+    } else if x < b {
+        (x - a) / (b - a)
+    } else if x > c {
+        (d - x) / (d - c)
+    } else {
+        f64::NAN
+    }
+}
+
 #[inline(always)]
 fn nan_guard(x: f64) -> f64 {
     // numpy's `where(isnan(x), nan, 1.0)` factor
@@ -254,46 +272,15 @@ impl Term {
                 top: b,
                 right: c,
             } => {
-                let (a, b, c) = (*a, *b, *c);
-                let y = if x < a || x > c {
-                    0.0
-                } else if x == b
-                    || (a == f64::NEG_INFINITY && x < b)
-                    || (c == f64::INFINITY && x > b)
-                {
-                    1.0
-                } else if x < b {
-                    (x - a) / (b - a)
-                } else if x > b {
-                    (c - x) / (c - b)
-                } else {
-                    f64::NAN
-                };
-                h * nan_guard(x) * y
+                // fuzzylite's Triangle is its Trapezoid with one top point.
+                h * nan_guard(x) * trapezoid(x, *a, *b, *b, *c)
             }
             TermKind::Trapezoid {
                 bottom_left: a,
                 top_left: b,
                 top_right: c,
                 bottom_right: d,
-            } => {
-                let (a, b, c, d) = (*a, *b, *c, *d);
-                let y = if x < a || x > d {
-                    0.0
-                } else if (b <= x && x <= c)
-                    || (a == f64::NEG_INFINITY && x < b)
-                    || (d == f64::INFINITY && x > c)
-                {
-                    1.0
-                } else if x < b {
-                    (x - a) / (b - a)
-                } else if x > c {
-                    (d - x) / (d - c)
-                } else {
-                    f64::NAN
-                };
-                h * nan_guard(x) * y
-            }
+            } => h * nan_guard(x) * trapezoid(x, *a, *b, *c, *d),
             TermKind::Arc { start: s, end: e } => {
                 let (s, e) = (*s, *e);
                 let r = e - s;
