@@ -64,6 +64,13 @@ impl Actor for PoisonTargets {
             m.torso_position.x = if poison { f64::NAN } else { 0.0 };
             m.torso_position.z = 0.31;
             m.torso_orientation.w = 1.0;
+            // Both feet down where NAO's stance has them (sole-box centres).
+            for (f, y) in [(&mut m.left_foot, 0.056), (&mut m.right_foot, -0.056)] {
+                f.position.x = 0.0315;
+                f.position.y = y;
+                f.orientation.w = 1.0;
+                f.contact = 1;
+            }
         })
     }
 }

@@ -116,6 +116,8 @@ fn unreachable_torso_target_gives_the_closest_balanced_motion() {
             Vector3::new(0.3, 0.0, -0.04),
             Vector3::zeros(),
         )),
+        com: None,
+        feet: Vec::new(),
         frames: vec![],
     };
     let mut limited = 0;
@@ -166,6 +168,8 @@ fn reaching_rig(q0: Vec<f64>) -> (Rig, BalanceTarget) {
     let goal = shifted(kin.pose(l), Vector3::new(0.0, 1.0, 0.0), Vector3::zeros());
     let target = BalanceTarget {
         torso: FrameTarget::hold(start),
+        com: None,
+        feet: Vec::new(),
         frames: vec![FrameTarget::hold(goal)],
     };
     (rig, target)
@@ -230,6 +234,8 @@ fn near_straight_knees_stay_bounded() {
             Vector3::new(0.01, 0.01, 0.02),
             Vector3::new(0.05, 0.0, 0.0),
         )),
+        com: None,
+        feet: Vec::new(),
         frames: vec![],
     };
     let dofs = rig.model.dofs().to_vec();
@@ -255,6 +261,8 @@ fn hold_target_keeps_still_and_bad_targets_are_errors() {
     let start = rig.base();
     let hold = BalanceTarget {
         torso: FrameTarget::hold(start),
+        com: None,
+        feet: Vec::new(),
         frames: vec![],
     };
     for _ in 0..5 {
@@ -278,6 +286,8 @@ fn hold_target_keeps_still_and_bad_targets_are_errors() {
     ));
     let extra = BalanceTarget {
         torso: hold.torso,
+        com: None,
+        feet: Vec::new(),
         frames: vec![hold.torso],
     };
     assert!(matches!(
@@ -341,6 +351,8 @@ fn single_support_pulls_the_com_over_the_stance_sole() {
     let start = rig.base();
     let hold = BalanceTarget {
         torso: FrameTarget::hold(start),
+        com: None,
+        feet: Vec::new(),
         frames: vec![],
     };
     // The CoM starts between the feet, 0.012 m outside the left sole (+0.01 margin).

@@ -1,20 +1,23 @@
-//! `balance.qp`: binds [`BalanceQp`] to the bus. `BalanceTarget` (torso pose to reach by
-//! the end of this period) and `JointState` in, `JointTargets` out; solve telemetry in
-//! the run report's `results.balance`.
+//! `balance.qp`: binds [`BalanceQp`] to the bus. `BalanceTarget` (odom frame: torso, CoM,
+//! feet with contact flags, each to reach by the end of this period) and `JointState` in,
+//! `JointTargets` out; solve and tracking telemetry in the run report's `results.balance`.
+//! In safe mode the balancer holds a double-support stance and ignores new targets.
 
 use std::time::Instant;
 
 use ambit_runtime::{Actor, ActorError, Context, Ports, Pub, Sub};
 use ambit_schemas::{BalanceTarget as TargetMsg, JointState, JointTargets, NAO_JOINT_COUNT};
-use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion, Vector2};
+use nalgebra::{Isometry3, Vector2};
 use serde::Deserialize;
 
+use super::goal::{Goal, MsgFoot};
 use super::hula_run::SolveNs;
 use super::joint_map::JointMap;
 use super::kinematics::{BASE_DOF, Kinematics};
 use super::qp::pose_error;
 use super::stance::{base_from_sole, sole_in_robot_frame};
-use super::{BalanceConfig, BalanceQp, BalanceStatus, BalanceTarget, FrameTarget, RobotModel};
+use super::target::{FootTarget, FrameTarget};
+use super::{BalanceConfig, BalanceQp, BalanceStatus, BalanceTarget, RobotModel};
 
 /// Most solve times kept for the percentiles (preallocated; later solves are counted
 /// but not timed into the report).
@@ -49,9 +52,13 @@ pub struct BalanceActor {
     qp: Option<BalanceQp>,
     q: Vec<f64>,
     q_next: Vec<f64>,
+    /// Message foot read by each configured contact.
+    feet: Vec<MsgFoot>,
     target: BalanceTarget,
-    /// The pose the previous target asked for by now (tracking error reference).
-    due: Option<Isometry3<f64>>,
+    /// The goal the previous target asked for by now (planner frame).
+    due: Option<Goal>,
+    /// The stance held in safe mode (balancer world), built on entry.
+    safe: Option<Goal>,
     stats: Stats,
 }
 
@@ -68,20 +75,21 @@ struct Stats {
     error_samples: u64,
     errors: u64,
     rejected: u64,
-}
-
-fn iso(p: &ambit_schemas::Vec3, q: &ambit_schemas::Quat) -> Option<Isometry3<f64>> {
-    let quat = Quaternion::new(q.w, q.x, q.y, q.z);
-    let ok = [p.x, p.y, p.z, q.w, q.x, q.y, q.z]
-        .iter()
-        .all(|v| v.is_finite())
-        && (quat.norm() - 1.0).abs() < 1e-3;
-    ok.then(|| {
-        Isometry3::from_parts(
-            Translation3::new(p.x, p.y, p.z),
-            UnitQuaternion::from_quaternion(quat),
-        )
-    })
+    swing_se: f64,
+    swing_samples: u64,
+    swing_max: f64,
+    stance_max: f64,
+    com_se: f64,
+    com_samples: u64,
+    liftoff_held: u64,
+    touchdowns: u64,
+    single_support: u64,
+    safe_ticks: u64,
+    stance: [bool; super::support::MAX_CONTACTS],
+    walked: [f64; 3],
+    centre_distance: f64,
+    safe_entry_swinging: bool,
+    safe_stance_error: f64,
 }
 
 impl Actor for BalanceActor {
@@ -106,7 +114,29 @@ impl Actor for BalanceActor {
         let map = JointMap::new(&model).map_err(cfg)?;
         let lsole = model.link_index("l_sole").map_err(cfg)?;
         let rsole = model.link_index("r_sole").map_err(cfg)?;
+        let feet = c
+            .qp
+            .contacts
+            .iter()
+            .map(|k| {
+                MsgFoot::for_frame(&k.frame).ok_or_else(|| {
+                    ActorError::Config(format!(
+                        "qp.contacts: frame `{}` has no foot in BalanceTarget; balance.qp reads \
+                         left_foot for `l_sole` and right_foot for `r_sole`",
+                        k.frame
+                    ))
+                })
+            })
+            .collect::<Result<Vec<_>, _>>()?;
         let n = model.dof_count();
+        let mut target = BalanceTarget::torso_only(FrameTarget::hold(Isometry3::identity()));
+        target.feet = vec![
+            FootTarget {
+                contact: true,
+                sole: FrameTarget::hold(Isometry3::identity()),
+            };
+            feet.len()
+        ];
         Ok(Self {
             target_in: ports.subscribe("target")?,
             state_in: ports.subscribe("state")?,
@@ -121,11 +151,10 @@ impl Actor for BalanceActor {
             qp: None,
             q: vec![0.0; n],
             q_next: vec![0.0; n],
-            target: BalanceTarget {
-                torso: FrameTarget::hold(Isometry3::identity()),
-                frames: Vec::new(),
-            },
+            feet,
+            target,
             due: None,
+            safe: None,
             stats: Stats {
                 times: Vec::with_capacity(MAX_TIMED),
                 min_margin: f64::INFINITY,
@@ -165,46 +194,74 @@ impl Actor for BalanceActor {
                     .map_err(|e| ActorError::Config(e.to_string()))?,
             );
         }
-        let base = base_from_sole(
-            &self.model,
-            &mut self.kin,
-            &self.q,
-            self.lsole,
-            &self.sole_world,
-        )
-        .map_err(|e| ActorError::other(e.to_string()))?;
-
-        // Outcome of the previous command: CoM margin and torso error against the pose
-        // the previous target asked for by now.
         let qp = self.qp.as_mut().expect("built above");
-        let c = self.kin.com();
-        let margin = qp.support_polygon().margin(Vector2::new(c.x, c.y));
-        self.stats.min_margin = self.stats.min_margin.min(margin);
-        if let Some(due) = self.due {
-            let e = pose_error(&base, &due);
+        let base = qp
+            .base_from_stance(&mut self.kin, &self.q)
+            .map_err(|e| ActorError::other(e.to_string()))?;
+
+        // Outcome of the previous command: CoM margin (against the soles the QP held) and
+        // torso error against the pose the previous target asked for by now.
+        let c = Vector2::new(self.kin.com().x, self.kin.com().y);
+        let polygon = qp.support_polygon();
+        self.stats.min_margin = self.stats.min_margin.min(polygon.margin(c));
+        let v = polygon.vertices();
+        let centre = v.iter().fold(Vector2::zeros(), |a, p| a + p) / v.len().max(1) as f64;
+        self.stats.centre_distance = (c - centre).norm();
+        if let Some(due) = &self.due
+            && self.safe.is_none()
+        {
+            let e = pose_error(&base, &(qp.frame_map() * due.torso));
             self.stats.se_m += e.fixed_rows::<3>(0).norm_squared();
             self.stats.se_rad += e.fixed_rows::<3>(3).norm_squared();
             self.stats.error_samples += 1;
         }
 
-        // Target: reach `goal` by the end of this period. Feed-forward is the secant from
-        // the pose due now; with no previous target, from where the torso is.
-        let goal = match self.target_in.latest()? {
-            Some(t) => match iso(&t.torso_position, &t.torso_orientation) {
-                Some(g) => Some(g),
-                None => {
-                    self.stats.rejected += 1;
-                    None
+        // Target: reach the goal by the end of this period, feed-forward the secant from
+        // the goal due now. Safe mode: the stance built on entry, new targets ignored.
+        let with_com = self.config.com_weight > 0.0;
+        if ctx.safe_mode() {
+            self.stats.safe_ticks += 1;
+            if self.safe.is_none() {
+                self.stats.safe_entry_swinging = qp.stance().iter().any(|d| !d);
+            }
+            let safe = *self.safe.get_or_insert_with(|| {
+                let ground = qp.foot_references()[qp.reference_foot()].translation.z;
+                let links = &qp.layout().contact_links;
+                Goal::safe_stance(&self.kin, links, &self.config.contacts, ground)
+            });
+            self.due = None;
+            Goal::secant(&safe, &safe, dt, with_com, &mut self.target);
+        } else {
+            self.safe = None;
+            let fresh = match self.target_in.latest()? {
+                Some(m) => {
+                    let g = Goal::from_msg(m, &self.config.contacts, &self.feet);
+                    if g.is_none() {
+                        self.stats.rejected += 1;
+                    }
+                    g
                 }
-            },
-            None => None,
-        };
-        let from = self.due.unwrap_or(base);
-        let goal = goal.or(self.due).unwrap_or(base);
-        self.target.torso = FrameTarget {
-            pose: from,
-            twist: pose_error(&from, &goal) / dt,
-        };
+                None => None,
+            };
+            match fresh.or(self.due) {
+                Some(goal) => {
+                    let from = self.due.unwrap_or(goal);
+                    Goal::secant(&from, &goal, dt, with_com, &mut self.target);
+                    self.due = Some(goal);
+                }
+                None => {
+                    // No target yet: hold where we stand (balancer world).
+                    self.target.torso = FrameTarget::hold(base);
+                    self.target.com = None;
+                    for (f, p) in self.target.feet.iter_mut().zip(qp.foot_references()) {
+                        *f = FootTarget {
+                            contact: true,
+                            sole: FrameTarget::hold(*p),
+                        };
+                    }
+                }
+            }
+        }
 
         let start = Instant::now();
         let step = match qp.solve(&base, &self.q, &self.target) {
@@ -225,7 +282,25 @@ impl Actor for BalanceActor {
             .position(|s| *s == step.status)
             .unwrap_or(3);
         self.stats.counts[si] += 1;
-        self.due = Some(goal);
+        let st = &mut self.stats;
+        for (ci, &down) in step.stance[..self.feet.len()].iter().enumerate() {
+            if down && !st.stance[ci] && st.solves > 1 {
+                st.touchdowns += 1;
+            }
+            st.stance[ci] = down;
+        }
+        if step.stance[..self.feet.len()].iter().any(|d| !d) {
+            st.single_support += 1;
+            st.swing_se += step.swing_error_m * step.swing_error_m;
+            st.swing_samples += 1;
+            st.swing_max = st.swing_max.max(step.swing_error_m);
+        }
+        st.stance_max = st.stance_max.max(step.stance_drift_m);
+        if with_com {
+            st.com_se += step.com_error_m * step.com_error_m;
+            st.com_samples += 1;
+        }
+        st.liftoff_held += u64::from(step.liftoff_held);
 
         let qdot = step.joint_velocities();
         for (d, dof) in self.model.dofs().iter().enumerate() {
@@ -241,7 +316,19 @@ impl Actor for BalanceActor {
             map.dofs_to_slots(q_next, &mut m.position);
             map.dofs_to_slots(velocity, &mut m.velocity);
             m.stiffness = [stiffness; NAO_JOINT_COUNT];
-        })
+        })?;
+        if let Some(qp) = &self.qp {
+            self.stats.walked = Goal::feet_midpoint(qp.foot_references());
+            if let Some(safe) = &self.safe {
+                self.stats.safe_stance_error = qp
+                    .foot_references()
+                    .iter()
+                    .zip(&safe.feet)
+                    .map(|(a, b)| (a.translation.vector - b.translation.vector).norm())
+                    .fold(0.0, f64::max);
+            }
+        }
+        Ok(())
     }
 
     fn results(&self) -> Option<serde_json::Value> {
@@ -260,10 +347,24 @@ impl Actor for BalanceActor {
             "min_com_margin_m": if s.min_margin.is_finite() { s.min_margin } else { 0.0 },
             "joint_limit_violations": s.violations,
             "max_joint_speed_ratio": s.speed_ratio,
-            "torso_rms_error_m": (s.se_m / n).sqrt(),
+            // Walking targets put the position task on the CoM: no torso position error.
+            "torso_rms_error_m": (self.config.torso_weight_linear > 0.0).then(|| (s.se_m / n).sqrt()),
             "torso_rms_error_rad": (s.se_rad / n).sqrt(),
             "refused_inputs": s.rejected,
             "solve_errors": s.errors,
+            "com_rms_error_m": (s.com_se / s.com_samples.max(1) as f64).sqrt(),
+            "swing_rms_error_m": (s.swing_se / s.swing_samples.max(1) as f64).sqrt(),
+            "swing_max_error_m": s.swing_max,
+            "stance_max_drift_m": s.stance_max,
+            "single_support_ticks": s.single_support,
+            "liftoff_held_ticks": s.liftoff_held,
+            "touchdowns": s.touchdowns,
+            "safe_mode_ticks": s.safe_ticks,
+            "last_stance": &s.stance[..self.feet.len()],
+            "last_com_to_centre_m": s.centre_distance,
+            "safe_entry_swinging": s.safe_entry_swinging,
+            "safe_stance_error_m": s.safe_stance_error,
+            "feet_midpoint": { "x_m": s.walked[0], "y_m": s.walked[1], "yaw_rad": s.walked[2] },
         }}))
     }
 }

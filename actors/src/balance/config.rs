@@ -77,6 +77,16 @@ pub struct BalanceConfig {
     /// splits it between position and orientation (0.4: ~1.6 mm / ~0.49 deg RMS on the
     /// hula-hoop; with orientation exact-as-possible the yaw floor is ~0.55 deg).
     pub torso_weight_angular: f64,
+    /// CoM task weight, per (m/s)^2; 0 = no CoM task (the hula-hoop tracks the torso).
+    /// Walking targets put the position task on the CoM: e.g. 1.0 with
+    /// `torso_weight_linear = 0`.
+    pub com_weight: f64,
+    /// The CoM target is moved this far inside the shrunk support polygon of the feet the
+    /// plan and the body agree are down, so the CoM settles strictly inside, m.
+    pub com_target_inset_m: f64,
+    /// A swing foot the plan puts down becomes a stance foot once its sole is this close
+    /// to the ground, m (until then it keeps tracking its planned pose).
+    pub touchdown_height_m: f64,
     /// Pose-error feedback gain of Cartesian tasks, 1/s.
     pub task_gain_per_s: f64,
     /// Cap on a task's desired linear speed (feed-forward + feedback), m/s.
@@ -121,6 +131,9 @@ impl Default for BalanceConfig {
             com_recovery_m_s: 0.05,
             torso_weight_linear: 1.0,
             torso_weight_angular: 0.4,
+            com_weight: 0.0,
+            com_target_inset_m: 0.003,
+            touchdown_height_m: 0.003,
             task_gain_per_s: 25.0,
             max_task_linear_m_s: 0.5,
             max_task_angular_rad_s: 2.0,
@@ -163,6 +176,14 @@ impl BalanceConfig {
         if !nonneg(self.posture_weight) || !pos(self.damping_weight) {
             return bad(
                 "posture_weight must be >= 0 and damping_weight > 0 (it keeps the QP strictly convex)",
+            );
+        }
+        if !nonneg(self.com_weight) {
+            return bad("com_weight must be >= 0 (0 = no CoM task)");
+        }
+        if !nonneg(self.com_target_inset_m) || !pos(self.touchdown_height_m) {
+            return bad(
+                "com_target_inset_m must be >= 0 m and touchdown_height_m > 0 m (e.g. 0.003)",
             );
         }
         if !pos(self.max_task_linear_m_s) || !pos(self.max_task_angular_rad_s) {

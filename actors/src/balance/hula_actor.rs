@@ -52,8 +52,15 @@ pub struct HulaHoopActor {
     t0_ns: u64,
 }
 
-fn foot(p: &Isometry3<f64>) -> FootState {
-    let (t, r) = (p.translation.vector, p.rotation);
+/// The schema's foot: the sole-box centre of `rect` at sole pose `p`, in contact.
+fn foot(p: &Isometry3<f64>, rect: &super::SoleRect) -> FootState {
+    let centre = nalgebra::Translation3::new(
+        0.5 * (rect.x_min + rect.x_max),
+        0.5 * (rect.y_min + rect.y_max),
+        0.0,
+    );
+    let c = p * centre;
+    let (t, r) = (c.translation.vector, c.rotation);
     FootState {
         position: Vec3 {
             x: t.x,
@@ -139,8 +146,8 @@ impl Actor for HulaHoopActor {
                 z: r.k,
                 w: r.w,
             };
-            m.left_foot = foot(&feet[0]);
-            m.right_foot = foot(&feet[1]);
+            m.left_foot = foot(&feet[0], &super::SoleRect::NAO_LEFT);
+            m.right_foot = foot(&feet[1], &super::SoleRect::NAO_RIGHT);
         })?;
         if self.config.stop_when_done
             && t + ctx.period_s() >= spline.duration() + self.config.settle_s

@@ -212,6 +212,8 @@ pub fn run_hula_hoop(
         q: q0.clone(),
         target: BalanceTarget {
             torso: FrameTarget::hold(base0),
+            com: None,
+            feet: Vec::new(),
             frames: Vec::new(),
         },
     };

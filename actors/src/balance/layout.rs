@@ -95,7 +95,7 @@ impl QpLayout {
         for (k, &r) in free.iter().enumerate() {
             t_pat[r * nz + null_dim + k] = true;
         }
-        // Pattern of the full Hessian: diagonal + one clique per frame task.
+        // Pattern of the full Hessian: diagonal + one clique per frame task (+ the CoM task).
         let mut s_pat = vec![false; ny * ny];
         for i in 0..ny {
             s_pat[i * ny + i] = true;
@@ -109,6 +109,10 @@ impl QpLayout {
                     s_pat[i * ny + j] = true;
                 }
             }
+        }
+        // The CoM task couples every velocity (all links carry mass): a dense clique.
+        if config.com_weight > 0.0 {
+            s_pat.fill(true);
         }
         // P_z = T' S T (symbolic).
         let mut st = vec![false; ny * nz];

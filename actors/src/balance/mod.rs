@@ -27,6 +27,7 @@ pub mod body;
 pub mod body_actor;
 pub mod config;
 pub mod error;
+pub mod goal;
 pub mod hula_actor;
 pub mod hula_hoop;
 pub mod hula_run;
@@ -53,7 +54,7 @@ pub use kkt::{KktResiduals, kkt_residuals};
 pub use layout::QpLayout;
 pub use qp::{BalanceQp, StepCheck, pose_error};
 pub use se3::{Se3Spline, SpeedLimits, right_jacobian};
-pub use target::{BalanceStatus, BalanceStep, BalanceTarget, FrameTarget};
+pub use target::{BalanceStatus, BalanceStep, BalanceTarget, ComTarget, FootTarget, FrameTarget};
 
 pub use error::BalanceError;
 pub use kinematics::{BASE_DOF, Kinematics};

@@ -1,6 +1,6 @@
 //! Inputs and outputs of one balancer step: `BalanceTarget`, `BalanceStep`, `BalanceStatus`.
 
-use nalgebra::{DVector, Isometry3, Vector6};
+use nalgebra::{DVector, Isometry3, Vector3, Vector6};
 
 /// Desired pose and feed-forward twist of one frame (world frame).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -21,13 +21,56 @@ impl FrameTarget {
     }
 }
 
-/// What the balancer should do this step: the torso task and the optional frame tasks.
+/// Desired centre of mass and its feed-forward velocity.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ComTarget {
+    /// Desired CoM position, m.
+    pub position: Vector3<f64>,
+    /// Feed-forward CoM velocity, m/s.
+    pub velocity: Vector3<f64>,
+}
+
+/// One configured contact sole: does the plan put it on the ground, and where should it
+/// be (its sole frame, not the sole-box centre).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FootTarget {
+    /// True when the plan has this foot bearing weight (stance), false while it swings.
+    pub contact: bool,
+    /// Planned sole-frame pose and feed-forward twist. For a stance foot the pose is where
+    /// the plan believes it stands (used to re-express the targets, see
+    /// [`BalanceTarget`]); for a swing foot it is the pose to track.
+    pub sole: FrameTarget,
+}
+
+/// What the balancer should do this step.
+///
+/// Frames: when `feet` is given, every pose here is in the planner's frame (e.g. odom)
+/// and the balancer re-expresses the whole target through its reference stance foot
+/// (the pose the plan gives that foot is mapped onto where that foot really stands), so
+/// odometry drift between the plan and the body never reaches the QP. When `feet` is
+/// empty, poses are in the balancer's world frame and every configured contact stands.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BalanceTarget {
-    /// Torso (root link) target.
+    /// Torso (root link) target (weights `torso_weight_linear` / `_angular`).
     pub torso: FrameTarget,
+    /// CoM target (weight `com_weight`); `None` = no CoM task (the CoM rows still hold).
+    pub com: Option<ComTarget>,
+    /// One per configured `contacts` entry, same order; empty = all stand.
+    pub feet: Vec<FootTarget>,
     /// One target per configured `frame_tasks` entry, same order.
     pub frames: Vec<FrameTarget>,
+}
+
+impl BalanceTarget {
+    /// A torso-only target: no CoM task, every contact stands, no frame tasks.
+    pub fn torso_only(torso: FrameTarget) -> Self {
+        Self {
+            torso,
+            com: None,
+            feet: Vec::new(),
+            frames: Vec::new(),
+        }
+    }
 }
 
 /// How the step was obtained, from best to most degraded. The order of sacrifice is
@@ -83,6 +126,19 @@ pub struct BalanceStep {
     pub com_margin_m: f64,
     /// Predicted margin after the step (linearised), m.
     pub com_margin_next_m: f64,
+    /// Contacts held fixed this step (one per configured contact; the rest swing).
+    pub stance: [bool; super::support::MAX_CONTACTS],
+    /// Largest distance of a swing sole from the pose due now (the previous command's
+    /// outcome), m; 0 when no foot swings.
+    pub swing_error_m: f64,
+    /// Largest distance of a stance sole from where it stands, m.
+    pub stance_drift_m: f64,
+    /// Horizontal distance of the CoM from the CoM target due now (after the target was
+    /// moved inside the support), m; 0 without a CoM task.
+    pub com_error_m: f64,
+    /// The plan lifts a foot the balancer still holds down (the CoM is not yet over the
+    /// other foot): balance before the plan's timing.
+    pub liftoff_held: bool,
 }
 
 impl BalanceStep {

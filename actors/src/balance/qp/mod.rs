@@ -15,9 +15,11 @@ use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, SupportedConeT};
 use nalgebra::{DMatrix, DVector, Isometry3, Vector2, Vector6};
 
+mod contacts;
 mod steps;
 mod verify;
 
+pub use contacts::ground_projection;
 pub use verify::StepCheck;
 
 use super::config::BalanceConfig;
@@ -27,8 +29,12 @@ use super::kkt::{KktResiduals, kkt_residuals};
 use super::layout::QpLayout;
 use super::model::RobotModel;
 use super::nullspace::NullSpace;
-use super::support::{SoleRect, SupportPolygon};
-use super::target::{BalanceStatus, BalanceStep, BalanceTarget, FrameTarget};
+use super::support::{MAX_CONTACTS, MAX_VERTICES, SupportPolygon};
+use super::target::{BalanceStatus, BalanceStep, BalanceTarget, ComTarget, FrameTarget};
+
+/// CoM rows in the QP: one per edge of the largest support polygon; unused rows are
+/// `0 <= 1`, so the row count (and clarabel's structure) never changes with the phase.
+pub const COM_ROWS: usize = MAX_VERTICES;
 
 /// Pose error `[p_des - p; log(R_des R^T)]` in the world frame (m, rad).
 pub fn pose_error(current: &Isometry3<f64>, desired: &Isometry3<f64>) -> Vector6<f64> {
@@ -47,6 +53,19 @@ pub struct BalanceQp {
     polygon: SupportPolygon,
     foot_ref: Vec<Isometry3<f64>>,
     q_ref: Vec<f64>,
+    /// Contacts the QP holds fixed (the rest swing along `feet_goal`).
+    stance: [bool; MAX_CONTACTS],
+    /// Contacts the plan has down this step.
+    desired: [bool; MAX_CONTACTS],
+    /// The stance foot the targets are re-expressed through.
+    ref_foot: usize,
+    /// Planner frame -> balancer world (see `update_contacts`).
+    frame_map: Isometry3<f64>,
+    // goals of this step, in the balancer's world
+    torso_goal: FrameTarget,
+    com_goal: Option<ComTarget>,
+    feet_goal: Vec<FrameTarget>,
+    frames_goal: Vec<FrameTarget>,
     // workspaces
     jac: DMatrix<f64>,
     jcom: DMatrix<f64>,
@@ -102,8 +121,13 @@ impl BalanceQp {
         let nj = ny - BASE_DOF;
         let foot_ref: Vec<Isometry3<f64>> =
             layout.contact_links.iter().map(|&l| *kin.pose(l)).collect();
+        if foot_ref.len() > MAX_CONTACTS {
+            return Err(BalanceError::Config(format!(
+                "contacts: at most {MAX_CONTACTS} soles"
+            )));
+        }
         let polygon = Self::polygon_of(&config, &foot_ref);
-        let m = polygon.edge_count() + config.limit_slots;
+        let m = COM_ROWS + config.limit_slots;
         let solver = Self::make_solver(&config, &layout, m)?;
         let step = BalanceStep {
             status: BalanceStatus::Hold,
@@ -113,7 +137,14 @@ impl BalanceQp {
             limit_rows: 0,
             com_margin_m: 0.0,
             com_margin_next_m: 0.0,
+            stance: [false; MAX_CONTACTS],
+            swing_error_m: 0.0,
+            stance_drift_m: 0.0,
+            com_error_m: 0.0,
+            liftoff_held: false,
         };
+        let mut stance = [false; MAX_CONTACTS];
+        stance[..foot_ref.len()].fill(true);
         Ok(Self {
             jac: DMatrix::zeros(6, nf),
             jcom: DMatrix::zeros(3, nf),
@@ -144,6 +175,14 @@ impl BalanceQp {
             feet_scale: 1.0,
             recovery: true,
             q_ref: q.to_vec(),
+            stance,
+            desired: stance,
+            ref_foot: 0,
+            frame_map: Isometry3::identity(),
+            torso_goal: FrameTarget::hold(*base),
+            com_goal: None,
+            feet_goal: foot_ref.iter().map(|p| FrameTarget::hold(*p)).collect(),
+            frames_goal: vec![FrameTarget::hold(*base); layout.task_links.len()],
             step,
             model,
             config,
@@ -156,7 +195,8 @@ impl BalanceQp {
     }
 
     fn polygon_of(config: &BalanceConfig, feet: &[Isometry3<f64>]) -> SupportPolygon {
-        let mut soles = [(Isometry3::identity(), SoleRect::NAO_LEFT); super::support::MAX_CONTACTS];
+        let mut soles =
+            [(Isometry3::identity(), super::support::SoleRect::NAO_LEFT); MAX_CONTACTS];
         for (i, (pose, c)) in feet.iter().zip(&config.contacts).enumerate() {
             soles[i] = (*pose, c.rect());
         }
@@ -221,13 +261,37 @@ impl BalanceQp {
     pub fn kinematics(&self) -> &Kinematics {
         &self.kin
     }
-    /// Support polygon of the fixed soles (unshrunk).
+    /// Support polygon of the soles the QP holds fixed (unshrunk).
     pub fn support_polygon(&self) -> &SupportPolygon {
         &self.polygon
     }
-    /// Fixed world poses of the contact soles.
+    /// World poses of the contact soles: fixed while in stance, the touchdown pose of a
+    /// foot that last swung.
     pub fn foot_references(&self) -> &[Isometry3<f64>] {
         &self.foot_ref
+    }
+    /// Which configured contacts the QP holds fixed now (the rest swing).
+    pub fn stance(&self) -> &[bool] {
+        &self.stance[..self.foot_ref.len()]
+    }
+    /// Index of the stance foot the targets are re-expressed through.
+    pub fn reference_foot(&self) -> usize {
+        self.ref_foot
+    }
+    /// Planner frame -> balancer world map of the last step (identity for targets without
+    /// feet).
+    pub fn frame_map(&self) -> &Isometry3<f64> {
+        &self.frame_map
+    }
+    /// Base pose implied by joints `q` with the reference stance foot where it stands.
+    /// `kin` is scratch.
+    pub fn base_from_stance(
+        &self,
+        kin: &mut Kinematics,
+        q: &[f64],
+    ) -> Result<Isometry3<f64>, BalanceError> {
+        let link = self.layout.contact_links[self.ref_foot];
+        super::stance::base_from_sole(&self.model, kin, q, link, &self.foot_ref[self.ref_foot])
     }
     /// Reduced problem size `(unknowns, inequality rows)`.
     pub fn problem_size(&self) -> (usize, usize) {
@@ -279,6 +343,18 @@ impl BalanceQp {
         q: &[f64],
         target: &BalanceTarget,
     ) -> Result<&BalanceStep, BalanceError> {
+        if !target.feet.is_empty() && target.feet.len() != self.foot_ref.len() {
+            return Err(BalanceError::Dimension {
+                what: "foot targets",
+                expected: self.foot_ref.len(),
+                got: target.feet.len(),
+            });
+        }
+        if !target.feet.is_empty() && !target.feet.iter().any(|f| f.contact) {
+            return Err(BalanceError::Config(
+                "foot targets: every foot swings; keep at least one in contact".into(),
+            ));
+        }
         if target.frames.len() != self.layout.task_links.len() {
             return Err(BalanceError::Dimension {
                 what: "frame targets",
@@ -291,15 +367,24 @@ impl BalanceQp {
                 && t.pose.translation.vector.iter().all(|v| v.is_finite())
                 && t.pose.rotation.coords.iter().all(|v| v.is_finite())
         };
-        if !finite(&target.torso) || !target.frames.iter().all(finite) {
+        let com_ok = target.com.is_none_or(|c| {
+            c.position.iter().chain(c.velocity.iter()).all(|v| v.is_finite())
+        });
+        if !finite(&target.torso)
+            || !target.frames.iter().all(finite)
+            || !target.feet.iter().all(|f| finite(&f.sole))
+            || !com_ok
+        {
             return Err(BalanceError::NonFinite("balance target"));
         }
         if !base.translation.vector.iter().all(|v| v.is_finite()) {
             return Err(BalanceError::NonFinite("base pose"));
         }
         self.kin.update(&self.model, base, q)?;
+        self.kin.com_jacobian(&self.model, &mut self.jcom);
+        self.update_contacts(target);
         self.build_equalities();
-        self.build_objective(q, target);
+        self.build_objective(q);
         self.build_bounds(q);
         let c = self.kin.com();
         self.step.com_margin_m = self.polygon.margin(Vector2::new(c.x, c.y));
@@ -374,13 +459,15 @@ mod tests {
         let sole = model.link_index("l_sole").unwrap();
         let base = base_from_sole(&model, &mut kin, &q, sole, &nao_left_sole_world()).unwrap();
         let mut qp = BalanceQp::new(model, BalanceConfig::default(), &base, &q).unwrap();
-        assert_eq!(qp.problem_size(), (17, 4 + 6));
+        assert_eq!(qp.problem_size(), (17, COM_ROWS + 6));
         let goal = Isometry3::from_parts(
             Translation3::from(base.translation.vector + nalgebra::Vector3::new(0.002, 0.0, 0.0)),
             base.rotation,
         );
         let target = BalanceTarget {
             torso: FrameTarget::hold(goal),
+            com: None,
+            feet: Vec::new(),
             frames: vec![],
         };
         let step = qp.solve(&base, &q, &target).unwrap().clone();

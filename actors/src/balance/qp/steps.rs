@@ -4,18 +4,18 @@
 use clarabel::solver::{IPSolver, SolverStatus};
 use nalgebra::Vector2;
 
-use super::{BalanceQp, pose_error};
+use super::{BalanceQp, COM_ROWS, pose_error};
 use crate::balance::kinematics::BASE_DOF;
-use crate::balance::target::{BalanceStatus, BalanceTarget};
+use crate::balance::target::BalanceStatus;
 
 /// Limit violation below which an unslotted joint-limit row counts as satisfied, rad/s.
 const LIMIT_TOL: f64 = 1e-9;
 
 impl BalanceQp {
-    /// Sole Jacobians restricted to the chain, drift correction, null space, `T`.
+    /// Sole Jacobians restricted to the chain, null space, `T`. A stance sole's velocity
+    /// is its drift correction (0 to first order); a swing sole's is its planned twist
+    /// plus pose feedback (clamped like every task): 12 rows in every phase.
     pub(super) fn build_equalities(&mut self) {
-        let dt = self.config.dt_s;
-        let gain = self.config.foot_correction / dt;
         for (ci, &link) in self.layout.contact_links.iter().enumerate() {
             self.kin.frame_jacobian(&self.model, link, &mut self.jac);
             for (col, &yi) in self.layout.chain.iter().enumerate() {
@@ -24,9 +24,9 @@ impl BalanceQp {
                     self.a_eq[(6 * ci + r, col)] = self.jac[(r, full)];
                 }
             }
-            let err = pose_error(self.kin.pose(link), &self.foot_ref[ci]);
+            let v = self.foot_velocity_target(ci);
             for r in 0..6 {
-                self.b_eq[6 * ci + r] = gain * err[r];
+                self.b_eq[6 * ci + r] = v[r];
             }
         }
         self.ns.factor(&self.a_eq);
@@ -45,14 +45,28 @@ impl BalanceQp {
         }
     }
 
-    /// Full-space Hessian `P_Y` and gradient `q_Y`: torso task, posture, damping, frames.
-    pub(super) fn build_objective(&mut self, q: &[f64], target: &BalanceTarget) {
+    /// Velocity `[v; omega]` the equality rows ask of contact `ci`: its drift correction
+    /// in stance, its planned twist plus feedback (clamped) in swing.
+    pub(super) fn foot_velocity_target(&self, ci: usize) -> nalgebra::Vector6<f64> {
+        let pose = self.kin.pose(self.layout.contact_links[ci]);
+        if self.stance[ci] {
+            pose_error(pose, &self.foot_ref[ci]) * (self.config.foot_correction / self.config.dt_s)
+        } else {
+            let goal = self.feet_goal[ci];
+            self.clamp_twist(goal.twist + pose_error(pose, &goal.pose) * self.config.task_gain_per_s)
+        }
+    }
+
+    /// Full-space Hessian `P_Y` and gradient `q_Y`: torso task, CoM task, posture,
+    /// damping, frames (goals already in the balancer's world).
+    pub(super) fn build_objective(&mut self, q: &[f64]) {
         let cfg = &self.config;
         let k_task = cfg.task_gain_per_s;
         self.p_y.fill(0.0);
         self.q_y.fill(0.0);
-        let err = pose_error(self.kin.base(), &target.torso.pose);
-        let v_des = self.clamp_twist(target.torso.twist + err * k_task);
+        let torso = self.torso_goal;
+        let err = pose_error(self.kin.base(), &torso.pose);
+        let v_des = self.clamp_twist(torso.twist + err * k_task);
         for r in 0..6 {
             let w = if r < 3 {
                 cfg.torso_weight_linear
@@ -69,6 +83,28 @@ impl BalanceQp {
             self.q_y[i] -= wp * cfg.posture_gain_per_s * (self.q_ref[d] - q[d]);
         }
         let ny = self.layout.ny();
+        if let Some(goal) = self.com_goal
+            && cfg.com_weight > 0.0
+        {
+            let mut v = goal.velocity + (goal.position - self.kin.com()) * k_task;
+            let speed = v.norm();
+            if speed > cfg.max_task_linear_m_s {
+                v *= cfg.max_task_linear_m_s / speed;
+            }
+            let w = cfg.com_weight;
+            for r in 0..3 {
+                for i in 0..ny {
+                    let ji = self.jcom[(r, self.layout.y_to_full[i])];
+                    if ji == 0.0 {
+                        continue;
+                    }
+                    self.q_y[i] -= w * ji * v[r];
+                    for j in 0..ny {
+                        self.p_y[(i, j)] += w * ji * self.jcom[(r, self.layout.y_to_full[j])];
+                    }
+                }
+            }
+        }
         for (ti, &link) in self.layout.task_links.iter().enumerate() {
             let tc = &self.config.frame_tasks[ti];
             self.kin.frame_jacobian(&self.model, link, &mut self.jac);
@@ -77,7 +113,7 @@ impl BalanceQp {
                     self.task_y[(r, yi)] = self.jac[(r, full)];
                 }
             }
-            let goal = &target.frames[ti];
+            let goal = self.frames_goal[ti];
             let v =
                 self.clamp_twist(goal.twist + pose_error(self.kin.pose(link), &goal.pose) * k_task);
             for r in 0..6 {
@@ -114,7 +150,6 @@ impl BalanceQp {
             self.lo[k] = ((dof.lower + margin - q[d]) / dt).max(-vmax).min(0.0);
             self.up[k] = ((dof.upper - margin - q[d]) / dt).min(vmax).max(0.0);
         }
-        self.kin.com_jacobian(&self.model, &mut self.jcom);
         for (yi, &full) in self.layout.y_to_full.iter().enumerate() {
             self.jc_y[(0, yi)] = self.jcom[(0, full)];
             self.jc_y[(1, yi)] = self.jcom[(1, full)];
@@ -240,7 +275,7 @@ impl BalanceQp {
     /// working set carries over from step to step.
     pub(super) fn select_slots(&mut self) {
         self.candidates.clear();
-        let edges = self.polygon.edge_count();
+        let edges = COM_ROWS;
         let z = &self.solver.solution.z;
         for (s, slot) in self.slots.iter().enumerate() {
             if let Some(code) = *slot
@@ -271,9 +306,16 @@ impl BalanceQp {
     /// and hands them to clarabel.
     pub(super) fn fill_rows(&mut self) {
         let nz = self.layout.nz();
-        let edges = self.polygon.edge_count();
+        let edges = COM_ROWS;
         let dt = self.config.dt_s;
-        for e in 0..edges {
+        for e in self.polygon.edge_count()..edges {
+            // Padding: 0 <= 1.
+            for c in 0..nz {
+                self.a_rows[(e, c)] = 0.0;
+            }
+            self.b[e] = 1.0;
+        }
+        for e in 0..self.polygon.edge_count() {
             let (n, rhs) = self.com_edge(e);
             let b = rhs - self.com_step(n, &self.yp);
             let mut norm = 0.0;
@@ -382,7 +424,7 @@ impl BalanceQp {
             self.slots[free] = Some(code);
             return;
         }
-        let edges = self.polygon.edge_count();
+        let edges = COM_ROWS;
         let s = &self.solver.solution.s;
         let slackest = (0..self.slots.len())
             .max_by(|&a, &b| s[edges + a].total_cmp(&s[edges + b]))
@@ -415,9 +457,10 @@ impl BalanceQp {
         let sol = &self.solver.solution;
         let scale = 1.0 + self.q_z.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
         let used = self.polygon.edge_count() + self.slots.iter().filter(|s| s.is_some()).count();
-        let edges = self.polygon.edge_count();
+        let edges = COM_ROWS;
         (0..sol.z.len()).any(|i| {
-            let live = i < edges || self.slots.get(i - edges).is_some_and(Option::is_some);
+            let live = i < self.polygon.edge_count()
+                || (i >= edges && self.slots.get(i - edges).is_some_and(Option::is_some));
             live && used > 0 && sol.z[i] > 1e-6 * scale
         })
     }

@@ -6,7 +6,6 @@ use nalgebra::DMatrix;
 use super::BalanceQp;
 use crate::balance::kinematics::BASE_DOF;
 use crate::balance::kkt::KktResiduals;
-use crate::balance::qp::pose_error;
 
 /// Residuals of the last step, recomputed from the model rather than taken from the solver.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -14,7 +13,7 @@ pub struct StepCheck {
     /// KKT residuals of the reduced QP that was built.
     pub kkt: KktResiduals,
     /// `max |J_sole nu - v_sole_target|` over the soles (m/s, rad/s), where the target is
-    /// the drift correction actually applied (scaled when the step was shrunk, 0 when
+    /// the stance drift correction or the swing twist actually applied (scaled when the step was shrunk, 0 when
     /// feet were relaxed).
     pub feet_residual: f64,
     /// Largest violation of a joint velocity bound, rad/s (0 when all hold).
@@ -29,12 +28,10 @@ impl BalanceQp {
         let nf = BASE_DOF + self.model.dof_count();
         let mut j = DMatrix::zeros(6, nf);
         let v = &self.step.velocity;
-        let gain = self.config.foot_correction / self.config.dt_s;
         let mut feet_residual: f64 = 0.0;
         for (ci, &link) in self.layout.contact_links.iter().enumerate() {
             self.kin.frame_jacobian(&self.model, link, &mut j);
-            let target =
-                pose_error(self.kin.pose(link), &self.foot_ref[ci]) * (gain * self.feet_scale);
+            let target = self.foot_velocity_target(ci) * self.feet_scale;
             let jv = &j * v;
             for r in 0..6 {
                 feet_residual = feet_residual.max((jv[r] - target[r]).abs());
