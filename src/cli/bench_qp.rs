@@ -1,14 +1,20 @@
-//! `ambit bench qp --json`: the balancer QP over a recorded hula-hoop trajectory.
+//! `ambit bench qp --json`: the balancer QP over a recorded hula-hoop trajectory, and
+//! the same measurement for a recorded walk in the same run.
 //!
 //! Records the closed-loop hula-hoop once (SE3 spline -> BalanceQp -> simulated body),
 //! then replays its 250 balancer inputs through fresh balancers, timing every
 //! `BalanceQp::solve` and counting heap allocations with the binary's counting global
 //! allocator (`stats_alloc`, installed in `main.rs`). Prints
-//! `{"solves","solve_ns":{"p50","p99","max"},"allocations_per_solve", ...}`.
+//! `{"solves","solve_ns":{"p50","p99","max"},"allocations_per_solve", ...,
+//! "walking":{...the same fields...}}`. The walking case is 4 s of `walk.lipm` at
+//! 0.08 m/s (walk engine -> BalanceQp with the CoM task and swinging feet -> body).
 
 use std::time::Instant;
 
-use ambit_actors::balance::{HulaRecording, HulaRunConfig, SolveNs};
+use ambit_actors::balance::{
+    BalanceError, BalanceQp, HulaRecording, HulaRunConfig, RecordedStep, SolveNs, WalkRecording,
+    WalkRunConfig,
+};
 use anyhow::{Context, bail};
 use serde::Serialize;
 use stats_alloc::{INSTRUMENTED_SYSTEM, Region};
@@ -24,9 +30,20 @@ pub struct BenchQpArgs {
     pub repeats: usize,
 }
 
-/// The report printed by `ambit bench qp --json`.
+/// The report printed by `ambit bench qp --json`: the hula-hoop (standing) at the top
+/// level, the walk beside it.
 #[derive(Debug, Serialize)]
 pub struct BenchQpReport {
+    /// The standing hula-hoop.
+    #[serde(flatten)]
+    pub standing: QpCase,
+    /// A forward walk: CoM task, swing-foot equalities, support phases.
+    pub walking: QpCase,
+}
+
+/// Timings of one recorded trajectory.
+#[derive(Debug, Serialize)]
+pub struct QpCase {
     /// Timed solves (all replays).
     pub solves: u64,
     /// Wall time per solve, ns.
@@ -56,50 +73,92 @@ pub fn run(args: BenchQpArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Records the hula-hoop and replays it `repeats` times.
+/// Records the hula-hoop and a walk, and replays each `repeats` times (interleaved, so
+/// both see the same machine load).
 pub fn measure(repeats: usize) -> anyhow::Result<BenchQpReport> {
     if repeats == 0 {
         bail!("--repeats must be >= 1");
     }
     ensure_counting_allocator()?;
-    let rec =
+    let hula =
         HulaRecording::record(&HulaRunConfig::default()).context("recording the hula-hoop")?;
-    let mut times = Vec::with_capacity(repeats * rec.steps.len());
-    let (mut later_allocs, mut later_solves, mut first_allocs) = (0usize, 0usize, 0usize);
-    let mut iterations = 0u64;
-    let mut size = (0, 0);
-    let mut best = vec![u64::MAX; rec.steps.len()];
+    let walk = WalkRecording::record(&WalkRunConfig::default()).context("recording the walk")?;
+    let mut standing = Replays::new(hula.steps.len(), repeats);
+    let mut walking = Replays::new(walk.steps.len(), repeats);
     for _ in 0..repeats {
-        let mut qp = rec.new_balancer().context("building the balancer")?;
-        size = qp.problem_size();
-        for (i, s) in rec.steps.iter().enumerate() {
+        standing.replay(&hula.steps, || hula.new_balancer())?;
+        walking.replay(&walk.steps, || walk.new_balancer())?;
+    }
+    Ok(BenchQpReport {
+        standing: standing.report(repeats),
+        walking: walking.report(repeats),
+    })
+}
+
+/// Timings collected over the replays of one recording.
+struct Replays {
+    times: Vec<u64>,
+    best: Vec<u64>,
+    later_allocs: usize,
+    later_solves: usize,
+    first_allocs: usize,
+    iterations: u64,
+    size: (usize, usize),
+}
+
+impl Replays {
+    fn new(steps: usize, repeats: usize) -> Self {
+        Self {
+            times: Vec::with_capacity(repeats * steps),
+            best: vec![u64::MAX; steps],
+            later_allocs: 0,
+            later_solves: 0,
+            first_allocs: 0,
+            iterations: 0,
+            size: (0, 0),
+        }
+    }
+
+    /// One replay through a fresh balancer.
+    fn replay(
+        &mut self,
+        steps: &[RecordedStep],
+        new_balancer: impl Fn() -> Result<BalanceQp, BalanceError>,
+    ) -> anyhow::Result<()> {
+        let mut qp = new_balancer().context("building the balancer")?;
+        self.size = qp.problem_size();
+        for (i, s) in steps.iter().enumerate() {
             let region = Region::new(&INSTRUMENTED_SYSTEM);
             let start = Instant::now();
             let step = qp.solve(&s.base, &s.q, &s.target)?;
             let ns = start.elapsed().as_nanos() as u64;
             let allocs = region.change().allocations;
-            iterations += u64::from(step.iterations);
-            times.push(ns);
-            best[i] = best[i].min(ns);
+            self.iterations += u64::from(step.iterations);
+            self.times.push(ns);
+            self.best[i] = self.best[i].min(ns);
             if i == 0 {
-                first_allocs += allocs;
+                self.first_allocs += allocs;
             } else {
-                later_allocs += allocs;
-                later_solves += 1;
+                self.later_allocs += allocs;
+                self.later_solves += 1;
             }
         }
+        Ok(())
     }
-    let solves = times.len() as u64;
-    Ok(BenchQpReport {
-        solves,
-        solve_ns: SolveNs::from_samples(&mut times),
-        solve_ns_best_of_repeats: SolveNs::from_samples(&mut best),
-        allocations_per_solve: later_allocs as f64 / later_solves.max(1) as f64,
-        first_solve_allocations: first_allocs as f64 / repeats as f64,
-        variables: size.0,
-        inequalities: size.1,
-        mean_iterations: iterations as f64 / solves.max(1) as f64,
-    })
+
+    fn report(mut self, repeats: usize) -> QpCase {
+        let solves = self.times.len() as u64;
+        QpCase {
+            solves,
+            solve_ns: SolveNs::from_samples(&mut self.times),
+            solve_ns_best_of_repeats: SolveNs::from_samples(&mut self.best),
+            allocations_per_solve: self.later_allocs as f64 / self.later_solves.max(1) as f64,
+            first_solve_allocations: self.first_allocs as f64 / repeats as f64,
+            variables: self.size.0,
+            inequalities: self.size.1,
+            mean_iterations: self.iterations as f64 / solves.max(1) as f64,
+        }
+    }
 }
 
 /// Refuses to report allocation counts unless the counting allocator is really global.

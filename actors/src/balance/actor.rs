@@ -114,20 +114,19 @@ impl Actor for BalanceActor {
         let map = JointMap::new(&model).map_err(cfg)?;
         let lsole = model.link_index("l_sole").map_err(cfg)?;
         let rsole = model.link_index("r_sole").map_err(cfg)?;
-        let feet = c
-            .qp
-            .contacts
-            .iter()
-            .map(|k| {
-                MsgFoot::for_frame(&k.frame).ok_or_else(|| {
+        let feet =
+            c.qp.contacts
+                .iter()
+                .map(|k| {
+                    MsgFoot::for_frame(&k.frame).ok_or_else(|| {
                     ActorError::Config(format!(
                         "qp.contacts: frame `{}` has no foot in BalanceTarget; balance.qp reads \
                          left_foot for `l_sole` and right_foot for `r_sole`",
                         k.frame
                     ))
                 })
-            })
-            .collect::<Result<Vec<_>, _>>()?;
+                })
+                .collect::<Result<Vec<_>, _>>()?;
         let n = model.dof_count();
         let mut target = BalanceTarget::torso_only(FrameTarget::hold(Isometry3::identity()));
         target.feet = vec![

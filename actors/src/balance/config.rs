@@ -153,6 +153,19 @@ impl Default for BalanceConfig {
 }
 
 impl BalanceConfig {
+    /// The setup for walking targets (`walk.lipm`): the position task on the CoM
+    /// (`com_weight = 1`, no torso position task), torso orientation as for the hula-hoop,
+    /// and a 5 mm CoM margin (the walk's planned CoM passes within a few mm of the stance
+    /// sole's edges near lift-off and touchdown).
+    pub fn walking() -> Self {
+        Self {
+            com_weight: 1.0,
+            torso_weight_linear: 0.0,
+            com_margin_m: 0.005,
+            ..Self::default()
+        }
+    }
+
     /// Rejects values the QP cannot work with, naming the field and the fix.
     pub fn validate(&self) -> Result<(), BalanceError> {
         let bad = |m: &str| Err(BalanceError::Config(m.to_string()));

@@ -11,13 +11,18 @@
 //! - [`nullspace`]: [`NullSpace`], Householder null space used to eliminate the feet.
 //! - [`config`]: [`BalanceConfig`] (weights, limits, solver tolerances; serde).
 //! - [`layout`]: [`QpLayout`], the fixed index structure of the reduced QP.
-//! - [`qp`]: [`BalanceQp`], the whole-body QP on clarabel (eq. 12 of the paper).
+//! - [`qp`]: [`BalanceQp`], the whole-body QP on clarabel (eq. 12 of the paper); its
+//!   `contacts` part follows the support phase (stance/swing soles, CoM target, frames).
 //! - [`target`]: [`BalanceTarget`] in, [`BalanceStep`] + [`BalanceStatus`] out.
 //! - [`kkt`]: [`kkt_residuals`], an independent optimality check of a solve.
 //! - [`se3`]: [`Se3Spline`], SE(3) spline through via points within speed limits.
 //! - [`hula_hoop`]: [`HulaHoop`], the checkpoints and path of NAO's hula-hoop motion.
 //! - [`body`]: [`SimulatedBody`] and the [`RobotBody`] interface a robot bridge implements.
 //! - [`hula_run`]: [`run_hula_hoop`], the closed loop (spline -> QP -> body) and its metrics.
+//! - [`walk_run`]: [`WalkRecording`], the walking closed loop (walk engine -> QP -> body)
+//!   without the bus, recorded for `ambit bench qp` and the allocation test.
+//! - [`goal`]: [`goal::Goal`], a `BalanceTarget` message in sole frames, the secant
+//!   target between two of them, the safe-mode stance.
 //! - [`joint_map`]: [`JointMap`], model dofs <-> NAO's 26 joint slots.
 //! - [`stance`]: NAO's stand posture, base pose from a sole on the ground.
 //! - [`error`] holds [`BalanceError`].
@@ -42,6 +47,7 @@ pub mod se3;
 pub mod stance;
 pub mod support;
 pub mod target;
+pub mod walk_run;
 
 pub use body::{BodyStepReport, RobotBody, SimulatedBody};
 pub use config::{BalanceConfig, ContactConfig, FrameTaskConfig};
@@ -55,6 +61,7 @@ pub use layout::QpLayout;
 pub use qp::{BalanceQp, StepCheck, pose_error};
 pub use se3::{Se3Spline, SpeedLimits, right_jacobian};
 pub use target::{BalanceStatus, BalanceStep, BalanceTarget, ComTarget, FootTarget, FrameTarget};
+pub use walk_run::{WalkRecording, WalkRunConfig};
 
 pub use error::BalanceError;
 pub use kinematics::{BASE_DOF, Kinematics};

@@ -45,7 +45,11 @@ fn map_frame(m: &Isometry3<f64>, t: &FrameTarget) -> FrameTarget {
 
 /// Moves `p` into the polygon shrunk by `inset` (alternating projections on the edges'
 /// half-planes; converges to a point inside for a non-empty shrunk polygon).
-pub(super) fn project_inside(polygon: &SupportPolygon, p: Vector2<f64>, inset: f64) -> Vector2<f64> {
+pub(super) fn project_inside(
+    polygon: &SupportPolygon,
+    p: Vector2<f64>,
+    inset: f64,
+) -> Vector2<f64> {
     let mut x = p;
     for _ in 0..PROJECTION_SWEEPS {
         let mut moved = false;
@@ -96,9 +100,7 @@ impl BalanceQp {
                 let stance = self.stance;
                 let others = (0..n).any(|o| o != ci && stance[o]);
                 let over = others
-                    && self
-                        .polygon_where(|o| o != ci && stance[o])
-                        .margin(com_xy)
+                    && self.polygon_where(|o| o != ci && stance[o]).margin(com_xy)
                         >= self.config.com_margin_m;
                 if over {
                     self.stance[ci] = false;
@@ -127,7 +129,8 @@ impl BalanceQp {
         if target.feet.is_empty() {
             self.frame_map = Isometry3::identity();
         } else if valid(self.ref_foot) {
-            self.frame_map = self.foot_ref[self.ref_foot] * target.feet[self.ref_foot].sole.pose.inverse();
+            self.frame_map =
+                self.foot_ref[self.ref_foot] * target.feet[self.ref_foot].sole.pose.inverse();
         } // else: keep the last map (the plan has lifted the only foot we stand on)
         if !stance[self.ref_foot]
             && let Some(r) = (0..n).find(|&ci| stance[ci])
@@ -173,7 +176,11 @@ impl BalanceQp {
         self.step.stance_drift_m = 0.0;
         for ci in 0..n {
             self.step.stance[ci] = stance[ci];
-            let p = self.kin.pose(self.layout.contact_links[ci]).translation.vector;
+            let p = self
+                .kin
+                .pose(self.layout.contact_links[ci])
+                .translation
+                .vector;
             if stance[ci] {
                 let e = (p - self.foot_ref[ci].translation.vector).norm();
                 self.step.stance_drift_m = self.step.stance_drift_m.max(e);
@@ -200,7 +207,10 @@ mod tests {
         let x = project_inside(&p, Vector2::new(0.03, 0.0), 0.01);
         assert!((x - Vector2::new(0.03, 0.022)).norm() < 1e-12, "{x}");
         let corner = project_inside(&p, Vector2::new(0.5, -0.5), 0.01);
-        assert!((corner - Vector2::new(0.1, 0.022)).norm() < 1e-12, "{corner}");
+        assert!(
+            (corner - Vector2::new(0.1, 0.022)).norm() < 1e-12,
+            "{corner}"
+        );
         let inside = Vector2::new(0.0, 0.05);
         assert_eq!(project_inside(&p, inside, 0.01), inside);
     }

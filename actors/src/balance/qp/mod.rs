@@ -195,8 +195,7 @@ impl BalanceQp {
     }
 
     fn polygon_of(config: &BalanceConfig, feet: &[Isometry3<f64>]) -> SupportPolygon {
-        let mut soles =
-            [(Isometry3::identity(), super::support::SoleRect::NAO_LEFT); MAX_CONTACTS];
+        let mut soles = [(Isometry3::identity(), super::support::SoleRect::NAO_LEFT); MAX_CONTACTS];
         for (i, (pose, c)) in feet.iter().zip(&config.contacts).enumerate() {
             soles[i] = (*pose, c.rect());
         }
@@ -368,7 +367,10 @@ impl BalanceQp {
                 && t.pose.rotation.coords.iter().all(|v| v.is_finite())
         };
         let com_ok = target.com.is_none_or(|c| {
-            c.position.iter().chain(c.velocity.iter()).all(|v| v.is_finite())
+            c.position
+                .iter()
+                .chain(c.velocity.iter())
+                .all(|v| v.is_finite())
         });
         if !finite(&target.torso)
             || !target.frames.iter().all(finite)

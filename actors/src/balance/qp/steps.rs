@@ -53,7 +53,9 @@ impl BalanceQp {
             pose_error(pose, &self.foot_ref[ci]) * (self.config.foot_correction / self.config.dt_s)
         } else {
             let goal = self.feet_goal[ci];
-            self.clamp_twist(goal.twist + pose_error(pose, &goal.pose) * self.config.task_gain_per_s)
+            self.clamp_twist(
+                goal.twist + pose_error(pose, &goal.pose) * self.config.task_gain_per_s,
+            )
         }
     }
 
