@@ -58,7 +58,7 @@ pub use hula_run::{
 pub use joint_map::JointMap;
 pub use kkt::{KktResiduals, kkt_residuals};
 pub use layout::QpLayout;
-pub use qp::{BalanceQp, StepCheck, pose_error};
+pub use qp::{BalanceQp, StepCheck, park_timers, pose_error};
 pub use se3::{Se3Spline, SpeedLimits, right_jacobian};
 pub use target::{BalanceStatus, BalanceStep, BalanceTarget, ComTarget, FootTarget, FrameTarget};
 pub use walk_run::{WalkRecording, WalkRunConfig};

@@ -157,7 +157,7 @@ impl WalkRecording {
         for _ in 0..n {
             let s = engine.tick(&cfg.command).map_err(walk_err)?;
             let goal = Goal::from_msg(&walk_state_msg(s), &config.contacts, &feet)
-                .ok_or_else(|| BalanceError::NonFinite("walk target"))?;
+                .ok_or(BalanceError::NonFinite("walk target"))?;
             let from = due.unwrap_or(goal);
             Goal::secant(&from, &goal, dt, config.com_weight > 0.0, &mut target);
             due = Some(goal);

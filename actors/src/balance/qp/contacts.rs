@@ -171,17 +171,16 @@ impl BalanceQp {
         });
 
         // Outcome of the previous command against what was due now.
-        self.step.stance = [false; MAX_CONTACTS];
+        self.step.stance = stance;
         self.step.swing_error_m = 0.0;
         self.step.stance_drift_m = 0.0;
-        for ci in 0..n {
-            self.step.stance[ci] = stance[ci];
+        for (ci, &down) in stance.iter().enumerate().take(n) {
             let p = self
                 .kin
                 .pose(self.layout.contact_links[ci])
                 .translation
                 .vector;
-            if stance[ci] {
+            if down {
                 let e = (p - self.foot_ref[ci].translation.vector).norm();
                 self.step.stance_drift_m = self.step.stance_drift_m.max(e);
             } else {

@@ -43,6 +43,22 @@ pub fn pose_error(current: &Isometry3<f64>, desired: &Isometry3<f64>) -> Vector6
     Vector6::new(dp.x, dp.y, dp.z, dr.x, dr.y, dr.z)
 }
 
+/// Makes clarabel's `solve()` allocation-free after the first call.
+///
+/// clarabel 0.11 resets its root `"solve"` timer at the start of every `solve()`, which
+/// drops that timer's sub-timer tree; rebuilding the nested `"IP iteration"` map costs
+/// one heap allocation per solve (its timers are unconditional: no feature or setting
+/// turns them off). Starting a root timer that is never stopped (public API:
+/// `Solver::timers`, `Timers::start_as_current`) makes every later timer its child, so
+/// the reset clears an empty root sibling and the live tree is built once. The price:
+/// clarabel's own `solve_time` is meaningless (so `time_limit` must stay infinite; the
+/// balancer times solves itself). tests/balance_alloc.rs pins the effect.
+pub fn park_timers(solver: &mut DefaultSolver<f64>) {
+    if let Some(t) = solver.timers.as_mut() {
+        t.start_as_current("ambit: parked (see BalanceQp)");
+    }
+}
+
 /// The balancer: model, kinematics, the reduced QP structure and a reused clarabel solver.
 pub struct BalanceQp {
     model: RobotModel,
@@ -225,9 +241,10 @@ impl BalanceQp {
             .tol_feas(config.tolerance)
             .tol_ktratio(1e-6)
             .max_iter(config.max_iterations)
+            .time_limit(f64::INFINITY) // required by park_timers
             .build()
             .map_err(|e| BalanceError::Solver(e.to_string()))?;
-        DefaultSolver::new(
+        let mut solver = DefaultSolver::new(
             &p,
             &vec![0.0; nz],
             &a,
@@ -235,7 +252,9 @@ impl BalanceQp {
             &[SupportedConeT::NonnegativeConeT(m)],
             settings,
         )
-        .map_err(|e| BalanceError::Solver(e.to_string()))
+        .map_err(|e| BalanceError::Solver(e.to_string()))?;
+        park_timers(&mut solver);
+        Ok(solver)
     }
 
     fn dense_csc(m: usize, n: usize, nzval: Vec<f64>) -> CscMatrix<f64> {
