@@ -1,11 +1,16 @@
 //! `BalanceQp`: the whole-body balancer of the paper's eq. 12 on clarabel.
 //!
-//! `min 1/2 |Y - Y_des|_Q^2 (+ frame tasks)  s.t.  A Y + B = 0 (soles fixed),
-//! C Y + D >= 0 (joint position limits over dt, velocity limits, CoM inside the support
-//! polygon shrunk by a margin)`.
+//! `min 1/2 |Y - Y_des|_Q^2 (torso, CoM, frame tasks)  s.t.  A Y + B = 0 (stance soles
+//! fixed, swing soles on their planned twist), C Y + D >= 0 (joint position limits over
+//! dt, velocity limits, CoM inside the stance soles' polygon shrunk by a margin)`.
 //!
-//! Structure (see [`QpLayout`]): the equalities are eliminated through a null space
-//! (`Y = Y_p + T z`, 17 unknowns for NAO), the CoM rows are always present, and only
+//! Where things are: `contacts` (support phase: stance/swing, lift-off and touchdown,
+//! targets re-expressed through the stance foot, CoM target inside the support),
+//! `steps` (per-step assembly and the clarabel call), `verify` (independent checks).
+//!
+//! Structure (see [`QpLayout`]): the 12 sole equalities (in every phase) are eliminated
+//! through a null space (`Y = Y_p + T z`, 17 unknowns for NAO), the CoM rows are always
+//! present (padded to [`COM_ROWS`] so the structure never changes), and only
 //! joint-limit rows that can bind this step occupy a few fixed slots; every other limit
 //! is checked on the solution and, if violated, added and the QP re-solved. Because all
 //! limits hold at the solution and the QP is convex, the answer is the optimum of the
