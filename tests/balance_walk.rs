@@ -190,6 +190,7 @@ fn check_walk(b: &serde_json::Value, plan: &serde_json::Value, body: &serde_json
     );
     assert_eq!(b["solve_errors"], 0);
     assert_eq!(b["refused_inputs"], 0);
+    assert_eq!(b["plan_frame_resets"], 0, "the walk never restarts here");
     // Stance soles stay put (first-order exact, drift corrected): under 1 mm.
     assert!(f(&b["stance_max_drift_m"]) <= 0.001, "{b}");
     // Swing soles follow the plan (StepHeight 0.02 m apex): within 1 cm, 2 mm RMS.

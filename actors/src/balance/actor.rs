@@ -90,6 +90,7 @@ struct Stats {
     centre_distance: f64,
     safe_entry_swinging: bool,
     safe_stance_error: f64,
+    frame_resets: u64,
 }
 
 impl Actor for BalanceActor {
@@ -244,7 +245,16 @@ impl Actor for BalanceActor {
             };
             match fresh.or(self.due) {
                 Some(goal) => {
-                    let from = self.due.unwrap_or(goal);
+                    // A planner that restarted in a new frame: no secant across frames.
+                    let n = self.feet.len();
+                    let from = match self.due {
+                        Some(d) if d.same_frame(&goal, n) => d,
+                        Some(_) => {
+                            self.stats.frame_resets += 1;
+                            goal
+                        }
+                        None => goal,
+                    };
                     Goal::secant(&from, &goal, dt, with_com, &mut self.target);
                     self.due = Some(goal);
                 }
@@ -359,6 +369,7 @@ impl Actor for BalanceActor {
             "liftoff_held_ticks": s.liftoff_held,
             "touchdowns": s.touchdowns,
             "safe_mode_ticks": s.safe_ticks,
+            "plan_frame_resets": s.frame_resets,
             "last_stance": &s.stance[..self.feet.len()],
             "last_com_to_centre_m": s.centre_distance,
             "safe_entry_swinging": s.safe_entry_swinging,

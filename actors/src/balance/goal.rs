@@ -100,6 +100,19 @@ impl Goal {
             .then_some(goal)
     }
 
+    /// True when no foot that both goals have down moved between them (more than 1 mm or
+    /// 0.01 rad): a planner keeps its stance feet still, so a jump means it restarted in
+    /// a new frame (e.g. the walk's reset at an episode start) and no secant across the
+    /// two frames means anything.
+    pub fn same_frame(&self, other: &Goal, contacts: usize) -> bool {
+        (0..contacts.min(MAX_CONTACTS))
+            .filter(|&ci| self.contact[ci] && other.contact[ci])
+            .all(|ci| {
+                let e = pose_error(&self.feet[ci], &other.feet[ci]);
+                e.fixed_rows::<3>(0).norm() <= 1e-3 && e.fixed_rows::<3>(3).norm() <= 0.01
+            })
+    }
+
     /// The double-support stance of safe mode, in the balancer's world: every sole on the
     /// ground below where it is (height of `ground_z`), the CoM over the centre of their
     /// polygon at its current height, the torso where it is. `kin` at the current state.
@@ -199,5 +212,30 @@ mod tests {
         assert_eq!(g.contact[..2], [true, false]);
         m.left_foot.contact = 0;
         assert!(Goal::from_msg(&m, &contacts, &[MsgFoot::Left, MsgFoot::Right]).is_none());
+    }
+
+    #[test]
+    fn a_stance_foot_that_jumps_means_a_new_frame() {
+        let g = Goal {
+            torso: Isometry3::identity(),
+            com: Vector3::zeros(),
+            feet: [
+                Isometry3::translation(0.0, 0.05, 0.0),
+                Isometry3::translation(0.0, -0.05, 0.0),
+            ],
+            contact: [true, false],
+        };
+        let mut h = g;
+        // The swing foot and the torso may move freely.
+        h.feet[1] = Isometry3::translation(0.04, -0.05, 0.01);
+        h.torso = Isometry3::translation(0.01, 0.0, 0.0);
+        assert!(g.same_frame(&h, 2));
+        // The stance foot 2 mm away: the planner restarted.
+        h.feet[0] = Isometry3::translation(0.002, 0.05, 0.0);
+        assert!(!g.same_frame(&h, 2));
+        // ... unless it is not down in both.
+        h.contact[0] = false;
+        h.contact[1] = true;
+        assert!(g.same_frame(&h, 2));
     }
 }
