@@ -12,6 +12,8 @@ use std::process::{Child, Command, Stdio};
 use std::rc::Rc;
 use std::time::{Duration, Instant};
 
+use ambit_actors::bridge::ZenohRouter;
+use ambit_actors::core::blob_port::check_pattern;
 use ambit_runtime::{Bus, Ports, Pub, Sub, TopicLimits};
 use ambit_schemas::{Blob256, WalkCommand};
 
@@ -94,22 +96,48 @@ struct World {
     commands_at_sensor: Sub<WalkCommand>,
     blobs_at_learner: Sub<Blob256>,
     blobs: u64,
+    /// Blobs whose header seq is not the sensor's own numbering.
+    renumbered: u64,
     commands_seen: u64,
     _taps: Vec<Tap>,
 }
 
 impl World {
+    /// Joins the sensor host's bus domain `sd` and the learner host's `ld`.
+    fn join(sd: &str, ld: &str) -> Self {
+        let (t1, commands, _) = open::<WalkCommand>(ld, "test-cmd", "walk/command", true);
+        let (t2, _, blobs_at_learner) = open::<Blob256>(ld, "test-blob", "kinect/blob", false);
+        let (t3, _, commands_at_sensor) =
+            open::<WalkCommand>(sd, "test-walk", "walk/command", false);
+        World {
+            commands: commands.unwrap(),
+            commands_at_sensor: commands_at_sensor.unwrap(),
+            blobs_at_learner: blobs_at_learner.unwrap(),
+            blobs: 0,
+            renumbered: 0,
+            commands_seen: 0,
+            _taps: vec![t1, t2, t3],
+        }
+    }
+
     /// Publishes one walk command and counts what arrived on both hosts.
     fn step(&mut self) {
         self.commands.publish_with(|m| m.vx = 0.05).unwrap();
         let mut blobs = 0;
+        let mut renumbered = 0;
         self.blobs_at_learner
             .drain(|b| {
                 assert_eq!(b.len, 256, "blob length changed across the bridge");
+                // The sensor's counter numbers its payloads as its port numbers headers
+                // (from 1 per run): a header seq that survived the bridge equals it.
+                if check_pattern(&b.data[..b.len as usize]) != Some(b.header.seq) {
+                    renumbered += 1;
+                }
                 blobs += 1;
             })
             .unwrap();
         self.blobs += blobs;
+        self.renumbered += renumbered;
         let mut cmds = 0;
         self.commands_at_sensor
             .drain(|c| {
@@ -166,17 +194,7 @@ fn two_runtimes_bridge_both_ways_refuse_mismatch_and_recover_from_a_restart() {
     let learner = manifest(dir.path(), "learner.toml", "learner.toml", port, &zd, |t| t);
     let (learner_report, sensor_report) = (dir.path().join("l.json"), dir.path().join("s.json"));
 
-    let (t1, commands, _) = open::<WalkCommand>(&ld, "test-cmd", "walk/command", true);
-    let (t2, _, blobs_at_learner) = open::<Blob256>(&ld, "test-blob", "kinect/blob", false);
-    let (t3, _, commands_at_sensor) = open::<WalkCommand>(&sd, "test-walk", "walk/command", false);
-    let mut w = World {
-        commands: commands.unwrap(),
-        commands_at_sensor: commands_at_sensor.unwrap(),
-        blobs_at_learner: blobs_at_learner.unwrap(),
-        blobs: 0,
-        commands_seen: 0,
-        _taps: vec![t1, t2, t3],
-    };
+    let mut w = World::join(&sd, &ld);
 
     let mut learner_p = run(
         &learner,
@@ -245,6 +263,11 @@ fn two_runtimes_bridge_both_ways_refuse_mismatch_and_recover_from_a_restart() {
     assert!(st.success());
     assert!(learner_p.wait().unwrap().success(), "learner run failed");
 
+    assert_eq!(
+        w.renumbered, 0,
+        "header seq renumbered across the bridge (of {} blobs)",
+        w.blobs
+    );
     let l = report(&learner_report);
     let blob = topic(&l, "kinect/blob");
     assert!(
@@ -275,4 +298,96 @@ fn two_runtimes_bridge_both_ways_refuse_mismatch_and_recover_from_a_restart() {
     assert!(cmd["received"].as_u64().unwrap() >= 20, "{cmd}");
     assert_eq!(cmd["refused"].as_u64().unwrap(), 0, "{cmd}");
     assert!(topic(&s, "kinect/blob")["sent"].as_u64().unwrap() >= 20);
+}
+
+#[test]
+fn two_clients_through_a_router_from_the_zenoh_crate_survive_a_router_restart() {
+    let dir = tempfile::tempdir().unwrap();
+    let port = free_port();
+    let tag = format!("{}c{}", std::process::id(), port);
+    let (zd, sd, ld) = (format!("z{tag}"), format!("s{tag}"), format!("l{tag}"));
+    let client = |t: String| {
+        t.replace("mode = \"peer\"", "mode = \"client\"")
+            .replace("listen = [", "connect = [")
+    };
+    let sensor = manifest(dir.path(), "sensor.toml", "sensor.toml", port, &zd, client);
+    let learner = manifest(
+        dir.path(),
+        "learner.toml",
+        "learner.toml",
+        port,
+        &zd,
+        client,
+    );
+    for m in [&sensor, &learner] {
+        let text = std::fs::read_to_string(m).unwrap();
+        assert!(text.contains("mode = \"client\"") && !text.contains("listen"));
+    }
+    let endpoint = vec![format!("tcp/127.0.0.1:{port}")];
+    let router = ZenohRouter::start(&endpoint).unwrap();
+    let (learner_report, sensor_report) = (dir.path().join("l.json"), dir.path().join("s.json"));
+    let mut w = World::join(&sd, &ld);
+    let duration = ["--duration", "60s", "--report"];
+    let mut learner_p = run(
+        &learner,
+        &ld,
+        &[&duration[..], &[learner_report.to_str().unwrap()]].concat(),
+    );
+    let mut sensor_p = run(
+        &sensor,
+        &sd,
+        &[&duration[..], &[sensor_report.to_str().unwrap()]].concat(),
+    );
+    w.until(
+        "both directions through the router",
+        Duration::from_secs(30),
+        |w| w.blobs >= 20 && w.commands_seen >= 20,
+    );
+
+    // The router goes away and comes back on the same port: both clients rejoin it by
+    // themselves (neither runtime restarts).
+    router.close();
+    w.for_(Duration::from_millis(500));
+    let router = ZenohRouter::start(&endpoint).unwrap();
+    let (blobs0, cmds0) = (w.blobs, w.commands_seen);
+    w.until(
+        "both directions after the router restarted",
+        Duration::from_secs(30),
+        |w| w.blobs >= blobs0 + 20 && w.commands_seen >= cmds0 + 20,
+    );
+    for p in [&mut sensor_p, &mut learner_p] {
+        let st = Command::new("kill")
+            .args(["-TERM", &p.id().to_string()])
+            .status()
+            .unwrap();
+        assert!(st.success());
+        assert!(p.wait().unwrap().success(), "a client run failed");
+    }
+    router.close();
+    assert_eq!(
+        w.renumbered, 0,
+        "header seq renumbered across the router (of {} blobs)",
+        w.blobs
+    );
+    let l = report(&learner_report);
+    let blob = topic(&l, "kinect/blob");
+    // One sender all along: joined once, never restarted; what the outage cost is
+    // counted from the sequence gap, and whatever the learner's bus got is in order.
+    assert_eq!(blob["senders_joined"], 1, "{blob}");
+    assert_eq!(blob["sender_restarts"], 0, "{blob}");
+    assert_eq!(blob["refused"], 0, "{blob}");
+    let checker = &l["results"]["checker"];
+    assert_eq!(checker["out_of_order"], 0, "{checker}");
+    assert_eq!(checker["corrupt"].as_u64().unwrap_or(0), 0, "{checker}");
+    // End to end: the learner's checker counts the same gaps as the bridge (it sees
+    // the sensor's numbering), give or take the samples in flight at stop.
+    let (bl, cl) = (
+        blob["lost"].as_u64().unwrap(),
+        checker["lost"].as_u64().unwrap(),
+    );
+    assert!(cl.abs_diff(bl) <= 2, "bridge lost {bl}, checker lost {cl}");
+    let s = report(&sensor_report);
+    let cmd = topic(&s, "walk/command");
+    assert!(cmd["received"].as_u64().unwrap() >= 40, "{cmd}");
+    assert!(topic(&s, "kinect/blob")["sent"].as_u64().unwrap() >= 40);
 }

@@ -228,3 +228,198 @@ fn ambit_replay_into_a_live_checker_run_delivers_every_sample_intact() {
     assert_eq!(sink["out_of_order"], 0);
     assert_eq!(sink["corrupt"], 0); // every payload's integrity pattern intact
 }
+
+/// A 1 s sim recording of a 50 Hz, 256 B counter on `demo/a` (50 samples, 980 ms apart
+/// first to last).
+fn record_source(dir: &Path) -> std::path::PathBuf {
+    let src = write_manifest(
+        dir,
+        "src.toml",
+        "[runtime]\ncycle = \"20ms\"\nclock = \"sim\"\nduration = \"1s\"\n\
+         [[actor]]\nname = \"source\"\nkind = \"core.counter\"\nrate_hz = 50\npublish = { out = \"demo/a\" }\nconfig = { payload_bytes = 256 }\n",
+    );
+    let reg = ambit_actors::registry();
+    let checked = Manifest::load(&src).and_then(|m| m.check(&reg)).unwrap();
+    let file = dir.join("src.mcap");
+    let opts = RunOptions {
+        record: Some(file.clone()),
+        ..Default::default()
+    };
+    launcher::run(&checked, &reg, &opts, Path::new(AMBIT)).unwrap();
+    file
+}
+
+/// A real-clock checker of `demo/a` whose `[[topic]]` table is not the defaults: a
+/// blocking topic with a 64-sample buffer.
+const BLOCKING_CHECKER: &str = "[runtime]\ncycle = \"20ms\"\nclock = \"real\"\nduration = \"4s\"\n\
+    [[topic]]\nname = \"demo/a\"\nbuffer = 64\noverflow = \"block\"\n\
+    [[actor]]\nname = \"sink\"\nkind = \"core.checker\"\nrate_hz = 50\nsubscribe = { in = \"demo/a\" }\nconfig = { payload_bytes = 256 }\n";
+
+fn wait_live(domain: &str, topic: &str) {
+    let t0 = Instant::now();
+    while !ambit_runtime::bus::live_topics(Some(domain))
+        .unwrap()
+        .iter()
+        .any(|t| t.topic == topic)
+    {
+        assert!(
+            t0.elapsed() < Duration::from_secs(20),
+            "`{topic}` never went live in `{domain}`"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+#[test]
+fn ambit_replay_joins_a_topic_with_its_runs_limits_at_ten_times_speed() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = record_source(dir.path());
+    let chk = write_manifest(dir.path(), "chk.toml", BLOCKING_CHECKER);
+    let domain = format!("replayspeed{}", std::process::id());
+    let report = dir.path().join("chk.json");
+    let mut run = Command::new(AMBIT)
+        .arg("run")
+        .arg(&chk)
+        .args(["--domain", &domain, "--report"])
+        .arg(&report)
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    wait_live(&domain, "demo/a");
+    std::thread::sleep(Duration::from_millis(100)); // its subscriber is connected
+    // Default limits (a drop-oldest topic with an 8-sample buffer) would not open this
+    // topic: the replay must take the live run's.
+    let summary = dir.path().join("replay.json");
+    let rep = Command::new(AMBIT)
+        .arg("replay")
+        .arg(&file)
+        .args(["--domain", &domain, "--speed", "10", "--report"])
+        .arg(&summary)
+        .output()
+        .unwrap();
+    assert!(
+        rep.status.success(),
+        "{}",
+        String::from_utf8_lossy(&rep.stderr)
+    );
+    let s: serde_json::Value = serde_json::from_slice(&std::fs::read(&summary).unwrap()).unwrap();
+    assert_eq!(s["recorded_span_ns"], 980_000_000u64);
+    assert_eq!(s["topics"]["demo/a"]["published"], 50);
+    // At 10x, the 980 ms span takes at least 98 ms (samples are never early) and far
+    // less than the 980 ms of a 1x replay.
+    let wall = s["wall_ns"].as_u64().unwrap();
+    assert!(
+        (98_000_000..490_000_000).contains(&wall),
+        "wall {wall} ns at --speed 10"
+    );
+    assert!(run.wait().unwrap().success());
+    let r: serde_json::Value = serde_json::from_slice(&std::fs::read(&report).unwrap()).unwrap();
+    let sink = &r["results"]["sink"];
+    assert_eq!(sink["received"], 50, "{sink}");
+    assert_eq!(sink["lost"], 0);
+    assert_eq!(sink["out_of_order"], 0);
+    assert_eq!(sink["corrupt"], 0);
+}
+
+#[test]
+fn ambit_replay_started_first_creates_the_topic_with_the_manifests_limits() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = record_source(dir.path());
+    let chk = write_manifest(dir.path(), "chk.toml", BLOCKING_CHECKER);
+    let domain = format!("replayfirst{}", std::process::id());
+    // Half speed: 2 s of replay, so the run below joins while it is still publishing.
+    let mut rep = Command::new(AMBIT)
+        .arg("replay")
+        .arg(&file)
+        .args(["--domain", &domain, "--speed", "0.5", "--manifest"])
+        .arg(&chk)
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    wait_live(&domain, "demo/a");
+    let limits = ambit_runtime::replay::live_limits(&domain).unwrap()["demo/a"];
+    assert_eq!(
+        (limits.buffer, limits.overflow),
+        (64, ambit_runtime::Overflow::Block)
+    );
+    let report = dir.path().join("chk.json");
+    let run = Command::new(AMBIT)
+        .arg("run")
+        .arg(&chk)
+        .args(["--domain", &domain, "--duration", "3s", "--report"])
+        .arg(&report)
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "the run could not join the replayed topic: {}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    assert!(rep.wait().unwrap().success());
+    let r: serde_json::Value = serde_json::from_slice(&std::fs::read(&report).unwrap()).unwrap();
+    let sink = &r["results"]["sink"];
+    assert!(sink["received"].as_u64().unwrap() > 0, "{sink}");
+    assert_eq!(sink["lost"], 0, "{sink}");
+    assert_eq!(sink["corrupt"], 0);
+}
+
+#[test]
+fn replace_across_processes_feeds_the_other_process_from_the_recording() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = record_source(dir.path());
+    // The replaced source lives in process `edge`, its consumer chain spans both.
+    let m = write_manifest(
+        dir.path(),
+        "mp.toml",
+        "[runtime]\ncycle = \"20ms\"\nclock = \"real\"\nduration = \"2s\"\n\
+         [[actor]]\nname = \"source\"\nkind = \"core.counter\"\nrate_hz = 50\nprocess = \"edge\"\npublish = { out = \"demo/a\" }\nconfig = { payload_bytes = 256 }\n\
+         [[actor]]\nname = \"fwd\"\nkind = \"core.relay\"\nrate_hz = 50\nsubscribe = { in = \"demo/a\" }\npublish = { out = \"demo/b\" }\nconfig = { payload_bytes = 256 }\n\
+         [[actor]]\nname = \"sink\"\nkind = \"core.checker\"\nrate_hz = 50\nprocess = \"edge\"\nsubscribe = { in = \"demo/b\" }\nconfig = { payload_bytes = 256 }\n",
+    );
+    let report = dir.path().join("mp.json");
+    let out = Command::new(AMBIT)
+        .arg("run")
+        .arg(&m)
+        .arg("--replay")
+        .arg(&file)
+        .args(["--replace", "source", "--report"])
+        .arg(&report)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let r: serde_json::Value = serde_json::from_slice(&std::fs::read(&report).unwrap()).unwrap();
+    let procs: Vec<_> = r["processes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(procs, vec!["main", "edge"]);
+    let actors: Vec<_> = r["actors"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|a| (a["name"].as_str().unwrap(), a["kind"].as_str().unwrap()))
+        .collect();
+    assert_eq!(
+        actors,
+        vec![
+            ("replay", "core.replay"),
+            ("fwd", "core.relay"),
+            ("sink", "core.checker")
+        ]
+    );
+    // The child ran the replay: all 50 recorded samples, through `fwd` in the launcher
+    // and back to the checker in the child, intact and in order.
+    assert_eq!(r["results"]["replay"]["topics"]["demo/a"]["published"], 50);
+    let sink = &r["results"]["sink"];
+    assert_eq!(sink["received"], 50, "{sink}");
+    assert_eq!(sink["lost"], 0);
+    assert_eq!(sink["lost_end_to_end"], 0);
+    assert_eq!(sink["out_of_order"], 0);
+    assert_eq!(sink["corrupt"], 0);
+}

@@ -213,7 +213,26 @@ impl<T: Message> Pub<T> {
     /// Loans a zero-initialised sample in shared memory, lets `fill` write it in place,
     /// stamps the header and sends it. Allocation-free.
     pub fn publish_with(&mut self, fill: impl FnOnce(&mut T)) -> Result<(), ActorError> {
-        self.seq += 1;
+        let seq = self.seq + 1;
+        self.send(seq, fill)
+    }
+
+    /// Publishes a copy of a sample that another bus published first (a bridge from
+    /// another host, a replay), keeping its header `seq` and `frame` (unless [`Pub::set_frame`] was called), so subscribers
+    /// here count loss and order end to end, against the original publisher's
+    /// numbering. `stamp_ns` is this run's clock at this tick, as on every publish:
+    /// another host's monotonic clock does not share this one's epoch.
+    ///
+    /// The numbering is the source's: one source per forwarding port (two sources
+    /// interleaved would look like loss), and a source that restarts from 1 shows as a
+    /// sequence going backwards. Allocation-free.
+    pub fn forward(&mut self, msg: &T) -> Result<(), ActorError> {
+        self.send(msg.header().seq, |m| *m = *msg)
+    }
+
+    /// Loans, fills, stamps with `seq` and sends (the one path of every publish).
+    fn send(&mut self, seq: u64, fill: impl FnOnce(&mut T)) -> Result<(), ActorError> {
+        self.seq = seq;
         let Some(publisher) = &self.inner else {
             return Ok(());
         };

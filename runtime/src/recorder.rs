@@ -1,7 +1,9 @@
-//! Recording to MCAP: every published sample of a recorded topic is copied into a
-//! lock-free, preallocated queue (one per publisher port, `crossbeam::ArrayQueue`) and
-//! a writer thread serialises it as JSON into an MCAP file. An actor never waits for the
-//! disk: a full queue drops the sample from the recording (counted), never from the bus.
+//! Recording to MCAP: every published sample of a recorded topic is copied once into a
+//! preallocated box that a lock-free queue (one per publisher port,
+//! `crossbeam::ArrayQueue` of pointers) hands to a writer thread, which serialises it as
+//! JSON into an MCAP file and returns the box. An actor never waits for the disk on the
+//! real clock: with every box in use the sample is dropped from the recording (counted),
+//! never from the bus.
 //!
 //! One channel per topic, JSON message encoding, a JSON Schema per Ambit type (so
 //! Foxglove shows the fields), log and publish time from the header stamp. The writer
@@ -22,31 +24,78 @@ use serde_json::{Value, json};
 /// Samples a port's recording queue holds before it drops.
 pub const QUEUE_CAPACITY: usize = 4096;
 
+/// One port's recording buffers: `QUEUE_CAPACITY` preallocated boxes that circulate
+/// between the tap (`free` -> filled -> `full`) and the writer (`full` -> written ->
+/// `free`). Only pointers cross the lock-free queues, so a sample is copied once, from
+/// the published sample straight into its box.
+struct Slots<T> {
+    free: ArrayQueue<Box<T>>,
+    full: ArrayQueue<Box<T>>,
+}
+
+impl<T: Message> Slots<T> {
+    fn new(capacity: usize) -> Self {
+        let free = ArrayQueue::new(capacity);
+        for _ in 0..capacity {
+            let _ = free.push(Box::default());
+        }
+        Self {
+            free,
+            full: ArrayQueue::new(capacity),
+        }
+    }
+}
+
 /// The sending half a publisher port holds.
 pub struct Tap<T: Message> {
-    queue: Arc<ArrayQueue<T>>,
+    slots: Arc<Slots<T>>,
     dropped: Arc<AtomicU64>,
     lossless: bool,
 }
 
 impl<T: Message> Tap<T> {
-    /// Copies `msg` into the queue. When the queue is full: on the real clock the sample
-    /// is dropped from the recording (counted) so the actor never waits; on the sim clock
-    /// (`lossless`) the tick waits for the writer, since simulated time does not pass
-    /// meanwhile and a complete recording is what re-simulation needs.
+    /// Copies `msg` into a free box and queues it for the writer. When every box is in
+    /// use: on the real clock the sample is dropped from the recording (counted) so the
+    /// actor never waits; on the sim clock (`lossless`) the tick waits for the writer,
+    /// since simulated time does not pass meanwhile and a complete recording is what
+    /// re-simulation needs. Allocation-free.
+    #[inline]
     pub fn push(&self, msg: &T) {
-        let mut item = *msg;
-        loop {
-            match self.queue.push(item) {
-                Ok(()) => return,
-                Err(back) if self.lossless => {
-                    item = back;
-                    std::thread::yield_now();
-                }
-                Err(_) => {
+        let mut slot = match self.slots.free.pop() {
+            Some(b) => b,
+            None => match self.wait_for_free() {
+                Some(b) => b,
+                None => {
                     self.dropped.fetch_add(1, Ordering::Relaxed);
                     return;
                 }
+            },
+        };
+        *slot = *msg;
+        // `full` holds as many entries as there are boxes: this push cannot fail.
+        if self.slots.full.push(slot).is_err() {
+            self.dropped.fetch_add(1, Ordering::Relaxed);
+        }
+    }
+
+    /// The slow path: every box is queued for the writer.
+    #[cold]
+    fn wait_for_free(&self) -> Option<Box<T>> {
+        if !self.lossless {
+            return None;
+        }
+        let mut spins = 0u32;
+        loop {
+            if let Some(b) = self.slots.free.pop() {
+                return Some(b);
+            }
+            // The writer serialises a batch in tens of microseconds: yield first, then
+            // sleep rather than burn a core the writer may need.
+            spins += 1;
+            if spins < 64 {
+                std::thread::yield_now();
+            } else {
+                std::thread::sleep(Duration::from_micros(50));
             }
         }
     }
@@ -58,14 +107,16 @@ trait Drain: Send {
 
 struct TypedDrain<T: Message> {
     topic: String,
-    queue: Arc<ArrayQueue<T>>,
+    slots: Arc<Slots<T>>,
     channel: Option<u16>,
+    /// Serialisation buffer, reused across samples.
+    json: Vec<u8>,
 }
 
 impl<T: Message> Drain for TypedDrain<T> {
     fn drain(&mut self, sink: &mut Sink) -> Result<u64, String> {
         let mut n = 0;
-        while let Some(msg) = self.queue.pop() {
+        while let Some(msg) = self.slots.full.pop() {
             let channel = match self.channel {
                 Some(c) => c,
                 None => {
@@ -78,9 +129,13 @@ impl<T: Message> Drain for TypedDrain<T> {
                     c
                 }
             };
-            let data = serde_json::to_vec(&msg).map_err(|e| e.to_string())?;
-            let h = msg.header();
-            sink.write(channel, h.seq, h.stamp_ns, &data)?;
+            self.json.clear();
+            let written = serde_json::to_writer(&mut self.json, &*msg);
+            let h = *msg.header();
+            // Hand the box back before the (slower) write to the file.
+            let _ = self.slots.free.push(msg);
+            written.map_err(|e| e.to_string())?;
+            sink.write(channel, h.seq, h.stamp_ns, &self.json)?;
             n += 1;
         }
         Ok(n)
@@ -124,15 +179,16 @@ impl RecordingHub {
         {
             return None;
         }
-        let queue = Arc::new(ArrayQueue::new(QUEUE_CAPACITY));
+        let slots = Arc::new(Slots::new(QUEUE_CAPACITY));
         let drain = TypedDrain::<T> {
             topic: topic.to_string(),
-            queue: queue.clone(),
+            slots: slots.clone(),
             channel: None,
+            json: Vec::with_capacity(4096),
         };
         self.drains.lock().ok()?.push(Box::new(drain));
         Some(Tap {
-            queue,
+            slots,
             dropped: self.dropped.clone(),
             lossless: self.lossless.load(Ordering::Relaxed),
         })

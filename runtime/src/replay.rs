@@ -22,7 +22,7 @@ use ambit_schemas::Message;
 use serde::Deserialize;
 
 use crate::actor::{Actor, Context, Ports};
-use crate::bus::Pub;
+use crate::bus::{Overflow, Pub, TopicLimits};
 use crate::error::ActorError;
 use crate::manifest::{CheckedManifest, Manifest};
 use crate::registry::Registry;
@@ -182,6 +182,43 @@ pub fn typed_track(
     Err(ActorError::Config(format!(
         "topic `{topic}` is recorded as `{type_name}`, a type this build of ambit does not know"
     )))
+}
+
+/// The limits of every live topic of `domain`, as the run that created them set them
+/// (iceoryx2 refuses a port whose limits differ from its topic's). `ambit replay` joins
+/// a running domain with these, so a topic with `[[topic]]` limits in the run's manifest
+/// (a bigger buffer, `overflow = "block"`) is replayed into as it is.
+pub fn live_limits(domain: &str) -> Result<BTreeMap<String, TopicLimits>, String> {
+    use iceoryx2::prelude::*;
+    use iceoryx2::service::static_config::messaging_pattern::MessagingPattern;
+    let prefix = format!("ambit/{domain}/");
+    let mut out = BTreeMap::new();
+    ipc::Service::list(Config::global_config(), |s| {
+        let name = s.static_details.name().to_string();
+        if let (Some(topic), MessagingPattern::PublishSubscribe(ps)) = (
+            name.strip_prefix(&prefix),
+            s.static_details.messaging_pattern(),
+        ) {
+            out.insert(
+                topic.to_string(),
+                TopicLimits {
+                    buffer: ps.subscriber_max_buffer_size(),
+                    history: ps.history_size(),
+                    max_publishers: ps.max_publishers(),
+                    max_subscribers: ps.max_subscribers(),
+                    max_nodes: ps.max_nodes(),
+                    overflow: if ps.has_safe_overflow() {
+                        Overflow::DropOldest
+                    } else {
+                        Overflow::Block
+                    },
+                },
+            );
+        }
+        CallbackProgression::Continue
+    })
+    .map_err(|e| format!("cannot list iceoryx2 services: {e:?}"))?;
+    Ok(out)
 }
 
 /// How log times map onto the run's clock.

@@ -1,15 +1,20 @@
 //! `ambit replay FILE`: republishes a recording's topics on a live bus with their
 //! recorded timing (scaled by `--speed`, or as fast as possible).
+//!
+//! Topic limits: a live topic is joined with the limits its run gave it; a topic not
+//! live yet is created with the `[[topic]]` limits of `--manifest` (the run that will
+//! read it), or the defaults.
 
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use ambit_runtime::bus::{TopicLimits, live_topics};
-use ambit_runtime::replay::{load_tracks, read_topics};
-use ambit_runtime::{Bus, Ports, clock, signals};
+use ambit_runtime::replay::{live_limits, load_tracks, read_topics};
+use ambit_runtime::{Bus, Manifest, Ports, clock, signals};
 use anyhow::{Result, anyhow, bail};
 use clap::Args;
+use serde_json::json;
 
 #[derive(Args)]
 pub struct ReplayArgs {
@@ -27,6 +32,14 @@ pub struct ReplayArgs {
     /// Bus domain (default: the only live Ambit domain).
     #[arg(long)]
     pub domain: Option<String>,
+    /// The manifest of the run replayed into: its `[[topic]]` limits apply to topics
+    /// that are not live yet.
+    #[arg(long)]
+    pub manifest: Option<PathBuf>,
+    /// Write a JSON summary here: per topic published/recorded, the recording's span
+    /// and the replay's wall time (ns).
+    #[arg(long)]
+    pub report: Option<PathBuf>,
 }
 
 fn pick_domain(given: Option<String>) -> Result<String> {
@@ -60,8 +73,17 @@ pub fn run(a: ReplayArgs) -> Result<ExitCode> {
     let domain = pick_domain(a.domain)?;
     let bus =
         Bus::new(&domain, &format!("replay{}", std::process::id())).map_err(|e| anyhow!(e))?;
+    let declared = match &a.manifest {
+        Some(p) => Some(Manifest::load(p).map_err(|d| anyhow!("{d}"))?),
+        None => None,
+    };
+    let live = live_limits(&domain).map_err(|e| anyhow!(e))?;
+    let limits = |t: &str| match (live.get(t), &declared) {
+        (Some(l), _) => *l,
+        (None, Some(m)) => m.limits(t),
+        (None, None) => TopicLimits::default(),
+    };
     let empty = BTreeMap::new();
-    let limits = |_: &str| TopicLimits::default();
     let now = std::rc::Rc::new(std::cell::Cell::new(0u64));
     let mut ports = Ports::standalone(Some(&bus), &empty, &empty, &limits, now.clone());
     let mut tracks = load_tracks(&raw, &mut ports).map_err(|e| anyhow!("{e}"))?;
@@ -97,6 +119,13 @@ pub fn run(a: ReplayArgs) -> Result<ExitCode> {
         now.set(stamp);
         tracks[i].publish_next(stamp)?;
     }
+    let wall_ns = clock::mono_ns() - t0;
+    let last = raw
+        .values()
+        .filter_map(|(_, s)| s.last().map(|(t, _)| *t))
+        .max()
+        .unwrap_or(first);
+    let mut topics = serde_json::Map::new();
     for t in &tracks {
         eprintln!(
             "  {:<32} {:>8} of {:>8} samples",
@@ -104,6 +133,22 @@ pub fn run(a: ReplayArgs) -> Result<ExitCode> {
             t.published(),
             t.len()
         );
+        topics.insert(
+            t.topic().to_string(),
+            json!({"published": t.published(), "recorded": t.len()}),
+        );
+    }
+    if let Some(path) = &a.report {
+        let report = json!({
+            "file": a.file.display().to_string(),
+            "domain": domain,
+            "speed": if a.as_fast_as_possible { None } else { Some(a.speed) },
+            "recorded_span_ns": last - first,
+            "wall_ns": wall_ns,
+            "topics": topics,
+        });
+        std::fs::write(path, serde_json::to_vec_pretty(&report)?)
+            .map_err(|e| anyhow!("cannot write {}: {e}", path.display()))?;
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -70,7 +70,7 @@ pub struct BridgeConfig {
     pub multicast_scouting: bool,
 }
 
-fn check_endpoint(field: &str, e: &str) -> Result<(), BridgeError> {
+pub(crate) fn check_endpoint(field: &str, e: &str) -> Result<(), BridgeError> {
     let ok = e
         .strip_prefix("tcp/")
         .and_then(|rest| rest.rsplit_once(':'))

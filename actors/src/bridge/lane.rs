@@ -201,9 +201,9 @@ impl<T: Message> Lane for ImportLane<T> {
             self.restarts += u64::from(o.restarted);
             self.last_remote_seq = remote_seq;
             self.received += 1;
-            // The local header gets this port's seq and stamp; the remote seq was
-            // accounted above.
-            self.publisher.publish(&msg)?;
+            // The remote seq stays in the header (loss and order end to end for every
+            // subscriber here); the stamp is this host's clock.
+            self.publisher.forward(&msg)?;
         }
         Ok(())
     }

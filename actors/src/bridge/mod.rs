@@ -11,8 +11,12 @@
 //!   level, lock-free handoff from Zenoh's threads to the tick).
 //! - [`lane`]: typed lanes, one per bridged topic (a bus port plus an exporter/importer).
 //! - [`actor`]: [`ZenohBridge`], the actor that ticks the lanes.
+//! - [`router`]: [`ZenohRouter`], a Zenoh router from the crate itself, for `client`
+//!   mode bridges where no `zenohd` is installed.
 //!
-//! Payloads travel as their C layout bytes ([`ambit_schemas::wire`]); a sample the bridge
+//! Payloads travel as their C layout bytes ([`ambit_schemas::wire`]) and keep the
+//! sender's header `seq` ([`ambit_runtime::Pub::forward`]), so subscribers on the
+//! receiving host count loss end to end; a sample the bridge
 //! imported is never exported back (a topic is either exported or imported by a bridge,
 //! exporters do not deliver to their own session, and receivers drop their own origin).
 
@@ -20,12 +24,14 @@ pub mod actor;
 pub mod config;
 pub mod lane;
 pub mod link;
+pub mod router;
 pub mod seq;
 pub mod tag;
 
 pub use actor::ZenohBridge;
 pub use config::{BridgeConfig, BridgeMode, TopicSpec};
 pub use link::{Exporter, ImportStats, Importer, ZenohLink};
+pub use router::ZenohRouter;
 pub use seq::SeqTracker;
 pub use tag::{Refusal, WireTag};
 
