@@ -1,7 +1,9 @@
 //! `ambit bench bridge`: cross-process ping-pong through the Zenoh bridge's byte path on
 //! loopback (C layout bytes + attachment, Zenoh TCP, lock-free handoff), against the
 //! same payloads over the local iceoryx2 bus in the same run, and a one-way 256 B
-//! stream's delivered rate over Zenoh.
+//! stream's delivered rate over Zenoh. Latency is measured twice over Zenoh: peer to
+//! peer, and client to client through a router (the `zenoh` crate's own, started in
+//! this process: the topology of `mode = "client"` bridges).
 
 use std::cell::Cell;
 use std::collections::BTreeMap;
@@ -10,7 +12,7 @@ use std::process::{Child, Command, ExitCode, Stdio};
 use std::rc::Rc;
 use std::time::{Duration, Instant};
 
-use ambit_actors::bridge::{BridgeConfig, BridgeMode, TopicSpec, ZenohLink, key_expr};
+use ambit_actors::bridge::{BridgeConfig, BridgeMode, TopicSpec, ZenohLink, ZenohRouter, key_expr};
 use ambit_runtime::metrics::ns_histogram;
 use ambit_runtime::{Bus, Overflow, Ports, TopicLimits, clock};
 use ambit_schemas::wire::{as_bytes, from_bytes, layout_hash};
@@ -52,6 +54,9 @@ pub struct BridgePeerArgs {
     mode: PeerMode,
     #[arg(long)]
     messages: u64,
+    /// Join as a Zenoh client (of the router at --connect) instead of a peer.
+    #[arg(long)]
+    client: bool,
 }
 
 fn spec(topic: &str, type_name: &str) -> TopicSpec {
@@ -61,8 +66,9 @@ fn spec(topic: &str, type_name: &str) -> TopicSpec {
     }
 }
 
-/// A peer-mode bridge config that exports `tx` and imports `rx` as `T`.
+/// A bridge config in `mode` that exports `tx` and imports `rx` as `T`.
 fn link_config<T: Message>(
+    mode: BridgeMode,
     domain: &str,
     listen: Option<&str>,
     connect: Option<&str>,
@@ -70,7 +76,7 @@ fn link_config<T: Message>(
     rx: &str,
 ) -> BridgeConfig {
     BridgeConfig {
-        mode: BridgeMode::Peer,
+        mode,
         domain: domain.into(),
         connect: connect.into_iter().map(String::from).collect(),
         listen: listen.into_iter().map(String::from).collect(),
@@ -167,6 +173,7 @@ fn spawn_zenoh_peer(
     domain: &str,
     endpoint: &str,
     messages: u64,
+    client: bool,
 ) -> Result<(
     Child,
     std::io::Lines<std::io::BufReader<std::process::ChildStdout>>,
@@ -176,7 +183,7 @@ fn spawn_zenoh_peer(
     } else {
         "sink"
     };
-    let args = [
+    let mut args: Vec<String> = [
         "bench",
         "bridge-peer",
         "--connect",
@@ -189,8 +196,13 @@ fn spawn_zenoh_peer(
         mode,
         "--messages",
         &messages.to_string(),
-    ];
-    spawn(&args.map(String::from))
+    ]
+    .map(String::from)
+    .to_vec();
+    if client {
+        args.push("--client".into());
+    }
+    spawn(&args)
 }
 
 /// Waits for `v` to come back; `resend` is called every 100 ms (used while the peers'
@@ -218,18 +230,56 @@ fn wait_for(
     }
 }
 
-fn zenoh_ping_pong<T: Message + Blob>(payload: usize, round_trips: u64) -> Result<(u64, u64)> {
+/// How the two bench ends meet over Zenoh.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Topology {
+    /// This end listens, the peer connects to it.
+    Peers,
+    /// Both ends are clients of a router in this process (the `zenoh` crate's own).
+    ClientsOfRouter,
+}
+
+fn zenoh_ping_pong<T: Message + Blob>(
+    payload: usize,
+    round_trips: u64,
+    topology: Topology,
+) -> Result<(u64, u64)> {
     let domain = ambit_runtime::launcher::fresh_domain();
     let endpoint = format!("tcp/127.0.0.1:{}", free_port()?);
-    let mut ends = ZenohEnds::<T>::open(&link_config::<T>(
+    let client = topology == Topology::ClientsOfRouter;
+    let router = if client {
+        Some(ZenohRouter::start(std::slice::from_ref(&endpoint))?)
+    } else {
+        None
+    };
+    let cfg = if client {
+        link_config::<T>(
+            BridgeMode::Client,
+            &domain,
+            None,
+            Some(&endpoint),
+            "ping",
+            "pong",
+        )
+    } else {
+        link_config::<T>(
+            BridgeMode::Peer,
+            &domain,
+            Some(&endpoint),
+            None,
+            "ping",
+            "pong",
+        )
+    };
+    let mut ends = ZenohEnds::<T>::open(&cfg)?;
+    let (mut child, _lines) = spawn_zenoh_peer(
+        PeerMode::Echo,
+        payload,
         &domain,
-        Some(&endpoint),
-        None,
-        "ping",
-        "pong",
-    ))?;
-    let (mut child, _lines) =
-        spawn_zenoh_peer(PeerMode::Echo, payload, &domain, &endpoint, round_trips)?;
+        &endpoint,
+        round_trips,
+        client,
+    )?;
     // First contact: resend until the peer's subscriber is known here.
     let ends_cell = std::cell::RefCell::new(&mut ends);
     let ok = wait_for(
@@ -267,6 +317,9 @@ fn zenoh_ping_pong<T: Message + Blob>(payload: usize, round_trips: u64) -> Resul
     ends.send(u64::MAX, payload)?;
     let _ = child.wait();
     ends.link.close();
+    if let Some(r) = router {
+        r.close();
+    }
     Ok((hist.value_at_quantile(0.5), hist.value_at_quantile(0.99)))
 }
 
@@ -337,6 +390,7 @@ fn zenoh_throughput(messages: u64) -> Result<serde_json::Value> {
     let domain = ambit_runtime::launcher::fresh_domain();
     let endpoint = format!("tcp/127.0.0.1:{}", free_port()?);
     let mut ends = ZenohEnds::<Blob256>::open(&link_config::<Blob256>(
+        BridgeMode::Peer,
         &domain,
         Some(&endpoint),
         None,
@@ -344,7 +398,7 @@ fn zenoh_throughput(messages: u64) -> Result<serde_json::Value> {
         "unused",
     ))?;
     let (mut child, mut lines) =
-        spawn_zenoh_peer(PeerMode::Sink, 256, &domain, &endpoint, messages)?;
+        spawn_zenoh_peer(PeerMode::Sink, 256, &domain, &endpoint, messages, false)?;
     // The sink answers its first sample on `unused` once it is connected.
     let ends_cell = std::cell::RefCell::new(&mut ends);
     if !wait_for(
@@ -380,26 +434,30 @@ pub fn run(a: BridgeArgs) -> Result<ExitCode> {
     let mut results = Vec::new();
     for payload in [256usize, 4096] {
         let rt = a.round_trips;
-        let (z, l) = if payload == 256 {
+        let (peers, clients) = (Topology::Peers, Topology::ClientsOfRouter);
+        let (z, c, l) = if payload == 256 {
             (
-                zenoh_ping_pong::<Blob256>(payload, rt)?,
+                zenoh_ping_pong::<Blob256>(payload, rt, peers)?,
+                zenoh_ping_pong::<Blob256>(payload, rt, clients)?,
                 local_ping_pong::<Blob256>(payload, rt)?,
             )
         } else {
             (
-                zenoh_ping_pong::<Blob4K>(payload, rt)?,
+                zenoh_ping_pong::<Blob4K>(payload, rt, peers)?,
+                zenoh_ping_pong::<Blob4K>(payload, rt, clients)?,
                 local_ping_pong::<Blob4K>(payload, rt)?,
             )
         };
         if !a.json {
             eprintln!(
-                "{payload} B: zenoh p50 {} ns p99 {} ns | local p50 {} ns p99 {} ns",
-                z.0, z.1, l.0, l.1
+                "{payload} B: zenoh p50 {} ns p99 {} ns | via router p50 {} ns p99 {} ns | local p50 {} ns p99 {} ns",
+                z.0, z.1, c.0, c.1, l.0, l.1
             );
         }
         results.push(json!({
             "payload_bytes": payload,
             "zenoh": {"p50_ns": z.0, "p99_ns": z.1},
+            "zenoh_via_router": {"p50_ns": c.0, "p99_ns": c.1},
             "local": {"p50_ns": l.0, "p99_ns": l.1},
             "ratio_p50": z.0 as f64 / l.0.max(1) as f64,
         }));
@@ -409,7 +467,7 @@ pub fn run(a: BridgeArgs) -> Result<ExitCode> {
         "results": results,
         "throughput_msgs_per_s": t["msgs_per_s"],
         "throughput": t,
-        "latency": "one way = round trip / 2, cross-process, loopback; zenoh = bridge byte path (tag + TCP + handoff)",
+        "latency": "one way = round trip / 2, cross-process, loopback; zenoh = bridge byte path (tag + TCP + handoff) between two peers; zenoh_via_router = both ends clients of a router (the zenoh crate's, in the bench process): two TCP hops",
         "round_trips": a.round_trips,
     });
     println!("{}", serde_json::to_string_pretty(&report)?);
@@ -421,8 +479,19 @@ fn peer_typed<T: Message + Blob>(a: &BridgePeerArgs) -> Result<()> {
         PeerMode::Echo => ("pong", "ping"),
         PeerMode::Sink => ("unused", "stream"),
     };
-    let mut ends =
-        ZenohEnds::<T>::open(&link_config::<T>(&a.domain, None, Some(&a.connect), tx, rx))?;
+    let mode = if a.client {
+        BridgeMode::Client
+    } else {
+        BridgeMode::Peer
+    };
+    let mut ends = ZenohEnds::<T>::open(&link_config::<T>(
+        mode,
+        &a.domain,
+        None,
+        Some(&a.connect),
+        tx,
+        rx,
+    ))?;
     println!("ready");
     let idle_limit = Duration::from_secs(10);
     let mut idle = Instant::now();
