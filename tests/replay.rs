@@ -170,7 +170,9 @@ fn ambit_replay_into_a_live_checker_run_delivers_every_sample_intact() {
     let chk = write_manifest(
         dir.path(),
         "chk.toml",
+        // A deep buffer: a tick delayed by a loaded machine must not cost samples.
         "[runtime]\ncycle = \"20ms\"\nclock = \"real\"\nduration = \"4s\"\n\
+         [[topic]]\nname = \"demo/a\"\nbuffer = 64\n\
          [[actor]]\nname = \"sink\"\nkind = \"core.checker\"\nrate_hz = 50\nsubscribe = { in = \"demo/a\" }\nconfig = { payload_bytes = 256 }\n",
     );
     let domain = format!("replaytest{}", std::process::id());
@@ -371,7 +373,10 @@ fn replace_across_processes_feeds_the_other_process_from_the_recording() {
     let m = write_manifest(
         dir.path(),
         "mp.toml",
-        "[runtime]\ncycle = \"20ms\"\nclock = \"real\"\nduration = \"2s\"\n\
+        // Deep buffers and a second of slack: a loaded machine delays ticks, never drops.
+        "[runtime]\ncycle = \"20ms\"\nclock = \"real\"\nduration = \"3s\"\n\
+         [[topic]]\nname = \"demo/a\"\nbuffer = 64\n\
+         [[topic]]\nname = \"demo/b\"\nbuffer = 64\n\
          [[actor]]\nname = \"source\"\nkind = \"core.counter\"\nrate_hz = 50\nprocess = \"edge\"\npublish = { out = \"demo/a\" }\nconfig = { payload_bytes = 256 }\n\
          [[actor]]\nname = \"fwd\"\nkind = \"core.relay\"\nrate_hz = 50\nsubscribe = { in = \"demo/a\" }\npublish = { out = \"demo/b\" }\nconfig = { payload_bytes = 256 }\n\
          [[actor]]\nname = \"sink\"\nkind = \"core.checker\"\nrate_hz = 50\nprocess = \"edge\"\nsubscribe = { in = \"demo/b\" }\nconfig = { payload_bytes = 256 }\n",

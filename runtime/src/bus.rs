@@ -247,12 +247,13 @@ impl<T: Message> Pub<T> {
         } else {
             msg.header().frame
         };
+        let stamp_ns = self.clock.get();
         let h = msg.header_mut();
         h.seq = self.seq;
-        h.stamp_ns = self.clock.get();
+        h.stamp_ns = stamp_ns;
         h.frame = frame;
-        if let Some(tap) = &self.tap {
-            tap.push(sample.payload());
+        if let Some(tap) = &mut self.tap {
+            tap.push(sample.payload(), stamp_ns);
         }
         sample
             .send()

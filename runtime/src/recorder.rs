@@ -1,9 +1,9 @@
 //! Recording to MCAP: every published sample of a recorded topic is copied once into a
-//! preallocated box that a lock-free queue (one per publisher port,
-//! `crossbeam::ArrayQueue` of pointers) hands to a writer thread, which serialises it as
-//! JSON into an MCAP file and returns the box. An actor never waits for the disk on the
-//! real clock: with every box in use the sample is dropped from the recording (counted),
-//! never from the bus.
+//! preallocated batch of its publisher port; full (or 100 ms old) batches go through a
+//! lock-free queue (`crossbeam::ArrayQueue` of pointers) to a writer thread, which
+//! serialises them as JSON into an MCAP file and returns the batch. An actor never
+//! waits for the disk on the real clock: with every batch in use a sample is dropped
+//! from the recording (counted), never from the bus.
 //!
 //! One channel per topic, JSON message encoding, a JSON Schema per Ambit type (so
 //! Foxglove shows the fields), log and publish time from the header stamp. The writer
@@ -24,80 +24,118 @@ use serde_json::{Value, json};
 /// Samples a port's recording queue holds before it drops.
 pub const QUEUE_CAPACITY: usize = 4096;
 
-/// One port's recording buffers: `QUEUE_CAPACITY` preallocated boxes that circulate
-/// between the tap (`free` -> filled -> `full`) and the writer (`full` -> written ->
-/// `free`). Only pointers cross the lock-free queues, so a sample is copied once, from
-/// the published sample straight into its box.
+/// Samples a tap collects before it hands them to the writer in one queue operation.
+pub const BATCH: usize = 64;
+
+/// A partly filled batch is handed over once its first sample is this old on the run's
+/// clock (ns), so a slow topic reaches the file within about this time.
+pub const BATCH_AGE_NS: u64 = 100_000_000;
+
+/// `BATCH` preallocated samples, filled by a tap, written out by the writer.
+struct Batch<T> {
+    len: usize,
+    first_ns: u64,
+    items: Box<[T]>,
+}
+
+/// One port's recording buffers: `QUEUE_CAPACITY / BATCH` preallocated batches that
+/// circulate between the tap (`free` -> filled -> `full`) and the writer (`full` ->
+/// written -> `free`). A sample is copied once, from the published sample into the
+/// tap's current batch (memory only this thread writes); the lock-free queues, whose
+/// cache lines both threads touch, are used once per batch, not once per sample.
 struct Slots<T> {
-    free: ArrayQueue<Box<T>>,
-    full: ArrayQueue<Box<T>>,
+    free: ArrayQueue<Box<Batch<T>>>,
+    full: ArrayQueue<Box<Batch<T>>>,
 }
 
 impl<T: Message> Slots<T> {
-    fn new(capacity: usize) -> Self {
-        let free = ArrayQueue::new(capacity);
-        for _ in 0..capacity {
-            let _ = free.push(Box::default());
+    fn new(batches: usize) -> Self {
+        let free = ArrayQueue::new(batches);
+        for _ in 0..batches {
+            let _ = free.push(Box::new(Batch {
+                len: 0,
+                first_ns: 0,
+                items: vec![T::default(); BATCH].into_boxed_slice(),
+            }));
         }
         Self {
             free,
-            full: ArrayQueue::new(capacity),
+            full: ArrayQueue::new(batches),
         }
     }
 }
 
-/// The sending half a publisher port holds.
+/// The sending half a publisher port holds. Samples reach the writer a batch at a
+/// time: when [`BATCH`] are collected, when the batch is [`BATCH_AGE_NS`] old at a
+/// push, and when the tap is dropped (the port's actor ends, before the run's writer
+/// stops). A process killed outright loses the batch in hand.
 pub struct Tap<T: Message> {
     slots: Arc<Slots<T>>,
+    current: Option<Box<Batch<T>>>,
     dropped: Arc<AtomicU64>,
     lossless: bool,
 }
 
 impl<T: Message> Tap<T> {
-    /// Copies `msg` into a free box and queues it for the writer. When every box is in
-    /// use: on the real clock the sample is dropped from the recording (counted) so the
-    /// actor never waits; on the sim clock (`lossless`) the tick waits for the writer,
-    /// since simulated time does not pass meanwhile and a complete recording is what
-    /// re-simulation needs. Allocation-free.
+    /// Copies `msg`, published at `now_ns` on the run's clock, into the current batch.
+    /// When every batch is in the writer's hands: on the real clock the sample is
+    /// dropped from the recording (counted) so the actor never waits; on the sim clock
+    /// (`lossless`) the tick waits for the writer, since simulated time does not pass
+    /// meanwhile and a complete recording is what re-simulation needs.
+    /// Allocation-free.
     #[inline]
-    pub fn push(&self, msg: &T) {
-        let mut slot = match self.slots.free.pop() {
-            Some(b) => b,
-            None => match self.wait_for_free() {
-                Some(b) => b,
-                None => {
-                    self.dropped.fetch_add(1, Ordering::Relaxed);
-                    return;
-                }
-            },
-        };
-        *slot = *msg;
-        // `full` holds as many entries as there are boxes: this push cannot fail.
-        if self.slots.full.push(slot).is_err() {
+    pub fn push(&mut self, msg: &T, now_ns: u64) {
+        if self.current.is_none() {
+            self.current = match self.slots.free.pop() {
+                Some(b) => Some(b),
+                None => self.wait_for_free(),
+            };
+        }
+        let Some(batch) = self.current.as_mut() else {
             self.dropped.fetch_add(1, Ordering::Relaxed);
+            return;
+        };
+        if batch.len == 0 {
+            batch.first_ns = now_ns;
+        }
+        batch.items[batch.len] = *msg;
+        batch.len += 1;
+        if batch.len == batch.items.len() || now_ns.saturating_sub(batch.first_ns) >= BATCH_AGE_NS {
+            self.hand_over();
         }
     }
 
-    /// The slow path: every box is queued for the writer.
+    /// Queues the current batch for the writer.
+    fn hand_over(&mut self) {
+        if let Some(b) = self.current.take() {
+            let n = b.len as u64;
+            // `full` holds as many entries as there are batches: this cannot fail.
+            if self.slots.full.push(b).is_err() {
+                self.dropped.fetch_add(n, Ordering::Relaxed);
+            }
+        }
+    }
+
+    /// The slow path: every batch is queued for the writer.
     #[cold]
-    fn wait_for_free(&self) -> Option<Box<T>> {
+    fn wait_for_free(&self) -> Option<Box<Batch<T>>> {
         if !self.lossless {
             return None;
         }
-        let mut spins = 0u32;
         loop {
             if let Some(b) = self.slots.free.pop() {
                 return Some(b);
             }
-            // The writer serialises a batch in tens of microseconds: yield first, then
-            // sleep rather than burn a core the writer may need.
-            spins += 1;
-            if spins < 64 {
-                std::thread::yield_now();
-            } else {
-                std::thread::sleep(Duration::from_micros(50));
-            }
+            // The writer needs a few hundred microseconds per batch: sleep instead of
+            // spinning, which would take CPU time from the writer and the actors.
+            std::thread::sleep(Duration::from_micros(100));
         }
+    }
+}
+
+impl<T: Message> Drop for Tap<T> {
+    fn drop(&mut self) {
+        self.hand_over();
     }
 }
 
@@ -116,7 +154,7 @@ struct TypedDrain<T: Message> {
 impl<T: Message> Drain for TypedDrain<T> {
     fn drain(&mut self, sink: &mut Sink) -> Result<u64, String> {
         let mut n = 0;
-        while let Some(msg) = self.slots.full.pop() {
+        while let Some(mut batch) = self.slots.full.pop() {
             let channel = match self.channel {
                 Some(c) => c,
                 None => {
@@ -129,14 +167,24 @@ impl<T: Message> Drain for TypedDrain<T> {
                     c
                 }
             };
-            self.json.clear();
-            let written = serde_json::to_writer(&mut self.json, &*msg);
-            let h = *msg.header();
-            // Hand the box back before the (slower) write to the file.
-            let _ = self.slots.free.push(msg);
-            written.map_err(|e| e.to_string())?;
-            sink.write(channel, h.seq, h.stamp_ns, &self.json)?;
-            n += 1;
+            let len = batch.len;
+            batch.len = 0;
+            let mut result = Ok(());
+            for msg in &batch.items[..len] {
+                self.json.clear();
+                result = serde_json::to_writer(&mut self.json, msg)
+                    .map_err(|e| e.to_string())
+                    .and_then(|()| {
+                        let h = msg.header();
+                        sink.write(channel, h.seq, h.stamp_ns, &self.json)
+                    });
+                if result.is_err() {
+                    break;
+                }
+                n += 1;
+            }
+            let _ = self.slots.free.push(batch);
+            result?;
         }
         Ok(n)
     }
@@ -179,7 +227,7 @@ impl RecordingHub {
         {
             return None;
         }
-        let slots = Arc::new(Slots::new(QUEUE_CAPACITY));
+        let slots = Arc::new(Slots::new(QUEUE_CAPACITY / BATCH));
         let drain = TypedDrain::<T> {
             topic: topic.to_string(),
             slots: slots.clone(),
@@ -189,6 +237,7 @@ impl RecordingHub {
         self.drains.lock().ok()?.push(Box::new(drain));
         Some(Tap {
             slots,
+            current: None,
             dropped: self.dropped.clone(),
             lossless: self.lossless.load(Ordering::Relaxed),
         })
@@ -485,4 +534,55 @@ pub fn read_recording(
     }
     info.channels.sort_by(|a, b| a.topic.cmp(&b.topic));
     Ok(info)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use ambit_schemas::Blob64;
+
+    fn sample(seq: u64) -> Blob64 {
+        let mut b = Blob64::default();
+        b.header.seq = seq;
+        b
+    }
+
+    #[test]
+    fn a_tap_hands_over_full_batches_old_batches_and_its_last_batch_on_drop() {
+        let hub = RecordingHub::new(None);
+        let mut tap = hub.tap::<Blob64>("t").unwrap();
+        let slots = tap.slots.clone();
+        for seq in 1..=BATCH as u64 {
+            assert_eq!(slots.full.len(), 0, "handed over before {seq} samples");
+            tap.push(&sample(seq), 0);
+        }
+        assert_eq!(slots.full.len(), 1); // a full batch
+        // Three samples, the last one BATCH_AGE_NS after the first: handed over at once.
+        tap.push(&sample(65), 1_000);
+        tap.push(&sample(66), 2_000);
+        assert_eq!(slots.full.len(), 1);
+        tap.push(&sample(67), 1_000 + BATCH_AGE_NS);
+        assert_eq!(slots.full.len(), 2);
+        tap.push(&sample(68), 1_000 + BATCH_AGE_NS);
+        drop(tap);
+        assert_eq!(slots.full.len(), 3); // the partial batch, at drop
+        let seqs: Vec<Vec<u64>> = std::iter::from_fn(|| slots.full.pop())
+            .map(|b| b.items[..b.len].iter().map(|m| m.header.seq).collect())
+            .collect();
+        assert_eq!(seqs[0], (1..=64).collect::<Vec<_>>());
+        assert_eq!(seqs[1..], [vec![65, 66, 67], vec![68]]);
+        assert_eq!(hub.dropped(), 0);
+    }
+
+    #[test]
+    fn on_the_real_clock_a_tap_with_no_free_batch_drops_and_counts() {
+        let hub = RecordingHub::new(None);
+        let mut tap = hub.tap::<Blob64>("t").unwrap();
+        let n = (QUEUE_CAPACITY + 10) as u64;
+        for seq in 1..=n {
+            tap.push(&sample(seq), 0);
+        }
+        // Nobody drains: every batch fills, then the rest is dropped, never waited for.
+        assert_eq!(hub.dropped(), 10);
+    }
 }

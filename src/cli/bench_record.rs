@@ -23,10 +23,11 @@ const PIPELINE: &str = include_str!("../../manifests/pipeline-demo.toml");
 #[derive(Args)]
 pub struct RecordArgs {
     /// Alternating with/without repetitions (the median of each is reported).
-    #[arg(long, default_value_t = 5)]
+    #[arg(long, default_value_t = 7)]
     pub repeat: u32,
-    /// Sim duration of a long run, s (cycles of 20 ms).
-    #[arg(long, default_value_t = 30.0)]
+    /// Sim duration of a long run, s (cycles of 20 ms). Long enough that the cycles'
+    /// CPU time dwarfs the variance of a run's setup, which the short run removes.
+    #[arg(long, default_value_t = 300.0)]
     pub seconds: f64,
     /// Print only the JSON report.
     #[arg(long)]
@@ -62,6 +63,11 @@ fn timed(
         ..Default::default()
     };
     let exe = std::env::current_exe()?;
+    if let Some(f) = record {
+        // Creating the file truncates the last run's: a cost of that run's size, not of
+        // this one, so it is paid here, outside the timed part.
+        let _ = std::fs::remove_file(f);
+    }
     let (t0, cpu0) = (Instant::now(), thread_cpu_ns()?);
     let report = launcher::run(c, &ambit_actors::registry(), &opts, &exe)?;
     let cpu = thread_cpu_ns()? - cpu0;
@@ -101,6 +107,15 @@ pub fn run(a: RecordArgs) -> Result<ExitCode> {
         wall_with.push(per_cycle(lw, sw));
         dropped += d;
     }
+    // Each repetition's with/without pair ran back to back: their ratio cancels the
+    // machine's slow drifts, and the median of the ratios is the figure to quote.
+    let mut paired: Vec<f64> = with
+        .iter()
+        .zip(&without)
+        .map(|(w, wo)| (w / wo - 1.0) * 100.0)
+        .collect();
+    let runs = json!({"with": with.clone(), "without": without.clone(), "overhead_percent": paired.clone()});
+    let paired_median = median(&mut paired);
     let (cw, cwo) = (median(&mut with), median(&mut without));
     let (ww, wwo) = (median(&mut wall_with), median(&mut wall_without));
     // Throughput: 4 KiB samples at 1 kHz for 4 s of sim time (4000 samples, within the
@@ -119,6 +134,8 @@ pub fn run(a: RecordArgs) -> Result<ExitCode> {
         "cycle_ns_without": cwo.round(),
         "cycle_ns_with": cw.round(),
         "overhead_percent": (cw / cwo - 1.0) * 100.0,
+        "overhead_percent_paired_median": paired_median,
+        "cycle_ns_runs": runs,
         "dropped": dropped,
         "wall_cycle_ns_without": wwo.round(),
         "wall_cycle_ns_with": ww.round(),
