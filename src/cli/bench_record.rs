@@ -1,11 +1,17 @@
-//! `ambit bench record`: what recording costs. The pipeline-demo graph runs on the sim
-//! clock (every actor on the calling thread) with and without `--record`, alternating in
-//! one process. Cycle compute is the scheduler thread's CPU time per cycle (from
-//! `/proc/thread-self/schedstat`, ns), with the setup removed (a long run minus a short
-//! one): it is what recording adds to the actors' ticks (the tap copies), not the writer
-//! thread's own work, which runs on another core (its wall-clock effect on a sim run is
-//! reported beside it). Then a 4 KiB stream is recorded to measure the writer's
-//! sustained throughput.
+//! `ambit bench record`: what recording costs, with the baseline in the same run.
+//!
+//! - Headline (`overhead_percent`): the pipeline demo on the real clock (20 ms cycles,
+//!   its `edge` process included), alternately with and without `--record`. Cycle
+//!   compute is the sum over actors of the median tick time times ticks per cycle (the
+//!   scheduler's own histograms: what the actors' ticks cost, tap copies included, and
+//!   not the scheduler's sleeping or spinning to the next release). The figure is the
+//!   median over repetitions of each back-to-back pair's ratio.
+//! - `sim`: the same graph on the sim clock (every actor on this thread). It outruns
+//!   the writer by far, so the lossless sim recording makes ticks wait for the writer:
+//!   the scheduler thread's CPU time (`/proc/thread-self/schedstat`, setup removed as a
+//!   long run minus a short one) and wall time there are the cost of a complete sim
+//!   recording, not of recording a live run.
+//! - Then a 4 KiB stream is recorded to measure the writer's sustained throughput.
 
 use std::path::Path;
 use std::process::ExitCode;
@@ -29,9 +35,53 @@ pub struct RecordArgs {
     /// CPU time dwarfs the variance of a run's setup, which the short run removes.
     #[arg(long, default_value_t = 300.0)]
     pub seconds: f64,
+    /// Real-clock duration of each headline run, s.
+    #[arg(long, default_value_t = 10.0)]
+    pub real_seconds: f64,
     /// Print only the JSON report.
     #[arg(long)]
     pub json: bool,
+}
+
+/// One real-clock run: (cycle compute ns = sum over actors of p50 tick x ticks per
+/// cycle, samples dropped from the recording).
+fn real_cycle(c: &CheckedManifest, duration_ns: u64, record: Option<&Path>) -> Result<(f64, u64)> {
+    if let Some(f) = record {
+        let _ = std::fs::remove_file(f);
+    }
+    let opts = RunOptions {
+        clock: Some(ClockKind::Real),
+        duration_ns: Some(duration_ns),
+        record: record.map(Path::to_path_buf),
+        ..Default::default()
+    };
+    let report = launcher::run(
+        c,
+        &ambit_actors::registry(),
+        &opts,
+        &std::env::current_exe()?,
+    )?;
+    let cycle_s = report.cycle_ns as f64 * 1e-9;
+    let compute = report
+        .actors
+        .iter()
+        .map(|a| a.tick_ns.p50 as f64 * a.rate_hz * cycle_s)
+        .sum();
+    Ok((compute, report.recording.map(|r| r.dropped).unwrap_or(0)))
+}
+
+/// Median of each list and the median of the pairwise overhead, percent.
+fn paired(with: &[f64], without: &[f64]) -> (f64, f64, f64) {
+    let mut r: Vec<f64> = with
+        .iter()
+        .zip(without)
+        .map(|(w, wo)| (w / wo - 1.0) * 100.0)
+        .collect();
+    (
+        median(&mut with.to_vec()),
+        median(&mut without.to_vec()),
+        median(&mut r),
+    )
 }
 
 fn checked(name: &str, text: &str) -> Result<CheckedManifest> {
@@ -92,6 +142,15 @@ pub fn run(a: RecordArgs) -> Result<ExitCode> {
     let dir = std::env::temp_dir().join(format!("ambit-bench-record-{}", std::process::id()));
     std::fs::create_dir_all(&dir)?;
     let file = dir.join("bench.mcap");
+    let (mut real_with, mut real_without, mut real_dropped) = (Vec::new(), Vec::new(), 0);
+    let real_ns = (a.real_seconds.max(1.0) * 1e9) as u64;
+    for _ in 0..a.repeat.max(1) {
+        real_without.push(real_cycle(&pipeline, real_ns, None)?.0);
+        let (c, d) = real_cycle(&pipeline, real_ns, Some(&file))?;
+        real_with.push(c);
+        real_dropped += d;
+    }
+    let (rw, rwo, real_overhead) = paired(&real_with, &real_without);
     let (mut without, mut with) = (Vec::new(), Vec::new());
     let (mut wall_without, mut wall_with) = (Vec::new(), Vec::new());
     let per_cycle = |l: u64, s: u64| l.saturating_sub(s) as f64 / cycles;
@@ -107,17 +166,8 @@ pub fn run(a: RecordArgs) -> Result<ExitCode> {
         wall_with.push(per_cycle(lw, sw));
         dropped += d;
     }
-    // Each repetition's with/without pair ran back to back: their ratio cancels the
-    // machine's slow drifts, and the median of the ratios is the figure to quote.
-    let mut paired: Vec<f64> = with
-        .iter()
-        .zip(&without)
-        .map(|(w, wo)| (w / wo - 1.0) * 100.0)
-        .collect();
-    let runs = json!({"with": with.clone(), "without": without.clone(), "overhead_percent": paired.clone()});
-    let paired_median = median(&mut paired);
-    let (cw, cwo) = (median(&mut with), median(&mut without));
-    let (ww, wwo) = (median(&mut wall_with), median(&mut wall_without));
+    let (cw, cwo, sim_overhead) = paired(&with, &without);
+    let (ww, wwo, wall_overhead) = paired(&wall_with, &wall_without);
     // Throughput: 4 KiB samples at 1 kHz for 4 s of sim time (4000 samples, within the
     // recording queue, so none is dropped); wall time includes draining the queue.
     let stream = checked(
@@ -128,19 +178,27 @@ pub fn run(a: RecordArgs) -> Result<ExitCode> {
     let bytes = std::fs::metadata(&file)?.len();
     let _ = std::fs::remove_dir_all(&dir);
     let report = json!({
-        "graph": "manifests/pipeline-demo.toml (sim clock, 7 actors)",
-        "cycles_per_run": cycles,
+        "graph": "manifests/pipeline-demo.toml (7 actors, 2 processes on the real clock)",
         "repeat": a.repeat.max(1),
-        "cycle_ns_without": cwo.round(),
-        "cycle_ns_with": cw.round(),
-        "overhead_percent": (cw / cwo - 1.0) * 100.0,
-        "overhead_percent_paired_median": paired_median,
-        "cycle_ns_runs": runs,
-        "dropped": dropped,
-        "wall_cycle_ns_without": wwo.round(),
-        "wall_cycle_ns_with": ww.round(),
-        "wall_overhead_percent": (ww / wwo - 1.0) * 100.0,
-        "wall_note": "wall time of a sim run includes the writer draining its queue at stop; a sim run outpaces the writer, so dropped counts samples a real-time run would keep",
+        "overhead_percent": real_overhead,
+        "cycle_ns_with": rw.round(),
+        "cycle_ns_without": rwo.round(),
+        "dropped": real_dropped,
+        "measure": "real clock, 20 ms cycles: sum over actors of p50 tick x ticks per cycle; overhead = median over repetitions of each back-to-back pair's ratio",
+        "real": {"seconds_per_run": a.real_seconds, "cycle_ns_with_runs": real_with, "cycle_ns_without_runs": real_without},
+        "sim": {
+            "cycles_per_run": cycles,
+            "cpu_cycle_ns_with": cw.round(),
+            "cpu_cycle_ns_without": cwo.round(),
+            "cpu_overhead_percent": sim_overhead,
+            "cpu_cycle_ns_with_runs": with,
+            "cpu_cycle_ns_without_runs": without,
+            "wall_cycle_ns_with": ww.round(),
+            "wall_cycle_ns_without": wwo.round(),
+            "wall_overhead_percent": wall_overhead,
+            "dropped": dropped,
+            "note": "the sim clock outruns the writer (JSON serialisation), and a sim recording is lossless, so ticks wait for the writer: this is the cost of a complete sim recording, not of recording a live run",
+        },
         "throughput_mb_per_s": bytes as f64 / 1e6 / (wall as f64 * 1e-9),
         "throughput_bytes": bytes,
         "throughput_dropped": stream_dropped,
@@ -149,8 +207,8 @@ pub fn run(a: RecordArgs) -> Result<ExitCode> {
         eprintln!(
             "recording overhead on the pipeline demo: {:.1} % ({:.0} ns/cycle with, {:.0} without); writer {:.1} MB/s",
             report["overhead_percent"].as_f64().unwrap_or(f64::NAN),
-            cw,
-            cwo,
+            rw,
+            rwo,
             report["throughput_mb_per_s"].as_f64().unwrap_or(f64::NAN)
         );
     }
