@@ -61,13 +61,20 @@ fn real_cycle(c: &CheckedManifest, duration_ns: u64, record: Option<&Path>) -> R
         &opts,
         &std::env::current_exe()?,
     )?;
+    Ok((
+        tick_compute(&report),
+        report.recording.map(|r| r.dropped).unwrap_or(0),
+    ))
+}
+
+/// Sum over actors of the median tick time x ticks per cycle, ns.
+fn tick_compute(report: &ambit_runtime::RunReport) -> f64 {
     let cycle_s = report.cycle_ns as f64 * 1e-9;
-    let compute = report
+    report
         .actors
         .iter()
         .map(|a| a.tick_ns.p50 as f64 * a.rate_hz * cycle_s)
-        .sum();
-    Ok((compute, report.recording.map(|r| r.dropped).unwrap_or(0)))
+        .sum()
 }
 
 /// Median of each list and the median of the pairwise overhead, percent.
@@ -101,11 +108,11 @@ fn thread_cpu_ns() -> Result<u64> {
 }
 
 /// (Wall ns, this thread's CPU ns) of one sim run, and the recording's dropped count.
-fn timed(
-    c: &CheckedManifest,
-    duration_ns: u64,
-    record: Option<&Path>,
-) -> Result<((u64, u64), u64)> {
+/// Per sim run: wall ns, this thread's CPU ns, the actors' tick compute per cycle ns
+/// ([`tick_compute`]), samples dropped from the recording.
+type Timed = ((u64, u64), f64, u64);
+
+fn timed(c: &CheckedManifest, duration_ns: u64, record: Option<&Path>) -> Result<Timed> {
     let opts = RunOptions {
         clock: Some(ClockKind::Sim),
         duration_ns: Some(duration_ns),
@@ -124,6 +131,7 @@ fn timed(
     let wall = t0.elapsed().as_nanos() as u64;
     Ok((
         (wall, cpu),
+        tick_compute(&report),
         report.recording.map(|r| r.dropped).unwrap_or(0),
     ))
 }
@@ -153,20 +161,24 @@ pub fn run(a: RecordArgs) -> Result<ExitCode> {
     let (rw, rwo, real_overhead) = paired(&real_with, &real_without);
     let (mut without, mut with) = (Vec::new(), Vec::new());
     let (mut wall_without, mut wall_with) = (Vec::new(), Vec::new());
+    let (mut tick_without, mut tick_with) = (Vec::new(), Vec::new());
     let per_cycle = |l: u64, s: u64| l.saturating_sub(s) as f64 / cycles;
     let mut dropped = 0;
     for _ in 0..a.repeat.max(1) {
-        let ((lw, lc), _) = timed(&pipeline, long_ns, None)?;
-        let ((sw, sc), _) = timed(&pipeline, short_ns, None)?;
+        let ((lw, lc), t, _) = timed(&pipeline, long_ns, None)?;
+        let ((sw, sc), _, _) = timed(&pipeline, short_ns, None)?;
         without.push(per_cycle(lc, sc));
         wall_without.push(per_cycle(lw, sw));
-        let ((lw, lc), d) = timed(&pipeline, long_ns, Some(&file))?;
-        let ((sw, sc), _) = timed(&pipeline, short_ns, Some(&file))?;
+        tick_without.push(t);
+        let ((lw, lc), t, d) = timed(&pipeline, long_ns, Some(&file))?;
+        let ((sw, sc), _, _) = timed(&pipeline, short_ns, Some(&file))?;
         with.push(per_cycle(lc, sc));
         wall_with.push(per_cycle(lw, sw));
+        tick_with.push(t);
         dropped += d;
     }
     let (cw, cwo, sim_overhead) = paired(&with, &without);
+    let (tw, two, tick_overhead) = paired(&tick_with, &tick_without);
     let (ww, wwo, wall_overhead) = paired(&wall_with, &wall_without);
     // Throughput: 4 KiB samples at 1 kHz for 4 s of sim time (4000 samples, within the
     // recording queue, so none is dropped); wall time includes draining the queue.
@@ -174,7 +186,7 @@ pub fn run(a: RecordArgs) -> Result<ExitCode> {
         "record-stream.toml",
         "[runtime]\ncycle = \"20ms\"\nclock = \"sim\"\n[[actor]]\nname = \"src\"\nkind = \"core.counter\"\nrate_hz = 1000\npublish = { out = \"big\" }\nconfig = { payload_bytes = 4096 }\n",
     )?;
-    let ((wall, _), stream_dropped) = timed(&stream, 4_000_000_000, Some(&file))?;
+    let ((wall, _), _, stream_dropped) = timed(&stream, 4_000_000_000, Some(&file))?;
     let bytes = std::fs::metadata(&file)?.len();
     let _ = std::fs::remove_dir_all(&dir);
     let report = json!({
@@ -188,6 +200,10 @@ pub fn run(a: RecordArgs) -> Result<ExitCode> {
         "real": {"seconds_per_run": a.real_seconds, "cycle_ns_with_runs": real_with, "cycle_ns_without_runs": real_without},
         "sim": {
             "cycles_per_run": cycles,
+            "tick_cycle_ns_with": tw.round(),
+            "tick_cycle_ns_without": two.round(),
+            "tick_overhead_percent": tick_overhead,
+            "tick_note": "sum over actors of p50 tick x ticks per cycle on the sim clock (hot caches); a tick that waits for the writer is in the tail, not the median",
             "cpu_cycle_ns_with": cw.round(),
             "cpu_cycle_ns_without": cwo.round(),
             "cpu_overhead_percent": sim_overhead,
