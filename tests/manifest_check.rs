@@ -279,3 +279,98 @@ fn shipped_manifests_pass() {
         }
     }
 }
+
+/// A checker at line 3 subscribed to `x`, then the given `watchdog` line at line 8.
+fn watched(watchdog: &str) -> String {
+    format!(
+        "{RT}[[actor]]\nname = \"b\"\nkind = \"core.checker\"\nrate_hz = 50\nsubscribe = {{ in = \"x\" }}\n{watchdog}\n"
+    )
+}
+
+#[test]
+fn watchdog_misses_must_be_positive() {
+    expect(
+        &watched("watchdog = { misses = 0 }"),
+        8,
+        23,
+        "watchdog misses must be >= 1",
+        "misses = 3",
+    );
+}
+
+#[test]
+fn watchdog_input_must_be_a_subscriber_port() {
+    expect(
+        &watched("watchdog = { max_input_age = \"50ms\", inputs = [\"inn\"] }"),
+        8,
+        48,
+        "watchdog input `inn` is not a subscriber port",
+        "did you mean `in`?",
+    );
+}
+
+#[test]
+fn watchdog_age_needs_a_unit() {
+    expect(
+        &watched("watchdog = { max_input_age = \"50\" }"),
+        8,
+        30,
+        "watchdog max_input_age: `50` has no unit",
+        "\"20ms\"",
+    );
+}
+
+#[test]
+fn watchdog_that_watches_nothing_is_refused() {
+    expect(
+        &watched("watchdog = {}"),
+        8,
+        12,
+        "the watchdog watches nothing",
+        "misses = 3, max_input_age",
+    );
+}
+
+#[test]
+fn watchdog_inputs_need_an_age_and_an_age_needs_inputs() {
+    expect(
+        &watched("watchdog = { misses = 2, inputs = [\"in\"] }"),
+        8,
+        12,
+        "inputs are listed without max_input_age",
+        "add max_input_age",
+    );
+    expect(
+        &format!(
+            "{RT}[[actor]]\nname = \"a\"\nkind = \"core.counter\"\nrate_hz = 50\nwatchdog = {{ max_input_age = \"1s\" }}\n"
+        ),
+        7,
+        12,
+        "without subscriber ports",
+        "remove max_input_age",
+    );
+}
+
+#[test]
+fn watchdog_unknown_field_is_located() {
+    expect(
+        &watched("watchdog = { mises = 3 }"),
+        8,
+        14,
+        "unknown field `mises`",
+        "remove the field",
+    );
+}
+
+#[test]
+fn a_valid_watchdog_is_accepted_with_its_values() {
+    let m = Manifest::parse(
+        "ok.toml",
+        &watched("watchdog = { misses = 3, max_input_age = \"1.5ms\", inputs = [\"in\"] }"),
+    )
+    .unwrap();
+    let w = m.actors[0].watchdog.clone().unwrap();
+    assert_eq!(w.misses, Some(3));
+    assert_eq!(w.max_input_age_ns, Some(1_500_000));
+    assert_eq!(w.inputs, vec!["in".to_string()]);
+}

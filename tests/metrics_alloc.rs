@@ -23,6 +23,7 @@ fn counters(topic: &str, published: u64, received: u64, lost: u64) -> Rc<TopicCo
         published: Cell::new(published),
         received: Cell::new(received),
         lost: Cell::new(lost),
+        ..Default::default()
     })
 }
 

@@ -297,9 +297,12 @@ impl<T: Message> Sub<T> {
         }
     }
 
-    fn account(&mut self, origin: u128, seq: u64) {
+    fn account(&mut self, origin: u128, seq: u64, stamp_ns: u64) {
         let c = &self.counters;
         c.received.set(c.received.get() + 1);
+        c.last_stamp_ns.set(Some(
+            c.last_stamp_ns.get().map_or(stamp_ns, |s| s.max(stamp_ns)),
+        ));
         let slot = match self.origins.iter().position(|(o, _)| *o == origin) {
             Some(i) => i,
             None => match self.origins.iter().position(|(o, _)| *o == 0) {
@@ -327,7 +330,8 @@ impl<T: Message> Sub<T> {
         match sub.receive() {
             Ok(Some(s)) => {
                 let origin = s.header().publisher_id().value();
-                self.account(origin, s.payload().header().seq);
+                let h = s.payload().header();
+                self.account(origin, h.seq, h.stamp_ns);
                 Ok(Some(s))
             }
             Ok(None) => Ok(None),

@@ -15,6 +15,7 @@
 //! - [`live_metrics`]: the once-a-second `_metrics/<process>` topic `ambit top` reads.
 //! - [`recorder`]: MCAP recording through lock-free per-port queues and a writer thread.
 //! - [`supervisor`]: restart with backoff, give-up and deadline-miss policies.
+//! - [`watchdog`]: safe mode on consecutive deadline misses or stale inputs.
 //! - [`replay`]: republishing MCAP recordings (`core.replay`, `--replay F --replace A`).
 //! - [`clock`], [`signals`]: CLOCK_MONOTONIC, absolute sleeps, RT knobs, SIGINT/SIGTERM.
 
@@ -33,6 +34,7 @@ pub mod replay;
 pub mod scheduler;
 pub mod signals;
 pub mod supervisor;
+pub mod watchdog;
 
 pub use actor::{Actor, Context, Direction, DynActor, PortDecl, Ports};
 pub use bus::{Bus, Overflow, Pub, Sub, TopicLimits};

@@ -19,6 +19,9 @@ pub struct TopicCounters {
     pub received: Cell<u64>,
     /// Samples detected as lost (gaps in header sequence numbers) by subscribers here.
     pub lost: Cell<u64>,
+    /// Newest header `stamp_ns` a subscriber here received, ns on the run's clock (the
+    /// watchdog judges staleness from it).
+    pub last_stamp_ns: Cell<Option<u64>>,
 }
 
 /// Latency/jitter summary, ns.

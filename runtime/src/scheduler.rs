@@ -23,6 +23,7 @@ use crate::metrics::{ActorReport, ActorStats, Quantiles, TopicCounters, TopicRep
 use crate::registry::Registry;
 use crate::signals;
 use crate::supervisor::{GiveUp, Health, MissPolicy, Supervisor, Verdict};
+use crate::watchdog::{Trip, Watchdog};
 
 /// One release of one actor within the major cycle.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -99,6 +100,8 @@ struct Running {
     ticks: u64,
     period_ns: u64,
     deadline_ns: u64,
+    /// Safe mode on consecutive misses or stale inputs, when the manifest asks.
+    watchdog: Option<Watchdog>,
 }
 
 fn name_hash(s: &str) -> u64 {
@@ -108,7 +111,8 @@ fn name_hash(s: &str) -> u64 {
     })
 }
 
-/// Builds one actor with live ports; its topic counters are appended to `counters`.
+/// Builds one actor with live ports; its topic counters are appended to `counters`,
+/// its port declarations (in the same order) are returned with it.
 fn build(
     checked: &CheckedManifest,
     registry: &Registry,
@@ -117,7 +121,7 @@ fn build(
     now: &Rc<Cell<u64>>,
     opts: &GroupOptions,
     counters: &mut Vec<Rc<TopicCounters>>,
-) -> Result<Box<dyn DynActor>, RunError> {
+) -> Result<(Box<dyn DynActor>, Vec<crate::actor::PortDecl>), RunError> {
     let m = &checked.manifest;
     let spec = &m.actors[spec_idx];
     let factory = registry
@@ -139,7 +143,7 @@ fn build(
         source,
     })?;
     counters.append(&mut ports.counters);
-    Ok(actor)
+    Ok((actor, std::mem::take(&mut ports.declared)))
 }
 
 fn panic_message(p: Box<dyn std::any::Any + Send>) -> String {
@@ -171,23 +175,22 @@ pub fn run_group(
     let mut counters: Vec<Rc<TopicCounters>> = Vec::new();
     for &i in &ordered {
         let spec = &m.actors[i];
+        let first = counters.len();
+        let (actor, declared) = build(checked, registry, i, &bus, &now, opts, &mut counters)?;
+        let mut watchdog = spec.watchdog.clone().map(Watchdog::new);
+        if let Some(w) = watchdog.as_mut() {
+            w.watch(&declared, &counters[first..], 0); // age origin set at start below
+        }
         running.push(Running {
             spec: i,
-            actor: Some(build(
-                checked,
-                registry,
-                i,
-                &bus,
-                &now,
-                opts,
-                &mut counters,
-            )?),
+            actor: Some(actor),
             supervisor: Supervisor::new(spec.supervision),
             stats: ActorStats::default(),
             rng: ChaCha8Rng::seed_from_u64(opts.seed ^ name_hash(&spec.name)),
             ticks: 0,
             period_ns: spec.period_ns,
             deadline_ns: spec.deadline_ns,
+            watchdog,
         });
     }
     let (stop, safe) = (&*opts.stop, &*opts.safe_mode);
@@ -200,6 +203,9 @@ pub fn run_group(
     for r in running.iter_mut() {
         let spec = &m.actors[r.spec];
         now.set(start_ns);
+        if let Some(w) = r.watchdog.as_mut() {
+            w.started(start_ns);
+        }
         let mut ctx = Context {
             now_ns: start_ns,
             period_ns: r.period_ns,
@@ -287,8 +293,12 @@ pub fn run_group(
                 Health::Down { until_ns } if release < until_ns => continue,
                 Health::Down { .. } => {
                     now.set(release);
+                    let first = counters.len();
                     let rebuilt = build(checked, registry, r.spec, &bus, &now, opts, &mut counters)
-                        .and_then(|mut a| {
+                        .and_then(|(mut a, declared)| {
+                            if let Some(w) = r.watchdog.as_mut() {
+                                w.watch(&declared, &counters[first..], release);
+                            }
                             let mut ctx = Context {
                                 now_ns: release,
                                 period_ns: r.period_ns,
@@ -340,8 +350,12 @@ pub fn run_group(
             };
             last_release = release;
             let _ = r.stats.start_jitter_ns.record((started - release).max(1));
-            if !sim && started > release + r.deadline_ns {
+            let late_start = !sim && started > release + r.deadline_ns;
+            if late_start {
                 r.stats.deadline_misses += 1;
+                if let Some(t) = r.watchdog.as_mut().and_then(Watchdog::missed) {
+                    trip(&spec.name, &t, safe);
+                }
                 match spec.supervision.on_miss {
                     MissPolicy::Skip => continue, // never start late silently
                     MissPolicy::Warn => tracing::warn!(
@@ -387,7 +401,22 @@ pub fn run_group(
             let _ = r.stats.tick_ns.record((t1 - t0).max(1));
             r.ticks += 1;
             r.stats.ticks += 1;
-            if !sim && t1 > release + r.deadline_ns {
+            let late_finish = !sim && t1 > release + r.deadline_ns;
+            if let Some(w) = r.watchdog.as_mut() {
+                // A late start was counted above; a late finish is one more miss.
+                let t = match (late_start, late_finish) {
+                    (false, true) => w.missed(),
+                    (false, false) => {
+                        w.on_time();
+                        None
+                    }
+                    (true, _) => None,
+                };
+                if let Some(t) = t.or_else(|| w.check_inputs(started)) {
+                    trip(&spec.name, &t, safe);
+                }
+            }
+            if late_finish {
                 r.stats.deadline_misses += 1;
                 match spec.supervision.on_miss {
                     MissPolicy::Skip | MissPolicy::Warn => {}
@@ -481,6 +510,12 @@ pub fn run_group(
         Some(e) => Err(e),
         None => Ok(out),
     }
+}
+
+/// A watchdog tripped: the run (this process) enters safe mode.
+fn trip(name: &str, why: &Trip, safe: &AtomicBool) {
+    tracing::error!(actor = name, "watchdog: {why}; the run enters safe mode");
+    safe.store(true, Ordering::Relaxed);
 }
 
 /// Applies the supervision verdict for a failure; returns the run's error when the

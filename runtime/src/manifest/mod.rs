@@ -2,12 +2,14 @@
 //! with spans so that every problem is reported at its file:line:column with a hint.
 //!
 //! - [`parse`](self::parse): syntax, fields, units, rates.
+//! - `watchdog`: the `watchdog` field of an actor (misses, input ages, inputs).
 //! - [`check`](self::check): what needs the registry: kinds, configs, port types,
 //!   publisher counts, cycles; and the topological order the scheduler uses.
 
 mod check;
 mod diag;
 mod parse;
+mod watchdog;
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::ops::Range;
@@ -89,6 +91,8 @@ pub struct ActorSpec {
     pub deadline_ns: u64,
     /// Restart, give-up and deadline-miss policies.
     pub supervision: crate::supervisor::Supervision,
+    /// Safe mode on consecutive deadline misses or stale inputs (`watchdog` table).
+    pub watchdog: Option<crate::watchdog::WatchdogSpec>,
     /// Port -> topic for publishers.
     pub publish: BTreeMap<String, String>,
     /// Port -> topic for subscribers.

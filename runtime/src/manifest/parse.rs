@@ -73,6 +73,7 @@ struct RawActor {
     publish: BTreeMap<String, Spanned<String>>,
     #[serde(default)]
     subscribe: BTreeMap<String, Spanned<RawSub>>,
+    watchdog: Option<Spanned<super::watchdog::RawWatchdog>>,
     config: Option<Spanned<toml::Value>>,
 }
 
@@ -337,6 +338,9 @@ pub(super) fn parse(file: &str, text: &str) -> Result<Manifest, Vec<Diagnostic>>
                 ));
             }
         }
+        let watchdog = a
+            .watchdog
+            .and_then(|w| super::watchdog::watchdog(&map, w, &subscribe, &mut diags));
         let (config, config_span) = match a.config {
             Some(c) => (c.get_ref().clone(), Some(c.span())),
             None => (toml::Value::Table(Default::default()), None),
@@ -360,6 +364,7 @@ pub(super) fn parse(file: &str, text: &str) -> Result<Manifest, Vec<Diagnostic>>
                 .unwrap_or_else(|| "main".into()),
             deadline_ns,
             supervision,
+            watchdog,
             publish,
             subscribe,
             feedback,
