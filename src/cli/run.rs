@@ -61,6 +61,10 @@ pub struct RunArgs {
     /// recording instead (a `core.replay` actor takes their place).
     #[arg(long, value_delimiter = ',', requires = "replay")]
     pub replace: Option<Vec<String>>,
+    /// Resume learning after a crash: every `learning.fql` actor must have a
+    /// `checkpoint` that exists and verifies (checksum), or the run does not start.
+    #[arg(long)]
+    pub resume: bool,
 }
 
 #[derive(Args)]
@@ -112,6 +116,49 @@ fn with_replay(
         .map_err(|e| anyhow!(e))
 }
 
+/// `--resume`: verifies every learner's checkpoint before anything runs (the learners
+/// load them in `start`); a missing, truncated or corrupt one is refused naming the file.
+fn check_resume(checked: &CheckedManifest) -> Result<()> {
+    use ambit_actors::learning::persist::load_checkpoint;
+    let learners: Vec<_> = checked
+        .manifest
+        .actors
+        .iter()
+        .filter(|a| a.kind == "learning.fql")
+        .collect();
+    if learners.is_empty() {
+        return Err(anyhow!(
+            "--resume: the manifest has no learning.fql actor to resume; run without --resume"
+        ));
+    }
+    for a in learners {
+        let Some(file) = a.config.get("checkpoint").and_then(|v| v.as_str()) else {
+            return Err(anyhow!(
+                "--resume: learner `{}` has no checkpoint; add config.checkpoint = \"learner.ckpt\" \
+                 (and checkpoint_every = 1 to lose at most one episode in a crash)",
+                a.name
+            ));
+        };
+        let path = std::path::Path::new(file);
+        if !path.exists() {
+            return Err(anyhow!(
+                "--resume: learner `{}`: checkpoint {} does not exist; run without --resume to start fresh",
+                a.name,
+                path.display()
+            ));
+        }
+        let c =
+            load_checkpoint(path).map_err(|e| anyhow!("--resume: learner `{}`: {e}", a.name))?;
+        eprintln!(
+            "resuming learner `{}` from {} after {} episodes",
+            a.name,
+            path.display(),
+            c.episodes
+        );
+    }
+    Ok(())
+}
+
 /// Loads and fully checks a manifest; diagnostics go to stderr.
 fn load(path: &std::path::Path) -> std::result::Result<CheckedManifest, String> {
     Manifest::load(path)
@@ -161,6 +208,9 @@ pub fn run(a: RunArgs) -> Result<ExitCode> {
         .map(parse_duration)
         .transpose()
         .map_err(|e| anyhow!("--duration: {e} (write e.g. 10s or 500ms)"))?;
+    if a.resume {
+        check_resume(&checked)?;
+    }
     let replay = a.replay.zip(a.replace);
     let clock = a.clock.map(Into::into);
     let run_clock = clock.unwrap_or(checked.manifest.runtime.clock);

@@ -12,7 +12,8 @@
 //! A tick without a new activation does nothing (the learner waits for the state). The
 //! first activation of an episode starts it; rewards then pair with the next activation.
 //! With `checkpoint` set, the learner is loaded in `start` if the file exists and saved
-//! in `stop`.
+//! in `stop`; with `checkpoint_every = N` also every N episodes, off the tick thread
+//! ([`super::checkpointing`]).
 
 use std::path::PathBuf;
 
@@ -20,6 +21,7 @@ use ambit_runtime::{Actor, ActorError, Context, Ports, Pub, Sub};
 use ambit_schemas::{FuzzyActivation, LearnerTelemetry, WalkCommand};
 use serde::Deserialize;
 
+use super::checkpointing::Checkpointer;
 use super::fql::{Fql, FqlConfig, Transition};
 use super::partition::{Firing, FuzzyPartition, InputTerms};
 use super::persist::{load_matching, save_checkpoint};
@@ -52,6 +54,9 @@ pub struct FqlActorConfig {
     /// Checkpoint file: loaded at start if present, written at stop.
     #[serde(default)]
     pub checkpoint: Option<PathBuf>,
+    /// Also save the checkpoint every this many completed episodes (0: only at stop).
+    #[serde(default)]
+    pub checkpoint_every: u64,
 }
 
 /// The `learning.fql` actor.
@@ -60,6 +65,8 @@ pub struct FqlActor {
     firing: Firing,
     axis: CommandAxis,
     checkpoint: Option<PathBuf>,
+    checkpoint_every: u64,
+    checkpointer: Option<Checkpointer>,
     activation: Sub<FuzzyActivation>,
     reward: Sub<LearnerTelemetry>,
     command: Pub<WalkCommand>,
@@ -100,6 +107,12 @@ impl Actor for FqlActor {
                 ambit_schemas::MAX_RULES
             )));
         }
+        if c.checkpoint_every > 0 && c.checkpoint.is_none() {
+            return Err(ActorError::Config(format!(
+                "checkpoint_every = {} needs a checkpoint file: add checkpoint = \"learner.ckpt\"",
+                c.checkpoint_every
+            )));
+        }
         let fql = Fql::new(partition, &c.actions, c.fql)
             .map_err(|e| ActorError::Config(e.to_string()))?;
         Ok(Self {
@@ -107,6 +120,8 @@ impl Actor for FqlActor {
             fql,
             axis: c.axis,
             checkpoint: c.checkpoint,
+            checkpoint_every: c.checkpoint_every,
+            checkpointer: None,
             activation: ports.subscribe("activation")?,
             reward: ports.subscribe("reward")?,
             command: ports.publish("command")?,
@@ -132,6 +147,14 @@ impl Actor for FqlActor {
             self.fql = load_matching(path, "bus", f.partition(), f.n_actions())
                 .map_err(|e| ActorError::Config(e.to_string()))?;
             tracing::info!(path = %path.display(), episodes = self.fql.episodes(), "FQL checkpoint loaded");
+        }
+        if let Some(path) = &self.checkpoint
+            && self.checkpoint_every > 0
+        {
+            self.checkpointer = Some(
+                Checkpointer::start(path, "bus", self.checkpoint_every, &self.fql)
+                    .map_err(|e| ActorError::Config(e.to_string()))?,
+            );
         }
         Ok(())
     }
@@ -204,6 +227,9 @@ impl Actor for FqlActor {
             Some(a) => self.send_command(a.value),
             None => {
                 self.fql.end_episode();
+                if let Some(c) = self.checkpointer.as_mut() {
+                    c.episode_ended(&self.fql);
+                }
                 (self.in_episode, self.last_return, self.last_len) = (false, self.ret, self.step);
                 self.send_command(0.0)
             }
@@ -211,7 +237,11 @@ impl Actor for FqlActor {
     }
 
     fn stop(&mut self, _ctx: &mut Context) {
-        if let Some(path) = &self.checkpoint
+        if let Some(c) = self.checkpointer.take() {
+            if let Err(e) = c.finish(&self.fql) {
+                tracing::error!(error = %e, "FQL checkpoint not saved");
+            }
+        } else if let Some(path) = &self.checkpoint
             && let Err(e) = save_checkpoint(path, &self.fql.checkpoint("bus", 0))
         {
             tracing::error!(error = %e, "FQL checkpoint not saved");

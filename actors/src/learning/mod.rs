@@ -12,12 +12,14 @@
 //!   expert rules and demonstrations.
 //! - [`trainer`]: episode loops, seeding, the solve criterion; [`recipes`]: tuned set-ups
 //!   (CartPole-v1 by FQL).
-//! - [`persist`]: versioned, checksummed, atomically written checkpoints.
+//! - [`persist`]: versioned, checksummed, atomically written checkpoints;
+//!   [`checkpointing`]: periodic checkpoints off the tick thread (`checkpoint_every`).
 //! - [`curve`]: learning-curve CSV and SVG.
 //! - [`actor`]: `learning.fql`, the thin binding of [`Fql`] to the bus.
 
 pub mod actor;
 pub mod cartpole;
+pub mod checkpointing;
 pub mod curve;
 pub mod env;
 pub mod fql;
