@@ -102,15 +102,30 @@ pub type RawTopics = BTreeMap<String, (String, Vec<(u64, Vec<u8>)>)>;
 /// order.
 pub fn read_topics(path: &Path, topics: Option<&[String]>) -> Result<RawTopics, String> {
     let bytes = std::fs::read(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-    let stream = mcap::MessageStream::new(&bytes)
-        .map_err(|e| format!("{} is not an MCAP file: {e}", path.display()))?;
+    parse_topics(&bytes, &path.display().to_string(), topics)
+}
+
+/// [`read_topics`] on the bytes of a recording; `name` (its path) is used in messages.
+pub fn parse_topics(
+    bytes: &[u8],
+    name: &str,
+    topics: Option<&[String]>,
+) -> Result<RawTopics, String> {
+    if !bytes.starts_with(mcap::MAGIC) {
+        // The reader would take an empty file for an empty recording.
+        return Err(format!(
+            "{name} is not an MCAP file: it does not start with the MCAP magic (hint: record one with `ambit run --record FILE`)"
+        ));
+    }
+    let stream =
+        mcap::MessageStream::new(bytes).map_err(|e| format!("{name} is not an MCAP file: {e}"))?;
     let mut out: RawTopics = BTreeMap::new();
     for m in stream {
         let m = match m {
             Ok(m) => m,
             Err(e) => {
                 // A file cut by a crash is replayed up to its last complete chunk.
-                tracing::warn!("{}: reading stopped early: {e}", path.display());
+                tracing::warn!("{name}: reading stopped early: {e}");
                 break;
             }
         };
@@ -135,9 +150,7 @@ pub fn read_topics(path: &Path, topics: Option<&[String]>) -> Result<RawTopics, 
         && let Some(missing) = want.iter().find(|t| !out.contains_key(*t))
     {
         return Err(format!(
-            "{} has no topic `{missing}` (hint: `ambit mcap info {}` lists its channels)",
-            path.display(),
-            path.display()
+            "{name} has no topic `{missing}` (hint: `ambit mcap info {name}` lists its channels)"
         ));
     }
     Ok(out)
