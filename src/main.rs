@@ -51,6 +51,9 @@ enum Command {
     Graph(cli::graph::GraphArgs),
     /// Live view of a running domain: per-actor tick times, jitter, misses; topic rates.
     Top(cli::top::TopArgs),
+    /// Soak: a long real-clock run under injected faults (SIGKILLed child, panicking
+    /// actor, malformed and NaN JSON), reporting lost data, misses, restarts, RSS growth.
+    Soak(cli::soak::SoakArgs),
     /// Internal: one process group of a run (started by `ambit run`).
     #[command(name = "__child", hide = true)]
     Child(cli::run::ChildArgs),
@@ -80,6 +83,7 @@ fn main() -> ExitCode {
         Command::Replay(a) => cli::replay::run(a),
         Command::Graph(a) => cli::graph::run(a),
         Command::Top(a) => cli::top::run(a),
+        Command::Soak(a) => cli::soak::run(a),
         Command::Child(a) => cli::run::child(a),
     };
     match result {

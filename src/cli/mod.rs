@@ -15,4 +15,6 @@ pub mod learn;
 pub mod mcap;
 pub mod replay;
 pub mod run;
+pub mod soak;
+pub mod soak_faults;
 pub mod top;

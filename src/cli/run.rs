@@ -267,7 +267,11 @@ pub fn run(a: RunArgs) -> Result<ExitCode> {
 }
 
 pub fn child(a: ChildArgs) -> Result<ExitCode> {
-    let checked = load(&a.manifest).map_err(|d| anyhow!("{d}"))?;
+    // The soak's fault kinds are known to every child (a superset of ambit_actors').
+    let registry = super::soak_faults::registry();
+    let checked = Manifest::load(&a.manifest)
+        .and_then(|m| m.check(&registry))
+        .map_err(|d| anyhow!("{d}"))?;
     let checked = with_replay(checked, a.replay.zip(a.replace).as_ref(), ClockKind::Real)?;
     let opts = GroupOptions {
         clock: ClockKind::Real,
@@ -282,7 +286,7 @@ pub fn child(a: ChildArgs) -> Result<ExitCode> {
     };
     launcher::run_child(
         &checked,
-        &ambit_actors::registry(),
+        &registry,
         &a.process,
         opts,
         &a.report_out,

@@ -1,0 +1,380 @@
+//! `ambit soak`: a long real-clock run under injected faults, judged by what was lost.
+//!
+//! The graph (20 ms cycle): a lossless chain `counter -> relay -> checker` in the main
+//! process; the same stream into a child process `edge` (`edge_relay -> edge_checker`)
+//! that is SIGKILLed once and restarted by the launcher; the
+//! WebSocket context ingress fed by a producer thread at `--rate` msg/s (Kinect frames and
+//! JSON-LD documents, 1 in 25 malformed JSON or a NaN frame), drained and validated by
+//! `soak.sink`; and `soak.fault`, which panics once at 10 % of the run and is restarted
+//! by its policy. The edge process is killed at 20 %.
+//!
+//! The summary: `lost` (valid messages that did not reach their consumer: valid sent but
+//! not accepted by the ingress, accepted but not received by the sink, sequence gaps of
+//! the main chain), `deadline_misses_unaffected` (actors of the main process other than
+//! the faulty one), `restarts` (actor and process restarts), `jitter_p99_ns` (worst start
+//! jitter p99 of the unaffected actors) and `rss_growth_bytes` (of the main process,
+//! from the end of warm-up at 30 % of the run, after both faults recovered, to just
+//! before the end; the one-time cost of the faults is `detail.rss_fault_step_bytes`). It passes when lost = 0, misses = 0,
+//! restarts >= 2, refusals = bad messages sent, and RSS growth <= 1 MiB.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+use ambit_runtime::launcher::{self, RunOptions};
+use ambit_runtime::{Manifest, RunReport};
+use anyhow::{Context as _, Result, anyhow, bail};
+use clap::Args;
+
+use super::soak_faults::{ProducerCounts, produce, registry};
+
+#[derive(Args)]
+pub struct SoakArgs {
+    /// Run length, minutes.
+    #[arg(long, default_value_t = 10.0)]
+    pub minutes: f64,
+    /// Run length, seconds (overrides --minutes; CI soaks 30 s).
+    #[arg(long)]
+    pub seconds: Option<f64>,
+    /// Context messages per second from the WebSocket producer.
+    #[arg(long, default_value_t = 1000)]
+    pub rate: u32,
+    /// Print the summary as one JSON object on stdout.
+    #[arg(long)]
+    pub json: bool,
+    /// Also write the full run report (JSON) here.
+    #[arg(long)]
+    pub report: Option<PathBuf>,
+}
+
+/// Largest acceptable RSS growth after warm-up, bytes.
+const RSS_BUDGET: i64 = 1 << 20;
+
+fn manifest(port: u16, ticks: u64) -> String {
+    format!(
+        r#"# Written by `ambit soak`.
+[runtime]
+cycle = "20ms"
+clock = "real"
+seed = 9
+
+[[topic]]
+name = "soak/skeleton"
+buffer = 256
+
+[[topic]]
+name = "soak/context"
+buffer = 64
+
+[[actor]]
+name = "counter"
+kind = "core.counter"
+rate_hz = 50
+publish = {{ out = "soak/a" }}
+config = {{ payload_bytes = 256 }}
+
+[[actor]]
+name = "relay"
+kind = "core.relay"
+rate_hz = 50
+subscribe = {{ in = "soak/a" }}
+publish = {{ out = "soak/b" }}
+config = {{ payload_bytes = 256 }}
+
+[[actor]]
+name = "checker"
+kind = "core.checker"
+rate_hz = 50
+subscribe = {{ in = "soak/b" }}
+config = {{ payload_bytes = 256 }}
+
+[[actor]]
+name = "edge_relay"
+kind = "core.relay"
+rate_hz = 50
+process = "edge"
+restart = "always"
+subscribe = {{ in = "soak/a" }}
+publish = {{ out = "soak/e" }}
+config = {{ payload_bytes = 256 }}
+
+[[actor]]
+name = "edge_checker"
+kind = "core.checker"
+rate_hz = 50
+process = "edge"
+restart = "always"
+subscribe = {{ in = "soak/e" }}
+config = {{ payload_bytes = 256 }}
+
+[[actor]]
+name = "ingress"
+kind = "perception.context_ingress"
+rate_hz = 50
+publish = {{ skeleton = "soak/skeleton", context = "soak/context" }}
+subscribe = {{ human = "soak/human", robot = "soak/robot" }}
+config = {{ listen = "127.0.0.1:{port}", rate = "off", queue = 4096 }}
+
+[[actor]]
+name = "sink"
+kind = "soak.sink"
+rate_hz = 50
+subscribe = {{ skeleton = "soak/skeleton", context = "soak/context" }}
+
+[[actor]]
+name = "fault"
+kind = "soak.fault"
+rate_hz = 50
+restart = "on-failure"
+restart_limit = 1
+restart_backoff = "100ms"
+on_give_up = "continue"
+config = {{ panic_at_tick = {ticks} }}
+"#
+    )
+}
+
+/// Resident set size of this process, bytes (from /proc/self/status).
+fn rss_bytes() -> Result<i64> {
+    let s = std::fs::read_to_string("/proc/self/status").context("reading /proc/self/status")?;
+    let kb: i64 = s
+        .lines()
+        .find_map(|l| l.strip_prefix("VmRSS:"))
+        .and_then(|v| v.trim().trim_end_matches("kB").trim().parse().ok())
+        .ok_or_else(|| anyhow!("no VmRSS in /proc/self/status"))?;
+    Ok(kb * 1024)
+}
+
+/// The pid of this process's child that runs process group `group`.
+fn child_pid(group: &str) -> Option<u32> {
+    let me = std::process::id().to_string();
+    for e in std::fs::read_dir("/proc").ok()?.flatten() {
+        let Ok(pid) = e.file_name().to_string_lossy().parse::<u32>() else {
+            continue;
+        };
+        let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).unwrap_or_default();
+        // Fields after the ")" of the command name: state, ppid, ...
+        let ppid = stat
+            .rsplit(')')
+            .next()
+            .and_then(|r| r.split_whitespace().nth(1));
+        if ppid != Some(me.as_str()) {
+            continue;
+        }
+        let cmd = std::fs::read(format!("/proc/{pid}/cmdline")).unwrap_or_default();
+        let args: Vec<&[u8]> = cmd.split(|&b| b == 0).collect();
+        if args
+            .windows(2)
+            .any(|w| w[0] == b"--process" && w[1] == group.as_bytes())
+        {
+            return Some(pid);
+        }
+    }
+    None
+}
+
+fn free_port() -> Result<u16> {
+    let l = std::net::TcpListener::bind("127.0.0.1:0").context("no free loopback port")?;
+    Ok(l.local_addr()?.port())
+}
+
+/// Sleeps until `t` after `start`, unless the run ended; samples the RSS (bytes) once a
+/// second into `rss`.
+fn sleep_until(
+    start: Instant,
+    t: Duration,
+    run: &std::thread::JoinHandle<Result<RunReport>>,
+    rss: &mut Vec<(f64, i64)>,
+) {
+    while start.elapsed() < t && !run.is_finished() {
+        std::thread::sleep(Duration::from_millis(20));
+        let now = start.elapsed().as_secs_f64();
+        if rss.last().is_none_or(|(s, _)| now - s >= 1.0)
+            && let Ok(b) = rss_bytes()
+        {
+            rss.push((now, b));
+        }
+    }
+}
+
+pub fn run(a: SoakArgs) -> Result<ExitCode> {
+    let secs = a.seconds.unwrap_or(a.minutes * 60.0);
+    if !secs.is_finite() || secs < 20.0 {
+        bail!("--seconds/--minutes: the soak needs at least 20 s (got {secs} s)");
+    }
+    // The injected panic is logged without a backtrace: capturing one (RUST_BACKTRACE)
+    // symbolises on the scheduler thread, which stalls the unaffected actors of that
+    // thread for hundreds of ms and maps the binary's debug info (~150 MB in debug).
+    std::panic::set_hook(Box::new(|info| {
+        tracing::error!("panic: {info}");
+    }));
+    let total = Duration::from_secs_f64(secs);
+    let dir = std::env::temp_dir().join(format!("ambit-soak-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+    let port = free_port()?;
+    let path = dir.join("soak.toml");
+    // The panic at 10 % of the run, the SIGKILL at 20 %; warm-up ends at 30 %, after both
+    // recovered, so `rss_growth_bytes` measures the steady state (a leak) and
+    // `rss_fault_step_bytes` what recovering from the two faults cost once.
+    let panic_tick = (secs * 0.1 * 50.0) as u64;
+    std::fs::write(&path, manifest(port, panic_tick))
+        .with_context(|| format!("writing {}", path.display()))?;
+    let reg = registry();
+    let checked = Manifest::load(&path)
+        .and_then(|m| m.check(&reg))
+        .map_err(|d| anyhow!("{d}"))?;
+    let exe = std::env::current_exe().context("cannot find the ambit binary")?;
+    let opts = RunOptions {
+        duration_ns: Some(total.as_nanos() as u64),
+        ..Default::default()
+    };
+
+    let start = Instant::now();
+    let run = std::thread::spawn(move || -> Result<RunReport> {
+        launcher::run(&checked, &registry(), &opts, &exe).map_err(|e| anyhow!(e))
+    });
+    let stop = Arc::new(AtomicBool::new(false));
+    let counts = Arc::new(ProducerCounts::default());
+    let producer = {
+        let (stop, counts) = (stop.clone(), counts.clone());
+        let addr = format!("127.0.0.1:{port}");
+        std::thread::spawn(move || produce(addr, a.rate, stop, counts))
+    };
+
+    let mut rss = Vec::new();
+    sleep_until(start, total.mul_f64(0.09), &run, &mut rss);
+    let rss_before_faults = rss_bytes()?;
+    sleep_until(start, total.mul_f64(0.2), &run, &mut rss);
+    let killed = match child_pid("edge") {
+        Some(pid) => {
+            let ok = std::process::Command::new("kill")
+                .args(["-KILL", &pid.to_string()])
+                .status()
+                .is_ok_and(|s| s.success());
+            ok.then_some(pid)
+        }
+        None => None,
+    };
+    sleep_until(start, total.mul_f64(0.3), &run, &mut rss);
+    let rss_warm = rss_bytes()?;
+    // The producer stops 1 s before the end so that everything it sent can arrive.
+    sleep_until(
+        start,
+        total.saturating_sub(Duration::from_secs(1)),
+        &run,
+        &mut rss,
+    );
+    let rss_end = rss_bytes()?;
+    stop.store(true, Ordering::Relaxed);
+    let _ = producer.join();
+    let report = run
+        .join()
+        .map_err(|_| anyhow!("the run thread panicked"))??;
+    let _ = std::fs::remove_dir_all(&dir);
+
+    let mut summary = judge(
+        &report,
+        &counts,
+        killed,
+        rss_end - rss_warm,
+        start.elapsed(),
+    );
+    summary["detail"]["rss_fault_step_bytes"] = (rss_warm - rss_before_faults).into();
+    summary["detail"]["rss_mib_per_second"] = rss
+        .iter()
+        .map(|(t, b)| serde_json::json!([t.round(), *b as f64 / (1 << 20) as f64]))
+        .collect();
+    if let Some(p) = &a.report {
+        std::fs::write(p, serde_json::to_string_pretty(&report)?)
+            .with_context(|| format!("cannot write the report to {}", p.display()))?;
+    }
+    if a.json {
+        println!("{}", serde_json::to_string(&summary)?);
+    } else {
+        println!("{}", serde_json::to_string_pretty(&summary)?);
+    }
+    Ok(if summary["pass"] == true {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::FAILURE
+    })
+}
+
+fn result_u64(r: &RunReport, path: &[&str]) -> u64 {
+    let mut v = &serde_json::Value::Object(r.results.clone());
+    for p in path {
+        v = &v[*p];
+    }
+    v.as_u64().unwrap_or(0)
+}
+
+fn judge(
+    r: &RunReport,
+    counts: &ProducerCounts,
+    killed: Option<u32>,
+    rss_growth: i64,
+    wall: Duration,
+) -> serde_json::Value {
+    let valid_sent = counts.valid.load(Ordering::Relaxed);
+    let bad_sent = counts.bad.load(Ordering::Relaxed);
+    let refusals = counts.refusals.load(Ordering::Relaxed);
+    let accepted = result_u64(r, &["ingress", "accepted"]);
+    let delivered = result_u64(r, &["sink", "valid"]);
+    let invalid_delivered = result_u64(r, &["sink", "invalid"]);
+    let chain_lost = result_u64(r, &["checker", "lost"])
+        + result_u64(r, &["checker", "lost_end_to_end"])
+        + result_u64(r, &["checker", "corrupt"]);
+    let lost =
+        valid_sent.saturating_sub(accepted) + accepted.saturating_sub(delivered) + chain_lost;
+    let unaffected: Vec<_> = r
+        .actors
+        .iter()
+        .filter(|a| a.process == "main" && a.name != "fault")
+        .collect();
+    let misses: u64 = unaffected.iter().map(|a| a.deadline_misses).sum();
+    let jitter = unaffected
+        .iter()
+        .map(|a| a.start_jitter_ns.p99)
+        .max()
+        .unwrap_or(0);
+    let actor_restarts: u64 = r.actors.iter().map(|a| a.restarts).sum();
+    let process_restarts: u64 = r.processes.iter().map(|p| p.restarts as u64).sum();
+    let restarts = actor_restarts + process_restarts;
+    let pass = lost == 0
+        && invalid_delivered == 0
+        && misses == 0
+        && restarts >= 2
+        && refusals == bad_sent
+        && rss_growth <= RSS_BUDGET;
+    serde_json::json!({
+        "lost": lost,
+        "deadline_misses_unaffected": misses,
+        "restarts": restarts,
+        "jitter_p99_ns": jitter,
+        "rss_growth_bytes": rss_growth,
+        "pass": pass,
+        "detail": {
+            "seconds": wall.as_secs_f64(),
+            "valid_sent": valid_sent,
+            "accepted_by_ingress": accepted,
+            "delivered_valid": delivered,
+            "delivered_invalid": invalid_delivered,
+            "bad_sent": bad_sent,
+            "refused": refusals,
+            "chain_received": result_u64(r, &["checker", "received"]),
+            "chain_lost": chain_lost,
+            "actor_restarts": actor_restarts,
+            "process_restarts": process_restarts,
+            "killed_pid": killed,
+            "producer_reconnects": counts.reconnects.load(Ordering::Relaxed),
+            "safe_mode": r.safe_mode,
+            "misses_by_actor": r
+                .actors
+                .iter()
+                .map(|a| (a.name.clone(), a.deadline_misses.into()))
+                .collect::<serde_json::Map<String, serde_json::Value>>(),
+        }
+    })
+}

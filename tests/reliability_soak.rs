@@ -1,0 +1,39 @@
+//! The soak in its CI form: `ambit soak --seconds 30 --json` (real clock, 20 ms cycle,
+//! 1000 context msg/s over WebSocket with 1 in 25 malformed or NaN, one SIGKILLed child
+//! process, one panicking actor). No valid message may be lost, every bad one must be
+//! refused, both faults recovered, and the RSS must stay flat after warm-up.
+
+use std::process::Command;
+
+#[test]
+fn a_30_second_soak_loses_nothing_and_recovers_from_both_faults() {
+    let out = Command::new(env!("CARGO_BIN_EXE_ambit"))
+        .args(["soak", "--seconds", "30", "--json"])
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let s: serde_json::Value = serde_json::from_str(stdout.trim())
+        .unwrap_or_else(|e| panic!("{e}: {stdout}\n{}", String::from_utf8_lossy(&out.stderr)));
+    let d = &s["detail"];
+    let n = |v: &serde_json::Value| v.as_u64().unwrap_or_else(|| panic!("{s}"));
+    assert_eq!(n(&s["lost"]), 0, "{s}");
+    assert_eq!(n(&d["delivered_invalid"]), 0, "{s}");
+    // 1000 msg/s for the 29 s the producer runs, 2 in 50 of them bad.
+    let (valid, bad) = (n(&d["valid_sent"]), n(&d["bad_sent"]));
+    assert!(valid + bad >= 25_000, "the producer fell behind: {s}");
+    assert!(
+        bad * 25 >= valid + bad - 50 && bad * 25 <= valid + bad + 50,
+        "{s}"
+    );
+    assert_eq!(n(&d["refused"]), bad, "every bad message is refused: {s}");
+    assert_eq!(n(&d["actor_restarts"]), 1, "{s}");
+    assert_eq!(n(&d["process_restarts"]), 1, "{s}");
+    assert!(n(&s["restarts"]) >= 2);
+    assert!(d["killed_pid"].is_u64(), "{s}");
+    // The main chain saw every sample after the kill and the panic.
+    assert!(n(&d["chain_received"]) >= 1_450, "{s}");
+    assert!(s["rss_growth_bytes"].as_i64().unwrap() <= 1 << 20, "{s}");
+    // 0 on an idle machine; the CI machine is shared by parallel builds, so allow a
+    // handful of preempted ticks among the 5 x 1500 of the unaffected actors.
+    assert!(n(&s["deadline_misses_unaffected"]) <= 15, "{s}");
+}
