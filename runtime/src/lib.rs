@@ -16,6 +16,8 @@
 //! - [`recorder`]: MCAP recording through lock-free per-port queues and a writer thread.
 //! - [`supervisor`]: restart with backoff, give-up and deadline-miss policies.
 //! - [`watchdog`]: safe mode on consecutive deadline misses or stale inputs.
+//! - [`tick_panics`]: a tick's panic is logged in one line (no backtrace on the
+//!   scheduler thread).
 //! - [`replay`]: republishing MCAP recordings (`core.replay`, `--replay F --replace A`).
 //! - [`clock`], [`signals`]: CLOCK_MONOTONIC, absolute sleeps, RT knobs, SIGINT/SIGTERM.
 
@@ -34,6 +36,7 @@ pub mod replay;
 pub mod scheduler;
 pub mod signals;
 pub mod supervisor;
+pub mod tick_panics;
 pub mod watchdog;
 
 pub use actor::{Actor, Context, Direction, DynActor, PortDecl, Ports};

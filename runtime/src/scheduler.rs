@@ -163,6 +163,7 @@ pub fn run_group(
     opts: &GroupOptions,
 ) -> Result<GroupOutcome, RunError> {
     let m = &checked.manifest;
+    crate::tick_panics::install();
     let bus = Bus::new(&opts.domain, &opts.who).map_err(RunError::Bus)?;
     let now = Rc::new(Cell::new(0u64));
     let ordered: Vec<usize> = checked
@@ -392,7 +393,7 @@ pub fn run_group(
                 continue;
             };
             let result = match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                actor.tick(&mut ctx)
+                crate::tick_panics::in_tick(|| actor.tick(&mut ctx))
             })) {
                 Ok(r) => r.map_err(|e| e.to_string()),
                 Err(p) => Err(format!("panicked: {}", panic_message(p))),

@@ -204,12 +204,6 @@ pub fn run(a: SoakArgs) -> Result<ExitCode> {
     if !secs.is_finite() || secs < 20.0 {
         bail!("--seconds/--minutes: the soak needs at least 20 s (got {secs} s)");
     }
-    // The injected panic is logged without a backtrace: capturing one (RUST_BACKTRACE)
-    // symbolises on the scheduler thread, which stalls the unaffected actors of that
-    // thread for hundreds of ms and maps the binary's debug info (~150 MB in debug).
-    std::panic::set_hook(Box::new(|info| {
-        tracing::error!("panic: {info}");
-    }));
     let total = Duration::from_secs_f64(secs);
     let dir = std::env::temp_dir().join(format!("ambit-soak-{}", std::process::id()));
     std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
