@@ -45,6 +45,9 @@ struct WatchedConfig {
     slow_ticks: Vec<u64>,
     #[serde(default)]
     sleep_ms: u64,
+    /// Fails (returns an error) on the tick with this index.
+    #[serde(default)]
+    fail_at_tick: Option<u64>,
 }
 
 /// Stands for the balancer: reads its input every tick and notes when it first sees
@@ -69,6 +72,9 @@ impl Actor for Watched {
         self.input.latest()?;
         if ctx.safe_mode() && self.first_safe_tick.is_none() {
             self.first_safe_tick = Some(ctx.tick_index());
+        }
+        if self.cfg.fail_at_tick == Some(ctx.tick_index()) {
+            return Err(ActorError::other("injected failure"));
         }
         if self.cfg.slow_ticks.contains(&ctx.tick_index()) {
             std::thread::sleep(std::time::Duration::from_millis(self.cfg.sleep_ms));
@@ -181,5 +187,31 @@ fn two_misses_then_an_on_time_tick_do_not_trip_three() {
     );
     assert!(r.actors[1].deadline_misses >= 2);
     assert!(!r.safe_mode, "{:?}", r.actors);
+    assert_eq!(first_safe_tick(&r), None);
+}
+
+#[test]
+fn a_watched_actor_that_is_down_misses_its_cycles() {
+    // Fails at tick 5 (100 ms); restart after 100 ms, so the releases at 120, 140, 160
+    // and 180 ms are down: the third trips `misses = 3`. The rebuilt actor's first tick
+    // (index 6, at 200 ms) sees safe mode.
+    let run_with = |misses: u32| {
+        run(
+            "sim",
+            "1s",
+            1_000_000,
+            &format!(
+                "restart = \"on-failure\"\nrestart_backoff = \"100ms\"\n\
+                 watchdog = {{ misses = {misses} }}\nconfig = {{ fail_at_tick = 5 }}"
+            ),
+        )
+    };
+    let r = run_with(3);
+    assert!(r.safe_mode);
+    assert_eq!(first_safe_tick(&r), Some(6));
+    assert_eq!(r.actors[1].restarts, 1);
+    // Four down releases do not trip five.
+    let r = run_with(5);
+    assert!(!r.safe_mode);
     assert_eq!(first_safe_tick(&r), None);
 }

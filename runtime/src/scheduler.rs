@@ -289,9 +289,20 @@ pub fn run_group(
             }
             let r = &mut running[slot.actor];
             let spec = &m.actors[r.spec];
+            let down = match r.supervisor.health {
+                Health::GaveUp => true,
+                Health::Down { until_ns } => release < until_ns,
+                Health::Up => false,
+            };
+            if down {
+                // A watched actor that is down misses its cycles too.
+                if let Some(t) = r.watchdog.as_mut().and_then(Watchdog::missed) {
+                    trip(&spec.name, &t, safe);
+                }
+                continue;
+            }
             match r.supervisor.health {
                 Health::GaveUp => continue,
-                Health::Down { until_ns } if release < until_ns => continue,
                 Health::Down { .. } => {
                     now.set(release);
                     let first = counters.len();

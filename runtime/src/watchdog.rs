@@ -1,5 +1,6 @@
 //! The watchdog: puts the run in safe mode when a watched actor (typically the
-//! balancer) misses `misses` consecutive deadlines, or when one of its inputs goes stale
+//! balancer) misses `misses` consecutive cycles (late, overrun, or down after a failure),
+//! or when one of its inputs goes stale
 //! (the newest sample's header `stamp_ns` is older than `max_input_age`).
 //!
 //! Staleness is judged from the stamps publishers write, never assumed: a publisher that
