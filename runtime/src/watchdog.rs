@@ -1,7 +1,7 @@
 //! The watchdog: puts the run in safe mode when a watched actor (typically the
 //! balancer) misses `misses` consecutive cycles (late, overrun, or down after a failure),
-//! or when one of its inputs goes stale
-//! (the newest sample's header `stamp_ns` is older than `max_input_age`).
+//! or when one of its inputs goes stale (the newest sample's header `stamp_ns` is older
+//! than `max_input_age`).
 //!
 //! Staleness is judged from the stamps publishers write, never assumed: a publisher that
 //! stops, dies, or forwards old samples all make the input stale. Before the first sample
@@ -19,8 +19,8 @@ use crate::metrics::TopicCounters;
 /// An actor's `watchdog = { misses = 3, max_input_age = "100ms", inputs = ["state"] }`.
 #[derive(Debug, Clone, PartialEq, Eq, Default)]
 pub struct WatchdogSpec {
-    /// Consecutive deadline misses (skipped or overrun ticks) that trip the watchdog
-    /// (real clock only: the sim clock has no deadlines).
+    /// Consecutive missed cycles that trip the watchdog: skipped or overrun ticks (real
+    /// clock only: the sim clock has no deadlines) and releases while the actor is down.
     pub misses: Option<u32>,
     /// Largest age of an input's newest sample at a tick, ns.
     pub max_input_age_ns: Option<u64>,
