@@ -12,7 +12,8 @@
 //! not accepted by the ingress, accepted but not received by the sink, sequence gaps of
 //! the main chain), `deadline_misses_unaffected` (actors of the main process other than
 //! the faulty one), `restarts` (actor and process restarts), `jitter_p99_ns` (worst start
-//! jitter p99 of the unaffected actors) and `rss_growth_bytes` (of the main process,
+//! jitter p99 of the unaffected actors) and `rss_growth_bytes` (of the `ambit soak`
+//! process, which holds the main group's scheduler, the ingress and the producer thread,
 //! from the end of warm-up at 30 % of the run, after both faults recovered, to just
 //! before the end; the one-time cost of the faults is `detail.rss_fault_step_bytes`). It passes when lost = 0, misses = 0,
 //! restarts >= 2, refusals = bad messages sent, and RSS growth <= 1 MiB.
@@ -180,18 +181,21 @@ fn free_port() -> Result<u16> {
     Ok(l.local_addr()?.port())
 }
 
-/// Sleeps until `t` after `start`, unless the run ended; samples the RSS (bytes) once a
-/// second into `rss`.
+/// Sleeps until `t` after `start`, unless the run ended; samples the RSS (bytes) every
+/// `every` into `rss`.
 fn sleep_until(
     start: Instant,
     t: Duration,
     run: &std::thread::JoinHandle<Result<RunReport>>,
     rss: &mut Vec<(f64, i64)>,
+    every: Duration,
 ) {
     while start.elapsed() < t && !run.is_finished() {
         std::thread::sleep(Duration::from_millis(20));
         let now = start.elapsed().as_secs_f64();
-        if rss.last().is_none_or(|(s, _)| now - s >= 1.0)
+        if rss
+            .last()
+            .is_none_or(|(s, _)| now - s >= every.as_secs_f64())
             && let Ok(b) = rss_bytes()
         {
             rss.push((now, b));
@@ -238,9 +242,10 @@ pub fn run(a: SoakArgs) -> Result<ExitCode> {
     };
 
     let mut rss = Vec::new();
-    sleep_until(start, total.mul_f64(0.09), &run, &mut rss);
+    let every = (total / 60).max(Duration::from_secs(1)); // about 60 samples
+    sleep_until(start, total.mul_f64(0.09), &run, &mut rss, every);
     let rss_before_faults = rss_bytes()?;
-    sleep_until(start, total.mul_f64(0.2), &run, &mut rss);
+    sleep_until(start, total.mul_f64(0.2), &run, &mut rss, every);
     let killed = match child_pid("edge") {
         Some(pid) => {
             let ok = std::process::Command::new("kill")
@@ -251,7 +256,7 @@ pub fn run(a: SoakArgs) -> Result<ExitCode> {
         }
         None => None,
     };
-    sleep_until(start, total.mul_f64(0.3), &run, &mut rss);
+    sleep_until(start, total.mul_f64(0.3), &run, &mut rss, every);
     let rss_warm = rss_bytes()?;
     // The producer stops 1 s before the end so that everything it sent can arrive.
     sleep_until(
@@ -259,6 +264,7 @@ pub fn run(a: SoakArgs) -> Result<ExitCode> {
         total.saturating_sub(Duration::from_secs(1)),
         &run,
         &mut rss,
+        every,
     );
     let rss_end = rss_bytes()?;
     stop.store(true, Ordering::Relaxed);
@@ -276,7 +282,7 @@ pub fn run(a: SoakArgs) -> Result<ExitCode> {
         start.elapsed(),
     );
     summary["detail"]["rss_fault_step_bytes"] = (rss_warm - rss_before_faults).into();
-    summary["detail"]["rss_mib_per_second"] = rss
+    summary["detail"]["rss_mib_at_s"] = rss
         .iter()
         .map(|(t, b)| serde_json::json!([t.round(), *b as f64 / (1 << 20) as f64]))
         .collect();
