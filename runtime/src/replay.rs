@@ -117,15 +117,24 @@ pub fn parse_topics(
             "{name} is not an MCAP file: it does not start with the MCAP magic (hint: record one with `ambit run --record FILE`)"
         ));
     }
-    let stream =
+    let mut stream =
         mcap::MessageStream::new(bytes).map_err(|e| format!("{name} is not an MCAP file: {e}"))?;
     let mut out: RawTopics = BTreeMap::new();
-    for m in stream {
-        let m = match m {
-            Ok(m) => m,
-            Err(e) => {
+    loop {
+        // mcap 0.26 overflows (a panic with overflow checks) on a record length near
+        // u64::MAX (found by fuzzing: tests/fixtures/fuzz/mcap_reader): a corrupt file
+        // is an input error here, never a crash. The stream is not used after a panic.
+        let next = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| stream.next()));
+        let m = match next {
+            Ok(None) => break,
+            Ok(Some(Ok(m))) => m,
+            Ok(Some(Err(e))) => {
                 // A file cut by a crash is replayed up to its last complete chunk.
                 tracing::warn!("{name}: reading stopped early: {e}");
+                break;
+            }
+            Err(_) => {
+                tracing::warn!("{name}: reading stopped early: a corrupt record");
                 break;
             }
         };
