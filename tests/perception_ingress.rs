@@ -1,7 +1,7 @@
 //! The context ingress over real sockets on 127.0.0.1: valid Kinect frames and JSON-LD
 //! documents become typed messages, bad input gets error frames naming the problem and
-//! is counted, the throttle holds, producers reconnect, and one bad client does not
-//! disturb another.
+//! is counted, the throttle holds, producers reconnect, one bad client does not
+//! disturb another, and a configured token keeps out clients without it.
 
 use ambit_actors::perception::ingress::{Ingested, IngressConfig, IngressServer};
 use ambit_actors::perception::kinect_json::write_kinect_frame;
@@ -10,6 +10,7 @@ use ambit_schemas::{AMBIT_CONTEXT_IRI, JointType, Quatf, Skeleton, TrackingState
 use serde_json::Value;
 use std::net::TcpStream;
 use std::time::{Duration, Instant};
+use tungstenite::protocol::frame::coding::CloseCode;
 use tungstenite::stream::MaybeTlsStream;
 use tungstenite::{Message, WebSocket};
 
@@ -249,4 +250,102 @@ fn subscribers_receive_topics_as_json() {
     s.broadcast("map/human", r#"{"distance":1.5}"#);
     let got = error_reply(&mut sub);
     assert_eq!(got["distance"], 1.5);
+}
+
+/// Connects with an optional `Authorization` header and URL suffix (`?token=...`).
+fn connect_with(s: &IngressServer, suffix: &str, auth: Option<&str>) -> Client {
+    use tungstenite::client::IntoClientRequest;
+    let mut req = format!("ws://{}/{suffix}", s.local_addr())
+        .into_client_request()
+        .unwrap();
+    if let Some(a) = auth {
+        req.headers_mut()
+            .insert("Authorization", a.parse().unwrap());
+    }
+    let (ws, _) = tungstenite::connect(req).unwrap();
+    if let MaybeTlsStream::Plain(t) = ws.get_ref() {
+        t.set_read_timeout(Some(Duration::from_secs(5))).unwrap();
+    }
+    ws
+}
+
+#[test]
+fn a_configured_token_is_required() {
+    let s = IngressServer::start(&IngressConfig {
+        listen: "127.0.0.1:0".into(),
+        rate: Rate::Off,
+        token: Some("s3cr3t-t0ken".into()),
+        ..Default::default()
+    })
+    .unwrap();
+    let refused = [
+        ("", None, "unauthorized: no ingress token"),
+        ("?token=guess", None, "unauthorized: wrong ingress token"),
+        (
+            "",
+            Some("Bearer s3cr3t-t0ke"),
+            "unauthorized: wrong ingress token",
+        ),
+        (
+            "",
+            Some("Basic s3cr3t-t0ken"),
+            "unauthorized: no ingress token",
+        ),
+    ];
+    for (suffix, auth, want) in refused {
+        let mut ws = connect_with(&s, suffix, auth);
+        // It streams at once, before reading: none of it may reach the bus.
+        let _ = ws.send(Message::text(frame(9)));
+        let close = loop {
+            match ws.read() {
+                Ok(Message::Close(c)) => break c,
+                Ok(m) => panic!("{suffix} {auth:?}: expected a close frame, got {m:?}"),
+                Err(e) => panic!("{suffix} {auth:?}: connection ended without a close frame: {e}"),
+            }
+        };
+        let close = close.expect("a close frame with a code and a reason");
+        assert_eq!(close.code, CloseCode::Policy, "{close}");
+        assert!(close.reason.as_str().starts_with(want), "{close}");
+    }
+    // The right token, as a header and as a query parameter.
+    let mut a = connect_with(&s, "", Some("Bearer s3cr3t-t0ken"));
+    send(&mut a, frame(1));
+    let mut b = connect_with(&s, "?token=s3cr3t-t0ken", None);
+    send(&mut b, frame(2));
+    let got = pop_n(&s, 2);
+    assert_eq!(got.len(), 2);
+    std::thread::sleep(Duration::from_millis(100));
+    assert!(s.pop().is_none(), "nothing from the refused clients");
+    let st = s.stats();
+    assert_eq!(st.rejected_by_reason["unauthorized"], 4, "{st:?}");
+    assert_eq!(
+        (st.accepted, st.rejected, st.connections),
+        (2, 4, 6),
+        "{st:?}"
+    );
+}
+
+#[test]
+fn token_settings_are_checked() {
+    let start = |token: Option<&str>, env: Option<&str>| {
+        IngressServer::start(&IngressConfig {
+            listen: "127.0.0.1:0".into(),
+            token: token.map(str::to_string),
+            token_env: env.map(str::to_string),
+            ..Default::default()
+        })
+        .err()
+        .map(|e| e.to_string())
+    };
+    let unset = start(None, Some("AMBIT_TEST_SURELY_UNSET_TOKEN_VAR"));
+    assert!(
+        unset
+            .as_deref()
+            .is_some_and(|e| e.contains("token_env = \"AMBIT_TEST_SURELY_UNSET_TOKEN_VAR\"")),
+        "{unset:?}"
+    );
+    assert!(start(Some(" "), None).is_some_and(|e| e.contains("empty")));
+    assert!(start(Some("a"), Some("B")).is_some_and(|e| e.contains("both")));
+    // PATH is set in any test environment: a token from a variable starts.
+    assert_eq!(start(None, Some("PATH")), None);
 }

@@ -39,6 +39,7 @@ pub fn registry() -> ambit_runtime::Registry {
         .register::<perception::actor::ReplayActor>()
         .register::<perception::actor::ContextIngressActor>()
         .register::<fusion::actor::PoseFusionActor>()
+        .register::<fusion::sim_robot_actor::SimRobotActor>()
         .register::<balance::actor::BalanceActor>()
         .register::<balance::hula_actor::HulaHoopActor>()
         .register::<balance::body_actor::SimBodyActor>()

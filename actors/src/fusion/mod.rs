@@ -1,6 +1,7 @@
 //! Fusion: the robot and the human in one map frame.
 //!
-//! On the bus: [`actor`] (`fusion.pose`).
+//! On the bus: [`actor`] (`fusion.pose`) and [`sim_robot_actor`] (`fusion.sim_robot`,
+//! a simulated NAO's truth and drifting odometry for graphs without the learner).
 //!
 //! Pure science (no bus, no clock):
 //! - [`pose_fusion`]: [`pose_fusion::PoseFusion`], the EKF of the robot's `(x, y, yaw)`
@@ -16,3 +17,4 @@ pub mod actor;
 pub mod human_locator;
 pub mod landmarks;
 pub mod pose_fusion;
+pub mod sim_robot_actor;

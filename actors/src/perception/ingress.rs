@@ -22,6 +22,7 @@
 //! thread (up to `max_clients`).
 
 use super::context_doc::to_context_event;
+use super::ingress_token::{TokenCheck, check_token, presented_token};
 use super::kinect_json::parse_kinect_frame;
 use super::throttle::{Rate, TokenBucket};
 use ambit_schemas::{ContextEvent, Skeleton};
@@ -33,8 +34,14 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
+use tungstenite::handshake::server::{Request, Response};
 use tungstenite::protocol::WebSocketConfig;
+use tungstenite::protocol::frame::CloseFrame;
+use tungstenite::protocol::frame::coding::CloseCode;
 use tungstenite::{Message as WsMessage, WebSocket};
+
+/// Queue polls [`IngressServer::pop_wait`] spins before parking (a few microseconds).
+const SPIN_POLLS: usize = 2000;
 
 /// Largest accepted frame, bytes.
 pub const MAX_FRAME: usize = 64 * 1024;
@@ -53,6 +60,13 @@ pub struct IngressConfig {
     pub queue: usize,
     /// Simultaneous clients.
     pub max_clients: usize,
+    /// Shared token producers and subscribers must present in the handshake
+    /// (`Authorization: Bearer <token>` or `?token=<token>`); `None`: open to anyone
+    /// who can reach `listen` (loopback by default). See [`super::ingress_token`].
+    pub token: Option<String>,
+    /// Name of an environment variable holding the token, to keep it out of the
+    /// manifest (exclusive with `token`).
+    pub token_env: Option<String>,
 }
 
 impl Default for IngressConfig {
@@ -63,7 +77,35 @@ impl Default for IngressConfig {
             burst: 50.0,
             queue: 1024,
             max_clients: 16,
+            token: None,
+            token_env: None,
         }
+    }
+}
+
+impl IngressConfig {
+    /// The token clients must present, from `token` or `token_env`.
+    pub fn resolve_token(&self) -> Result<Option<String>, IngressError> {
+        let token = match (&self.token, &self.token_env) {
+            (Some(_), Some(_)) => {
+                return Err(IngressError::BadToken(
+                    "token and token_env are both set: give one".into(),
+                ));
+            }
+            (Some(t), None) => Some(t.clone()),
+            (None, Some(var)) => Some(std::env::var(var).map_err(|_| {
+                IngressError::BadToken(format!(
+                    "token_env = {var:?}: the variable is not set (export it, or give token)"
+                ))
+            })?),
+            (None, None) => None,
+        };
+        if token.as_deref().is_some_and(|t| t.trim().is_empty()) {
+            return Err(IngressError::BadToken(
+                "the ingress token is empty: give a non-empty shared secret".into(),
+            ));
+        }
+        Ok(token)
     }
 }
 
@@ -84,6 +126,9 @@ pub enum IngressError {
     /// The listen address is not an address.
     #[error("listen = {0:?}: not an address, use e.g. \"127.0.0.1:9870\"")]
     BadAddress(String),
+    /// The token settings are unusable.
+    #[error("{0}")]
+    BadToken(String),
     /// Binding failed (port taken, not permitted).
     #[error("cannot listen on {addr}: {source} (pick another port, or 0 for any free one)")]
     Bind {
@@ -95,7 +140,7 @@ pub enum IngressError {
 }
 
 /// Rejection reasons, in counter order.
-pub const REASONS: [&str; 11] = [
+pub const REASONS: [&str; 12] = [
     "syntax",
     "missing_joint",
     "non_finite",
@@ -107,7 +152,11 @@ pub const REASONS: [&str; 11] = [
     "unknown_kind",
     "throttled",
     "queue_full",
+    "unauthorized",
 ];
+
+/// Index of `unauthorized` in [`REASONS`]: a connection refused for its token.
+const UNAUTHORIZED: usize = 11;
 
 #[derive(Default)]
 struct Counters {
@@ -140,10 +189,18 @@ struct Shared {
     clients: AtomicU64,
     max_clients: u64,
     epoch: Instant,
+    /// The token clients must present, if any.
+    token: Option<String>,
     /// Per topic, the subscribers' outboxes (each a bounded queue of JSON text).
     subscribers: Mutex<Vec<(String, Arc<ArrayQueue<String>>)>>,
     /// `subscribers.len()`, readable without the lock (the bus side checks it per tick).
     subscriber_count: AtomicU64,
+    /// A bus-side thread parked in [`IngressServer::pop_wait`], woken by each push.
+    waiter: Mutex<Option<std::thread::Thread>>,
+    /// Whether `waiter` is parked (or about to): pushes skip the wake-up otherwise.
+    waiting: AtomicBool,
+    /// CPU time of finished client threads, ns (from `/proc/thread-self/schedstat`).
+    client_cpu_ns: AtomicU64,
 }
 
 /// The running server; dropping it stops it.
@@ -160,6 +217,7 @@ impl IngressServer {
             .listen
             .parse()
             .map_err(|_| IngressError::BadAddress(c.listen.clone()))?;
+        let token = c.resolve_token()?;
         let listener = TcpListener::bind(addr).map_err(|source| IngressError::Bind {
             addr: c.listen.clone(),
             source,
@@ -182,8 +240,12 @@ impl IngressServer {
             clients: AtomicU64::new(0),
             max_clients: c.max_clients as u64,
             epoch: Instant::now(),
+            token,
             subscribers: Mutex::new(Vec::new()),
             subscriber_count: AtomicU64::new(0),
+            waiter: Mutex::new(None),
+            waiting: AtomicBool::new(false),
+            client_cpu_ns: AtomicU64::new(0),
         });
         let s = shared.clone();
         let accept = std::thread::Builder::new()
@@ -209,6 +271,47 @@ impl IngressServer {
     /// Takes the next valid message, if any (lock-free; for the bus side's tick).
     pub fn pop(&self) -> Option<Ingested> {
         self.shared.queue.pop()
+    }
+
+    /// Takes the next valid message, waiting up to `timeout` for one: spins a few
+    /// microseconds (a message in flight arrives without a wake-up), then parks until a
+    /// client thread pushes. For a bus side that has nothing else to do (benchmarks, a
+    /// dedicated forwarding thread); one waiting thread at a time.
+    pub fn pop_wait(&self, timeout: Duration) -> Option<Ingested> {
+        let deadline = Instant::now() + timeout;
+        for _ in 0..SPIN_POLLS {
+            if let Some(m) = self.shared.queue.pop() {
+                return Some(m);
+            }
+            std::hint::spin_loop();
+        }
+        if let Ok(mut w) = self.shared.waiter.lock()
+            && w.is_none()
+        {
+            *w = Some(std::thread::current());
+        }
+        loop {
+            self.shared.waiting.store(true, Ordering::SeqCst);
+            std::sync::atomic::fence(Ordering::SeqCst);
+            // Re-check after announcing: a push in between either is seen here or
+            // unparks us (park tokens are not lost).
+            if let Some(m) = self.shared.queue.pop() {
+                self.shared.waiting.store(false, Ordering::Relaxed);
+                return Some(m);
+            }
+            let now = Instant::now();
+            if now >= deadline {
+                self.shared.waiting.store(false, Ordering::Relaxed);
+                return None;
+            }
+            std::thread::park_timeout(deadline - now);
+        }
+    }
+
+    /// CPU time the client threads that have ended used, ns (0 where the OS does not
+    /// report it): with [`IngressStats::accepted`], the server's cost per message.
+    pub fn client_cpu_ns(&self) -> u64 {
+        self.shared.client_cpu_ns.load(Ordering::Relaxed)
     }
 
     /// Hands `json` to every client subscribed to `topic` (dropped for a client whose
@@ -276,6 +379,8 @@ fn accept_loop(listener: TcpListener, shared: Arc<Shared>) {
                     .name("ambit-ingress-client".into())
                     .spawn(move || {
                         serve_client(stream, &s);
+                        s.client_cpu_ns
+                            .fetch_add(thread_cpu_ns(), Ordering::Relaxed);
                         s.clients.fetch_sub(1, Ordering::Relaxed);
                     }) {
                     Ok(h) => clients.push(h),
@@ -299,6 +404,15 @@ fn accept_loop(listener: TcpListener, shared: Arc<Shared>) {
     }
 }
 
+/// This thread's CPU time so far, ns: the first field of Linux's
+/// `/proc/thread-self/schedstat`; 0 elsewhere.
+fn thread_cpu_ns() -> u64 {
+    std::fs::read_to_string("/proc/thread-self/schedstat")
+        .ok()
+        .and_then(|s| s.split_whitespace().next()?.parse().ok())
+        .unwrap_or(0)
+}
+
 fn serve_client(stream: TcpStream, shared: &Shared) {
     // Blocking reads with a short timeout, so the thread notices shutdown and outbox data.
     let _ = stream.set_nonblocking(false);
@@ -309,13 +423,41 @@ fn serve_client(stream: TcpStream, shared: &Shared) {
     let config = WebSocketConfig::default()
         .max_message_size(Some(1 << 20))
         .max_frame_size(Some(1 << 20));
-    let mut ws = match tungstenite::accept_with_config(stream, Some(config)) {
+    let mut presented = None;
+    let capture = |req: &Request, resp: Response| {
+        presented = presented_token(req);
+        Ok(resp)
+    };
+    let mut ws = match tungstenite::accept_hdr_with_config(stream, capture, Some(config)) {
         Ok(ws) => ws,
         Err(e) => {
             tracing::debug!("ingress: handshake failed: {e}");
             return;
         }
     };
+    let check = check_token(shared.token.as_deref(), presented.as_deref());
+    if check != TokenCheck::Allowed {
+        // Nothing of this client is read: close at once with the reason (1008).
+        shared.counters.rejected.fetch_add(1, Ordering::Relaxed);
+        shared.counters.by_reason[UNAUTHORIZED].fetch_add(1, Ordering::Relaxed);
+        tracing::warn!("ingress: refusing a client: {}", check.close_reason());
+        let frame = CloseFrame {
+            code: CloseCode::Policy,
+            reason: check.close_reason().into(),
+        };
+        let _ = ws.close(Some(frame)).and_then(|()| ws.flush());
+        // Wait briefly for the client's close reply so the frame is not lost to a reset.
+        let deadline = Instant::now() + Duration::from_millis(500);
+        while Instant::now() < deadline {
+            match ws.read() {
+                Err(tungstenite::Error::Io(e))
+                    if matches!(e.kind(), ErrorKind::WouldBlock | ErrorKind::TimedOut) => {}
+                Err(_) => break,
+                Ok(_) => {} // data after the refusal: discarded unread
+            }
+        }
+        return;
+    }
     let mut outbox: Option<Arc<ArrayQueue<String>>> = None;
     let mut skeleton = Skeleton::default();
     let mut event = ContextEvent::default();
@@ -387,6 +529,30 @@ fn reason_index(r: &str) -> usize {
     REASONS.iter().position(|x| *x == r).unwrap_or(4)
 }
 
+/// `{"subscribe": "topic"}`: adds this client's outbox to the topic's subscribers.
+fn subscribe(text: &str, shared: &Shared, outbox: &mut Option<Arc<ArrayQueue<String>>>) -> String {
+    #[derive(Deserialize)]
+    #[serde(deny_unknown_fields)]
+    struct Subscribe {
+        subscribe: String,
+    }
+    match serde_json::from_str::<Subscribe>(text) {
+        Ok(s) => {
+            let q = outbox
+                .get_or_insert_with(|| Arc::new(ArrayQueue::new(64)))
+                .clone();
+            if let Ok(mut subs) = shared.subscribers.lock() {
+                subs.push((s.subscribe.clone(), q));
+                shared
+                    .subscriber_count
+                    .store(subs.len() as u64, Ordering::Relaxed);
+            }
+            serde_json::json!({ "subscribed": s.subscribe }).to_string()
+        }
+        Err(e) => refuse(shared, 0, &format!("{}:{}: {e}", e.line(), e.column())),
+    }
+}
+
 fn handle_text(
     text: &str,
     shared: &Shared,
@@ -401,33 +567,9 @@ fn handle_text(
             &format!("frame is {} bytes, at most {MAX_FRAME}", text.len()),
         ));
     }
-    let head = text.trim_start();
-    // Cheap routing on the first key, then a strict parse by the right parser.
-    let ingested = if head.contains("\"subscribe\"")
-        && !head.contains("\"bodies\"")
-        && !head.contains("\"@context\"")
-    {
-        #[derive(Deserialize)]
-        #[serde(deny_unknown_fields)]
-        struct Subscribe {
-            subscribe: String,
-        }
-        return Some(match serde_json::from_str::<Subscribe>(text) {
-            Ok(s) => {
-                let q = outbox
-                    .get_or_insert_with(|| Arc::new(ArrayQueue::new(64)))
-                    .clone();
-                if let Ok(mut subs) = shared.subscribers.lock() {
-                    subs.push((s.subscribe.clone(), q));
-                    shared
-                        .subscriber_count
-                        .store(subs.len() as u64, Ordering::Relaxed);
-                }
-                serde_json::json!({ "subscribed": s.subscribe }).to_string()
-            }
-            Err(e) => refuse(shared, 0, &format!("{}:{}: {e}", e.line(), e.column())),
-        });
-    } else if head.contains("\"@context\"") {
+    // Cheap routing by the keys present (one scan for a Kinect frame's hot path), then
+    // a strict parse by the right parser.
+    let ingested = if text.contains("\"@context\"") {
         match to_context_event(text, event) {
             Ok(()) => {
                 event.header.stamp_ns = shared.epoch.elapsed().as_nanos() as u64;
@@ -435,7 +577,7 @@ fn handle_text(
             }
             Err(e) => return Some(refuse(shared, reason_index(e.reason()), &e.to_string())),
         }
-    } else if head.contains("\"bodies\"") {
+    } else if text.contains("\"bodies\"") {
         match parse_kinect_frame(text, skeleton) {
             Ok(info) => {
                 skeleton.header.stamp_ns = info
@@ -445,6 +587,8 @@ fn handle_text(
             }
             Err(e) => return Some(refuse(shared, reason_index(e.reason()), &e.to_string())),
         }
+    } else if text.contains("\"subscribe\"") {
+        return Some(subscribe(text, shared, outbox));
     } else {
         return Some(refuse(
             shared,
@@ -469,5 +613,12 @@ fn handle_text(
         return Some(refuse(shared, 10, "the bus side is behind: retry later"));
     }
     shared.counters.accepted.fetch_add(1, Ordering::Relaxed);
+    std::sync::atomic::fence(Ordering::SeqCst);
+    if shared.waiting.swap(false, Ordering::SeqCst)
+        && let Ok(w) = shared.waiter.lock()
+        && let Some(t) = w.as_ref()
+    {
+        t.unpark();
+    }
     None
 }

@@ -8,7 +8,17 @@
 //!   (`latency_rate` frames/s), p50 and p99;
 //! - `throttled_rate_per_s`: the delivered rate with the 1000 msg/s throttle on while
 //!   the producer floods at about 5x that, measured after a warm-up second so the
-//!   initial burst does not count.
+//!   initial burst does not count;
+//! - `server_cpu_ns_per_frame` and `frames_per_core_s`: the CPU time the server's
+//!   client thread spent per frame in the throughput phase, and the frames per second
+//!   one core would carry at that cost (the producer and the bus side run on other
+//!   threads; on a shared 2-core machine wall-clock `frames_per_s` also measures them);
+//! - `baseline_raw_websocket_frames_per_s`, the baseline of the same run: the same
+//!   producer into a bare tungstenite reader that drops each frame (no parse, no
+//!   queue, no bus), i.e. what the machine's WebSocket transport allows right now.
+//!
+//! The bus side waits in [`IngressServer::pop_wait`] (spin briefly, then park until
+//! a push) rather than polling, so it leaves the two cores to the producer and server.
 
 use super::ingress::{Ingested, IngressConfig, IngressServer};
 use super::kinect_json::write_kinect_frame;
@@ -65,6 +75,13 @@ pub struct IngressBenchReport {
     pub throttled_rate_per_s: f64,
     /// Samples lost on the bus during the run (expected 0).
     pub lost: u64,
+    /// CPU time of the server's client thread per frame, throughput phase, ns.
+    pub server_cpu_ns_per_frame: f64,
+    /// `1e9 / server_cpu_ns_per_frame`: frames per second on one core, server side.
+    pub frames_per_core_s: f64,
+    /// Baseline of the same run: frames/s of the same producer into a bare WebSocket
+    /// reader (no parse, no bus).
+    pub baseline_raw_websocket_frames_per_s: f64,
 }
 
 /// Marker of the send-time digits in the pre-rendered frame.
@@ -180,9 +197,12 @@ pub fn run_ingress_bench(c: &IngressBenchConfig) -> Result<IngressBenchReport, S
                     deadline: Instant|
      -> Result<usize, String> {
         let mut got = 0;
-        while got < n && Instant::now() < deadline {
-            let Some(Ingested::Skeleton(s)) = server.pop() else {
-                std::thread::yield_now();
+        while got < n {
+            let now = Instant::now();
+            if now >= deadline {
+                break;
+            }
+            let Some(Ingested::Skeleton(s)) = server.pop_wait(deadline - now) else {
                 continue;
             };
             clock.set(epoch.elapsed().as_nanos() as u64);
@@ -204,6 +224,7 @@ pub fn run_ingress_bench(c: &IngressBenchConfig) -> Result<IngressBenchReport, S
             burst: 50.0,
             queue: 1024,
             max_clients: 4,
+            ..Default::default()
         })
         .map_err(|e| e.to_string())
     };
@@ -224,7 +245,14 @@ pub fn run_ingress_bench(c: &IngressBenchConfig) -> Result<IngressBenchReport, S
         ));
     }
     let frames_per_s = got as f64 / elapsed;
+    // The client thread adds its CPU time when it ends (the producer has closed).
+    let cpu_deadline = Instant::now() + Duration::from_secs(5);
+    while server.client_cpu_ns() == 0 && Instant::now() < cpu_deadline {
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let server_cpu_ns_per_frame = server.client_cpu_ns() as f64 / got as f64;
     drop(server);
+    let baseline_raw_websocket_frames_per_s = raw_websocket_rate(c.frames, epoch)?;
 
     // 2. Latency at a moderate rate.
     let server = start_server(Rate::Off)?;
@@ -282,5 +310,43 @@ pub fn run_ingress_bench(c: &IngressBenchConfig) -> Result<IngressBenchReport, S
         latency_ns,
         throttled_rate_per_s,
         lost: counters.lost.get(),
+        server_cpu_ns_per_frame,
+        frames_per_core_s: if server_cpu_ns_per_frame > 0.0 {
+            1e9 / server_cpu_ns_per_frame
+        } else {
+            0.0
+        },
+        baseline_raw_websocket_frames_per_s,
     })
+}
+
+/// The baseline: [`producer`] into a bare tungstenite server thread that reads and
+/// drops `n` frames; frames/s from the first send to the last read.
+fn raw_websocket_rate(n: usize, epoch: Instant) -> Result<f64, String> {
+    let listener = std::net::TcpListener::bind("127.0.0.1:0").map_err(|e| e.to_string())?;
+    let addr = listener.local_addr().map_err(|e| e.to_string())?;
+    let reader = std::thread::spawn(move || -> Result<Instant, String> {
+        let (stream, _) = listener.accept().map_err(|e| e.to_string())?;
+        let _ = stream.set_nodelay(true);
+        let mut ws = tungstenite::accept(stream).map_err(|e| e.to_string())?;
+        let mut got = 0;
+        while got < n {
+            match ws.read().map_err(|e| format!("raw reader: {e}"))? {
+                tungstenite::Message::Text(t) => {
+                    std::hint::black_box(t);
+                    got += 1;
+                }
+                tungstenite::Message::Close(_) => break,
+                _ => {}
+            }
+        }
+        Ok(Instant::now())
+    });
+    let t0 = Instant::now();
+    let p = producer(addr, n, None, epoch);
+    let end = reader
+        .join()
+        .map_err(|_| "raw reader panicked".to_string())??;
+    p.join().map_err(|_| "producer panicked".to_string())??;
+    Ok(n as f64 / (end - t0).as_secs_f64())
 }

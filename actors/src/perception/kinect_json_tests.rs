@@ -1,5 +1,6 @@
 //! Unit tests of [`super`] (hand-computed cases).
 use super::*;
+use ambit_schemas::{Quatf, TrackingState, Vec3f};
 
 fn joint(x: f64, extra: &str) -> String {
     format!(
