@@ -60,6 +60,10 @@ fn messages() {
         actors @ 88, topics @ 3160,
     });
     pin!(ContextEvent, size 4128, align 8, { header @ 0, len @ 24, reserved @ 28, data @ 32 });
+    pin!(LandmarkSighting, size 40, align 8, {
+        id @ 0, reserved @ 4, range @ 8, bearing @ 16, range_sigma @ 24, bearing_sigma @ 32,
+    });
+    pin!(LandmarkSightings, size 672, align 8, { header @ 0, count @ 24, reserved @ 28, sightings @ 32 });
 }
 
 /// The `#[type_name]` that iceoryx2 matches across languages equals `Message::TYPE_NAME`,
@@ -83,7 +87,7 @@ fn type_names_match_registry() {
     names.sort_unstable();
     names.dedup();
     assert_eq!(names.len(), all.len(), "a type is listed twice");
-    assert_eq!(all.len(), 16);
+    assert_eq!(all.len(), 17);
 }
 
 /// Every number in a JSON value is 0 and every string empty.

@@ -438,6 +438,16 @@ fn ctypes_layout_equals_rust_layout() {
                 topics
             ]
         ),
+        rust!(
+            LandmarkSighting,
+            "ambit::LandmarkSighting",
+            [id, reserved, range, bearing, range_sigma, bearing_sigma]
+        ),
+        rust!(
+            LandmarkSightings,
+            "ambit::LandmarkSightings",
+            [header, count, reserved, sightings]
+        ),
     ];
     let py_types = py.as_object().unwrap();
     assert_eq!(

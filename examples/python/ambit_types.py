@@ -25,6 +25,7 @@ MAX_BODIES = 6
 NAO_JOINT_COUNT = 26
 MAX_RULES = 128
 CONTEXT_CAPACITY = 4096
+MAX_SIGHTINGS = 16
 
 # Microsoft's Kinect v2 JointType order.
 KINECT_JOINT_NAMES = [
@@ -236,11 +237,27 @@ class RunMetrics(_Ambit):
                 ("actors", ActorMetrics * METRICS_ACTORS), ("topics", TopicMetrics * METRICS_TOPICS)]
 
 
+@_ambit("ambit::LandmarkSighting")
+class LandmarkSighting(_Ambit):
+    """One landmark seen by the robot's camera: range m, bearing rad (0 ahead, + left)."""
+    _fields_ = [("id", c_u32), ("reserved", c_u32), ("range", c_f64), ("bearing", c_f64),
+                ("range_sigma", c_f64), ("bearing_sigma", c_f64)]
+
+
+@_ambit("ambit::LandmarkSightings")
+class LandmarkSightings(_Ambit):
+    """The landmarks one camera frame saw (first `count` of `sightings`)."""
+    _fields_ = [("header", Header), ("count", c_u32), ("reserved", c_u32),
+                ("sightings", LandmarkSighting * MAX_SIGHTINGS)]
+
+
 # Value types first, then messages (the Rust registry's order).
 ALL_TYPES = [Header, Vec3, Quat, Vec3f, Quatf, Joint, Body, FootState, ActorMetrics, TopicMetrics,
+             LandmarkSighting,
              Skeleton, Pose, Odometry, HumanState, WalkCommand, JointState, JointTargets,
-             BalanceTarget, FuzzyActivation, LearnerTelemetry, ContextEvent, RunMetrics]
-MESSAGES = {t.__name__: t for t in ALL_TYPES[10:]}
+             BalanceTarget, FuzzyActivation, LearnerTelemetry, ContextEvent, RunMetrics,
+             LandmarkSightings]
+MESSAGES = {t.__name__: t for t in ALL_TYPES[11:]}
 
 
 def layout():

@@ -13,6 +13,7 @@
 //! - [`skeleton`]: Kinect v2 bodies ([`Skeleton`], [`JointType`], [`TrackingState`]).
 //! - [`pose`], [`odometry`]: [`Pose`] with covariance, [`Odometry`].
 //! - [`human_state`]: [`HumanState`], the person in the map and relative to the robot.
+//! - [`landmark_sightings`]: [`LandmarkSightings`], landmarks the robot's camera sees.
 //! - [`walk_command`]: [`WalkCommand`]; [`balance_target`]: [`BalanceTarget`].
 //! - [`nao_joints`]: the [`NAO_JOINTS`] table, [`JointState`], [`JointTargets`].
 //! - [`fuzzy_activation`]: [`FuzzyActivation`]; [`learner_telemetry`]: [`LearnerTelemetry`].
@@ -30,6 +31,7 @@ pub mod fuzzy_activation;
 pub mod geometry;
 pub mod header;
 pub mod human_state;
+pub mod landmark_sightings;
 pub mod learner_telemetry;
 pub mod message;
 pub mod nao_joints;
@@ -50,6 +52,7 @@ pub use fuzzy_activation::{FuzzyActivation, MAX_RULES};
 pub use geometry::{Quat, Quatf, Vec3, Vec3f};
 pub use header::{Frame, Header};
 pub use human_state::HumanState;
+pub use landmark_sightings::{LandmarkSighting, LandmarkSightings, MAX_SIGHTINGS};
 pub use learner_telemetry::LearnerTelemetry;
 pub use message::Message;
 pub use nao_joints::{

@@ -46,6 +46,7 @@ macro_rules! for_each_message_type {
         $visit!($crate::LearnerTelemetry);
         $visit!($crate::ContextEvent);
         $visit!($crate::RunMetrics);
+        $visit!($crate::LandmarkSightings);
     };
 }
 

@@ -1,14 +1,17 @@
 //! `fusion.pose` ([`PoseFusionActor`]) on the bus: reads `odometry` (Odometry),
-//! `robot_observed` (Pose, Kinect frame) and `skeleton` (Skeleton); publishes `robot`
-//! (Pose, map frame, with covariance) and `human` (HumanState) every tick.
+//! `robot_observed` (Pose, Kinect frame), `skeleton` (Skeleton) and `landmarks`
+//! (LandmarkSightings from the robot's own camera: EKF-SLAM, see
+//! [`super::landmarks`]); publishes `robot` (Pose, map frame, with covariance) and
+//! `human` (HumanState) every tick.
 //!
 //! Inputs that fail validation are refused, counted in `results.fusion.bad_inputs`
 //! and logged once each kind; they never reach the filter.
 
 use super::human_locator::HumanLocator;
+use super::landmarks::LandmarkObservation;
 use super::pose_fusion::{FusionStats, PoseFusion, PoseFusionConfig};
 use ambit_runtime::{Actor, ActorError, Context, Ports, Pub, Sub};
-use ambit_schemas::{Frame, HumanState, Odometry, Pose, Skeleton};
+use ambit_schemas::{Frame, HumanState, LandmarkSightings, Odometry, Pose, Skeleton, Validate};
 use serde::Deserialize;
 
 /// Config of `fusion.pose`.
@@ -39,11 +42,13 @@ pub struct PoseFusionActor {
     odometry: Sub<Odometry>,
     robot_observed: Sub<Pose>,
     skeleton: Sub<Skeleton>,
+    landmarks: Sub<LandmarkSightings>,
     robot: Pub<Pose>,
     human: Pub<HumanState>,
     human_state: HumanState,
     bad_odometry: u64,
     bad_observations: u64,
+    bad_landmarks: u64,
 }
 
 impl Actor for PoseFusionActor {
@@ -70,11 +75,13 @@ impl Actor for PoseFusionActor {
             odometry: ports.subscribe("odometry")?,
             robot_observed: ports.subscribe("robot_observed")?,
             skeleton: ports.subscribe("skeleton")?,
+            landmarks: ports.subscribe("landmarks")?,
             robot,
             human,
             human_state: HumanState::default(),
             bad_odometry: 0,
             bad_observations: 0,
+            bad_landmarks: 0,
         })
     }
 
@@ -97,6 +104,30 @@ impl Actor for PoseFusionActor {
                 *bad += 1;
             }
         })?;
+        let bad = &mut self.bad_landmarks;
+        self.landmarks.drain(|m| {
+            let refused = m.validate().map_err(|e| e.to_string()).and_then(|()| {
+                m.active().iter().try_for_each(|s| {
+                    let o = LandmarkObservation {
+                        id: s.id,
+                        range: s.range,
+                        bearing: s.bearing,
+                        range_sigma: s.range_sigma,
+                        bearing_sigma: s.bearing_sigma,
+                    };
+                    filter
+                        .update_landmark(&o)
+                        .map(drop)
+                        .map_err(|e| e.to_string())
+                })
+            });
+            if let Err(e) = refused {
+                if *bad == 0 {
+                    tracing::warn!("fusion.pose: refusing landmark sightings: {e}");
+                }
+                *bad += 1;
+            }
+        })?;
         let x = self.filter.state();
         if let Some(s) = self.skeleton.latest()? {
             self.locator.locate(s, &x, &mut self.human_state);
@@ -112,13 +143,18 @@ impl Actor for PoseFusionActor {
             accepted,
             rejected,
             reinitialised,
-            ..
+            landmarks_mapped,
+            landmark_updates,
+            landmark_rejected,
         } = self.filter.stats();
         let x = self.filter.state();
         Some(serde_json::json!({ "fusion": {
             "predictions": predictions, "accepted": accepted, "gated": rejected,
             "reinitialised": reinitialised,
-            "bad_inputs": { "odometry": self.bad_odometry, "observations": self.bad_observations },
+            "bad_inputs": { "odometry": self.bad_odometry, "observations": self.bad_observations,
+                            "landmarks": self.bad_landmarks },
+            "landmarks": { "mapped": landmarks_mapped, "in_map": self.filter.landmark_count(),
+                           "updates": landmark_updates, "gated": landmark_rejected },
             "final_pose": [x.x, x.y, x.z],
         }}))
     }

@@ -9,6 +9,8 @@
 //!   Mahalanobis-gated).
 //! - [`landmarks`]: EKF-SLAM on the same filter: landmarks the robot's own camera sees
 //!   (range/bearing, by id) mapped and used to correct the robot.
+//! - [`landmarks_camera`]: the simulated robot camera that sights mapped landmarks
+//!   (field of view, range, noise) for `fusion.sim_robot`.
 //! - [`human_locator`]: [`human_locator::HumanLocator`], the demonstrator in the map
 //!   (SpineBase, facing from the shoulders) and their distance and bearing from the
 //!   robot, as a `HumanState`.
@@ -16,5 +18,6 @@
 pub mod actor;
 pub mod human_locator;
 pub mod landmarks;
+pub mod landmarks_camera;
 pub mod pose_fusion;
 pub mod sim_robot_actor;

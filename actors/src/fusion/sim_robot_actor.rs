@@ -5,15 +5,20 @@
 //! without the learner, e.g. `manifests/context-demo.toml`.
 //!
 //! Publishes `truth` (Pose, map frame: where the robot really is, for the simulated
-//! Kinect to observe and for scoring) and `odometry` (Odometry, odom frame: what the
+//! Kinect to observe and for scoring), `odometry` (Odometry, odom frame: what the
 //! robot believes it walked; the odom frame is the true start pose, so drift is
-//! `truth - odometry`).
+//! `truth - odometry`) and, when the config maps landmarks, `landmarks`
+//! (LandmarkSightings, robot frame: what its own camera sees of them every
+//! `landmark_every` ticks, [`super::landmarks_camera`]) for `fusion.pose`'s EKF-SLAM.
 
+use super::landmarks_camera::{LandmarkCameraConfig, MapLandmark};
 use crate::task::body::{BodyConfig, SimBody};
 use crate::task::gait::{GaitLimits, WalkVelocity};
 use crate::task::geometry::Pose2;
 use ambit_runtime::{Actor, ActorError, Context, Ports, Pub};
-use ambit_schemas::{Frame, Odometry, Pose, Quat, Vec3};
+use ambit_schemas::{Frame, LandmarkSightings, Odometry, Pose, Quat, Vec3};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
 use serde::Deserialize;
 
 /// Torso height above the ground of a standing NAO, m (the odometry's z).
@@ -32,6 +37,19 @@ pub struct SimRobotConfig {
     /// Acceleration, fall threshold and foot slip.
     #[serde(default)]
     pub body: BodyConfig,
+    /// Landmarks in the map that the robot's camera can sight (empty: none published).
+    #[serde(default)]
+    pub landmarks: Vec<MapLandmark>,
+    /// The robot camera's field of view, range and noise.
+    #[serde(default)]
+    pub camera: LandmarkCameraConfig,
+    /// Ticks between landmark sightings (camera frames), >= 1.
+    #[serde(default = "default_landmark_every")]
+    pub landmark_every: u32,
+}
+
+fn default_landmark_every() -> u32 {
+    5
 }
 
 /// `fusion.sim_robot`: truth and drifting odometry of a walking NAO.
@@ -40,7 +58,11 @@ pub struct SimRobotActor {
     body: Option<SimBody>,
     truth: Pub<Pose>,
     odometry: Pub<Odometry>,
+    landmarks: Pub<LandmarkSightings>,
+    sightings: LandmarkSightings,
+    camera_rng: ChaCha8Rng,
     steps: u64,
+    sightings_published: u64,
 }
 
 impl Actor for SimRobotActor {
@@ -63,6 +85,24 @@ impl Actor for SimRobotActor {
             .body
             .validate()
             .map_err(|e| ActorError::Config(e.to_string()))?;
+        config.camera.validate().map_err(ActorError::Config)?;
+        if config.landmark_every == 0 {
+            return Err(ActorError::Config(
+                "landmark_every = 0: give the ticks between camera frames, >= 1".into(),
+            ));
+        }
+        if let Some(l) = config
+            .landmarks
+            .iter()
+            .find(|l| !l.position.iter().all(|v| v.is_finite()))
+        {
+            return Err(ActorError::Config(format!(
+                "landmarks: id {} has position {:?}: give finite map coordinates, m",
+                l.id, l.position
+            )));
+        }
+        let mut landmarks = ports.publish("landmarks")?;
+        landmarks.set_frame(Frame::Robot);
         let mut truth = ports.publish("truth")?;
         truth.set_frame(Frame::Map);
         let mut odometry = ports.publish("odometry")?;
@@ -72,21 +112,30 @@ impl Actor for SimRobotActor {
             body: None,
             truth,
             odometry,
+            landmarks,
+            sightings: LandmarkSightings::default(),
+            camera_rng: ChaCha8Rng::seed_from_u64(0),
             steps: 0,
+            sightings_published: 0,
         })
     }
 
     fn tick(&mut self, ctx: &mut Context) -> Result<(), ActorError> {
         let c = &self.config;
-        let body = match &mut self.body {
-            Some(b) => b,
-            // Built on the first tick: its slip biases are drawn from the run's seed.
-            None => self.body.insert(SimBody::new(
+        if self.body.is_none() {
+            // Built on the first tick from the run's seed: the slip biases, then the
+            // camera's own noise stream, so the walk is the same with or without
+            // landmarks.
+            self.body = Some(SimBody::new(
                 GaitLimits::default().velocity_limits(),
                 c.body,
                 Pose2::new(c.start[0], c.start[1], c.start[2]),
                 ctx.rng(),
-            )),
+            ));
+            self.camera_rng = ChaCha8Rng::seed_from_u64(ctx.rng().random());
+        }
+        let Some(body) = &mut self.body else {
+            return Ok(());
         };
         let [vx, vy, vtheta] = c.velocity;
         let dt = ctx.period_s();
@@ -102,7 +151,21 @@ impl Actor for SimRobotActor {
             m.orientation = Quat::from_yaw(odom.theta);
             m.linear_velocity = Vec3::new(v.vx, v.vy, 0.0);
             m.angular_velocity = Vec3::new(0.0, 0.0, v.vtheta);
-        })
+        })?;
+        let c = &self.config;
+        // The first tick sights, then every `landmark_every`-th.
+        if !c.landmarks.is_empty() && (self.steps - 1).is_multiple_of(u64::from(c.landmark_every)) {
+            c.camera.sight(
+                truth,
+                &c.landmarks,
+                &mut self.camera_rng,
+                &mut self.sightings,
+            );
+            let s = &self.sightings;
+            self.landmarks.publish_with(|m| *m = *s)?;
+            self.sightings_published += 1;
+        }
+        Ok(())
     }
 
     fn results(&self) -> Option<serde_json::Value> {
@@ -114,6 +177,7 @@ impl Actor for SimRobotActor {
             "final_truth": [t.x, t.y, t.theta],
             "final_odometry": [o.x, o.y, o.theta],
             "odometry_drift_m": (t.x - o.x).hypot(t.y - o.y),
+            "landmark_frames": self.sightings_published,
         }}))
     }
 }

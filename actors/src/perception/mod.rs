@@ -13,6 +13,7 @@
 //! - [`context_doc`]: JSON-LD SOSA observations checked into `ContextEvent`s.
 //! - [`ingress`]: [`ingress::IngressServer`], the WebSocket intermediary (Kinect JSON and
 //!   JSON-LD in, typed messages out, error frames and counters for bad input).
+//!   `ingress_client`: one connection's handshake, token check, frames and replies.
 //! - [`ingress_token`]: the optional shared token producers must present.
 //! - [`ingress_bench`]: the measurement behind `ambit bench ingress --json`.
 //! - [`throttle`]: [`throttle::TokenBucket`], the 1000 msg/s limiter (configurable, off).
@@ -23,6 +24,7 @@ pub mod context_doc;
 pub mod human_motion;
 pub mod ingress;
 pub mod ingress_bench;
+mod ingress_client;
 pub mod ingress_token;
 pub mod kinect_camera;
 pub mod kinect_json;
