@@ -296,12 +296,10 @@ fn a_configured_token_is_required() {
         let mut ws = connect_with(&s, suffix, auth);
         // It streams at once, before reading: none of it may reach the bus.
         let _ = ws.send(Message::text(frame(9)));
-        let close = loop {
-            match ws.read() {
-                Ok(Message::Close(c)) => break c,
-                Ok(m) => panic!("{suffix} {auth:?}: expected a close frame, got {m:?}"),
-                Err(e) => panic!("{suffix} {auth:?}: connection ended without a close frame: {e}"),
-            }
+        let close = match ws.read() {
+            Ok(Message::Close(c)) => c,
+            Ok(m) => panic!("{suffix} {auth:?}: expected a close frame, got {m:?}"),
+            Err(e) => panic!("{suffix} {auth:?}: connection ended without a close frame: {e}"),
         };
         let close = close.expect("a close frame with a code and a reason");
         assert_eq!(close.code, CloseCode::Policy, "{close}");

@@ -5,6 +5,8 @@
 //! Needs `websockets` in `$AMBIT_PYTHON` (default `python3`); without it the test
 //! prints SKIPPED with the pip line, unless `AMBIT_REQUIRE_PYTHON=1`.
 
+mod common;
+
 use ambit_actors::perception::ingress::{Ingested, IngressConfig, IngressServer};
 use ambit_actors::perception::throttle::Rate;
 use std::process::Command;
@@ -87,4 +89,68 @@ fn python_producer_feeds_the_ingress() {
     assert_eq!((skeletons, contexts), (12, 1));
     let st = server.stats();
     assert_eq!((st.accepted, st.rejected, st.connections), (13, 4, 1));
+}
+
+/// The producer with and without the ingress token: refused with close 1008 and the
+/// reason (exit status 3, nothing on the bus), accepted with it.
+#[test]
+fn python_producer_needs_the_token() {
+    let py = common::python_with(&["websockets"]);
+    let server = IngressServer::start(&IngressConfig {
+        listen: "127.0.0.1:0".into(),
+        rate: Rate::Off,
+        token: Some("py-t0ken".into()),
+        ..Default::default()
+    })
+    .unwrap();
+    let script = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("examples/python/ambit_ws_producer.py");
+    let url = format!("ws://{}/", server.local_addr());
+    let run = |token: Option<&str>| {
+        let mut c = Command::new(&py);
+        c.arg(&script).args([
+            "--url", &url, "--frames", "5", "--rate", "100", "--linger", "0.3",
+        ]);
+        if let Some(t) = token {
+            c.args(["--token", t]);
+        }
+        c.output().unwrap()
+    };
+    for (token, want) in [
+        (None, "unauthorized: no ingress token"),
+        (Some("guess"), "unauthorized: wrong ingress token"),
+    ] {
+        let out = run(token);
+        assert_eq!(
+            out.status.code(),
+            Some(3),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let line: serde_json::Value =
+            serde_json::from_str(String::from_utf8_lossy(&out.stdout).trim()).unwrap();
+        assert_eq!(line["closed"], 1008, "{line}");
+        assert!(line["reason"].as_str().unwrap().starts_with(want), "{line}");
+    }
+    assert!(
+        server.pop().is_none(),
+        "nothing of a refused producer reaches the bus"
+    );
+    let out = run(Some("py-t0ken"));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let mut n = 0;
+    while let Some(Ingested::Skeleton(_)) = server.pop() {
+        n += 1;
+    }
+    assert_eq!(n, 5);
+    let st = server.stats();
+    assert_eq!(
+        (st.accepted, st.rejected_by_reason["unauthorized"]),
+        (5, 2),
+        "{st:?}"
+    );
 }

@@ -6,6 +6,11 @@ inputs, and prints every reply of the server as a JSON line on stdout.
 
     python3 ambit_ws_producer.py --url ws://127.0.0.1:9870/ --frames 30 --rate 30
     python3 ambit_ws_producer.py --url ws://127.0.0.1:9870/ --frames 5 --bad --context
+    python3 ambit_ws_producer.py --token "$AMBIT_INGRESS_TOKEN" --frames 30
+
+With --token, the token goes in an `Authorization: Bearer` header (the ingress's
+`token` / `token_env` setting). A refused connection (no or wrong token) prints
+{"closed": <code>, "reason": "..."} and exits with status 3.
 
 Needs the `websockets` package (pip install websockets). The server answers only
 refused messages, so the script waits --linger seconds for replies before closing.
@@ -17,6 +22,7 @@ import math
 import sys
 import time
 
+from websockets.exceptions import ConnectionClosed
 from websockets.sync.client import connect
 
 JOINTS = 25
@@ -61,9 +67,20 @@ def main():
     ap.add_argument("--bad", action="store_true", help="also send bad inputs")
     ap.add_argument("--context", action="store_true", help="also send a JSON-LD document")
     ap.add_argument("--linger", type=float, default=0.5, help="seconds to wait for replies")
+    ap.add_argument("--token", help="the ingress token (sent as Authorization: Bearer)")
     args = ap.parse_args()
+    headers = {"Authorization": f"Bearer {args.token}"} if args.token else None
+    try:
+        return produce(args, headers)
+    except ConnectionClosed as e:
+        close = e.rcvd
+        print(json.dumps({"closed": close.code if close else None,
+                          "reason": close.reason if close else ""}), flush=True)
+        return 3
 
-    with connect(args.url) as ws:
+
+def produce(args, headers):
+    with connect(args.url, additional_headers=headers) as ws:
         for i in range(args.frames):
             ws.send(json.dumps(frame(i)))
             time.sleep(1.0 / args.rate)

@@ -15,9 +15,9 @@
 //! `{"error": "<reason>", "detail": "<what and where>"}`. Reasons: `syntax`,
 //! `missing_joint`, `non_finite`, `out_of_range`, `invalid`, `invalid_context`,
 //! `oversize` (> 64 KiB), `binary`, `unknown_kind`, `throttled`, `queue_full`,
-//! `unauthorized` (a connection without the token). Excess
-//! over the throttle is rejected, never queued (see [`super::throttle`]); a full queue is
-//! rejected the same way, so nothing valid is ever dropped silently. A producer that
+//! `unauthorized` (a connection without the token). Excess over the throttle is
+//! rejected, never queued (see [`super::throttle`]); a full queue is rejected the same
+//! way, so nothing valid is ever dropped silently. A producer that
 //! disconnects and reconnects simply continues: the server keeps no per-stream state.
 //! A bad client never stops the server or other clients; each client has its own
 //! thread (up to `max_clients`, served by `ingress_client`). With a `token` configured,
@@ -37,7 +37,7 @@ use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 /// Queue polls [`IngressServer::pop_wait`] spins before parking (a few microseconds).
-const SPIN_POLLS: usize = 2000;
+const SPIN_POLLS: usize = 100;
 
 /// Largest accepted frame, bytes.
 pub const MAX_FRAME: usize = 64 * 1024;
@@ -192,7 +192,7 @@ pub(super) struct Shared {
     /// `subscribers.len()`, readable without the lock (the bus side checks it per tick).
     pub(super) subscriber_count: AtomicU64,
     /// A bus-side thread parked in [`IngressServer::pop_wait`], woken by each push.
-    pub(super) waiter: Mutex<Option<std::thread::Thread>>,
+    pub(super) waiter: std::sync::OnceLock<std::thread::Thread>,
     /// Whether `waiter` is parked (or about to): pushes skip the wake-up otherwise.
     pub(super) waiting: AtomicBool,
     /// CPU time of finished client threads, ns (from `/proc/thread-self/schedstat`).
@@ -239,7 +239,7 @@ impl IngressServer {
             token,
             subscribers: Mutex::new(Vec::new()),
             subscriber_count: AtomicU64::new(0),
-            waiter: Mutex::new(None),
+            waiter: std::sync::OnceLock::new(),
             waiting: AtomicBool::new(false),
             client_cpu_ns: AtomicU64::new(0),
         });
@@ -272,7 +272,8 @@ impl IngressServer {
     /// Takes the next valid message, waiting up to `timeout` for one: spins a few
     /// microseconds (a message in flight arrives without a wake-up), then parks until a
     /// client thread pushes. For a bus side that has nothing else to do (benchmarks, a
-    /// dedicated forwarding thread); one waiting thread at a time.
+    /// dedicated forwarding thread). The first thread that waits is the one woken:
+    /// call it from one thread only.
     pub fn pop_wait(&self, timeout: Duration) -> Option<Ingested> {
         let deadline = Instant::now() + timeout;
         for _ in 0..SPIN_POLLS {
@@ -281,11 +282,7 @@ impl IngressServer {
             }
             std::hint::spin_loop();
         }
-        if let Ok(mut w) = self.shared.waiter.lock()
-            && w.is_none()
-        {
-            *w = Some(std::thread::current());
-        }
+        self.shared.waiter.get_or_init(std::thread::current);
         loop {
             self.shared.waiting.store(true, Ordering::SeqCst);
             std::sync::atomic::fence(Ordering::SeqCst);

@@ -233,8 +233,7 @@ fn handle_text(
     shared.counters.accepted.fetch_add(1, Ordering::Relaxed);
     std::sync::atomic::fence(Ordering::SeqCst);
     if shared.waiting.swap(false, Ordering::SeqCst)
-        && let Ok(w) = shared.waiter.lock()
-        && let Some(t) = w.as_ref()
+        && let Some(t) = shared.waiter.get()
     {
         t.unpark();
     }
