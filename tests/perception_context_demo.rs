@@ -1,7 +1,8 @@
 //! `manifests/context-demo.toml` in the real clock: the simulated NAO walks and drifts,
 //! the simulated Kinect sees it and the demonstrator, fusion locates both, and the
 //! context ingress serves them as JSON to a WebSocket subscriber while a producer
-//! (presenting the token the test adds) streams Kinect frames into the bus.
+//! (presenting the token the test adds) streams Kinect frames into the bus; the
+//! robot's camera sights the demo's markers, which fusion maps.
 
 mod common;
 
@@ -146,4 +147,8 @@ fn context_demo_runs_end_to_end() {
         r.results["fusion"]
     );
     assert!(r.results["sim_robot"]["walked_m"].as_f64().unwrap() > 0.3);
+    // The robot's own camera sighted markers and fusion mapped them.
+    let lm = &r.results["fusion"]["landmarks"];
+    assert!(lm["in_map"].as_u64().unwrap() >= 1, "{lm}");
+    assert_eq!(r.results["fusion"]["bad_inputs"]["landmarks"], 0);
 }
