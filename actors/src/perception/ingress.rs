@@ -169,7 +169,8 @@ pub struct IngressStats {
     pub connections: u64,
     /// Messages that became typed messages.
     pub accepted: u64,
-    /// Messages refused for any reason (throttled included).
+    /// Messages refused for any reason (throttled included), plus one per connection
+    /// refused for its token (`unauthorized`).
     pub rejected: u64,
     /// Of `rejected`, refused by the throttle.
     pub throttled: u64,
