@@ -14,27 +14,30 @@
 //! Accepted producer messages get no reply (so producers can stream); refused ones get
 //! `{"error": "<reason>", "detail": "<what and where>"}`. Reasons: `syntax`,
 //! `missing_joint`, `non_finite`, `out_of_range`, `invalid`, `invalid_context`,
-//! `oversize` (> 64 KiB), `binary`, `unknown_kind`, `throttled`, `queue_full`. Excess
-//! over the throttle is rejected, never queued (see [`super::throttle`]); a full queue is
-//! rejected the same way, so nothing valid is ever dropped silently. A producer that
+//! `oversize` (> 64 KiB), `binary`, `unknown_kind`, `throttled`, `queue_full`,
+//! `unauthorized` (a connection without the token). Excess over the throttle is
+//! rejected, never queued (see [`super::throttle`]); a full queue is rejected the same
+//! way, so nothing valid is ever dropped silently. A producer that
 //! disconnects and reconnects simply continues: the server keeps no per-stream state.
 //! A bad client never stops the server or other clients; each client has its own
-//! thread (up to `max_clients`).
+//! thread (up to `max_clients`, served by `ingress_client`). With a `token` configured,
+//! a client must present it in its handshake or is closed with code 1008 and counted
+//! as `unauthorized` before anything of it is read (see [`super::ingress_token`]).
 
-use super::context_doc::to_context_event;
-use super::kinect_json::parse_kinect_frame;
+use super::ingress_client::{serve_client, thread_cpu_ns};
 use super::throttle::{Rate, TokenBucket};
 use ambit_schemas::{ContextEvent, Skeleton};
 use crossbeam_queue::ArrayQueue;
 use serde::Deserialize;
 use std::io::ErrorKind;
-use std::net::{SocketAddr, TcpListener, TcpStream};
+use std::net::{SocketAddr, TcpListener};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
-use tungstenite::protocol::WebSocketConfig;
-use tungstenite::{Message as WsMessage, WebSocket};
+
+/// Queue polls [`IngressServer::pop_wait`] spins before parking (a few microseconds).
+const SPIN_POLLS: usize = 100;
 
 /// Largest accepted frame, bytes.
 pub const MAX_FRAME: usize = 64 * 1024;
@@ -53,6 +56,13 @@ pub struct IngressConfig {
     pub queue: usize,
     /// Simultaneous clients.
     pub max_clients: usize,
+    /// Shared token producers and subscribers must present in the handshake
+    /// (`Authorization: Bearer <token>` or `?token=<token>`); `None`: open to anyone
+    /// who can reach `listen` (loopback by default). See [`super::ingress_token`].
+    pub token: Option<String>,
+    /// Name of an environment variable holding the token, to keep it out of the
+    /// manifest (exclusive with `token`).
+    pub token_env: Option<String>,
 }
 
 impl Default for IngressConfig {
@@ -63,7 +73,35 @@ impl Default for IngressConfig {
             burst: 50.0,
             queue: 1024,
             max_clients: 16,
+            token: None,
+            token_env: None,
         }
+    }
+}
+
+impl IngressConfig {
+    /// The token clients must present, from `token` or `token_env`.
+    pub fn resolve_token(&self) -> Result<Option<String>, IngressError> {
+        let token = match (&self.token, &self.token_env) {
+            (Some(_), Some(_)) => {
+                return Err(IngressError::BadToken(
+                    "token and token_env are both set: give one".into(),
+                ));
+            }
+            (Some(t), None) => Some(t.clone()),
+            (None, Some(var)) => Some(std::env::var(var).map_err(|_| {
+                IngressError::BadToken(format!(
+                    "token_env = {var:?}: the variable is not set (export it, or give token)"
+                ))
+            })?),
+            (None, None) => None,
+        };
+        if token.as_deref().is_some_and(|t| t.trim().is_empty()) {
+            return Err(IngressError::BadToken(
+                "the ingress token is empty: give a non-empty shared secret".into(),
+            ));
+        }
+        Ok(token)
     }
 }
 
@@ -84,6 +122,9 @@ pub enum IngressError {
     /// The listen address is not an address.
     #[error("listen = {0:?}: not an address, use e.g. \"127.0.0.1:9870\"")]
     BadAddress(String),
+    /// The token settings are unusable.
+    #[error("{0}")]
+    BadToken(String),
     /// Binding failed (port taken, not permitted).
     #[error("cannot listen on {addr}: {source} (pick another port, or 0 for any free one)")]
     Bind {
@@ -95,7 +136,7 @@ pub enum IngressError {
 }
 
 /// Rejection reasons, in counter order.
-pub const REASONS: [&str; 11] = [
+pub const REASONS: [&str; 12] = [
     "syntax",
     "missing_joint",
     "non_finite",
@@ -107,14 +148,18 @@ pub const REASONS: [&str; 11] = [
     "unknown_kind",
     "throttled",
     "queue_full",
+    "unauthorized",
 ];
 
+/// Index of `unauthorized` in [`REASONS`]: a connection refused for its token.
+pub(super) const UNAUTHORIZED: usize = 11;
+
 #[derive(Default)]
-struct Counters {
-    connections: AtomicU64,
-    accepted: AtomicU64,
-    rejected: AtomicU64,
-    by_reason: [AtomicU64; REASONS.len()],
+pub(super) struct Counters {
+    pub(super) connections: AtomicU64,
+    pub(super) accepted: AtomicU64,
+    pub(super) rejected: AtomicU64,
+    pub(super) by_reason: [AtomicU64; REASONS.len()],
 }
 
 /// A snapshot of the counters, in the run report's `results.ingress` shape.
@@ -124,7 +169,8 @@ pub struct IngressStats {
     pub connections: u64,
     /// Messages that became typed messages.
     pub accepted: u64,
-    /// Messages refused for any reason (throttled included).
+    /// Messages refused for any reason (throttled included), plus one per connection
+    /// refused for its token (`unauthorized`).
     pub rejected: u64,
     /// Of `rejected`, refused by the throttle.
     pub throttled: u64,
@@ -132,18 +178,26 @@ pub struct IngressStats {
     pub rejected_by_reason: std::collections::BTreeMap<String, u64>,
 }
 
-struct Shared {
-    queue: ArrayQueue<Ingested>,
-    bucket: Mutex<TokenBucket>,
-    counters: Counters,
-    stop: AtomicBool,
-    clients: AtomicU64,
-    max_clients: u64,
-    epoch: Instant,
+pub(super) struct Shared {
+    pub(super) queue: ArrayQueue<Ingested>,
+    pub(super) bucket: Mutex<TokenBucket>,
+    pub(super) counters: Counters,
+    pub(super) stop: AtomicBool,
+    pub(super) clients: AtomicU64,
+    pub(super) max_clients: u64,
+    pub(super) epoch: Instant,
+    /// The token clients must present, if any.
+    pub(super) token: Option<String>,
     /// Per topic, the subscribers' outboxes (each a bounded queue of JSON text).
-    subscribers: Mutex<Vec<(String, Arc<ArrayQueue<String>>)>>,
+    pub(super) subscribers: Mutex<Vec<(String, Arc<ArrayQueue<String>>)>>,
     /// `subscribers.len()`, readable without the lock (the bus side checks it per tick).
-    subscriber_count: AtomicU64,
+    pub(super) subscriber_count: AtomicU64,
+    /// A bus-side thread parked in [`IngressServer::pop_wait`], woken by each push.
+    pub(super) waiter: std::sync::OnceLock<std::thread::Thread>,
+    /// Whether `waiter` is parked (or about to): pushes skip the wake-up otherwise.
+    pub(super) waiting: AtomicBool,
+    /// CPU time of finished client threads, ns (from `/proc/thread-self/schedstat`).
+    pub(super) client_cpu_ns: AtomicU64,
 }
 
 /// The running server; dropping it stops it.
@@ -160,6 +214,7 @@ impl IngressServer {
             .listen
             .parse()
             .map_err(|_| IngressError::BadAddress(c.listen.clone()))?;
+        let token = c.resolve_token()?;
         let listener = TcpListener::bind(addr).map_err(|source| IngressError::Bind {
             addr: c.listen.clone(),
             source,
@@ -182,8 +237,12 @@ impl IngressServer {
             clients: AtomicU64::new(0),
             max_clients: c.max_clients as u64,
             epoch: Instant::now(),
+            token,
             subscribers: Mutex::new(Vec::new()),
             subscriber_count: AtomicU64::new(0),
+            waiter: std::sync::OnceLock::new(),
+            waiting: AtomicBool::new(false),
+            client_cpu_ns: AtomicU64::new(0),
         });
         let s = shared.clone();
         let accept = std::thread::Builder::new()
@@ -209,6 +268,44 @@ impl IngressServer {
     /// Takes the next valid message, if any (lock-free; for the bus side's tick).
     pub fn pop(&self) -> Option<Ingested> {
         self.shared.queue.pop()
+    }
+
+    /// Takes the next valid message, waiting up to `timeout` for one: spins a few
+    /// microseconds (a message in flight arrives without a wake-up), then parks until a
+    /// client thread pushes. For a bus side that has nothing else to do (benchmarks, a
+    /// dedicated forwarding thread). The first thread that waits is the one woken:
+    /// call it from one thread only.
+    pub fn pop_wait(&self, timeout: Duration) -> Option<Ingested> {
+        let deadline = Instant::now() + timeout;
+        for _ in 0..SPIN_POLLS {
+            if let Some(m) = self.shared.queue.pop() {
+                return Some(m);
+            }
+            std::hint::spin_loop();
+        }
+        self.shared.waiter.get_or_init(std::thread::current);
+        loop {
+            self.shared.waiting.store(true, Ordering::SeqCst);
+            std::sync::atomic::fence(Ordering::SeqCst);
+            // Re-check after announcing: a push in between either is seen here or
+            // unparks us (park tokens are not lost).
+            if let Some(m) = self.shared.queue.pop() {
+                self.shared.waiting.store(false, Ordering::Relaxed);
+                return Some(m);
+            }
+            let now = Instant::now();
+            if now >= deadline {
+                self.shared.waiting.store(false, Ordering::Relaxed);
+                return None;
+            }
+            std::thread::park_timeout(deadline - now);
+        }
+    }
+
+    /// CPU time the client threads that have ended used, ns (0 where the OS does not
+    /// report it): with [`IngressStats::accepted`], the server's cost per message.
+    pub fn client_cpu_ns(&self) -> u64 {
+        self.shared.client_cpu_ns.load(Ordering::Relaxed)
     }
 
     /// Hands `json` to every client subscribed to `topic` (dropped for a client whose
@@ -276,6 +373,8 @@ fn accept_loop(listener: TcpListener, shared: Arc<Shared>) {
                     .name("ambit-ingress-client".into())
                     .spawn(move || {
                         serve_client(stream, &s);
+                        s.client_cpu_ns
+                            .fetch_add(thread_cpu_ns(), Ordering::Relaxed);
                         s.clients.fetch_sub(1, Ordering::Relaxed);
                     }) {
                     Ok(h) => clients.push(h),
@@ -297,177 +396,4 @@ fn accept_loop(listener: TcpListener, shared: Arc<Shared>) {
     for h in clients {
         let _ = h.join();
     }
-}
-
-fn serve_client(stream: TcpStream, shared: &Shared) {
-    // Blocking reads with a short timeout, so the thread notices shutdown and outbox data.
-    let _ = stream.set_nonblocking(false);
-    let _ = stream.set_read_timeout(Some(Duration::from_millis(20)));
-    let _ = stream.set_nodelay(true);
-    // Frames up to 1 MiB are read whole so that 64 KiB..1 MiB get an error frame and
-    // the connection stays up; beyond that tungstenite closes it (1009).
-    let config = WebSocketConfig::default()
-        .max_message_size(Some(1 << 20))
-        .max_frame_size(Some(1 << 20));
-    let mut ws = match tungstenite::accept_with_config(stream, Some(config)) {
-        Ok(ws) => ws,
-        Err(e) => {
-            tracing::debug!("ingress: handshake failed: {e}");
-            return;
-        }
-    };
-    let mut outbox: Option<Arc<ArrayQueue<String>>> = None;
-    let mut skeleton = Skeleton::default();
-    let mut event = ContextEvent::default();
-    while !shared.stop.load(Ordering::Relaxed) {
-        if let Some(o) = &outbox {
-            while let Some(json) = o.pop() {
-                if ws.send(WsMessage::text(json)).is_err() {
-                    return;
-                }
-            }
-        }
-        let msg = match ws.read() {
-            Ok(m) => m,
-            Err(tungstenite::Error::Io(e))
-                if matches!(e.kind(), ErrorKind::WouldBlock | ErrorKind::TimedOut) =>
-            {
-                continue;
-            }
-            Err(_) => break, // closed or broken: this client only
-        };
-        let reply = match msg {
-            WsMessage::Text(text) => handle_text(
-                text.as_str(),
-                shared,
-                &mut skeleton,
-                &mut event,
-                &mut outbox,
-            ),
-            WsMessage::Binary(_) => Some(refuse(
-                shared,
-                7,
-                "binary frames are not accepted: send JSON as a text frame",
-            )),
-            WsMessage::Close(_) => break,
-            _ => None, // ping/pong handled by tungstenite
-        };
-        if let Some(r) = reply
-            && ws.send(WsMessage::text(r)).is_err()
-        {
-            break;
-        }
-    }
-    unsubscribe(shared, &outbox);
-    let _ = close(&mut ws);
-}
-
-fn close(ws: &mut WebSocket<TcpStream>) -> tungstenite::Result<()> {
-    ws.close(None)?;
-    ws.flush()
-}
-
-fn unsubscribe(shared: &Shared, outbox: &Option<Arc<ArrayQueue<String>>>) {
-    if let (Some(o), Ok(mut subs)) = (outbox, shared.subscribers.lock()) {
-        subs.retain(|(_, q)| !Arc::ptr_eq(q, o));
-        shared
-            .subscriber_count
-            .store(subs.len() as u64, Ordering::Relaxed);
-    }
-}
-
-/// Counts a refusal and builds its error frame.
-fn refuse(shared: &Shared, reason: usize, detail: &str) -> String {
-    shared.counters.rejected.fetch_add(1, Ordering::Relaxed);
-    shared.counters.by_reason[reason].fetch_add(1, Ordering::Relaxed);
-    serde_json::json!({ "error": REASONS[reason], "detail": detail }).to_string()
-}
-
-fn reason_index(r: &str) -> usize {
-    REASONS.iter().position(|x| *x == r).unwrap_or(4)
-}
-
-fn handle_text(
-    text: &str,
-    shared: &Shared,
-    skeleton: &mut Skeleton,
-    event: &mut ContextEvent,
-    outbox: &mut Option<Arc<ArrayQueue<String>>>,
-) -> Option<String> {
-    if text.len() > MAX_FRAME {
-        return Some(refuse(
-            shared,
-            6,
-            &format!("frame is {} bytes, at most {MAX_FRAME}", text.len()),
-        ));
-    }
-    let head = text.trim_start();
-    // Cheap routing on the first key, then a strict parse by the right parser.
-    let ingested = if head.contains("\"subscribe\"")
-        && !head.contains("\"bodies\"")
-        && !head.contains("\"@context\"")
-    {
-        #[derive(Deserialize)]
-        #[serde(deny_unknown_fields)]
-        struct Subscribe {
-            subscribe: String,
-        }
-        return Some(match serde_json::from_str::<Subscribe>(text) {
-            Ok(s) => {
-                let q = outbox
-                    .get_or_insert_with(|| Arc::new(ArrayQueue::new(64)))
-                    .clone();
-                if let Ok(mut subs) = shared.subscribers.lock() {
-                    subs.push((s.subscribe.clone(), q));
-                    shared
-                        .subscriber_count
-                        .store(subs.len() as u64, Ordering::Relaxed);
-                }
-                serde_json::json!({ "subscribed": s.subscribe }).to_string()
-            }
-            Err(e) => refuse(shared, 0, &format!("{}:{}: {e}", e.line(), e.column())),
-        });
-    } else if head.contains("\"@context\"") {
-        match to_context_event(text, event) {
-            Ok(()) => {
-                event.header.stamp_ns = shared.epoch.elapsed().as_nanos() as u64;
-                Ingested::Context(*event)
-            }
-            Err(e) => return Some(refuse(shared, reason_index(e.reason()), &e.to_string())),
-        }
-    } else if head.contains("\"bodies\"") {
-        match parse_kinect_frame(text, skeleton) {
-            Ok(info) => {
-                skeleton.header.stamp_ns = info
-                    .stamp_ns
-                    .unwrap_or_else(|| shared.epoch.elapsed().as_nanos() as u64);
-                Ingested::Skeleton(*skeleton)
-            }
-            Err(e) => return Some(refuse(shared, reason_index(e.reason()), &e.to_string())),
-        }
-    } else {
-        return Some(refuse(
-            shared,
-            8,
-            "expected a Kinect frame {\"bodies\": [...]}, a JSON-LD document {\"@context\": ...} or {\"subscribe\": \"topic\"}",
-        ));
-    };
-    let now_ns = shared.epoch.elapsed().as_nanos() as u64;
-    let allowed = shared
-        .bucket
-        .lock()
-        .map(|mut b| b.try_acquire(now_ns))
-        .unwrap_or(false);
-    if !allowed {
-        return Some(refuse(
-            shared,
-            9,
-            "over the ingress rate: slow down (see results.ingress.throttled)",
-        ));
-    }
-    if shared.queue.push(ingested).is_err() {
-        return Some(refuse(shared, 10, "the bus side is behind: retry later"));
-    }
-    shared.counters.accepted.fetch_add(1, Ordering::Relaxed);
-    None
 }
