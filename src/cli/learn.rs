@@ -28,6 +28,8 @@ pub enum EnvName {
     Cartpole,
     /// Gymnasium Pendulum-v1 swing-up (FQL, continuous action).
     Pendulum,
+    /// The paper's "come to me" task, headless, both conditions (FQL, `[vx, vtheta]`).
+    ComeToMe,
 }
 
 /// Learning algorithms.
@@ -74,6 +76,16 @@ pub struct LearnArgs {
     /// file's, and episodes-to-solve count from the resume point).
     #[arg(long)]
     pub resume: Option<PathBuf>,
+    /// come-to-me: which conditions to run (seeds 1..=K each).
+    #[arg(long, value_enum, default_value = "both")]
+    pub condition: super::learn_come_to_me::ConditionArg,
+    /// come-to-me: a JSON file of `task::learn::LearnConfig` fields (FQL settings,
+    /// demonstrations, criterion); missing fields keep the tuned defaults.
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// come-to-me: runs in parallel.
+    #[arg(long, default_value_t = 2)]
+    pub jobs: usize,
 }
 
 #[derive(Debug, Serialize)]
@@ -98,6 +110,19 @@ const STAY: usize = 200;
 
 /// Run `ambit learn`.
 pub fn run(args: LearnArgs) -> anyhow::Result<()> {
+    if args.env == EnvName::ComeToMe {
+        if args.algo != Algo::Fql {
+            bail!("come-to-me learns with --algo fql");
+        }
+        return super::learn_come_to_me::run(
+            args.seeds,
+            args.episodes,
+            args.condition,
+            args.config.as_deref(),
+            args.jobs,
+            args.json,
+        );
+    }
     let (env_name, algo) = match (args.env, args.algo) {
         (EnvName::SixRooms, Algo::Q) => ("SixRooms", "q"),
         (EnvName::Cartpole, Algo::Fql) => ("CartPole-v1", "fql"),
@@ -121,6 +146,7 @@ pub fn run(args: LearnArgs) -> anyhow::Result<()> {
         let (stats, solved) = match args.env {
             EnvName::SixRooms => six_rooms(seed, args.episodes.unwrap_or(5000))?,
             EnvName::Cartpole | EnvName::Pendulum => fql_seed(&args, seed)?,
+            EnvName::ComeToMe => unreachable!("come-to-me returned above"),
         };
         let rets: Vec<f64> = stats.iter().map(|s| s.ret).collect();
         let tail = &rets[rets.len().saturating_sub(SOLVE_WINDOW)..];
@@ -181,6 +207,7 @@ fn stem(env: EnvName) -> &'static str {
         EnvName::SixRooms => "six_rooms",
         EnvName::Cartpole => "cartpole",
         EnvName::Pendulum => "pendulum",
+        EnvName::ComeToMe => "come_to_me",
     }
 }
 
@@ -188,7 +215,7 @@ fn threshold(env: EnvName) -> f64 {
     match env {
         EnvName::Cartpole => CARTPOLE_SOLVED_RETURN,
         EnvName::Pendulum => PENDULUM_SOLVED_RETURN,
-        EnvName::SixRooms => f64::NAN,
+        EnvName::SixRooms | EnvName::ComeToMe => f64::NAN,
     }
 }
 

@@ -12,6 +12,7 @@ pub mod fis;
 pub mod graph;
 pub mod inspect;
 pub mod learn;
+pub mod learn_come_to_me;
 pub mod mcap;
 pub mod replay;
 pub mod run;

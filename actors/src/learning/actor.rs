@@ -6,13 +6,18 @@
 //!   engine over the same terms;
 //! - subscribe `reward` ([`LearnerTelemetry`] used as the task's reward message: its
 //!   `reward` is r of the last action, `done = 1` ends the episode at a terminal state);
-//! - publish `command` ([`WalkCommand`]): the continuous action on the configured axis;
+//! - publish `command` ([`WalkCommand`]): the continuous action on the configured `axis`
+//!   (scalar `actions`), or per dimension on the configured `axes` (vector `actions`,
+//!   e.g. `axes = ["vx", "vtheta"]`, `actions = [[0.0, 0.0], [0.095, 0.0], ...]`);
 //! - publish `telemetry` ([`LearnerTelemetry`]): delta, Q, V(x'), epsilon, returns.
 //!
 //! A tick without a new activation does nothing (the learner waits for the state). The
 //! first activation of an episode starts it; rewards then pair with the next activation.
 //! With `checkpoint` set, the learner is loaded in `start` if the file exists and saved
-//! in `stop`.
+//! in `stop`. With `prior` set (and no checkpoint loaded), q is initialised in `start`
+//! from the come-to-me expert's demonstrations (`task::learn_setup`), the same way the
+//! headless trainer does; the demonstration episodes are drawn from the actor's seeded
+//! rng, so both conditions' manifests (same seed, same actor name) get the same prior.
 
 use std::path::PathBuf;
 
@@ -23,6 +28,9 @@ use serde::Deserialize;
 use super::fql::{Fql, FqlConfig, Transition};
 use super::partition::{Firing, FuzzyPartition, InputTerms};
 use super::persist::{load_matching, save_checkpoint};
+use crate::task::learn_setup::{DemoConfig, apply_demonstrations, expert_demonstrations};
+use crate::task::{TaskConfig, WorldConfig};
+use rand::RngCore;
 
 /// Which [`WalkCommand`] field carries the action.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
@@ -36,16 +44,51 @@ pub enum CommandAxis {
     Vtheta,
 }
 
+/// Candidate actions: scalars (with `axis`) or vectors (with `axes`).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(untagged)]
+pub enum ActionValues {
+    /// One value per candidate, units of the axis.
+    Scalar(Vec<f64>),
+    /// One vector per candidate, one value per axis (units of each axis).
+    Vector(Vec<Vec<f64>>),
+}
+
+/// Demonstrations that initialise q before learning: the come-to-me expert's episodes
+/// (see `task::learn_setup::expert_demonstrations`).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PriorConfig {
+    /// Expert episodes per observation source (own camera, then context).
+    pub episodes: u64,
+    /// Largest q raise per rule (the share of the rule's demonstrated weight).
+    pub bonus: f64,
+    /// The task the demonstrations are drawn from (default: the default task).
+    #[serde(default)]
+    pub task: TaskConfig,
+    /// The world they are walked in (default: the default world).
+    #[serde(default)]
+    pub world: WorldConfig,
+}
+
 /// Config of `learning.fql`.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FqlActorConfig {
     /// The partition's inputs and term peaks (must match the activation's rule order).
     pub inputs: Vec<InputTerms>,
-    /// Candidate action values per rule (units of the command axis).
-    pub actions: Vec<f64>,
-    /// The command field the action drives.
-    pub axis: CommandAxis,
+    /// Candidate actions per rule: scalars (units of `axis`) or vectors (one value per
+    /// entry of `axes`).
+    pub actions: ActionValues,
+    /// The command field a scalar action drives.
+    #[serde(default)]
+    pub axis: Option<CommandAxis>,
+    /// The command fields a vector action drives, in the order of its values.
+    #[serde(default)]
+    pub axes: Vec<CommandAxis>,
+    /// Demonstrations that initialise q (come-to-me expert).
+    #[serde(default)]
+    pub prior: Option<PriorConfig>,
     /// Hyper-parameters (fields default as [`FqlConfig::default`]).
     #[serde(default)]
     pub fql: FqlConfig,
@@ -58,7 +101,9 @@ pub struct FqlActorConfig {
 pub struct FqlActor {
     fql: Fql,
     firing: Firing,
-    axis: CommandAxis,
+    axes: Vec<CommandAxis>,
+    prior: Option<PriorConfig>,
+    max_abs_q: f64,
     checkpoint: Option<PathBuf>,
     activation: Sub<FuzzyActivation>,
     reward: Sub<LearnerTelemetry>,
@@ -76,13 +121,52 @@ pub struct FqlActor {
 }
 
 impl FqlActor {
-    fn send_command(&mut self, value: f64) -> Result<(), ActorError> {
-        let axis = self.axis;
-        self.command.publish_with(|m| match axis {
-            CommandAxis::Vx => m.vx = value,
-            CommandAxis::Vy => m.vy = value,
-            CommandAxis::Vtheta => m.vtheta = value,
+    /// Publishes the last chosen global action (or zeros on every axis with `stop`).
+    fn send_command(&mut self, stop: bool) -> Result<(), ActorError> {
+        let (axes, a) = (&self.axes, self.fql.action_vector());
+        self.command.publish_with(|m| {
+            for (axis, v) in axes.iter().zip(a) {
+                let v = if stop { 0.0 } else { *v };
+                match axis {
+                    CommandAxis::Vx => m.vx = v,
+                    CommandAxis::Vy => m.vy = v,
+                    CommandAxis::Vtheta => m.vtheta = v,
+                }
+            }
         })
+    }
+
+    fn track_q(&mut self) {
+        self.max_abs_q = self
+            .fql
+            .q()
+            .iter()
+            .fold(self.max_abs_q, |m, q| m.max(q.abs()));
+    }
+}
+
+/// The axes and the flat `[j][dim]` candidates of a config, checked.
+fn axes_and_actions(c: &FqlActorConfig) -> Result<(Vec<CommandAxis>, Vec<f64>), ActorError> {
+    let err = |m: String| Err(ActorError::Config(m));
+    match (&c.actions, c.axis, c.axes.is_empty()) {
+        (ActionValues::Scalar(v), Some(axis), true) => Ok((vec![axis], v.clone())),
+        (ActionValues::Vector(v), None, false) => {
+            let d = c.axes.len();
+            if let Some((j, a)) = v.iter().enumerate().find(|(_, a)| a.len() != d) {
+                return err(format!(
+                    "actions[{j}] has {} values but axes names {d} ({:?}); give one value per axis",
+                    a.len(),
+                    c.axes
+                ));
+            }
+            Ok((c.axes.clone(), v.iter().flatten().copied().collect()))
+        }
+        (ActionValues::Scalar(_), _, _) => err(
+            "scalar actions need `axis = \"vx\"` (or vy, vtheta) and no `axes`; for vector actions write actions = [[vx, vtheta], ...] with axes = [\"vx\", \"vtheta\"]".into(),
+        ),
+        (ActionValues::Vector(_), _, _) => err(
+            "vector actions need `axes = [\"vx\", \"vtheta\"]` (one per value) and no `axis`".into(),
+        ),
     }
 }
 
@@ -91,6 +175,7 @@ impl Actor for FqlActor {
     type Config = FqlActorConfig;
 
     fn new(c: FqlActorConfig, ports: &mut Ports) -> Result<Self, ActorError> {
+        let (axes, actions) = axes_and_actions(&c)?;
         let partition =
             FuzzyPartition::new(c.inputs).map_err(|e| ActorError::Config(e.to_string()))?;
         let n = partition.n_rules();
@@ -100,12 +185,34 @@ impl Actor for FqlActor {
                 ambit_schemas::MAX_RULES
             )));
         }
-        let fql = Fql::new(partition, &c.actions, c.fql)
+        let fql = Fql::with_vector_actions(partition, axes.len(), &actions, c.fql)
             .map_err(|e| ActorError::Config(e.to_string()))?;
+        if let Some(p) = &c.prior {
+            if !(p.bonus.is_finite() && p.bonus >= 0.0) || p.episodes > 10_000 {
+                return Err(ActorError::Config(format!(
+                    "prior: bonus = {} must be finite and >= 0, episodes = {} at most 10000",
+                    p.bonus, p.episodes
+                )));
+            }
+            p.task
+                .validate()
+                .map_err(|e| ActorError::Config(format!("prior.task: {e}")))?;
+            p.world
+                .validate()
+                .map_err(|e| ActorError::Config(format!("prior.world: {e}")))?;
+            if axes != [CommandAxis::Vx, CommandAxis::Vtheta] || fql.n_rules() != 112 {
+                return Err(ActorError::Config(format!(
+                    "prior (come-to-me demonstrations) needs axes = [\"vx\", \"vtheta\"] and the come-to-me partition (112 rules), got axes {axes:?} and {} rules",
+                    fql.n_rules()
+                )));
+            }
+        }
         Ok(Self {
             firing: Firing::with_capacity(n, n),
             fql,
-            axis: c.axis,
+            axes,
+            prior: c.prior,
+            max_abs_q: 0.0,
             checkpoint: c.checkpoint,
             activation: ports.subscribe("activation")?,
             reward: ports.subscribe("reward")?,
@@ -129,10 +236,32 @@ impl Actor for FqlActor {
             && path.exists()
         {
             let f = &self.fql;
-            self.fql = load_matching(path, "bus", f.partition(), f.n_actions())
+            let loaded = load_matching(path, "bus", f.partition(), f.n_actions())
                 .map_err(|e| ActorError::Config(e.to_string()))?;
+            if loaded.n_dims() != f.n_dims() {
+                return Err(ActorError::Config(format!(
+                    "checkpoint {}: its actions have {} dimensions, axes names {}; delete it or match the axes",
+                    path.display(),
+                    loaded.n_dims(),
+                    f.n_dims()
+                )));
+            }
+            self.fql = loaded;
             tracing::info!(path = %path.display(), episodes = self.fql.episodes(), "FQL checkpoint loaded");
+        } else if let Some(p) = &self.prior {
+            let seed = ctx.rng().next_u64();
+            let demo = DemoConfig {
+                episodes: p.episodes,
+                bonus: p.bonus,
+                seed_offset: 0,
+            };
+            let pairs = expert_demonstrations(&p.task, &p.world, seed, &demo)
+                .map_err(|e| ActorError::Config(format!("prior: {e}")))?;
+            apply_demonstrations(&mut self.fql, &pairs, p.bonus)
+                .map_err(|e| ActorError::Config(format!("prior: {e}")))?;
+            tracing::info!(pairs = pairs.len(), "FQL q initialised from demonstrations");
         }
+        self.track_q();
         Ok(())
     }
 
@@ -160,12 +289,11 @@ impl Actor for FqlActor {
         }
         if !self.in_episode {
             // Rewards before an episode's first state belong to no action.
-            let a = self
-                .fql
+            self.fql
                 .begin_firing(&self.firing, ctx.rng())
                 .map_err(|e| ActorError::Input(e.to_string()))?;
             (self.in_episode, self.step, self.ret, self.discount) = (true, 0, 0.0, 1.0);
-            return self.send_command(a.value);
+            return self.send_command(false);
         }
         let end = if done {
             Transition::Terminated
@@ -201,11 +329,12 @@ impl Actor for FqlActor {
         })?;
         self.step += 1;
         match out.action {
-            Some(a) => self.send_command(a.value),
+            Some(_) => self.send_command(false),
             None => {
                 self.fql.end_episode();
+                self.track_q();
                 (self.in_episode, self.last_return, self.last_len) = (false, self.ret, self.step);
-                self.send_command(0.0)
+                self.send_command(true)
             }
         }
     }
@@ -226,6 +355,7 @@ impl Actor for FqlActor {
             "last_episode_return": self.last_return,
             "last_episode_length": self.last_len,
             "epsilon": self.fql.epsilon(),
+            "max_abs_q": self.max_abs_q,
         }}))
     }
 }

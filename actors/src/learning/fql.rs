@@ -4,8 +4,9 @@
 //! - `phi_i = alpha_i / sum(alpha)` from a [`FuzzyPartition`] (or any [`Firing`]);
 //! - per rule, pick `U_i` among its `m` candidate actions (epsilon-greedy, or Jouffe's
 //!   directed exploration `argmax_j q[i,j] + theta / exp(n[i,j]) + s_f * noise`);
-//! - continuous action `a(x) = sum_i phi_i a[i,U_i]`, and for discrete environments a
-//!   vote `argmax_k sum_i phi_i [U_i = k]` (ties to the lowest index);
+//! - continuous action `a(x) = sum_i phi_i a[i,U_i]`, per dimension when the candidate
+//!   actions are d-dimensional vectors (e.g. `[vx, vtheta]`), and for discrete
+//!   environments a vote `argmax_k sum_i phi_i [U_i = k]` (ties to the lowest index);
 //! - `Q(x,a) = sum_i phi_i q[i,U_i]`, `V(x) = sum_i phi_i max_j q[i,j]`;
 //! - `delta = r + gamma V(x') - Q(x,a)` (`V = 0` past a terminal state);
 //! - traces `e = gamma lambda e + phi_i [j = U_i]` (accumulating) or replacing, and
@@ -39,7 +40,8 @@ pub enum FqlError {
 /// The action FQL proposes at one step.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FqlAction {
-    /// Continuous global action `sum_i phi_i a[i,U_i]` (units of the action values).
+    /// Continuous global action `sum_i phi_i a[i,U_i]` (units of the action values); for
+    /// vector actions its first dimension (all of it: [`Fql::action_vector`]).
     pub value: f64,
     /// Weighted vote `argmax_k sum_i phi_i [U_i = k]`, for discrete environments.
     pub index: usize,
@@ -72,8 +74,12 @@ pub struct Fql {
     pub(super) partition: FuzzyPartition,
     pub(super) n_rules: usize,
     pub(super) m: usize,
-    /// Candidate action values, `[rule][j]`.
+    /// Dimensions of one candidate action (1: scalar).
+    pub(super) dims: usize,
+    /// Candidate action values, `[rule][j][dim]`.
     pub(super) actions: Vec<f64>,
+    /// The global action of the last choice, one value per dimension.
+    global: Vec<f64>,
     pub(super) q: Vec<f64>,
     pub(super) visits: Vec<f64>,
     pub(super) epsilon: f64,
@@ -108,6 +114,37 @@ impl Fql {
         actions: Vec<f64>,
         config: FqlConfig,
     ) -> Result<Self, FqlError> {
+        Self::with_rule_vector_actions(partition, m, 1, actions, config)
+    }
+
+    /// A learner whose every rule has the same `dims`-dimensional candidate actions,
+    /// `candidates` row-major `[j][dim]` (e.g. `[vx m/s, vtheta rad/s]` pairs).
+    pub fn with_vector_actions(
+        partition: FuzzyPartition,
+        dims: usize,
+        candidates: &[f64],
+        config: FqlConfig,
+    ) -> Result<Self, FqlError> {
+        if dims == 0 || candidates.len() % dims != 0 {
+            return Err(FqlError::Config(format!(
+                "{} candidate values do not split into {dims}-dimensional actions",
+                candidates.len()
+            )));
+        }
+        let n = partition.n_rules();
+        let per_rule: Vec<f64> = (0..n).flat_map(|_| candidates.iter().copied()).collect();
+        Self::with_rule_vector_actions(partition, candidates.len() / dims, dims, per_rule, config)
+    }
+
+    /// The general form: `m` candidate actions per rule of `dims` dimensions each,
+    /// row-major `[rule][j][dim]`.
+    pub fn with_rule_vector_actions(
+        partition: FuzzyPartition,
+        m: usize,
+        dims: usize,
+        actions: Vec<f64>,
+        config: FqlConfig,
+    ) -> Result<Self, FqlError> {
         let cfg = |ok: bool, msg: &str| {
             if ok {
                 Ok(())
@@ -117,9 +154,10 @@ impl Fql {
         };
         let n = partition.n_rules();
         cfg(m > 0, "need at least one action per rule")?;
+        cfg(dims > 0, "an action needs at least one dimension")?;
         cfg(
-            actions.len() == n * m,
-            "per-rule actions must be n_rules x m",
+            actions.len() == n * m * dims,
+            "per-rule actions must be n_rules x m x dims values",
         )?;
         cfg(
             actions.iter().all(|a| a.is_finite()),
@@ -185,6 +223,8 @@ impl Fql {
             episodes: 0,
             n_rules: n,
             m,
+            dims,
+            global: vec![0.0; dims],
             actions,
             partition,
             config,
@@ -209,6 +249,22 @@ impl Fql {
     /// Candidate actions per rule.
     pub fn n_actions(&self) -> usize {
         self.m
+    }
+
+    /// Dimensions of one action (1 for scalar actions).
+    pub fn n_dims(&self) -> usize {
+        self.dims
+    }
+
+    /// Candidate actions, row-major `[rule][j][dim]`.
+    pub fn actions(&self) -> &[f64] {
+        &self.actions
+    }
+
+    /// The global action `sum_i phi_i a[i,U_i]` of the last choice (`begin`/`step`),
+    /// one value per dimension.
+    pub fn action_vector(&self) -> &[f64] {
+        &self.global
     }
 
     /// The q table, row-major `[rule][j]`.
@@ -258,21 +314,43 @@ impl Fql {
         Ok(self.value_of(&f))
     }
 
-    /// The greedy action at `x` (no exploration, no learning).
+    /// The greedy action at `x` (no exploration, no learning); for vector actions the
+    /// first dimension, see [`Self::greedy_vector`].
     pub fn greedy_action(&self, x: &[f64]) -> Result<FqlAction, FqlError> {
         let mut f = self.partition.firing_buffer();
         self.partition.fire(x, &mut f)?;
+        let mut out = vec![0.0; self.dims];
+        Ok(self.greedy_firing(&f, &mut out))
+    }
+
+    /// The greedy global action of a firing, written into `out` (one value per
+    /// dimension, `out.len() >= n_dims`); returns its first dimension and vote.
+    /// Allocates the vote buffer (not for a hot path).
+    pub fn greedy_firing(&self, firing: &Firing, out: &mut [f64]) -> FqlAction {
         let mut votes = vec![0.0; self.m];
-        let mut value = 0.0;
-        for (i, p) in f.iter() {
+        let dims = self.dims;
+        out[..dims].fill(0.0);
+        for (i, p) in firing.iter() {
             let j = self.row_argmax(i);
-            value += p * self.actions[i * self.m + j];
+            let a = &self.actions[(i * self.m + j) * dims..(i * self.m + j + 1) * dims];
+            for (o, v) in out.iter_mut().zip(a) {
+                *o += p * v;
+            }
             votes[j] += p;
         }
-        Ok(FqlAction {
-            value,
+        FqlAction {
+            value: out[0],
             index: argmax(&votes),
-        })
+        }
+    }
+
+    /// The greedy global action at `x`, one value per dimension.
+    pub fn greedy_vector(&self, x: &[f64]) -> Result<Vec<f64>, FqlError> {
+        let mut f = self.partition.firing_buffer();
+        self.partition.fire(x, &mut f)?;
+        let mut out = vec![0.0; self.dims];
+        self.greedy_firing(&f, &mut out);
+        Ok(out)
     }
 
     #[inline]
@@ -389,9 +467,11 @@ impl Fql {
     /// Per-rule choice on `cur`, global action, Q(x,a), then the trace update.
     fn choose(&mut self, rng: &mut impl Rng) -> FqlAction {
         let m = self.m;
+        let dims = self.dims;
         self.chosen.clear();
         self.votes.fill(0.0);
-        let (mut value, mut q_sa) = (0.0, 0.0);
+        self.global.fill(0.0);
+        let mut q_sa = 0.0;
         for (i, p) in self.cur.iter() {
             let row = &self.q[i * m..(i + 1) * m];
             let j = match self.config.exploration {
@@ -421,14 +501,17 @@ impl Fql {
             };
             self.chosen.push(j);
             self.visits[i * m + j] += 1.0;
-            value += p * self.actions[i * m + j];
+            let a = &self.actions[(i * m + j) * dims..(i * m + j + 1) * dims];
+            for (g, v) in self.global.iter_mut().zip(a) {
+                *g += p * v;
+            }
             q_sa += p * row[j];
             self.votes[j] += p;
         }
         self.q_sa = q_sa;
         self.update_traces();
         FqlAction {
-            value,
+            value: self.global[0],
             index: argmax(&self.votes),
         }
     }

@@ -58,6 +58,10 @@ pub enum PersistError {
     },
 }
 
+fn one() -> usize {
+    1
+}
+
 /// Everything needed to resume an FQL run between episodes.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -72,7 +76,10 @@ pub struct FqlCheckpoint {
     pub partition: FuzzyPartition,
     /// Candidate actions per rule.
     pub n_actions: usize,
-    /// Candidate action values `[rule][j]`.
+    /// Dimensions of one action (absent in scalar checkpoints: 1).
+    #[serde(default = "one")]
+    pub action_dims: usize,
+    /// Candidate action values `[rule][j][dim]`.
     pub actions: Vec<f64>,
     /// q `[rule][j]`.
     pub q: Vec<f64>,
@@ -93,6 +100,7 @@ impl Fql {
             config: self.config.clone(),
             partition: self.partition.clone(),
             n_actions: self.m,
+            action_dims: self.dims,
             actions: self.actions.clone(),
             q: self.q.clone(),
             visits: self.visits.clone(),
@@ -103,9 +111,10 @@ impl Fql {
 
     /// Rebuild a learner from a snapshot (traces zero, ready for `begin`).
     pub fn from_checkpoint(c: &FqlCheckpoint) -> Result<Self, FqlError> {
-        let mut fql = Fql::with_rule_actions(
+        let mut fql = Fql::with_rule_vector_actions(
             c.partition.clone(),
             c.n_actions,
+            c.action_dims,
             c.actions.clone(),
             c.config.clone(),
         )?;

@@ -5,7 +5,14 @@
 //!   q for that action raised;
 //! - **demonstrations**: state-action pairs from a demonstrator; at each demonstrated
 //!   state every firing rule's q for the demonstrated action is raised in proportion to
-//!   its strength phi.
+//!   its strength phi;
+//! - **vector demonstrations** (d-dimensional actions, e.g. a walk command `[vx, vtheta]`):
+//!   every firing rule credits its candidate nearest to the demonstrated vector (distance
+//!   scaled per dimension by the candidates' spread), and the credit is normalised per rule
+//!   so a rule's prior is `bonus x` the share of its demonstrated weight that went to
+//!   each candidate: a rule demonstrated 10,000 times gets no larger q than one shown 10
+//!   times, only a surer one. (Raw sums made the long-active "human unknown" rule's q
+//!   dwarf the return scale.)
 
 use super::fql::{Fql, FqlError};
 use super::partition::MAX_INPUTS;
@@ -99,6 +106,12 @@ impl Fql {
                             self.m
                         )));
                     }
+                    DemoAction::Value(_) if self.dims != 1 => {
+                        return Err(FqlError::Index(format!(
+                            "a scalar demonstrated value for {}-dimensional actions; use apply_vector_demonstrations",
+                            self.dims
+                        )));
+                    }
                     DemoAction::Value(v) => {
                         let cands = &self.actions[i * self.m..(i + 1) * self.m];
                         let mut best = 0;
@@ -113,6 +126,77 @@ impl Fql {
                 self.q[i * self.m + j] += bonus * p;
             }
             count += 1;
+        }
+        Ok(count)
+    }
+
+    /// The candidate of rule `i` nearest to `action` (per-dimension distance divided by
+    /// `scale[d]`).
+    fn nearest_candidate(&self, i: usize, action: &[f64], scale: &[f64]) -> usize {
+        let (m, dims) = (self.m, self.dims);
+        let mut best = (0, f64::INFINITY);
+        for j in 0..m {
+            let c = &self.actions[(i * m + j) * dims..(i * m + j + 1) * dims];
+            let d2: f64 = c
+                .iter()
+                .zip(action)
+                .zip(scale)
+                .map(|((c, a), s)| ((c - a) / s).powi(2))
+                .sum();
+            if d2 < best.1 {
+                best = (j, d2);
+            }
+        }
+        best.0
+    }
+
+    /// Initialise q from demonstrated `(state, action vector)` pairs, normalised per rule:
+    /// `q[i,j] += bonus * W[i,j] / sum_k W[i,k]` where `W[i,j]` sums phi_i over the
+    /// pairs whose action is nearest to candidate j of rule i. Returns the pairs used.
+    pub fn apply_vector_demonstrations<'a>(
+        &mut self,
+        pairs: impl IntoIterator<Item = (&'a [f64], &'a [f64])>,
+        bonus: f64,
+    ) -> Result<usize, FqlError> {
+        if !bonus.is_finite() {
+            return Err(FqlError::Index(format!(
+                "demonstration bonus {bonus} is not finite"
+            )));
+        }
+        let (m, dims) = (self.m, self.dims);
+        // Per-dimension spread of all candidates, so m/s and rad/s weigh alike.
+        let mut scale = vec![0.0; dims];
+        for (d, s) in scale.iter_mut().enumerate() {
+            let vals = self.actions.iter().skip(d).step_by(dims);
+            let (lo, hi) = vals.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
+                (lo.min(v), hi.max(v))
+            });
+            *s = if hi > lo { hi - lo } else { 1.0 };
+        }
+        let mut w = vec![0.0; self.n_rules * m];
+        let mut firing = self.partition.firing_buffer();
+        let mut count = 0;
+        for (x, a) in pairs {
+            if a.len() != dims || a.iter().any(|v| !v.is_finite()) {
+                return Err(FqlError::Index(format!(
+                    "demonstrated action {a:?}: expected {dims} finite values"
+                )));
+            }
+            self.partition.fire(x, &mut firing)?;
+            for (i, p) in firing.iter() {
+                let j = self.nearest_candidate(i, a, &scale);
+                w[i * m + j] += p;
+            }
+            count += 1;
+        }
+        for i in 0..self.n_rules {
+            let row = &w[i * m..(i + 1) * m];
+            let total: f64 = row.iter().sum();
+            if total > 0.0 {
+                for (q, wv) in self.q[i * m..(i + 1) * m].iter_mut().zip(row) {
+                    *q += bonus * wv / total;
+                }
+            }
         }
         Ok(count)
     }

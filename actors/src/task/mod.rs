@@ -18,6 +18,9 @@
 //! - [`runner`]: [`run_episode`], [`EpisodeRun`] (step-wise), [`PathTrace`] (plots).
 //! - [`outcome`]: [`EpisodeOutcome`]; [`criterion`]: [`CriterionTracker`].
 //! - [`expert`]: a hand-written expert controller (feasibility proof, demonstrator).
+//! - [`learn_setup`]: the learner's FIS (`manifests/come-to-me.fis.toml`), partition,
+//!   candidate `[vx, vtheta]` actions, expert demonstrations, [`learn_setup::ComeToMeLearner`];
+//!   [`learn`]: the headless trainer ([`learn::train`]: FuzzyEngine + FQL, either condition).
 //!
 //! ```
 //! use ambit_actors::task::*;
@@ -52,6 +55,8 @@ pub mod geometry;
 pub mod head_camera;
 pub mod human;
 pub mod kinect;
+pub mod learn;
+pub mod learn_setup;
 pub mod noise;
 pub mod observation;
 pub mod optimal;
