@@ -71,6 +71,10 @@ pub struct PriorConfig {
     pub world: WorldConfig,
 }
 
+fn one_tick() -> u32 {
+    1
+}
+
 /// Config of `learning.fql`.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -89,6 +93,15 @@ pub struct FqlActorConfig {
     /// Demonstrations that initialise q (come-to-me expert).
     #[serde(default)]
     pub prior: Option<PriorConfig>,
+    /// Activations per decision (default 1): in between, the command is held and the
+    /// rewards summed (the headless trainer's `decision_steps`).
+    #[serde(default = "one_tick")]
+    pub decision_ticks: u32,
+    /// Largest change of the published command per tick, one value per axis (units of
+    /// the axis per tick); absent: no rate limit. Come-to-me: the body's acceleration
+    /// limits x 20 ms, as the headless trainer.
+    #[serde(default)]
+    pub slew_per_tick: Option<Vec<f64>>,
     /// Hyper-parameters (fields default as [`FqlConfig::default`]).
     #[serde(default)]
     pub fql: FqlConfig,
@@ -104,6 +117,11 @@ pub struct FqlActor {
     axes: Vec<CommandAxis>,
     prior: Option<PriorConfig>,
     max_abs_q: f64,
+    decision_ticks: u32,
+    held_ticks: u32,
+    pending_reward: f64,
+    slew: Option<Vec<f64>>,
+    sent: Vec<f64>,
     checkpoint: Option<PathBuf>,
     activation: Sub<FuzzyActivation>,
     reward: Sub<LearnerTelemetry>,
@@ -121,12 +139,21 @@ pub struct FqlActor {
 }
 
 impl FqlActor {
-    /// Publishes the last chosen global action (or zeros on every axis with `stop`).
+    /// Publishes the last chosen global action, rate-limited by `slew_per_tick`, or
+    /// zeros on every axis with `stop` (the episode is over; the next starts at rest).
     fn send_command(&mut self, stop: bool) -> Result<(), ActorError> {
-        let (axes, a) = (&self.axes, self.fql.action_vector());
+        let a = self.fql.action_vector();
+        for (k, (s, want)) in self.sent.iter_mut().zip(a).enumerate() {
+            *s = match (&self.slew, stop) {
+                (_, true) => 0.0,
+                (Some(d), false) => *s + (*want - *s).clamp(-d[k], d[k]),
+                (None, false) => *want,
+            };
+        }
+        let (axes, sent) = (&self.axes, &self.sent);
         self.command.publish_with(|m| {
-            for (axis, v) in axes.iter().zip(a) {
-                let v = if stop { 0.0 } else { *v };
+            for (axis, v) in axes.iter().zip(sent) {
+                let v = *v;
                 match axis {
                     CommandAxis::Vx => m.vx = v,
                     CommandAxis::Vy => m.vy = v,
@@ -176,6 +203,7 @@ impl Actor for FqlActor {
 
     fn new(c: FqlActorConfig, ports: &mut Ports) -> Result<Self, ActorError> {
         let (axes, actions) = axes_and_actions(&c)?;
+        let n_axes = axes.len();
         let partition =
             FuzzyPartition::new(c.inputs).map_err(|e| ActorError::Config(e.to_string()))?;
         let n = partition.n_rules();
@@ -187,6 +215,18 @@ impl Actor for FqlActor {
         }
         let fql = Fql::with_vector_actions(partition, axes.len(), &actions, c.fql)
             .map_err(|e| ActorError::Config(e.to_string()))?;
+        if c.decision_ticks == 0 {
+            return Err(ActorError::Config(
+                "decision_ticks = 0; give 1 (a decision per activation) or more".into(),
+            ));
+        }
+        if let Some(d) = &c.slew_per_tick
+            && (d.len() != axes.len() || d.iter().any(|v| !(v.is_finite() && *v > 0.0)))
+        {
+            return Err(ActorError::Config(format!(
+                "slew_per_tick = {d:?}: give one positive value per axis ({axes:?})"
+            )));
+        }
         if let Some(p) = &c.prior {
             if !(p.bonus.is_finite() && p.bonus >= 0.0) || p.episodes > 10_000 {
                 return Err(ActorError::Config(format!(
@@ -213,6 +253,11 @@ impl Actor for FqlActor {
             axes,
             prior: c.prior,
             max_abs_q: 0.0,
+            decision_ticks: c.decision_ticks,
+            held_ticks: 0,
+            pending_reward: 0.0,
+            slew: c.slew_per_tick,
+            sent: vec![0.0; n_axes],
             checkpoint: c.checkpoint,
             activation: ports.subscribe("activation")?,
             reward: ports.subscribe("reward")?,
@@ -293,8 +338,18 @@ impl Actor for FqlActor {
                 .begin_firing(&self.firing, ctx.rng())
                 .map_err(|e| ActorError::Input(e.to_string()))?;
             (self.in_episode, self.step, self.ret, self.discount) = (true, 0, 0.0, 1.0);
+            (self.held_ticks, self.pending_reward) = (1, 0.0);
             return self.send_command(false);
         }
+        // Hold the decision (summing rewards) until decision_ticks activations passed or
+        // the episode ends.
+        self.pending_reward += r;
+        if !done && self.held_ticks < self.decision_ticks {
+            self.held_ticks += 1;
+            return self.send_command(false);
+        }
+        let r = std::mem::take(&mut self.pending_reward);
+        self.held_ticks = 1;
         let end = if done {
             Transition::Terminated
         } else {

@@ -10,6 +10,7 @@ use serde::{Deserialize, Serialize};
 
 use super::criterion::{CriterionReport, CriterionTracker};
 use super::episode::{ComeToMeTask, TaskConfig};
+use super::gait::WalkVelocity;
 use super::learn_setup::{
     COME_TO_ME_FIS, ComeToMeLearner, DemoConfig, LearnError, apply_demonstrations,
     come_to_me_actions, expert_demonstrations,
@@ -38,13 +39,16 @@ pub struct LearnConfig {
     pub threshold: f64,
     /// Window of the final success rate, episodes.
     pub final_window: usize,
+    /// World steps (20 ms) per learner decision: the command is held and the rewards
+    /// summed in between (the bus: fuzzy.engine and learning.fql at 50 / this Hz).
+    pub decision_steps: u32,
 }
 
 /// The tuned FQL settings for come-to-me (both conditions).
 pub fn come_to_me_fql() -> FqlConfig {
     FqlConfig {
-        gamma: 0.99,
-        beta: 0.05,
+        gamma: 0.98,
+        beta: 0.1,
         lambda: 0.9,
         trace: TraceKind::Replacing,
         exploration: Exploration::EpsilonGreedy {
@@ -66,6 +70,7 @@ impl Default for LearnConfig {
             window: 20,
             threshold: 0.9,
             final_window: 50,
+            decision_steps: 10,
         }
     }
 }
@@ -115,7 +120,14 @@ pub fn train(
     let mut max_abs_q = max_abs_q_prior;
     for e in 0..cfg.episodes {
         w.reset(&come.episode(e)?);
-        let outcome = run_learning_episode(&mut learner, &mut w, &come, condition, &mut rng)?;
+        let outcome = run_learning_episode(
+            &mut learner,
+            &mut w,
+            &come,
+            condition,
+            cfg.decision_steps,
+            &mut rng,
+        )?;
         max_abs_q = max_abs_q.max(learner.max_abs_q());
         if !max_abs_q.is_finite() {
             return Err(LearnError::Config(format!(
@@ -139,19 +151,62 @@ pub fn train(
     })
 }
 
-/// One learning episode of the episode `world` was last reset to.
+/// Rate limit of the walk command sent to the body: each step moves `[vx, vtheta]` at
+/// most `max_delta` toward the learner's command (the body's acceleration limits times
+/// the step), so a switch between candidate actions, e.g. an exploratory turn the other
+/// way, is a ramp and not a step the walk cannot absorb (the fall predicate).
+#[derive(Debug, Clone, Copy)]
+pub struct CommandSlew {
+    max_delta: [f64; 2],
+    last: [f64; 2],
+}
+
+impl CommandSlew {
+    /// Starts at rest; `max_delta` = `[m/s, rad/s]` per step.
+    pub fn new(max_delta: [f64; 2]) -> Self {
+        Self {
+            max_delta,
+            last: [0.0; 2],
+        }
+    }
+
+    /// The command to send this step.
+    pub fn apply(&mut self, want: WalkVelocity) -> WalkVelocity {
+        for (k, w) in [want.vx, want.vtheta].into_iter().enumerate() {
+            let d = self.max_delta[k];
+            self.last[k] += (w - self.last[k]).clamp(-d, d);
+        }
+        WalkVelocity::new(self.last[0], 0.0, self.last[1])
+    }
+}
+
+/// One learning episode of the episode `world` was last reset to, one decision every
+/// `decision_steps` world steps (rewards summed in between).
 pub fn run_learning_episode(
     learner: &mut ComeToMeLearner,
     world: &mut ComeToMeWorld,
     task: &ComeToMeTask,
     condition: Condition,
+    decision_steps: u32,
     rng: &mut impl rand::Rng,
 ) -> Result<EpisodeOutcome, LearnError> {
+    let accel = world.accel_limits();
+    let dt = world.config().dt_s;
+    let mut slew = CommandSlew::new([accel[0] * dt, accel[2] * dt]);
     let mut run = EpisodeRun::begin(world, task, condition);
     let mut cmd = learner.begin(&run.observation(), rng)?;
     loop {
-        let t = run.step(cmd);
-        match learner.step(t.reward, &t.observation, t.outcome.is_some(), rng)? {
+        let mut reward = 0.0;
+        let mut t = run.step(slew.apply(cmd));
+        reward += t.reward;
+        for _ in 1..decision_steps.max(1) {
+            if t.outcome.is_some() {
+                break;
+            }
+            t = run.step(slew.apply(cmd));
+            reward += t.reward;
+        }
+        match learner.step(reward, &t.observation, t.outcome.is_some(), rng)? {
             Some(next) => cmd = next,
             None => {
                 return t.outcome.ok_or_else(|| {
