@@ -6,14 +6,19 @@
 //!   engine over the same terms;
 //! - subscribe `reward` ([`LearnerTelemetry`] used as the task's reward message: its
 //!   `reward` is r of the last action, `done = 1` ends the episode at a terminal state);
-//! - publish `command` ([`WalkCommand`]): the continuous action on the configured axis;
+//! - publish `command` ([`WalkCommand`]): the continuous action on the configured `axis`
+//!   (scalar `actions`), or per dimension on the configured `axes` (vector `actions`,
+//!   e.g. `axes = ["vx", "vtheta"]`, `actions = [[0.0, 0.0], [0.095, 0.0], ...]`);
 //! - publish `telemetry` ([`LearnerTelemetry`]): delta, Q, V(x'), epsilon, returns.
 //!
 //! A tick without a new activation does nothing (the learner waits for the state). The
 //! first activation of an episode starts it; rewards then pair with the next activation.
 //! With `checkpoint` set, the learner is loaded in `start` if the file exists and saved
 //! in `stop`; with `checkpoint_every = N` also every N episodes, off the tick thread
-//! ([`super::checkpointing`]).
+//! ([`super::checkpointing`]). With `prior` set (and no checkpoint loaded), q is initialised in `start`
+//! from the come-to-me expert's demonstrations (`task::learn_setup`), the same way the
+//! headless trainer does; the demonstration episodes are drawn from the actor's seeded
+//! rng, so both conditions' manifests (same seed, same actor name) get the same prior.
 
 use std::path::PathBuf;
 
@@ -25,6 +30,9 @@ use super::checkpointing::Checkpointer;
 use super::fql::{Fql, FqlConfig, Transition};
 use super::partition::{Firing, FuzzyPartition, InputTerms};
 use super::persist::{load_matching, save_checkpoint};
+use crate::task::learn_setup::{DemoConfig, apply_demonstrations, expert_demonstrations};
+use crate::task::{TaskConfig, WorldConfig};
+use rand::RngCore;
 
 /// Which [`WalkCommand`] field carries the action.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
@@ -38,16 +46,64 @@ pub enum CommandAxis {
     Vtheta,
 }
 
+/// Candidate actions: scalars (with `axis`) or vectors (with `axes`).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(untagged)]
+pub enum ActionValues {
+    /// One value per candidate, units of the axis.
+    Scalar(Vec<f64>),
+    /// One vector per candidate, one value per axis (units of each axis).
+    Vector(Vec<Vec<f64>>),
+}
+
+/// Demonstrations that initialise q before learning: the come-to-me expert's episodes
+/// (see `task::learn_setup::expert_demonstrations`).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PriorConfig {
+    /// Expert episodes per observation source (own camera, then context).
+    pub episodes: u64,
+    /// Largest q raise per rule (the share of the rule's demonstrated weight).
+    pub bonus: f64,
+    /// The task the demonstrations are drawn from (default: the default task).
+    #[serde(default)]
+    pub task: TaskConfig,
+    /// The world they are walked in (default: the default world).
+    #[serde(default)]
+    pub world: WorldConfig,
+}
+
+fn one_tick() -> u32 {
+    1
+}
+
 /// Config of `learning.fql`.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FqlActorConfig {
     /// The partition's inputs and term peaks (must match the activation's rule order).
     pub inputs: Vec<InputTerms>,
-    /// Candidate action values per rule (units of the command axis).
-    pub actions: Vec<f64>,
-    /// The command field the action drives.
-    pub axis: CommandAxis,
+    /// Candidate actions per rule: scalars (units of `axis`) or vectors (one value per
+    /// entry of `axes`).
+    pub actions: ActionValues,
+    /// The command field a scalar action drives.
+    #[serde(default)]
+    pub axis: Option<CommandAxis>,
+    /// The command fields a vector action drives, in the order of its values.
+    #[serde(default)]
+    pub axes: Vec<CommandAxis>,
+    /// Demonstrations that initialise q (come-to-me expert).
+    #[serde(default)]
+    pub prior: Option<PriorConfig>,
+    /// Activations per decision (default 1): in between, the command is held and the
+    /// rewards summed (the headless trainer's `decision_steps`).
+    #[serde(default = "one_tick")]
+    pub decision_ticks: u32,
+    /// Largest change of the published command per tick, one value per axis (units of
+    /// the axis per tick); absent: no rate limit. Come-to-me: the body's acceleration
+    /// limits x 20 ms, as the headless trainer.
+    #[serde(default)]
+    pub slew_per_tick: Option<Vec<f64>>,
     /// Hyper-parameters (fields default as [`FqlConfig::default`]).
     #[serde(default)]
     pub fql: FqlConfig,
@@ -63,7 +119,14 @@ pub struct FqlActorConfig {
 pub struct FqlActor {
     fql: Fql,
     firing: Firing,
-    axis: CommandAxis,
+    axes: Vec<CommandAxis>,
+    prior: Option<PriorConfig>,
+    max_abs_q: f64,
+    decision_ticks: u32,
+    held_ticks: u32,
+    pending_reward: f64,
+    slew: Option<Vec<f64>>,
+    sent: Vec<f64>,
     checkpoint: Option<PathBuf>,
     checkpoint_every: u64,
     checkpointer: Option<Checkpointer>,
@@ -83,13 +146,61 @@ pub struct FqlActor {
 }
 
 impl FqlActor {
-    fn send_command(&mut self, value: f64) -> Result<(), ActorError> {
-        let axis = self.axis;
-        self.command.publish_with(|m| match axis {
-            CommandAxis::Vx => m.vx = value,
-            CommandAxis::Vy => m.vy = value,
-            CommandAxis::Vtheta => m.vtheta = value,
+    /// Publishes the last chosen global action, rate-limited by `slew_per_tick`, or
+    /// zeros on every axis with `stop` (the episode is over; the next starts at rest).
+    fn send_command(&mut self, stop: bool) -> Result<(), ActorError> {
+        let a = self.fql.action_vector();
+        for (k, (s, want)) in self.sent.iter_mut().zip(a).enumerate() {
+            *s = match (&self.slew, stop) {
+                (_, true) => 0.0,
+                (Some(d), false) => *s + (*want - *s).clamp(-d[k], d[k]),
+                (None, false) => *want,
+            };
+        }
+        let (axes, sent) = (&self.axes, &self.sent);
+        self.command.publish_with(|m| {
+            for (axis, v) in axes.iter().zip(sent) {
+                let v = *v;
+                match axis {
+                    CommandAxis::Vx => m.vx = v,
+                    CommandAxis::Vy => m.vy = v,
+                    CommandAxis::Vtheta => m.vtheta = v,
+                }
+            }
         })
+    }
+
+    fn track_q(&mut self) {
+        self.max_abs_q = self
+            .fql
+            .q()
+            .iter()
+            .fold(self.max_abs_q, |m, q| m.max(q.abs()));
+    }
+}
+
+/// The axes and the flat `[j][dim]` candidates of a config, checked.
+fn axes_and_actions(c: &FqlActorConfig) -> Result<(Vec<CommandAxis>, Vec<f64>), ActorError> {
+    let err = |m: String| Err(ActorError::Config(m));
+    match (&c.actions, c.axis, c.axes.is_empty()) {
+        (ActionValues::Scalar(v), Some(axis), true) => Ok((vec![axis], v.clone())),
+        (ActionValues::Vector(v), None, false) => {
+            let d = c.axes.len();
+            if let Some((j, a)) = v.iter().enumerate().find(|(_, a)| a.len() != d) {
+                return err(format!(
+                    "actions[{j}] has {} values but axes names {d} ({:?}); give one value per axis",
+                    a.len(),
+                    c.axes
+                ));
+            }
+            Ok((c.axes.clone(), v.iter().flatten().copied().collect()))
+        }
+        (ActionValues::Scalar(_), _, _) => err(
+            "scalar actions need `axis = \"vx\"` (or vy, vtheta) and no `axes`; for vector actions write actions = [[vx, vtheta], ...] with axes = [\"vx\", \"vtheta\"]".into(),
+        ),
+        (ActionValues::Vector(_), _, _) => err(
+            "vector actions need `axes = [\"vx\", \"vtheta\"]` (one per value) and no `axis`".into(),
+        ),
     }
 }
 
@@ -98,6 +209,8 @@ impl Actor for FqlActor {
     type Config = FqlActorConfig;
 
     fn new(c: FqlActorConfig, ports: &mut Ports) -> Result<Self, ActorError> {
+        let (axes, actions) = axes_and_actions(&c)?;
+        let n_axes = axes.len();
         let partition =
             FuzzyPartition::new(c.inputs).map_err(|e| ActorError::Config(e.to_string()))?;
         let n = partition.n_rules();
@@ -113,12 +226,51 @@ impl Actor for FqlActor {
                 c.checkpoint_every
             )));
         }
-        let fql = Fql::new(partition, &c.actions, c.fql)
+        let fql = Fql::with_vector_actions(partition, axes.len(), &actions, c.fql)
             .map_err(|e| ActorError::Config(e.to_string()))?;
+        if c.decision_ticks == 0 {
+            return Err(ActorError::Config(
+                "decision_ticks = 0; give 1 (a decision per activation) or more".into(),
+            ));
+        }
+        if let Some(d) = &c.slew_per_tick
+            && (d.len() != axes.len() || d.iter().any(|v| !(v.is_finite() && *v > 0.0)))
+        {
+            return Err(ActorError::Config(format!(
+                "slew_per_tick = {d:?}: give one positive value per axis ({axes:?})"
+            )));
+        }
+        if let Some(p) = &c.prior {
+            if !(p.bonus.is_finite() && p.bonus >= 0.0) || p.episodes > 10_000 {
+                return Err(ActorError::Config(format!(
+                    "prior: bonus = {} must be finite and >= 0, episodes = {} at most 10000",
+                    p.bonus, p.episodes
+                )));
+            }
+            p.task
+                .validate()
+                .map_err(|e| ActorError::Config(format!("prior.task: {e}")))?;
+            p.world
+                .validate()
+                .map_err(|e| ActorError::Config(format!("prior.world: {e}")))?;
+            if axes != [CommandAxis::Vx, CommandAxis::Vtheta] || fql.n_rules() != 112 {
+                return Err(ActorError::Config(format!(
+                    "prior (come-to-me demonstrations) needs axes = [\"vx\", \"vtheta\"] and the come-to-me partition (112 rules), got axes {axes:?} and {} rules",
+                    fql.n_rules()
+                )));
+            }
+        }
         Ok(Self {
             firing: Firing::with_capacity(n, n),
             fql,
-            axis: c.axis,
+            axes,
+            prior: c.prior,
+            max_abs_q: 0.0,
+            decision_ticks: c.decision_ticks,
+            held_ticks: 0,
+            pending_reward: 0.0,
+            slew: c.slew_per_tick,
+            sent: vec![0.0; n_axes],
             checkpoint: c.checkpoint,
             checkpoint_every: c.checkpoint_every,
             checkpointer: None,
@@ -144,9 +296,30 @@ impl Actor for FqlActor {
             && path.exists()
         {
             let f = &self.fql;
-            self.fql = load_matching(path, "bus", f.partition(), f.n_actions())
+            let loaded = load_matching(path, "bus", f.partition(), f.n_actions())
                 .map_err(|e| ActorError::Config(e.to_string()))?;
+            if loaded.n_dims() != f.n_dims() {
+                return Err(ActorError::Config(format!(
+                    "checkpoint {}: its actions have {} dimensions, axes names {}; delete it or match the axes",
+                    path.display(),
+                    loaded.n_dims(),
+                    f.n_dims()
+                )));
+            }
+            self.fql = loaded;
             tracing::info!(path = %path.display(), episodes = self.fql.episodes(), "FQL checkpoint loaded");
+        } else if let Some(p) = &self.prior {
+            let seed = ctx.rng().next_u64();
+            let demo = DemoConfig {
+                episodes: p.episodes,
+                bonus: p.bonus,
+                seed_offset: 0,
+            };
+            let pairs = expert_demonstrations(&p.task, &p.world, seed, &demo)
+                .map_err(|e| ActorError::Config(format!("prior: {e}")))?;
+            apply_demonstrations(&mut self.fql, &pairs, p.bonus)
+                .map_err(|e| ActorError::Config(format!("prior: {e}")))?;
+            tracing::info!(pairs = pairs.len(), "FQL q initialised from demonstrations");
         }
         if let Some(path) = &self.checkpoint
             && self.checkpoint_every > 0
@@ -156,6 +329,7 @@ impl Actor for FqlActor {
                     .map_err(|e| ActorError::Config(e.to_string()))?,
             );
         }
+        self.track_q();
         Ok(())
     }
 
@@ -183,13 +357,22 @@ impl Actor for FqlActor {
         }
         if !self.in_episode {
             // Rewards before an episode's first state belong to no action.
-            let a = self
-                .fql
+            self.fql
                 .begin_firing(&self.firing, ctx.rng())
                 .map_err(|e| ActorError::Input(e.to_string()))?;
             (self.in_episode, self.step, self.ret, self.discount) = (true, 0, 0.0, 1.0);
-            return self.send_command(a.value);
+            (self.held_ticks, self.pending_reward) = (1, 0.0);
+            return self.send_command(false);
         }
+        // Hold the decision (summing rewards) until decision_ticks activations passed or
+        // the episode ends.
+        self.pending_reward += r;
+        if !done && self.held_ticks < self.decision_ticks {
+            self.held_ticks += 1;
+            return self.send_command(false);
+        }
+        let r = std::mem::take(&mut self.pending_reward);
+        self.held_ticks = 1;
         let end = if done {
             Transition::Terminated
         } else {
@@ -224,14 +407,15 @@ impl Actor for FqlActor {
         })?;
         self.step += 1;
         match out.action {
-            Some(a) => self.send_command(a.value),
+            Some(_) => self.send_command(false),
             None => {
                 self.fql.end_episode();
                 if let Some(c) = self.checkpointer.as_mut() {
                     c.episode_ended(&self.fql);
                 }
+                self.track_q();
                 (self.in_episode, self.last_return, self.last_len) = (false, self.ret, self.step);
-                self.send_command(0.0)
+                self.send_command(true)
             }
         }
     }
@@ -256,6 +440,7 @@ impl Actor for FqlActor {
             "last_episode_return": self.last_return,
             "last_episode_length": self.last_len,
             "epsilon": self.fql.epsilon(),
+            "max_abs_q": self.max_abs_q,
         }}))
     }
 }
