@@ -408,6 +408,28 @@ fn ctypes_layout_equals_rust_layout() {
             [header, len, reserved, data]
         ),
         rust!(
+            TaskEpisode,
+            "ambit::TaskEpisode",
+            [
+                header,
+                episode,
+                budget,
+                episodes_to_criterion,
+                phase,
+                termination,
+                success,
+                moving_human,
+                time_s,
+                optimal_s,
+                time_limit_s,
+                episode_return,
+                window_success_rate,
+                start_x,
+                start_y,
+                start_yaw
+            ]
+        ),
+        rust!(
             ambit_schemas::run_metrics::ActorMetrics,
             "ambit::ActorMetrics",
             [

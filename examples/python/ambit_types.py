@@ -208,6 +208,17 @@ class ContextEvent(_Ambit):
         return {"header": self.header.to_json(), "document": self.document()}
 
 
+@_ambit("ambit::TaskEpisode")
+class TaskEpisode(_Ambit):
+    """A task's episode start (phase 0) or end (phase 1, with the outcome)."""
+    _fields_ = [("header", Header), ("episode", c_u64), ("budget", c_u64),
+                ("episodes_to_criterion", c_u64), ("phase", c_u32), ("termination", c_u32),
+                ("success", c_u32), ("moving_human", c_u32), ("time_s", c_f64),
+                ("optimal_s", c_f64), ("time_limit_s", c_f64), ("episode_return", c_f64),
+                ("window_success_rate", c_f64), ("start_x", c_f64), ("start_y", c_f64),
+                ("start_yaw", c_f64)]
+
+
 METRICS_NAME = 48
 METRICS_ACTORS = 32
 METRICS_TOPICS = 32
@@ -239,7 +250,7 @@ class RunMetrics(_Ambit):
 # Value types first, then messages (the Rust registry's order).
 ALL_TYPES = [Header, Vec3, Quat, Vec3f, Quatf, Joint, Body, FootState, ActorMetrics, TopicMetrics,
              Skeleton, Pose, Odometry, HumanState, WalkCommand, JointState, JointTargets,
-             BalanceTarget, FuzzyActivation, LearnerTelemetry, ContextEvent, RunMetrics]
+             BalanceTarget, FuzzyActivation, LearnerTelemetry, ContextEvent, TaskEpisode, RunMetrics]
 MESSAGES = {t.__name__: t for t in ALL_TYPES[10:]}
 
 

@@ -45,6 +45,7 @@ macro_rules! for_each_message_type {
         $visit!($crate::FuzzyActivation);
         $visit!($crate::LearnerTelemetry);
         $visit!($crate::ContextEvent);
+        $visit!($crate::TaskEpisode);
         $visit!($crate::RunMetrics);
     };
 }
