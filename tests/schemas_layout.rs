@@ -59,6 +59,7 @@ fn messages() {
         header @ 0, process @ 24, actor_count @ 72, topic_count @ 76, uptime_ns @ 80,
         actors @ 88, topics @ 3160,
     });
+    pin!(Stability, size 40, align 8, { header @ 0, margin_m @ 24, outside @ 32, source @ 36 });
     pin!(TaskEpisode, size 128, align 8, {
         header @ 0, episode @ 24, budget @ 32, episodes_to_criterion @ 40, phase @ 48,
         termination @ 52, success @ 56, moving_human @ 60, time_s @ 64, optimal_s @ 72,
@@ -89,7 +90,7 @@ fn type_names_match_registry() {
     names.sort_unstable();
     names.dedup();
     assert_eq!(names.len(), all.len(), "a type is listed twice");
-    assert_eq!(all.len(), 17);
+    assert_eq!(all.len(), 18);
 }
 
 /// Every number in a JSON value is 0 and every string empty.

@@ -408,6 +408,11 @@ fn ctypes_layout_equals_rust_layout() {
             [header, len, reserved, data]
         ),
         rust!(
+            Stability,
+            "ambit::Stability",
+            [header, margin_m, outside, source]
+        ),
+        rust!(
             TaskEpisode,
             "ambit::TaskEpisode",
             [

@@ -43,6 +43,8 @@ pub fn registry() -> ambit_runtime::Registry {
         .register::<balance::hula_actor::HulaHoopActor>()
         .register::<balance::body_actor::SimBodyActor>()
         .register::<fuzzy::FuzzyActor>()
+        .register::<task::world_actor::ComeToMeActor>()
+        .register::<task::belief_actor::HumanBeliefActor>()
         .register::<ambit_runtime::replay::ReplayActor>();
     #[cfg(feature = "zenoh")]
     r.register::<bridge::ZenohBridge>();

@@ -208,6 +208,12 @@ class ContextEvent(_Ambit):
         return {"header": self.header.to_json(), "document": self.document()}
 
 
+@_ambit("ambit::Stability")
+class Stability(_Ambit):
+    """A ZMP (source 0) or CoM (source 1) support-polygon margin, m (+ inside)."""
+    _fields_ = [("header", Header), ("margin_m", c_f64), ("outside", c_u32), ("source", c_u32)]
+
+
 @_ambit("ambit::TaskEpisode")
 class TaskEpisode(_Ambit):
     """A task's episode start (phase 0) or end (phase 1, with the outcome)."""
@@ -250,7 +256,8 @@ class RunMetrics(_Ambit):
 # Value types first, then messages (the Rust registry's order).
 ALL_TYPES = [Header, Vec3, Quat, Vec3f, Quatf, Joint, Body, FootState, ActorMetrics, TopicMetrics,
              Skeleton, Pose, Odometry, HumanState, WalkCommand, JointState, JointTargets,
-             BalanceTarget, FuzzyActivation, LearnerTelemetry, ContextEvent, TaskEpisode, RunMetrics]
+             BalanceTarget, FuzzyActivation, LearnerTelemetry, ContextEvent, Stability, TaskEpisode,
+             RunMetrics]
 MESSAGES = {t.__name__: t for t in ALL_TYPES[10:]}
 
 

@@ -16,6 +16,7 @@
 //! - [`walk_command`]: [`WalkCommand`]; [`balance_target`]: [`BalanceTarget`].
 //! - [`nao_joints`]: the [`NAO_JOINTS`] table, [`JointState`], [`JointTargets`].
 //! - [`fuzzy_activation`]: [`FuzzyActivation`]; [`learner_telemetry`]: [`LearnerTelemetry`].
+//! - [`stability`]: [`Stability`], a ZMP or CoM support-polygon margin (falls).
 //! - [`task_episode`]: [`TaskEpisode`], a task's episode start / end (outcome, progress).
 //! - [`context_event`]: [`ContextEvent`], a bounded JSON-LD document.
 //! - [`validate`]: [`Validate`] for messages from outside, [`ValidationError`].
@@ -40,6 +41,7 @@ pub mod registry;
 pub mod run_metrics;
 pub(crate) mod serde_array;
 pub mod skeleton;
+pub mod stability;
 pub mod task_episode;
 pub mod validate;
 pub mod walk_command;
@@ -65,6 +67,7 @@ pub use run_metrics::{
 pub use skeleton::{
     Body, JOINT_COUNT, Joint, JointType, KINECT_JOINT_NAMES, MAX_BODIES, Skeleton, TrackingState,
 };
+pub use stability::Stability;
 pub use task_episode::TaskEpisode;
 pub use validate::{Validate, ValidationError};
 pub use walk_command::WalkCommand;

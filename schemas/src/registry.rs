@@ -46,6 +46,7 @@ macro_rules! for_each_message_type {
         $visit!($crate::LearnerTelemetry);
         $visit!($crate::ContextEvent);
         $visit!($crate::TaskEpisode);
+        $visit!($crate::Stability);
         $visit!($crate::RunMetrics);
     };
 }

@@ -1,6 +1,8 @@
 //! `fusion.pose` ([`PoseFusionActor`]) on the bus: reads `odometry` (Odometry),
 //! `robot_observed` (Pose, Kinect frame) and `skeleton` (Skeleton); publishes `robot`
-//! (Pose, map frame, with covariance) and `human` (HumanState) every tick.
+//! (Pose, map frame, with covariance) and `human` (HumanState) every tick. An optional
+//! `episode` (TaskEpisode) START restarts the filter and the human locator from the
+//! configuration (a task carried the robot to a new start pose).
 //!
 //! Inputs that fail validation are refused, counted in `results.fusion.bad_inputs`
 //! and logged once each kind; they never reach the filter.
@@ -8,7 +10,7 @@
 use super::human_locator::HumanLocator;
 use super::pose_fusion::{FusionStats, PoseFusion, PoseFusionConfig};
 use ambit_runtime::{Actor, ActorError, Context, Ports, Pub, Sub};
-use ambit_schemas::{Frame, HumanState, Odometry, Pose, Skeleton};
+use ambit_schemas::{Frame, HumanState, Odometry, Pose, Skeleton, TaskEpisode};
 use serde::Deserialize;
 
 /// Config of `fusion.pose`.
@@ -34,6 +36,9 @@ fn default_inferred() -> f64 {
 
 /// `fusion.pose`: robot and human in the map frame.
 pub struct PoseFusionActor {
+    config: PoseFusionActorConfig,
+    episode: Sub<TaskEpisode>,
+    restarts: u64,
     filter: PoseFusion,
     locator: HumanLocator,
     odometry: Sub<Odometry>,
@@ -65,6 +70,9 @@ impl Actor for PoseFusionActor {
         let mut human = ports.publish("human")?;
         human.set_frame(Frame::Map);
         Ok(Self {
+            episode: ports.subscribe("episode")?,
+            restarts: 0,
+            config: c,
             filter,
             locator,
             odometry: ports.subscribe("odometry")?,
@@ -79,6 +87,19 @@ impl Actor for PoseFusionActor {
     }
 
     fn tick(&mut self, _ctx: &mut Context) -> Result<(), ActorError> {
+        let mut restart = false;
+        self.episode.drain(|e| restart |= e.is_start())?;
+        if restart {
+            let c = &self.config;
+            self.filter = PoseFusion::new(&c.filter);
+            self.locator = HumanLocator::new(
+                *self.filter.map_from_camera(),
+                c.joint_sigma,
+                c.inferred_factor,
+            );
+            self.human_state = HumanState::default();
+            self.restarts += 1;
+        }
         let (filter, bad) = (&mut self.filter, &mut self.bad_odometry);
         self.odometry.drain(|o| {
             if let Err(e) = filter.predict_odometry(o) {
@@ -117,7 +138,7 @@ impl Actor for PoseFusionActor {
         let x = self.filter.state();
         Some(serde_json::json!({ "fusion": {
             "predictions": predictions, "accepted": accepted, "gated": rejected,
-            "reinitialised": reinitialised,
+            "reinitialised": reinitialised, "episode_restarts": self.restarts,
             "bad_inputs": { "odometry": self.bad_odometry, "observations": self.bad_observations },
             "final_pose": [x.x, x.y, x.z],
         }}))

@@ -2,8 +2,9 @@
 //!
 //! - `perception.kinect_sim` ([`KinectSimActor`]): publishes `skeleton` (Skeleton, Kinect
 //!   frame) and `robot_observed` (Pose, Kinect frame: the robot as the camera sees it);
-//!   reads `robot_truth` (Pose, map frame: the simulated robot's true pose) when some
-//!   actor publishes it.
+//!   reads `robot_truth` (Pose, map frame: the simulated robot's true pose) and
+//!   `human_truth` (HumanState, map: where a task puts demonstrator 0) when some actor
+//!   publishes them; frame rate, latency and dropouts are configurable.
 //! - `perception.replay` ([`ReplayActor`]): publishes `skeleton` from a JSON-lines file
 //!   of Kinect frames (each with `stamp_ns` or `timestamp`) at their recorded timing.
 //! - `perception.context_ingress` ([`ContextIngressActor`]): the WebSocket intermediary;
@@ -14,20 +15,43 @@
 use super::ingress::{Ingested, IngressConfig, IngressServer, IngressStats};
 use super::kinect_json::parse_kinect_frame;
 use super::kinect_sim::{KinectSim, KinectSimConfig, PlanarPose};
+use crate::task::delay_line::DelayLine;
 use ambit_runtime::{Actor, ActorError, Context, Ports, Pub, Sub};
-use ambit_schemas::{ContextEvent, Frame, HumanState, Pose, Skeleton};
+use ambit_schemas::{ContextEvent, Frame, HumanState, Pose, Skeleton, TaskEpisode};
+use rand::Rng;
 use serde::Deserialize;
 
+/// A captured frame waiting out the latency: the skeleton and the robot as seen.
+type Captured = (Skeleton, Option<Pose>);
+
 /// `perception.kinect_sim`: the simulated Kinect v2 at its rate (normally 30 Hz).
+///
+/// Optional inputs: `robot_truth` (Pose, map) adds the robot (occluder, observation);
+/// `human_truth` (HumanState, map) places demonstrator 0 where a task says, beckoning
+/// and facing its `heading`; `episode` (TaskEpisode) START empties the latency line (the
+/// frames in flight show the previous episode's scene). With `frame_rate_hz`, frames
+/// are captured on that clock whatever the tick rate; with `latency_s` they are
+/// published that much later; during a dropout (`dropout_start_prob`) a frame tracks
+/// nobody and the robot is not observed.
 pub struct KinectSimActor {
     sim: KinectSim,
     skeleton: Pub<Skeleton>,
     robot_observed: Pub<Pose>,
     robot_truth: Sub<Pose>,
+    human_truth: Sub<HumanState>,
+    episode: Sub<TaskEpisode>,
     frame: Box<Skeleton>,
     observed: Pose,
+    line: Box<DelayLine<Captured, 16>>,
+    frame_rate_hz: Option<f64>,
+    dropout: [f64; 2],
+    dropped: bool,
+    next_frame_s: f64,
+    last_capture_s: Option<f64>,
     frames: u64,
+    dropped_frames: u64,
     robot_seen: u64,
+    humans_placed: u64,
 }
 
 impl Actor for KinectSimActor {
@@ -45,37 +69,108 @@ impl Actor for KinectSimActor {
             skeleton,
             robot_observed,
             robot_truth: ports.subscribe("robot_truth")?,
+            human_truth: ports.subscribe("human_truth")?,
+            episode: ports.subscribe("episode")?,
             frame: Box::default(),
             observed: Pose::default(),
+            line: Box::new(DelayLine::new(config.latency_s)),
+            frame_rate_hz: config.frame_rate_hz,
+            dropout: [config.dropout_start_prob, config.dropout_end_prob],
+            dropped: false,
+            next_frame_s: 0.0,
+            last_capture_s: None,
             frames: 0,
+            dropped_frames: 0,
             robot_seen: 0,
+            humans_placed: 0,
         })
     }
 
     fn tick(&mut self, ctx: &mut Context) -> Result<(), ActorError> {
+        let now_s = ctx.now_ns() as f64 * 1e-9;
+        let mut restart = false;
+        self.episode.drain(|e| restart |= e.is_start())?;
+        if restart {
+            self.line.clear();
+            self.dropped = false;
+        }
         self.robot_truth.latest()?;
         let robot = self.robot_truth.last().map(|p| PlanarPose {
             x: p.position.x,
             y: p.position.y,
             yaw: p.orientation.yaw(),
         });
-        let dt = ctx.period_s();
-        self.sim.frame(dt, robot, ctx.rng(), &mut self.frame);
-        self.skeleton.publish(&self.frame)?;
-        self.frames += 1;
-        if let Some(r) = robot
-            && self.sim.observe_robot(r, ctx.rng(), &mut self.observed)
+        if let Some(h) = self.human_truth.latest()?
+            && h.position.x.is_finite()
+            && h.position.y.is_finite()
+            && h.heading.is_finite()
+            && self
+                .sim
+                .place_human(0, [h.position.x, h.position.y], h.heading)
         {
-            self.robot_observed.publish(&self.observed)?;
-            self.robot_seen += 1;
+            self.humans_placed += 1;
         }
-        Ok(())
+        let dt = match self.frame_rate_hz {
+            None => Some(ctx.period_s()),
+            Some(rate) if now_s + 1e-9 >= self.next_frame_s => {
+                self.next_frame_s += 1.0 / rate;
+                Some(self.last_capture_s.map_or(0.0, |t| now_s - t))
+            }
+            Some(_) => None,
+        };
+        if let Some(dt) = dt {
+            self.capture(now_s, dt, robot, ctx);
+        }
+        let (skeleton, observed) = (&mut self.skeleton, &mut self.robot_observed);
+        let (mut result, mut seen) = (Ok(()), 0);
+        self.line.drain_ready(now_s, |(frame, pose)| {
+            if result.is_ok() {
+                result = skeleton.publish(&frame);
+            }
+            if let Some(p) = pose
+                && result.is_ok()
+            {
+                result = observed.publish(&p);
+                seen += 1;
+            }
+        });
+        self.robot_seen += seen;
+        result
     }
 
     fn results(&self) -> Option<serde_json::Value> {
-        Some(
-            serde_json::json!({ "kinect_sim": { "frames": self.frames, "robot_observations": self.robot_seen } }),
-        )
+        Some(serde_json::json!({ "kinect_sim": {
+            "frames": self.frames, "robot_observations": self.robot_seen,
+            "dropped_frames": self.dropped_frames, "humans_placed": self.humans_placed,
+        } }))
+    }
+}
+
+impl KinectSimActor {
+    /// Captures one frame at `now_s` (the demonstrators advanced by `dt` s) into the
+    /// latency line.
+    fn capture(&mut self, now_s: f64, dt: f64, robot: Option<PlanarPose>, ctx: &mut Context) {
+        self.last_capture_s = Some(now_s);
+        self.sim.frame(dt, robot, ctx.rng(), &mut self.frame);
+        self.frames += 1;
+        let seen = robot.is_some_and(|r| self.sim.observe_robot(r, ctx.rng(), &mut self.observed));
+        let [start, end] = self.dropout;
+        if start > 0.0 {
+            // Drawn only when dropouts are on, so the noise stream is unchanged without.
+            let u = ctx.rng().random::<f64>();
+            self.dropped = if self.dropped { u >= end } else { u < start };
+        }
+        if self.dropped {
+            self.dropped_frames += 1;
+            let (header, count) = (self.frame.header, self.frame.body_count);
+            *self.frame = Skeleton {
+                header,
+                body_count: count,
+                ..Skeleton::default()
+            };
+        }
+        let pose = (seen && !self.dropped).then_some(self.observed);
+        self.line.push(now_s, (*self.frame, pose));
     }
 }
 

@@ -119,6 +119,13 @@ impl HumanMotion {
         self.activity
     }
 
+    /// Puts the person at `position` (m) facing `heading` (rad), e.g. where a task's
+    /// ground truth says they are; the activity carries on.
+    pub fn place(&mut self, position: [f64; 2], heading: f64) {
+        self.position = position;
+        self.heading = wrap(heading);
+    }
+
     /// Ground position, m.
     pub fn position(&self) -> [f64; 2] {
         self.position

@@ -4,7 +4,7 @@
 //! same camera sees it.
 
 use super::body_model::{PosedBody, pose_body};
-use super::human_motion::{HumanMotion, ScriptStep};
+use super::human_motion::{Activity, HumanMotion, ScriptStep};
 use super::kinect_camera::{CameraExtrinsics, Capsule, KinectLimits, Visibility, gaussian};
 use ambit_schemas::{
     Body, Frame, JOINT_COUNT, JointType as J, MAX_BODIES, Pose, Quat, Quatf, Skeleton,
@@ -57,6 +57,23 @@ pub struct KinectSimConfig {
     /// Noise of the robot's observed yaw, rad.
     #[serde(default = "default_robot_yaw_sigma")]
     pub robot_yaw_sigma: f64,
+    /// Frame rate, Hz (Kinect v2: 30); absent: one frame per tick of the actor.
+    #[serde(default)]
+    pub frame_rate_hz: Option<f64>,
+    /// Capture-to-delivery latency, s (Kinect v2 about 0.05; 0: none). At most 15
+    /// frame intervals.
+    #[serde(default)]
+    pub latency_s: f64,
+    /// Per-frame probability that tracking drops out (0: never).
+    #[serde(default)]
+    pub dropout_start_prob: f64,
+    /// Per-frame probability that a dropout ends (mean length 1/p frames).
+    #[serde(default = "default_dropout_end")]
+    pub dropout_end_prob: f64,
+}
+
+fn default_dropout_end() -> f64 {
+    1.0
 }
 
 fn default_robot_sigma() -> f64 {
@@ -135,6 +152,44 @@ impl KinectSim {
                 hint: "0 < near < far, fov > 0, joint_sigma >= 0",
             });
         }
+        if let Some(r) = c.frame_rate_hz
+            && !(r.is_finite() && (1.0..=1000.0).contains(&r))
+        {
+            return Err(KinectSimError::OutOfRange {
+                field: "frame_rate_hz".into(),
+                value: r,
+                hint: "1 to 1000 Hz",
+            });
+        }
+        let max_latency = 15.0 / c.frame_rate_hz.unwrap_or(50.0);
+        for (field, value, ok, hint) in [
+            (
+                "latency_s",
+                c.latency_s,
+                (0.0..=max_latency).contains(&c.latency_s),
+                "0 to 15 frame intervals, s",
+            ),
+            (
+                "dropout_start_prob",
+                c.dropout_start_prob,
+                (0.0..=1.0).contains(&c.dropout_start_prob),
+                "0 to 1",
+            ),
+            (
+                "dropout_end_prob",
+                c.dropout_end_prob,
+                c.dropout_end_prob > 0.0 && c.dropout_end_prob <= 1.0,
+                "above 0, at most 1",
+            ),
+        ] {
+            if !ok {
+                return Err(KinectSimError::OutOfRange {
+                    field: field.into(),
+                    value,
+                    hint,
+                });
+            }
+        }
         let map_from_camera = c.camera.map_from_camera();
         let humans = c
             .humans
@@ -162,6 +217,19 @@ impl KinectSim {
     /// The demonstrators (their true state, for tests and ground truth).
     pub fn humans(&self) -> &[HumanMotion] {
         &self.humans
+    }
+
+    /// Puts demonstrator `i` at `position` (map, m) facing `heading` (rad), beckoning
+    /// (a task's ground truth of the human); `false` if there is no demonstrator `i`.
+    pub fn place_human(&mut self, i: usize, position: [f64; 2], heading: f64) -> bool {
+        let Some(h) = self.humans.get_mut(i) else {
+            return false;
+        };
+        h.place(position, heading);
+        if !matches!(h.activity(), Activity::Beckon { .. }) {
+            h.set_activity(Activity::Beckon { rate_hz: 1.5 });
+        }
+        true
     }
 
     /// The true joint positions of the last frame, map frame.

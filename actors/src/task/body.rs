@@ -118,9 +118,7 @@ pub struct SimBody {
     truth: Pose2,
     odometry: Pose2,
     velocity: WalkVelocity,
-    scale_bias: f64,
-    yaw_bias_per_m: f64,
-    turn_scale_bias: f64,
+    slip: SlipModel,
     walked_m: f64,
     fallen: bool,
     last_demand: f64,
@@ -143,9 +141,7 @@ impl SimBody {
             truth: start,
             odometry: start,
             velocity: WalkVelocity::STOP,
-            scale_bias: normal(rng, config.slip.scale_bias_sd),
-            yaw_bias_per_m: normal(rng, config.slip.yaw_bias_sd_per_m),
-            turn_scale_bias: normal(rng, config.slip.turn_scale_bias_sd),
+            slip: SlipModel::new(config.slip, rng),
             walked_m: 0.0,
             fallen: false,
             last_demand: 0.0,
@@ -200,17 +196,8 @@ impl SimBody {
         let believed = arc_delta(dx, dy, dth);
         self.odometry = self.odometry.compose(&believed);
 
-        let ds = dx.hypot(dy);
-        self.walked_m += ds;
-        let s = &self.config.slip;
-        let scale = 1.0 + self.scale_bias;
-        let rw = s.position_rw * ds.sqrt();
-        let tx = dx * scale + normal(rng, rw);
-        let ty = dy * scale + normal(rng, rw);
-        let tth = dth * (1.0 + self.turn_scale_bias)
-            + self.yaw_bias_per_m * ds
-            + normal(rng, s.yaw_rw * (ds + 0.1 * dth.abs()).sqrt());
-        self.truth = self.truth.compose(&arc_delta(tx, ty, tth));
+        self.walked_m += dx.hypot(dy);
+        self.truth = self.truth.compose(&self.slip.apply(dx, dy, dth, rng));
         false
     }
 
@@ -259,9 +246,48 @@ impl SimBody {
     }
 }
 
+/// The slip of one episode: the biases of [`SlipConfig`] drawn once, then per-increment
+/// noise. Shared by the headless [`SimBody`] and the bus world (which slips the walk
+/// engine's leg-odometry increments), so both drift alike.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SlipModel {
+    config: SlipConfig,
+    scale_bias: f64,
+    yaw_bias_per_m: f64,
+    turn_scale_bias: f64,
+}
+
+impl SlipModel {
+    /// Draws the episode's biases from `rng` (three normal draws, in field order).
+    pub fn new(config: SlipConfig, rng: &mut ChaCha8Rng) -> Self {
+        Self {
+            config,
+            scale_bias: normal(rng, config.scale_bias_sd),
+            yaw_bias_per_m: normal(rng, config.yaw_bias_sd_per_m),
+            turn_scale_bias: normal(rng, config.turn_scale_bias_sd),
+        }
+    }
+
+    /// The true pose increment for a believed body-frame displacement `dx`, `dy` (m)
+    /// and turn `dth` (rad): biases plus random walks whose variance grows with the
+    /// distance walked and the angle turned. Always three normal draws.
+    pub fn apply(&self, dx: f64, dy: f64, dth: f64, rng: &mut ChaCha8Rng) -> Pose2 {
+        let s = &self.config;
+        let ds = dx.hypot(dy);
+        let scale = 1.0 + self.scale_bias;
+        let rw = s.position_rw * ds.sqrt();
+        let tx = dx * scale + normal(rng, rw);
+        let ty = dy * scale + normal(rng, rw);
+        let tth = dth * (1.0 + self.turn_scale_bias)
+            + self.yaw_bias_per_m * ds
+            + normal(rng, s.yaw_rw * (ds + 0.1 * dth.abs()).sqrt());
+        arc_delta(tx, ty, tth)
+    }
+}
+
 /// A body-frame displacement as a pose increment, translating along the midpoint
 /// heading of the turn.
-fn arc_delta(dx: f64, dy: f64, dth: f64) -> Pose2 {
+pub fn arc_delta(dx: f64, dy: f64, dth: f64) -> Pose2 {
     let (s, c) = (0.5 * dth).sin_cos();
     Pose2 {
         x: c * dx - s * dy,

@@ -334,13 +334,30 @@ impl ComeToMeTask {
     /// within the tolerance, stopped (body speed and yaw rate under the thresholds) and
     /// not fallen. Judged on the true state.
     pub fn reached(&self, world: &ComeToMeWorld) -> bool {
+        self.reached_state(
+            &world.robot_pose(),
+            world.human_position(),
+            world.body_velocity(),
+            world.fallen(),
+        )
+    }
+
+    /// [`ComeToMeTask::reached`] on a state given piece by piece (the bus world): the
+    /// robot's true map pose, the human's true map position (m), the body velocity in
+    /// the robot frame and whether the robot has fallen.
+    pub fn reached_state(
+        &self,
+        robot: &Pose2,
+        human: [f64; 2],
+        velocity: super::gait::WalkVelocity,
+        fallen: bool,
+    ) -> bool {
         let c = &self.config;
-        let (d, b) = self.true_range_bearing(world);
-        let v = world.body_velocity();
-        !world.fallen()
+        let (d, b) = robot.range_bearing(human);
+        !fallen
             && d <= c.success_radius_m
             && b.abs() <= c.facing_tolerance_rad
-            && v.vx.hypot(v.vy) <= c.stop_speed_mps
-            && v.vtheta.abs() <= c.stop_yaw_rate_rps
+            && velocity.vx.hypot(velocity.vy) <= c.stop_speed_mps
+            && velocity.vtheta.abs() <= c.stop_yaw_rate_rps
     }
 }

@@ -18,6 +18,13 @@
 //! - [`runner`]: [`run_episode`], [`EpisodeRun`] (step-wise), [`PathTrace`] (plots).
 //! - [`outcome`]: [`EpisodeOutcome`]; [`criterion`]: [`CriterionTracker`].
 //! - [`expert`]: a hand-written expert controller (feasibility proof, demonstrator).
+//! - [`belief`]: [`ContextBelief`], the context condition's belief from the fusion.
+//! - [`legged_world`]: [`LeggedWorld`], the bus version's world: the true pose from the
+//!   walk engine's leg odometry with the body's slip model, the same referee and reward.
+//!
+//! On the bus: [`world_actor`] (`task.come_to_me`: the world and referee, episodes;
+//! [`world_actor_report`]: `results.come_to_me`) and [`belief_actor`] (`task.human_belief`: what the robot knows
+//! of the human, with or without context).
 //!
 //! ```
 //! use ambit_actors::task::*;
@@ -41,6 +48,8 @@
 //! Step-wise learners use [`EpisodeRun`]: `begin`, then `step(cmd)` returns the next
 //! observation, the reward and, at the end, the outcome.
 
+pub mod belief;
+pub mod belief_actor;
 pub mod body;
 pub mod criterion;
 pub mod delay_line;
@@ -52,6 +61,7 @@ pub mod geometry;
 pub mod head_camera;
 pub mod human;
 pub mod kinect;
+pub mod legged_world;
 pub mod noise;
 pub mod observation;
 pub mod optimal;
@@ -59,7 +69,10 @@ pub mod outcome;
 pub mod reward;
 pub mod runner;
 pub mod world;
+pub mod world_actor;
+pub mod world_actor_report;
 
+pub use belief::ContextBelief;
 pub use criterion::{CriterionReport, CriterionTracker};
 pub use episode::{ComeToMeTask, EpisodeSpec, TaskConfig};
 pub use error::TaskError;
@@ -67,6 +80,7 @@ pub use expert::{ExpertConfig, ExpertPolicy};
 pub use gait::{GaitLimits, VelocityLimits, WalkVelocity};
 pub use geometry::Pose2;
 pub use human::{HumanWalk, SimHuman};
+pub use legged_world::{LegOdometry, LeggedStep, LeggedWorld};
 pub use observation::{Condition, Observation, Visibility};
 pub use outcome::{EpisodeOutcome, Termination};
 pub use runner::{EpisodeRun, PathSample, PathTrace, Transition, run_episode, run_episode_traced};

@@ -1,10 +1,21 @@
-//! `walk.lipm`: binds [`WalkEngine`] to the bus. A [`WalkCommand`] in, a
-//! [`BalanceTarget`] (CoM, torso, feet and their contacts) out, every tick.
+//! `walk.lipm`: binds [`WalkEngine`] to the bus. A [`WalkCommand`] in, every tick out:
+//! - `target` ([`BalanceTarget`], odom frame: CoM, torso, feet and their contacts);
+//! - `odometry` ([`Odometry`], odom frame): leg odometry from the footsteps, the walk
+//!   frame midway between the feet (the swinging one where it is now), velocity from
+//!   the CoM (torso frame) and the yaw rate;
+//! - `stability` ([`Stability`]): the ZMP's support-polygon margin, `outside` = 1 when
+//!   the ZMP leaves the support polygon (the fall predicate).
+//!
+//! An `episode` START ([`TaskEpisode`], optional) puts the engine back to standing at
+//! rest where it is (the robot was carried to a new start and put down); the odometry
+//! frame carries on without a jump.
 
 use ambit_runtime::{Actor, ActorError, Context, Ports, Pub, Sub};
-use ambit_schemas::{BalanceTarget, FootState, Frame, Quat, Vec3, WalkCommand};
+use ambit_schemas::{
+    BalanceTarget, FootState, Frame, Odometry, Quat, Stability, TaskEpisode, Vec3, WalkCommand,
+};
 
-use super::{SupportPhase, VelocityCommand, WalkConfig, WalkEngine};
+use super::{Pose2, SupportPhase, VelocityCommand, WalkConfig, WalkEngine, support::wrap_angle};
 
 /// Config of `walk.lipm`: the engine's settings, plus how old a command may get.
 #[derive(Debug, Clone, serde::Deserialize, Default)]
@@ -24,8 +35,16 @@ pub struct WalkActorConfig {
 /// valid command stays in force); a stale command decays to standing.
 pub struct WalkActor {
     command: Sub<WalkCommand>,
+    episode: Sub<TaskEpisode>,
     target: Pub<BalanceTarget>,
+    odometry: Pub<Odometry>,
+    stability: Pub<Stability>,
     engine: WalkEngine,
+    /// Published odometry = `odom_correction ⊕ engine walk frame` (changes on a reset
+    /// so that the odometry never jumps).
+    odom_correction: Pose2,
+    last_odom: Option<Pose2>,
+    resets: u64,
     current: VelocityCommand,
     last_command_ns: Option<u64>,
     timeout_ns: u64,
@@ -58,10 +77,18 @@ impl Actor for WalkActor {
         };
         let mut target = ports.publish("target")?;
         target.set_frame(Frame::Odom);
+        let mut odometry = ports.publish("odometry")?;
+        odometry.set_frame(Frame::Odom);
         Ok(Self {
             command: ports.subscribe("command")?,
+            episode: ports.subscribe("episode")?,
             target,
+            odometry,
+            stability: ports.publish("stability")?,
             engine,
+            odom_correction: Pose2::default(),
+            last_odom: None,
+            resets: 0,
             current: VelocityCommand::default(),
             last_command_ns: None,
             timeout_ns: (timeout_s * 1e9) as u64,
@@ -86,6 +113,11 @@ impl Actor for WalkActor {
 
     fn tick(&mut self, ctx: &mut Context) -> Result<(), ActorError> {
         let now = ctx.now_ns();
+        let mut restart = false;
+        self.episode.drain(|e| restart |= e.is_start())?;
+        if restart {
+            self.restart();
+        }
         let (mut fresh, mut rejected) = (None, 0);
         self.command.drain(|c| {
             if [c.vx, c.vy, c.vtheta, c.step_frequency]
@@ -128,6 +160,13 @@ impl Actor for WalkActor {
             self.falls += 1;
         }
         self.min_margin_m = self.min_margin_m.min(s.support_margin);
+        let (margin, outside) = (s.support_margin, s.falling);
+        self.stability.publish_with(|m| {
+            m.margin_m = margin;
+            m.outside = u32::from(outside);
+            m.source = Stability::ZMP;
+        })?;
+        let (feet_mid, com_velocity) = (feet_midpoint(&s.left.pose, &s.right.pose), s.com_velocity);
         let quat = |q: [f64; 4]| Quat {
             x: q[0],
             y: q[1],
@@ -168,7 +207,8 @@ impl Actor for WalkActor {
             right_foot: foot(&s.right, super::Foot::Right, right_down),
             ..Default::default()
         };
-        self.target.publish(&msg)
+        self.target.publish(&msg)?;
+        self.publish_odometry(feet_mid, com_velocity, ctx.period_s())
     }
 
     fn results(&self) -> Option<serde_json::Value> {
@@ -176,6 +216,58 @@ impl Actor for WalkActor {
             "rejected_commands": self.rejected,
             "zmp_outside_ticks": self.falls,
             "min_support_margin_m": if self.min_margin_m.is_finite() { self.min_margin_m } else { 0.0 },
+            "episode_resets": self.resets,
         }}))
     }
+}
+
+impl WalkActor {
+    /// Standing at rest where the robot is, the odometry frame carrying on.
+    fn restart(&mut self) {
+        let before = self.last_odom.unwrap_or_default();
+        let body = self.engine.body_pose();
+        self.engine.reset(body);
+        let s = self.engine.state();
+        let after = feet_midpoint(&s.left.pose, &s.right.pose);
+        self.odom_correction = before.compose(&after.relative(&Pose2::default()));
+        self.current = VelocityCommand::default();
+        self.last_command_ns = None;
+        self.resets += 1;
+    }
+
+    fn publish_odometry(
+        &mut self,
+        feet_mid: Pose2,
+        com_velocity: [f64; 3],
+        dt: f64,
+    ) -> Result<(), ActorError> {
+        let pose = self.odom_correction.compose(&feet_mid);
+        let yaw_rate = self
+            .last_odom
+            .map_or(0.0, |p| wrap_angle(pose.theta - p.theta) / dt);
+        self.last_odom = Some(pose);
+        // The CoM velocity in the engine frame, into the torso (walk) frame.
+        let (s, c) = feet_mid.theta.sin_cos();
+        let (vx, vy) = (
+            c * com_velocity[0] + s * com_velocity[1],
+            -s * com_velocity[0] + c * com_velocity[1],
+        );
+        self.odometry.publish_with(|m| {
+            m.position = Vec3::new(pose.x, pose.y, 0.0);
+            m.orientation = Quat::from_yaw(pose.theta);
+            m.linear_velocity = Vec3::new(vx, vy, 0.0);
+            m.angular_velocity = Vec3::new(0.0, 0.0, yaw_rate);
+            m.covariance = [0.0; 36];
+        })
+    }
+}
+
+/// The walk frame midway between two foot poses (the engine's `body_pose` rule).
+fn feet_midpoint(l: &Pose2, r: &Pose2) -> Pose2 {
+    let dth = wrap_angle(l.theta - r.theta);
+    Pose2::new(
+        0.5 * (l.x + r.x),
+        0.5 * (l.y + r.y),
+        wrap_angle(r.theta + 0.5 * dth),
+    )
 }
