@@ -16,8 +16,8 @@
 //! for the localisation error). Mark `odometry`, `stability`, `belief` and `estimate`
 //! as feedback subscriptions (they close loops through this actor).
 //!
-//! The run ends (`request_stop`) when the episode budget is spent or
-//! `stop_after_criterion` episodes after the criterion. `results.come_to_me` is in
+//! The run ends (`request_stop`, one tick after the last episode's end) when the
+//! episode budget is spent or `stop_after_criterion` episodes after the criterion. `results.come_to_me` is in
 //! `COME_TO_ME.md` ([`super::world_actor_report`]).
 
 use std::time::Instant;
@@ -344,6 +344,9 @@ impl Actor for ComeToMeActor {
             .latest()?
             .map(|p| (p.position.x, p.position.y));
         if self.done {
+            // Stopping one tick after the last episode's end lets every actor
+            // downstream (the learner's terminal update) see it.
+            ctx.request_stop();
             return Ok(());
         }
         if ctx.tick_index() == 0 {
@@ -379,7 +382,6 @@ impl Actor for ComeToMeActor {
             self.publish_episode(TaskEpisode::END)?;
             if last {
                 self.done = true;
-                ctx.request_stop();
                 return Ok(());
             }
             let next = self
