@@ -18,13 +18,16 @@
 //! - [`runner`]: [`run_episode`], [`EpisodeRun`] (step-wise), [`PathTrace`] (plots).
 //! - [`outcome`]: [`EpisodeOutcome`]; [`criterion`]: [`CriterionTracker`].
 //! - [`expert`]: a hand-written expert controller (feasibility proof, demonstrator).
+//! - [`learn_setup`]: the learner's FIS (`manifests/come-to-me.fis.toml`), partition,
+//!   candidate `[vx, vtheta]` actions, expert demonstrations, [`learn_setup::ComeToMeLearner`];
+//!   [`learn`]: the headless trainer ([`learn::train`]: FuzzyEngine + FQL, either condition).
 //! - [`belief`]: [`ContextBelief`], the context condition's belief from the fusion.
 //! - [`legged_world`]: [`LeggedWorld`], the bus version's world: the true pose from the
 //!   walk engine's leg odometry with the body's slip model, the same referee and reward.
 //!
 //! On the bus: [`world_actor`] (`task.come_to_me`: the world and referee, episodes;
-//! [`world_actor_report`]: `results.come_to_me`) and [`belief_actor`] (`task.human_belief`: what the robot knows
-//! of the human, with or without context).
+//! [`world_actor_report`]: `results.come_to_me`) and [`belief_actor`]
+//! (`task.human_belief`: what the robot knows of the human, with or without context).
 //!
 //! ```
 //! use ambit_actors::task::*;
@@ -62,6 +65,8 @@ pub mod head_camera;
 pub mod human;
 pub mod kinect;
 pub mod legged_world;
+pub mod learn;
+pub mod learn_setup;
 pub mod noise;
 pub mod observation;
 pub mod optimal;
