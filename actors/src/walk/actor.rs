@@ -29,6 +29,10 @@ pub struct WalkActorConfig {
     pub timing: super::engine::TimingConfig,
     /// A command older than this stops the walk (s); 0 means 0.5 s.
     pub command_timeout_s: f64,
+    /// Normalised step frequency in [0, 1] used for every command (1 = MinStepPeriod
+    /// 0.42 s, the gait the come-to-me task's optimal time assumes); absent: the
+    /// command's own `step_frequency`.
+    pub step_frequency: Option<f64>,
 }
 
 /// The walk actor. Commands with non-finite fields are refused and counted (the last
@@ -44,6 +48,7 @@ pub struct WalkActor {
     /// so that the odometry never jumps).
     odom_correction: Pose2,
     last_odom: Option<Pose2>,
+    step_frequency: Option<f64>,
     resets: u64,
     current: VelocityCommand,
     last_command_ns: Option<u64>,
@@ -75,6 +80,13 @@ impl Actor for WalkActor {
         } else {
             c.command_timeout_s
         };
+        if let Some(f) = c.step_frequency
+            && !(0.0..=1.0).contains(&f)
+        {
+            return Err(ActorError::Config(format!(
+                "step_frequency = {f} must be within [0, 1] (0: 0.6 s steps, 1: 0.42 s)"
+            )));
+        }
         let mut target = ports.publish("target")?;
         target.set_frame(Frame::Odom);
         let mut odometry = ports.publish("odometry")?;
@@ -87,6 +99,7 @@ impl Actor for WalkActor {
             stability: ports.publish("stability")?,
             engine,
             odom_correction: Pose2::default(),
+            step_frequency: c.step_frequency,
             last_odom: None,
             resets: 0,
             current: VelocityCommand::default(),
@@ -119,6 +132,7 @@ impl Actor for WalkActor {
             self.restart();
         }
         let (mut fresh, mut rejected) = (None, 0);
+        let fixed_frequency = self.step_frequency;
         self.command.drain(|c| {
             if [c.vx, c.vy, c.vtheta, c.step_frequency]
                 .iter()
@@ -128,7 +142,7 @@ impl Actor for WalkActor {
                     vx: c.vx,
                     vy: c.vy,
                     vtheta: c.vtheta,
-                    frequency: c.step_frequency.clamp(0.0, 1.0),
+                    frequency: fixed_frequency.unwrap_or(c.step_frequency.clamp(0.0, 1.0)),
                 });
             } else {
                 rejected += 1;
