@@ -209,6 +209,23 @@ class ContextEvent(_Ambit):
         return {"header": self.header.to_json(), "document": self.document()}
 
 
+@_ambit("ambit::Stability")
+class Stability(_Ambit):
+    """A ZMP (source 0) or CoM (source 1) support-polygon margin, m (+ inside)."""
+    _fields_ = [("header", Header), ("margin_m", c_f64), ("outside", c_u32), ("source", c_u32)]
+
+
+@_ambit("ambit::TaskEpisode")
+class TaskEpisode(_Ambit):
+    """A task's episode start (phase 0) or end (phase 1, with the outcome)."""
+    _fields_ = [("header", Header), ("episode", c_u64), ("budget", c_u64),
+                ("episodes_to_criterion", c_u64), ("phase", c_u32), ("termination", c_u32),
+                ("success", c_u32), ("moving_human", c_u32), ("time_s", c_f64),
+                ("optimal_s", c_f64), ("time_limit_s", c_f64), ("episode_return", c_f64),
+                ("window_success_rate", c_f64), ("start_x", c_f64), ("start_y", c_f64),
+                ("start_yaw", c_f64)]
+
+
 METRICS_NAME = 48
 METRICS_ACTORS = 32
 METRICS_TOPICS = 32
@@ -255,8 +272,8 @@ class LandmarkSightings(_Ambit):
 ALL_TYPES = [Header, Vec3, Quat, Vec3f, Quatf, Joint, Body, FootState, ActorMetrics, TopicMetrics,
              LandmarkSighting,
              Skeleton, Pose, Odometry, HumanState, WalkCommand, JointState, JointTargets,
-             BalanceTarget, FuzzyActivation, LearnerTelemetry, ContextEvent, RunMetrics,
-             LandmarkSightings]
+             BalanceTarget, FuzzyActivation, LearnerTelemetry, ContextEvent, Stability, TaskEpisode,
+             RunMetrics, LandmarkSightings]
 MESSAGES = {t.__name__: t for t in ALL_TYPES[11:]}
 
 
