@@ -38,6 +38,9 @@ enum Command {
     /// Benchmarks that print JSON reports with a baseline measured in the same run.
     #[command(subcommand)]
     Bench(cli::bench::BenchCommand),
+    /// Experiments of the paper over seeds (JSON summary, SVG plots).
+    #[command(subcommand)]
+    Experiment(cli::experiment::ExperimentCommand),
     /// Train a learner (Q-learning or FQL) on an environment, per seed.
     Learn(cli::learn::LearnArgs),
     /// Inspect MCAP recordings.
@@ -74,6 +77,7 @@ fn main() -> ExitCode {
         Command::Echo(a) => cli::inspect::echo(a),
         Command::Hz(a) => cli::inspect::hz(a),
         Command::Bench(b) => cli::bench::run(b),
+        Command::Experiment(c) => cli::experiment::run(c),
         Command::Learn(a) => cli::learn::run(a).map(|()| ExitCode::SUCCESS),
         Command::Mcap(c) => cli::mcap::run(c),
         Command::Fis(a) => cli::fis::run(a).map(|()| ExitCode::SUCCESS),

@@ -15,6 +15,8 @@ pub enum BenchCommand {
     Qp(super::bench_qp::BenchQpArgs),
     /// Kinect JSON over WebSocket through the context ingress into the bus.
     Ingress(super::bench_ingress::BenchIngressArgs),
+    /// One 20 ms control cycle of the come-to-me graph (per actor) and the sim clock's speed-up.
+    Pipeline(super::bench_pipeline::PipelineArgs),
     /// Recording overhead on the pipeline-demo chain (sim clock) and MCAP throughput.
     Record(super::bench_record::RecordArgs),
     /// Cross-process latency over the Zenoh bridge vs the local bus, and Zenoh throughput.
@@ -35,6 +37,7 @@ pub fn run(b: BenchCommand) -> Result<ExitCode> {
         BenchCommand::Cycle(a) => super::bench_cycle::run(a),
         BenchCommand::Qp(a) => super::bench_qp::run(a).map(|()| ExitCode::SUCCESS),
         BenchCommand::Ingress(a) => super::bench_ingress::run(a).map(|()| ExitCode::SUCCESS),
+        BenchCommand::Pipeline(a) => super::bench_pipeline::run(a),
         BenchCommand::Record(a) => super::bench_record::run(a),
         BenchCommand::BusPeer(a) => super::bench_bus::peer(a),
         #[cfg(feature = "zenoh")]

@@ -165,11 +165,17 @@ pub fn run(a: RunArgs) -> Result<ExitCode> {
     let clock = a.clock.map(Into::into);
     let run_clock = clock.unwrap_or(checked.manifest.runtime.clock);
     let checked = with_replay(checked, replay.as_ref(), run_clock)?;
+    // A task that publishes episode outcomes gets a progress bar, read off the bus.
+    let episodes = super::progress::episode_topic(&checked);
+    let domain = match (&episodes, a.domain) {
+        (Some(_), None) => Some(launcher::fresh_domain()),
+        (_, d) => d,
+    };
     let opts = RunOptions {
         clock,
         duration_ns,
         seed: a.seed,
-        domain: a.domain,
+        domain: domain.clone(),
         record: a.record,
         record_topics: a.record_topics,
         replay,
@@ -177,7 +183,14 @@ pub fn run(a: RunArgs) -> Result<ExitCode> {
     let exe =
         std::env::current_exe().context("cannot find the ambit binary to start child processes")?;
     let wall = std::time::Instant::now();
-    let report = launcher::run(&checked, &ambit_actors::registry(), &opts, &exe)?;
+    let watch = episodes.zip(domain).map(|((type_name, budget), domain)| {
+        super::progress::EpisodeWatch::start(domain, type_name, budget)
+    });
+    let report = launcher::run(&checked, &ambit_actors::registry(), &opts, &exe);
+    if let Some(w) = watch {
+        w.finish();
+    }
+    let report = report?;
     let wall_s = wall.elapsed().as_secs_f64();
     eprintln!(
         "run finished: {} actors, {:.3} s on the {} clock in {:.3} s wall",

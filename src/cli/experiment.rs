@@ -1,0 +1,489 @@
+//! `ambit experiment come-to-me`: the paper's experiment. Runs the context and the
+//! no-context manifests for each seed as child `ambit run` processes (`--jobs` at a
+//! time), shows their progress, and prints the medians over seeds, the ratio of the
+//! conditions and the wall time as JSON; writes the reports, that JSON and SVG plots
+//! (learning curves, top-down paths) to `--out`.
+//!
+//! The numbers are in [`super::experiment_summary`], the plots in [`super::plot`], the
+//! progress lines in [`super::progress`].
+
+use std::collections::VecDeque;
+use std::io::{BufRead as _, BufReader};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, ExitCode, Stdio};
+use std::sync::mpsc;
+use std::time::Instant;
+
+use ambit_runtime::Manifest;
+use anyhow::{Context as _, Result, anyhow, bail};
+use clap::{Args, Subcommand};
+use serde_json::{Value, json};
+
+use super::experiment_summary::{CONDITIONS, RunResult, summary_json};
+use super::plot::{learning_curves_svg, paths_svg};
+use super::progress::{Progress, ProgressLine, episode_topic};
+
+#[derive(Subcommand)]
+pub enum ExperimentCommand {
+    /// "Come to me" with and without the external camera's context, over seeds.
+    ComeToMe(ComeToMeArgs),
+}
+
+#[derive(Args)]
+pub struct ComeToMeArgs {
+    /// Seeds to run: 1..=N (with --first-seed: F..F+N-1).
+    #[arg(long, default_value_t = 10)]
+    pub seeds: u64,
+    /// The first seed.
+    #[arg(long, default_value_t = 1)]
+    pub first_seed: u64,
+    /// Runs at a time (default: the number of cores).
+    #[arg(long)]
+    pub jobs: Option<usize>,
+    /// Directory for the reports, experiment.json and the plots.
+    #[arg(long, default_value = "out/come-to-me")]
+    pub out: PathBuf,
+    /// Episode budget per run, overriding the task actor's `episodes` (a copy of each
+    /// manifest with it goes to --out).
+    #[arg(long)]
+    pub episodes: Option<u64>,
+    /// Directory holding come-to-me.toml and come-to-me-no-context.toml.
+    #[arg(long, default_value = "manifests")]
+    pub manifests: PathBuf,
+    /// Do not run: aggregate the reports a previous run left in --out.
+    #[arg(long)]
+    pub from_reports: bool,
+    /// Print only the JSON summary on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// The manifest file of a condition.
+fn manifest_file(condition: &str) -> &'static str {
+    if condition == "context" {
+        "come-to-me.toml"
+    } else {
+        "come-to-me-no-context.toml"
+    }
+}
+
+/// Where a run's report goes.
+fn report_path(out: &Path, condition: &str, seed: u64) -> PathBuf {
+    out.join(format!("{condition}-seed{seed}.json"))
+}
+
+pub fn run(c: ExperimentCommand) -> Result<ExitCode> {
+    match c {
+        ExperimentCommand::ComeToMe(a) => come_to_me(a),
+    }
+}
+
+/// The manifest a condition runs: the given one, or a copy in `out` with the episode
+/// budget replaced. Returns it and its episode budget (if the task actor states one).
+fn prepare_manifest(
+    dir: &Path,
+    condition: &str,
+    episodes: Option<u64>,
+    out: &Path,
+) -> Result<(PathBuf, Option<u64>)> {
+    let path = dir.join(manifest_file(condition));
+    if !path.is_file() {
+        bail!(
+            "condition {condition}: missing manifest {} (the come-to-me graph lives in manifests/; pass --manifests DIR)",
+            path.display()
+        );
+    }
+    let checked = Manifest::load(&path)
+        .and_then(|m| m.check(&ambit_actors::registry()))
+        .map_err(|d| anyhow!("condition {condition}: {d}"))?;
+    let task = checked
+        .bindings
+        .iter()
+        .find(|b| b.topic == super::progress::EPISODE_TOPIC)
+        .map(|b| b.actor);
+    let budget = episode_topic(&checked).and_then(|(_, b)| b);
+    let Some(n) = episodes else {
+        return Ok((path, budget));
+    };
+    let Some(task) = task else {
+        bail!(
+            "condition {condition}: --episodes needs the task actor (the publisher of task/episode) in {}",
+            path.display()
+        );
+    };
+    let text = std::fs::read_to_string(&path)?;
+    let mut doc: toml::Table = toml::from_str(&text)
+        .with_context(|| format!("condition {condition}: {}", path.display()))?;
+    let config = doc
+        .get_mut("actor")
+        .and_then(|a| a.as_array_mut())
+        .and_then(|a| a.get_mut(task))
+        .and_then(|a| a.get_mut("config"))
+        .ok_or_else(|| anyhow!("condition {condition}: the task actor has no config table"))?;
+    let n_toml = toml::Value::Integer(i64::try_from(n).context("--episodes is too large")?);
+    let slot = if config.get("episodes").is_some() {
+        config.get_mut("episodes")
+    } else {
+        config
+            .as_table_mut()
+            .and_then(|t| {
+                t.iter_mut()
+                    .map(|(_, v)| v)
+                    .find(|v| v.get("episodes").is_some())
+            })
+            .and_then(|v| v.get_mut("episodes"))
+    };
+    let Some(slot) = slot else {
+        bail!(
+            "condition {condition}: cannot apply --episodes: the task actor's config in {} has no `episodes`",
+            path.display()
+        );
+    };
+    *slot = n_toml;
+    let copy = out.join(format!("{condition}.manifest.toml"));
+    std::fs::write(&copy, toml::to_string(&doc)?)
+        .with_context(|| format!("cannot write {}", copy.display()))?;
+    Ok((copy, Some(n)))
+}
+
+/// What a child's stderr reader reports.
+enum Event {
+    Progress(usize, ProgressLine),
+    /// The child's stderr closed; its last lines.
+    Closed(usize, VecDeque<String>),
+}
+
+/// Lines of a child's stderr kept for error messages.
+const TAIL: usize = 20;
+
+struct Job {
+    condition: &'static str,
+    seed: u64,
+    report: PathBuf,
+}
+
+struct Running {
+    job: usize,
+    child: Child,
+    started: Instant,
+    last: Option<ProgressLine>,
+}
+
+fn spawn(
+    exe: &Path,
+    manifest: &Path,
+    job: &Job,
+    id: usize,
+    tx: &mpsc::Sender<Event>,
+) -> Result<Child> {
+    let mut child = Command::new(exe)
+        .arg("run")
+        .arg(manifest)
+        .arg("--seed")
+        .arg(job.seed.to_string())
+        .arg("--report")
+        .arg(&job.report)
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .with_context(|| {
+            format!(
+                "condition {} seed {}: cannot start {}",
+                job.condition,
+                job.seed,
+                exe.display()
+            )
+        })?;
+    let stderr = child.stderr.take().expect("stderr is piped");
+    let tx = tx.clone();
+    std::thread::spawn(move || {
+        let mut tail = VecDeque::with_capacity(TAIL);
+        for line in BufReader::new(stderr).lines().map_while(Result::ok) {
+            if let Some(p) = ProgressLine::parse(&line) {
+                let _ = tx.send(Event::Progress(id, p));
+                continue;
+            }
+            if tail.len() == TAIL {
+                tail.pop_front();
+            }
+            tail.push_back(line);
+        }
+        let _ = tx.send(Event::Closed(id, tail));
+    });
+    Ok(child)
+}
+
+/// Runs every job, `jobs` at a time; the first failure stops the others and is returned.
+fn run_all(
+    exe: &Path,
+    manifests: &[(PathBuf, Option<u64>); 2],
+    jobs: &[Job],
+    at_once: usize,
+) -> Result<()> {
+    let (tx, rx) = mpsc::channel();
+    let mut progress = Progress::new();
+    let mut next = 0;
+    let mut running: Vec<Running> = Vec::new();
+    let mut done = 0;
+    let cond_index = |c: &str| CONDITIONS.iter().position(|x| *x == c).unwrap_or(0);
+    let result = (|| -> Result<()> {
+        while done < jobs.len() {
+            while running.len() < at_once && next < jobs.len() {
+                let m = &manifests[cond_index(jobs[next].condition)].0;
+                let child = spawn(exe, m, &jobs[next], next, &tx)?;
+                running.push(Running {
+                    job: next,
+                    child,
+                    started: Instant::now(),
+                    last: None,
+                });
+                next += 1;
+            }
+            match rx.recv().context("progress channel closed")? {
+                Event::Progress(id, p) => {
+                    let Some(r) = running.iter_mut().find(|r| r.job == id) else {
+                        continue;
+                    };
+                    let first_criterion =
+                        p.criterion_at.is_some() && r.last.is_none_or(|l| l.criterion_at.is_none());
+                    r.last = Some(p);
+                    let j = &jobs[id];
+                    let bar = running
+                        .iter()
+                        .filter_map(|r| {
+                            r.last.map(|p| {
+                                let j = &jobs[r.job];
+                                format!(
+                                    "{} s{} ep {} {:.0}%{}",
+                                    j.condition,
+                                    j.seed,
+                                    p.episode,
+                                    p.window_success * 100.0,
+                                    p.criterion_at
+                                        .map_or(String::new(), |c| format!(" crit@{c}"))
+                                )
+                            })
+                        })
+                        .collect::<Vec<_>>()
+                        .join(" | ");
+                    if progress.is_tty() {
+                        progress.draw_text(&format!("{done}/{} runs done | {bar}", jobs.len()), "");
+                    } else if p.episode % 50 == 0 || first_criterion {
+                        progress.draw_text(
+                            "",
+                            &format!("[{} seed {}] {}", j.condition, j.seed, p.plain()),
+                        );
+                    }
+                }
+                Event::Closed(id, tail) => {
+                    let k = running
+                        .iter()
+                        .position(|r| r.job == id)
+                        .expect("a closed job is running");
+                    let mut r = running.swap_remove(k);
+                    let status = r.child.wait()?;
+                    let j = &jobs[id];
+                    if !status.success() {
+                        bail!(
+                            "condition {} seed {}: `ambit run {}` failed ({status}); its stderr ends:\n{}",
+                            j.condition,
+                            j.seed,
+                            manifests[cond_index(j.condition)].0.display(),
+                            Vec::from(tail).join("\n")
+                        );
+                    }
+                    if !j.report.is_file() {
+                        bail!(
+                            "condition {} seed {}: the run wrote no report {}; its stderr ends:\n{}",
+                            j.condition,
+                            j.seed,
+                            j.report.display(),
+                            Vec::from(tail).join("\n")
+                        );
+                    }
+                    let what = format!("condition {} seed {}", j.condition, j.seed);
+                    if let Err(e) = RunResult::from_file(&j.report, j.seed, &what) {
+                        bail!(
+                            "{e:#}; the run's stderr ends:\n{}",
+                            Vec::from(tail).join("\n")
+                        );
+                    }
+                    done += 1;
+                    let line = format!(
+                        "[{} seed {}] done in {:.1} s{}",
+                        j.condition,
+                        j.seed,
+                        r.started.elapsed().as_secs_f64(),
+                        r.last.map_or(String::new(), |p| format!(": {}", p.plain()))
+                    );
+                    progress.finish();
+                    progress.draw_text("", &line);
+                    if progress.is_tty() {
+                        eprintln!("{line}");
+                    }
+                }
+            }
+        }
+        Ok(())
+    })();
+    progress.finish();
+    for mut r in running {
+        // Only our own children, by handle: the run is over for them.
+        let _ = r.child.kill();
+        let _ = r.child.wait();
+    }
+    result
+}
+
+/// Reads one run's report, naming the seed and condition (and the stderr-free cause) on error.
+fn read_run(out: &Path, condition: &str, seed: u64) -> Result<RunResult> {
+    let path = report_path(out, condition, seed);
+    RunResult::from_file(&path, seed, &format!("condition {condition} seed {seed}"))
+}
+
+fn come_to_me(a: ComeToMeArgs) -> Result<ExitCode> {
+    if a.seeds == 0 {
+        bail!("--seeds must be at least 1");
+    }
+    let wall = Instant::now();
+    std::fs::create_dir_all(&a.out)
+        .with_context(|| format!("cannot create --out {}", a.out.display()))?;
+    let seeds: Vec<u64> = (a.first_seed..a.first_seed + a.seeds).collect();
+    let mut budget = a.episodes;
+    if !a.from_reports {
+        let manifests = [
+            prepare_manifest(&a.manifests, CONDITIONS[0], a.episodes, &a.out)?,
+            prepare_manifest(&a.manifests, CONDITIONS[1], a.episodes, &a.out)?,
+        ];
+        budget = budget.or(manifests[0].1).or(manifests[1].1);
+        let jobs: Vec<Job> = seeds
+            .iter()
+            .flat_map(|&seed| {
+                CONDITIONS.iter().map(move |&condition| Job {
+                    condition,
+                    seed,
+                    report: PathBuf::new(),
+                })
+            })
+            .map(|mut j| {
+                j.report = report_path(&a.out, j.condition, j.seed);
+                let _ = std::fs::remove_file(&j.report); // never read a stale report
+                j
+            })
+            .collect();
+        let at_once = a
+            .jobs
+            .unwrap_or_else(|| std::thread::available_parallelism().map_or(2, |n| n.get()))
+            .max(1);
+        let exe = std::env::current_exe().context("cannot find the ambit binary to start runs")?;
+        run_all(&exe, &manifests, &jobs, at_once)?;
+    }
+    let mut runs: Vec<Vec<RunResult>> = Vec::new();
+    for c in CONDITIONS {
+        runs.push(
+            seeds
+                .iter()
+                .map(|&s| read_run(&a.out, c, s))
+                .collect::<Result<_>>()?,
+        );
+    }
+    // A run that never reached the criterion spent the whole budget.
+    let budget =
+        budget.unwrap_or_else(|| runs.iter().flatten().map(|r| r.episodes).max().unwrap_or(0));
+    let mut summary = summary_json(&runs[0], &runs[1], budget);
+    let plots = write_plots(&a.out, &runs)?;
+    summary["wall_seconds"] = if a.from_reports {
+        Value::Null
+    } else {
+        json!(wall.elapsed().as_secs_f64())
+    };
+    summary["out"] = json!(a.out.display().to_string());
+    summary["plots"] = json!(plots);
+    let text = serde_json::to_string_pretty(&summary)?;
+    let file = a.out.join("experiment.json");
+    std::fs::write(&file, &text).with_context(|| format!("cannot write {}", file.display()))?;
+    if a.json {
+        println!("{text}");
+    } else {
+        print_table(&summary);
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Writes learning_curves.svg and paths_<condition>.svg (the lowest seed's recorded
+/// episodes); returns their paths.
+fn write_plots(out: &Path, runs: &[Vec<RunResult>]) -> Result<Vec<String>> {
+    let mut files = Vec::new();
+    let mut write = |name: String, svg: String| -> Result<()> {
+        let p = out.join(name);
+        std::fs::write(&p, svg).with_context(|| format!("cannot write {}", p.display()))?;
+        files.push(p.display().to_string());
+        Ok(())
+    };
+    let both: Vec<(&str, &[RunResult])> = CONDITIONS
+        .iter()
+        .zip(runs)
+        .map(|(c, r)| (*c, r.as_slice()))
+        .collect();
+    write(
+        "learning_curves.svg".into(),
+        learning_curves_svg(
+            &both,
+            "come to me: learning curves (thin: seeds, thick: median)",
+        ),
+    )?;
+    for (c, rs) in &both {
+        if let Some(r) = rs.iter().min_by_key(|r| r.seed) {
+            write(
+                format!("paths_{c}.svg"),
+                paths_svg(
+                    &r.paths,
+                    &format!(
+                        "come to me, {c}, seed {}: robot (solid) and human (dashed)",
+                        r.seed
+                    ),
+                ),
+            )?;
+        }
+    }
+    Ok(files)
+}
+
+fn print_table(s: &Value) {
+    let f = |v: &Value| match v {
+        Value::Null => "null".to_string(),
+        Value::Number(n) => n.as_f64().map_or(n.to_string(), |x| {
+            if x.fract() == 0.0 {
+                format!("{x:.0}")
+            } else {
+                format!("{x:.3}")
+            }
+        }),
+        other => other.to_string(),
+    };
+    println!(
+        "{:<12} {:>10} {:>12} {:>10} {:>12} {:>8}",
+        "condition", "median", "success-only", "final rate", "time/optimal", "falls*"
+    );
+    for c in CONDITIONS {
+        let x = &s["conditions"][c];
+        println!(
+            "{:<12} {:>10} {:>12} {:>10} {:>12} {:>8}",
+            c,
+            f(&x["median_episodes_to_criterion"]),
+            f(&x["median_episodes_to_criterion_success_only"]),
+            f(&x["final_success_rate"]),
+            f(&x["time_to_goal_over_optimal"]),
+            f(&x["falls_after_criterion"])
+        );
+    }
+    println!(
+        "ratio {} (success-only {}), budget {} episodes, wall {} s; * falls after the criterion, summed over seeds",
+        f(&s["ratio"]),
+        f(&s["ratio_success_only"]),
+        f(&s["episode_budget"]),
+        f(&s["wall_seconds"])
+    );
+    println!("plots and reports in {}", s["out"].as_str().unwrap_or(""));
+}
