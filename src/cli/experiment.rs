@@ -183,6 +183,8 @@ fn spawn(
         .arg(job.seed.to_string())
         .arg("--report")
         .arg(&job.report)
+        // Plain text: the tail goes into error messages.
+        .env("NO_COLOR", "1")
         .stdin(Stdio::null())
         .stdout(Stdio::null())
         .stderr(Stdio::piped())

@@ -312,3 +312,59 @@ pub fn episode_topic(
     let budget = config_episodes(&checked.manifest.actors[b.actor].config);
     Some((b.type_name, budget))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn plain_line_parses_back() {
+        for p in [
+            ProgressLine {
+                episode: 37,
+                budget: Some(400),
+                window_success: 0.45,
+                criterion_at: None,
+            },
+            ProgressLine {
+                episode: 120,
+                budget: None,
+                window_success: 0.95,
+                criterion_at: Some(112),
+            },
+        ] {
+            let line = format!("[context seed 3] {}", p.plain());
+            assert_eq!(ProgressLine::parse(&line), Some(p), "{line}");
+        }
+        assert_eq!(ProgressLine::parse("INFO starting run"), None);
+    }
+
+    #[test]
+    fn criterion_needs_a_full_window_at_ninety_percent() {
+        let mut t = WindowTracker::default();
+        // 18 successes then 2 failures: the 20th episode completes a 90% window.
+        for k in 0..20 {
+            t.push(k < 18);
+            assert_eq!(
+                t.line(None).criterion_at,
+                (k == 19).then_some(20),
+                "episode {}",
+                k + 1
+            );
+        }
+        // Later failures keep the first episode count and lower the window's rate.
+        t.push(false);
+        let l = t.line(Some(400));
+        assert_eq!((l.episode, l.criterion_at), (21, Some(20)));
+        assert!((l.window_success - 17.0 / 20.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn episode_fields_accept_bool_or_number() {
+        let v = serde_json::json!({"index": 4, "success": 1u8});
+        assert_eq!(episode_fields(&v), Some((4, true)));
+        let v = serde_json::json!({"episode": 5, "success": false});
+        assert_eq!(episode_fields(&v), Some((5, false)));
+        assert_eq!(episode_fields(&serde_json::json!({"index": 1})), None);
+    }
+}
