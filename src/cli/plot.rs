@@ -52,6 +52,9 @@ pub fn median_curve(curves: &[Vec<f64>]) -> Vec<f64> {
         .collect()
 }
 
+/// One seed's window success rates per episode.
+type SeedCurve = (u64, Vec<f64>);
+
 const W: f64 = 640.0;
 const H: f64 = 400.0;
 /// Plot area: left, top, width, height (px).
@@ -105,7 +108,7 @@ fn legend(s: &mut String, row: usize, colour: &str, dash: &str, label: &str) {
 /// Each run's curve is a `<polyline class="seed" data-condition=.. data-seed=..>`, each
 /// condition's median a `<polyline class="median" data-condition=..>`.
 pub fn learning_curves_svg(runs: &[(&str, &[RunResult])], title: &str) -> String {
-    let curves: Vec<(&str, Vec<(u64, Vec<f64>)>)> = runs
+    let curves: Vec<(&str, Vec<SeedCurve>)> = runs
         .iter()
         .map(|(c, rs)| (*c, rs.iter().map(|r| (r.seed, window_success(r))).collect()))
         .collect();
