@@ -96,12 +96,9 @@ fn prepare_manifest(
     let checked = Manifest::load(&path)
         .and_then(|m| m.check(&ambit_actors::registry()))
         .map_err(|d| anyhow!("condition {condition}: {d}"))?;
-    let task = checked
-        .bindings
-        .iter()
-        .find(|b| b.topic == super::progress::EPISODE_TOPIC)
-        .map(|b| b.actor);
-    let budget = episode_topic(&checked).and_then(|(_, b)| b);
+    let task = episode_topic(&checked);
+    let budget = task.and_then(|(_, b)| b);
+    let task = task.map(|(actor, _)| actor);
     let Some(n) = episodes else {
         return Ok((path, budget));
     };

@@ -1,13 +1,12 @@
 //! The learning progress a person sees on stderr: episode, success rate over the
 //! criterion's window, and the episode at which the criterion was reached.
 //!
-//! - [`WindowTracker`]: the numbers, from a stream of episode successes.
 //! - [`ProgressLine`]: one state, as a bar (stderr is a TTY) or a plain line (it is
 //!   not: logs, and the experiment's parent process, which parses the plain form).
 //! - [`EpisodeWatch`]: `ambit run`'s hook: a thread that subscribes to the run's
-//!   `task/episode` topic on the bus and draws the progress of each new episode.
+//!   `task/episode` topic ([`TaskEpisode`], the task's own window rate and criterion)
+//!   on the bus and draws the progress at each episode end.
 
-use std::collections::VecDeque;
 use std::io::{IsTerminal as _, Write as _};
 use std::rc::Rc;
 use std::sync::Arc;
@@ -16,51 +15,12 @@ use std::time::Duration;
 
 use ambit_runtime::Bus;
 use ambit_runtime::metrics::TopicCounters;
-use ambit_schemas::Message;
-use serde_json::Value;
+use ambit_schemas::{Message, TaskEpisode};
 
-use super::plot::{CRITERION, WINDOW};
+use super::plot::WINDOW;
 
 /// The topic the task actor publishes one outcome per episode on.
 pub const EPISODE_TOPIC: &str = "task/episode";
-
-/// Success rate over the last [`WINDOW`] episodes and the first episode count at which
-/// it reached [`CRITERION`] (the same rule as `task::CriterionTracker`).
-#[derive(Debug, Clone, Default)]
-pub struct WindowTracker {
-    last: VecDeque<bool>,
-    episodes: u64,
-    criterion_at: Option<u64>,
-}
-
-impl WindowTracker {
-    /// Adds the next episode's success.
-    pub fn push(&mut self, success: bool) {
-        self.episodes += 1;
-        if self.last.len() == WINDOW {
-            self.last.pop_front();
-        }
-        self.last.push_back(success);
-        let hits = self.last.iter().filter(|s| **s).count() as f64;
-        if self.criterion_at.is_none()
-            && self.last.len() == WINDOW
-            && hits >= CRITERION * WINDOW as f64 - 1e-9
-        {
-            self.criterion_at = Some(self.episodes);
-        }
-    }
-
-    /// The state to draw.
-    pub fn line(&self, budget: Option<u64>) -> ProgressLine {
-        let n = self.last.len().max(1) as f64;
-        ProgressLine {
-            episode: self.episodes,
-            budget,
-            window_success: self.last.iter().filter(|s| **s).count() as f64 / n,
-            criterion_at: self.criterion_at,
-        }
-    }
-}
 
 /// One progress state.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -186,16 +146,16 @@ impl Progress {
     }
 }
 
-/// The fields of one `task/episode` sample the progress needs: (index, success).
-/// Accepts `index` or `episode` for the index, and a bool or 0/1 for `success`.
-pub fn episode_fields(v: &Value) -> Option<(u64, bool)> {
-    let index = v
-        .get("index")
-        .or_else(|| v.get("episode"))
-        .and_then(Value::as_u64)?;
-    let s = v.get("success")?;
-    let success = s.as_bool().or_else(|| s.as_f64().map(|x| x > 0.5))?;
-    Some((index, success))
+impl ProgressLine {
+    /// The state after an episode end of the task.
+    pub fn of(m: &TaskEpisode) -> Self {
+        Self {
+            episode: m.episode + 1,
+            budget: (m.budget > 0).then_some(m.budget),
+            window_success: m.window_success_rate,
+            criterion_at: (m.episodes_to_criterion > 0).then_some(m.episodes_to_criterion),
+        }
+    }
 }
 
 /// `ambit run`'s progress hook: a thread subscribed to `task/episode` in `domain`.
@@ -205,15 +165,13 @@ pub struct EpisodeWatch {
 }
 
 impl EpisodeWatch {
-    /// Starts watching `task/episode` (payload type `type_name`) of `domain`; draws a
-    /// state per new episode index.
-    pub fn start(domain: String, type_name: &str, budget: Option<u64>) -> Self {
+    /// Starts watching `task/episode` of `domain`; draws a state per episode end.
+    pub fn start(domain: String) -> Self {
         let stop = Arc::new(AtomicBool::new(false));
         let s = stop.clone();
-        let type_name = type_name.to_string();
         let handle = std::thread::Builder::new()
             .name("ambit-progress".into())
-            .spawn(move || watch(&domain, &type_name, budget, &s))
+            .spawn(move || watch(&domain, &s))
             .ok();
         Self { stop, handle }
     }
@@ -227,60 +185,41 @@ impl EpisodeWatch {
     }
 }
 
-fn watch(domain: &str, type_name: &str, budget: Option<u64>, stop: &AtomicBool) {
-    fn go<T: Message>(domain: &str, budget: Option<u64>, stop: &AtomicBool) {
-        let Ok(bus) = Bus::new(domain, &format!("progress{}", std::process::id())) else {
-            return;
-        };
-        let counters = Rc::new(TopicCounters {
-            topic: EPISODE_TOPIC.into(),
-            type_name: T::TYPE_NAME,
-            ..Default::default()
-        });
-        // The topic exists once the run has built its actors: retry until then.
-        let mut sub = loop {
-            match bus.join::<T>(EPISODE_TOPIC, counters.clone()) {
-                Ok(s) => break s,
-                Err(_) if stop.load(Ordering::Relaxed) => return,
-                Err(_) => std::thread::sleep(Duration::from_millis(20)),
-            }
-        };
-        let mut tracker = WindowTracker::default();
-        let mut progress = Progress::new();
-        let mut next_index = 0u64;
-        loop {
-            let last_pass = stop.load(Ordering::Relaxed);
-            let mut fresh = false;
-            let drained = sub.drain(|m| {
-                let v = serde_json::to_value(m).unwrap_or(Value::Null);
-                // A task may republish its latest outcome: count each index once.
-                if let Some((index, success)) = episode_fields(&v)
-                    && index >= next_index
-                {
-                    next_index = index + 1;
-                    tracker.push(success);
-                    fresh = true;
-                }
-            });
-            if fresh {
-                progress.draw(&tracker.line(budget));
-            }
-            if drained.is_err() || last_pass {
-                break;
-            }
-            std::thread::sleep(Duration::from_millis(5));
+fn watch(domain: &str, stop: &AtomicBool) {
+    let Ok(bus) = Bus::new(domain, &format!("progress{}", std::process::id())) else {
+        return;
+    };
+    let counters = Rc::new(TopicCounters {
+        topic: EPISODE_TOPIC.into(),
+        type_name: TaskEpisode::TYPE_NAME,
+        ..Default::default()
+    });
+    // The topic exists once the run has built its actors: retry until then.
+    let mut sub = loop {
+        match bus.join::<TaskEpisode>(EPISODE_TOPIC, counters.clone()) {
+            Ok(s) => break s,
+            Err(_) if stop.load(Ordering::Relaxed) => return,
+            Err(_) => std::thread::sleep(Duration::from_millis(20)),
         }
-        progress.finish();
-    }
-    macro_rules! dispatch {
-        ($t:ty) => {
-            if type_name == <$t as Message>::TYPE_NAME {
-                return go::<$t>(domain, budget, stop);
+    };
+    let mut progress = Progress::new();
+    loop {
+        let last_pass = stop.load(Ordering::Relaxed);
+        let mut latest = None;
+        let drained = sub.drain(|m| {
+            if m.is_end() {
+                latest = Some(ProgressLine::of(m));
             }
-        };
+        });
+        if let Some(p) = latest {
+            progress.draw(&p);
+        }
+        if drained.is_err() || last_pass {
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(5));
     }
-    ambit_schemas::for_each_message_type!(dispatch);
-    tracing::warn!("no progress: `{EPISODE_TOPIC}` carries `{type_name}`, unknown to this build");
+    progress.finish();
 }
 
 /// The `episodes` budget in a TOML config: a top-level `episodes` or one in a table
@@ -300,17 +239,18 @@ pub fn config_episodes(config: &toml::Value) -> Option<u64> {
     })
 }
 
-/// For a run whose manifest publishes [`EPISODE_TOPIC`]: its payload type and the
-/// publishing actor's episode budget.
-pub fn episode_topic(
-    checked: &ambit_runtime::CheckedManifest,
-) -> Option<(&'static str, Option<u64>)> {
-    let b = checked
-        .bindings
-        .iter()
-        .find(|b| b.topic == EPISODE_TOPIC && b.direction == ambit_runtime::Direction::Publish)?;
-    let budget = config_episodes(&checked.manifest.actors[b.actor].config);
-    Some((b.type_name, budget))
+/// For a run whose manifest publishes [`TaskEpisode`]s on [`EPISODE_TOPIC`]: the
+/// publishing actor's index and its configured episode budget.
+pub fn episode_topic(checked: &ambit_runtime::CheckedManifest) -> Option<(usize, Option<u64>)> {
+    let b = checked.bindings.iter().find(|b| {
+        b.topic == EPISODE_TOPIC
+            && b.direction == ambit_runtime::Direction::Publish
+            && b.type_name == TaskEpisode::TYPE_NAME
+    })?;
+    Some((
+        b.actor,
+        config_episodes(&checked.manifest.actors[b.actor].config),
+    ))
 }
 
 #[cfg(test)]
@@ -340,31 +280,28 @@ mod tests {
     }
 
     #[test]
-    fn criterion_needs_a_full_window_at_ninety_percent() {
-        let mut t = WindowTracker::default();
-        // 18 successes then 2 failures: the 20th episode completes a 90% window.
-        for k in 0..20 {
-            t.push(k < 18);
-            assert_eq!(
-                t.line(None).criterion_at,
-                (k == 19).then_some(20),
-                "episode {}",
-                k + 1
-            );
-        }
-        // Later failures keep the first episode count and lower the window's rate.
-        t.push(false);
-        let l = t.line(Some(400));
-        assert_eq!((l.episode, l.criterion_at), (21, Some(20)));
-        assert!((l.window_success - 17.0 / 20.0).abs() < 1e-12);
-    }
-
-    #[test]
-    fn episode_fields_accept_bool_or_number() {
-        let v = serde_json::json!({"index": 4, "success": 1u8});
-        assert_eq!(episode_fields(&v), Some((4, true)));
-        let v = serde_json::json!({"episode": 5, "success": false});
-        assert_eq!(episode_fields(&v), Some((5, false)));
-        assert_eq!(episode_fields(&serde_json::json!({"index": 1})), None);
+    fn an_episode_end_becomes_a_one_based_state() {
+        let m = TaskEpisode {
+            episode: 19,
+            budget: 400,
+            episodes_to_criterion: 0,
+            phase: TaskEpisode::END,
+            window_success_rate: 0.85,
+            ..Default::default()
+        };
+        let p = ProgressLine::of(&m);
+        assert_eq!((p.episode, p.budget, p.criterion_at), (20, Some(400), None));
+        let m = TaskEpisode {
+            episodes_to_criterion: 20,
+            budget: 0,
+            ..m
+        };
+        assert_eq!(
+            (
+                ProgressLine::of(&m).criterion_at,
+                ProgressLine::of(&m).budget
+            ),
+            (Some(20), None)
+        );
     }
 }

@@ -183,9 +183,9 @@ pub fn run(a: RunArgs) -> Result<ExitCode> {
     let exe =
         std::env::current_exe().context("cannot find the ambit binary to start child processes")?;
     let wall = std::time::Instant::now();
-    let watch = episodes.zip(domain).map(|((type_name, budget), domain)| {
-        super::progress::EpisodeWatch::start(domain, type_name, budget)
-    });
+    let watch = episodes
+        .zip(domain)
+        .map(|(_, domain)| super::progress::EpisodeWatch::start(domain));
     let report = launcher::run(&checked, &ambit_actors::registry(), &opts, &exe);
     if let Some(w) = watch {
         w.finish();
