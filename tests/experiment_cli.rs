@@ -279,10 +279,10 @@ fn paths_plot_draws_robot_and_human_of_each_recorded_episode() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     let mut r = report(Some(20), Some(20), 1.0, Some(1.1), 0, 40, &[true; 3]);
-    // [t, robot x, y, yaw, human x, y, visible (0 = visible)]
+    // [t, robot x, y, yaw, human x, y, visibility (0 visible, 1..3 lost, -1 no belief)]
     r["results"]["come_to_me"]["paths"] = json!([
         {"episode": 0, "samples": [[0.0, 0.0, 0.0, 0.0, 2.0, 1.0, 1], [0.5, 0.2, 0.1, 0.3, 2.0, 1.0, 0], [1.0, 1.5, 0.8, 0.5, 2.0, 1.0, 0]]},
-        {"episode": 39, "samples": [[0.0, 0.0, 0.0, 0.0, -1.0, 2.0, 0], [2.0, -0.7, 1.6, 2.0, -1.1, 2.1, 0]]}
+        {"episode": 39, "samples": [[0.0, 0.0, 0.0, 0.0, -1.0, 2.0, -1], [2.0, -0.7, 1.6, 2.0, -1.1, 2.1, 0]]}
     ]);
     for c in ["context", "no_context"] {
         write(d, &format!("{c}-seed1.json"), &r);

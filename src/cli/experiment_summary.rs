@@ -30,8 +30,9 @@ pub struct PathPoint {
     pub robot: [f64; 2],
     /// Human's true map position, m.
     pub human: [f64; 2],
-    /// Whether the robot's belief had the human in view (visible = 0 in the contract).
-    pub visible: bool,
+    /// Whether the robot's belief had not the human in view (never seen, lost left or
+    /// right: visibility index 1..=3; 0 is visible, -1 no belief).
+    pub lost: bool,
 }
 
 /// The path of one episode.
@@ -101,7 +102,7 @@ fn parse_sample(s: &Value) -> Option<PathPoint> {
             t_s: n(0)?,
             robot: [n(1)?, n(2)?],
             human: [n(4)?, n(5)?],
-            visible: n(6).is_some_and(|v| v == 0.0),
+            lost: n(6).is_some_and(|v| v >= 1.0),
         });
     }
     // The headless PathSample's object form.
@@ -111,10 +112,10 @@ fn parse_sample(s: &Value) -> Option<PathPoint> {
         t_s: s.get("t_s")?.as_f64()?,
         robot: [robot.get("x")?.as_f64()?, robot.get("y")?.as_f64()?],
         human: [human.first()?.as_f64()?, human.get(1)?.as_f64()?],
-        visible: s
+        lost: s
             .get("own_visibility")
             .and_then(Value::as_str)
-            .is_some_and(|v| v.eq_ignore_ascii_case("visible")),
+            .is_some_and(|v| !v.eq_ignore_ascii_case("visible")),
     })
 }
 

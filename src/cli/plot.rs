@@ -280,7 +280,7 @@ pub fn paths_svg(paths: &[EpisodePath], title: &str) -> String {
             r#"<polyline class="robot" data-episode="{e}" fill="none" stroke="{c}" stroke-width="2" points="{}"/>"#,
             points(p.samples.iter().map(|q| (px(q.robot[0]), py(q.robot[1]))))
         );
-        for q in p.samples.iter().filter(|q| !q.visible).step_by(5) {
+        for q in p.samples.iter().filter(|q| q.lost).step_by(5) {
             let _ = writeln!(
                 s,
                 r##"<circle class="lost" cx="{:.1}" cy="{:.1}" r="1.5" fill="#999999"/>"##,
