@@ -55,7 +55,7 @@ pub fn median_curve(curves: &[Vec<f64>]) -> Vec<f64> {
 /// One seed's window success rates per episode.
 type SeedCurve = (u64, Vec<f64>);
 
-const W: f64 = 640.0;
+const W: f64 = 720.0;
 const H: f64 = 400.0;
 /// Plot area: left, top, width, height (px).
 const AREA: (f64, f64, f64, f64) = (60.0, 34.0, 450.0, 310.0);
