@@ -41,7 +41,7 @@ pub struct ComeToMeArgs {
     #[arg(long)]
     pub jobs: Option<usize>,
     /// Directory for the reports, experiment.json and the plots.
-    #[arg(long, default_value = "out/come-to-me")]
+    #[arg(long, default_value = "target/experiment/come-to-me")]
     pub out: PathBuf,
     /// Episode budget per run, overriding the task actor's `episodes` (a copy of each
     /// manifest with it goes to --out).
