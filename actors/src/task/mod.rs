@@ -25,6 +25,9 @@
 //! On the bus: [`world_actor`] (`task.come_to_me`: the world and referee, episodes;
 //! [`world_actor_report`]: `results.come_to_me`) and [`belief_actor`] (`task.human_belief`: what the robot knows
 //! of the human, with or without context).
+//! - [`learn_setup`]: the learner's FIS (`manifests/come-to-me.fis.toml`), partition,
+//!   candidate `[vx, vtheta]` actions, expert demonstrations, [`learn_setup::ComeToMeLearner`];
+//!   [`learn`]: the headless trainer ([`learn::train`]: FuzzyEngine + FQL, either condition).
 //!
 //! ```
 //! use ambit_actors::task::*;
@@ -62,6 +65,8 @@ pub mod head_camera;
 pub mod human;
 pub mod kinect;
 pub mod legged_world;
+pub mod learn;
+pub mod learn_setup;
 pub mod noise;
 pub mod observation;
 pub mod optimal;
