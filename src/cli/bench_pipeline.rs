@@ -6,7 +6,9 @@
 //! quantiles) and wraps each in a `tick` tracing span, but it keeps no per-cycle sum.
 //! This bench listens to those spans on its own thread (a scoped tracing subscriber)
 //! and groups them into cycles by the run's own release table, so it adds no timing
-//! code to the runtime. The speed-up comes from a second, unobserved run.
+//! code to the runtime. The speed-up comes from a second, unobserved run: simulated s
+//! over wall s (`sim_speedup`) and over the run thread's CPU s (`sim_speedup_cpu`,
+//! what an idle core gives; the two differ on a shared machine).
 
 use std::process::ExitCode;
 use std::sync::{Arc, Mutex};
@@ -97,14 +99,22 @@ impl<S: tracing::Subscriber + for<'a> LookupSpan<'a>> Layer<S> for TickSpans {
     }
 }
 
+/// CPU time of this thread so far, s (Linux `/proc/thread-self/schedstat`), `None`
+/// elsewhere. The sim clock runs the whole graph on this thread, so sim seconds over
+/// this is the speed-up on an idle core even when the machine is shared.
+fn thread_cpu_s() -> Option<f64> {
+    let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    Some(s.split_whitespace().next()?.parse::<u64>().ok()? as f64 * 1e-9)
+}
+
 /// Runs `checked` on the sim clock for `cycles` cycles; with `spans`, under a subscriber
-/// that collects every tick's duration.
+/// that collects every tick's duration. Returns the report, wall s and CPU s.
 fn sim_run(
     checked: &CheckedManifest,
     cycles: u64,
     seed: u64,
     spans: Option<Arc<Mutex<Vec<Tick>>>>,
-) -> Result<(RunReport, f64)> {
+) -> Result<(RunReport, f64, Option<f64>)> {
     let opts = RunOptions {
         clock: Some(ClockKind::Sim),
         duration_ns: Some(cycles * checked.manifest.runtime.cycle_ns),
@@ -114,11 +124,12 @@ fn sim_run(
     let exe = std::env::current_exe()?;
     let registry = ambit_actors::registry();
     let go = || {
-        let t = Instant::now();
+        let (t, cpu) = (Instant::now(), thread_cpu_s());
         let r = launcher::run(checked, &registry, &opts, &exe);
-        (r, t.elapsed().as_secs_f64())
+        let cpu_s = cpu.zip(thread_cpu_s()).map(|(a, b)| b - a);
+        (r, t.elapsed().as_secs_f64(), cpu_s)
     };
-    let (report, wall_s) = match spans {
+    let (report, wall_s, cpu_s) = match spans {
         None => go(),
         Some(v) => {
             let warnings = tracing_subscriber::fmt::layer()
@@ -135,7 +146,7 @@ fn sim_run(
     if let Some(p) = report.processes.iter().find(|p| p.failure.is_some()) {
         bail!("the run failed in process {}: {:?}", p.name, p.failure);
     }
-    Ok((report, wall_s))
+    Ok((report, wall_s, cpu_s))
 }
 
 /// Sums the ticks of each cycle, walking the run's release table (the same table the
@@ -185,12 +196,12 @@ pub fn run(a: PipelineArgs) -> Result<ExitCode> {
         );
     }
     // Unobserved run first: the sim clock's speed-up over real time.
-    let (plain, wall_s) = sim_run(&checked, a.cycles, a.seed, None)?;
+    let (plain, wall_s, cpu_s) = sim_run(&checked, a.cycles, a.seed, None)?;
     let sim_s = plain.duration_ns as f64 * 1e-9;
     let spans = Arc::new(Mutex::new(Vec::with_capacity(
         (a.cycles as usize) * checked.manifest.actors.len() * 2,
     )));
-    let (observed, _) = sim_run(&checked, a.cycles, a.seed, Some(spans.clone()))?;
+    let (observed, _, _) = sim_run(&checked, a.cycles, a.seed, Some(spans.clone()))?;
     let ticks = spans
         .lock()
         .map_err(|_| anyhow!("tick collector poisoned"))?;
@@ -222,8 +233,10 @@ pub fn run(a: PipelineArgs) -> Result<ExitCode> {
         "cycle_budget_fraction_p99": q.p99 as f64 / checked.manifest.runtime.cycle_ns as f64,
         "per_actor_ns": per_actor,
         "sim_speedup": sim_s / wall_s,
+        "sim_speedup_cpu": cpu_s.map(|c| sim_s / c),
         "sim_seconds": sim_s,
         "wall_seconds": wall_s,
+        "cpu_seconds": cpu_s,
         "targets": {"cycle_compute_p50_ns": 400_000, "cycle_compute_p99_ns": 1_000_000, "sim_speedup": 50.0},
     });
     if !a.json {
