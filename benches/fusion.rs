@@ -35,6 +35,10 @@ fn bench(c: &mut Criterion) {
         }],
         robot_sigma: 0.01,
         robot_yaw_sigma: 0.02,
+        frame_rate_hz: None,
+        latency_s: 0.0,
+        dropout_start_prob: 0.0,
+        dropout_end_prob: 1.0,
     })
     .unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(1);
@@ -99,6 +103,10 @@ fn bench_json(c: &mut Criterion) {
         }],
         robot_sigma: 0.01,
         robot_yaw_sigma: 0.02,
+        frame_rate_hz: None,
+        latency_s: 0.0,
+        dropout_start_prob: 0.0,
+        dropout_end_prob: 1.0,
     })
     .unwrap();
     let mut skeleton = Skeleton::default();

@@ -64,6 +64,10 @@ fn walk(seed: u64, with_outliers: bool, with_human: bool) -> Run {
         }],
         robot_sigma: 0.01,
         robot_yaw_sigma: 0.02,
+        frame_rate_hz: None,
+        latency_s: 0.0,
+        dropout_start_prob: 0.0,
+        dropout_end_prob: 1.0,
     };
     let mut sim = KinectSim::new(&kinect).unwrap();
     let start = truth(0.0);

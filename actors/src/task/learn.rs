@@ -1,5 +1,5 @@
 //! The headless come-to-me trainer: the real [`FuzzyEngine`](crate::fuzzy::FuzzyEngine)
-//! over `manifests/come-to-me.fis.toml` and [`Fql`](crate::learning::Fql) with vector
+//! over `manifests/fis/come-to-me.fis.toml` and [`Fql`](crate::learning::Fql) with vector
 //! actions `[vx, vtheta]`, learning over [`ComeToMeWorld`] episodes in either
 //! [`Condition`], seeded. Demonstrations ([`expert_demonstrations`]) initialise q the
 //! same way in both conditions; the criterion is [`CriterionTracker`]'s (90% over 20

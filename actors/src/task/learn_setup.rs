@@ -1,6 +1,6 @@
 //! What the come-to-me learner is made of, shared by the headless trainer
 //! ([`super::learn`]) and the bus learner (`learning.fql`): the FIS
-//! (`manifests/come-to-me.fis.toml`), the identical [`FuzzyPartition`] FQL keeps for its
+//! (`manifests/fis/come-to-me.fis.toml`), the identical [`FuzzyPartition`] FQL keeps for its
 //! q table, the candidate walk commands `[vx m/s, vtheta rad/s]`, the expert
 //! demonstrations that initialise q (the same in both conditions), and
 //! [`ComeToMeLearner`]: the real [`FuzzyEngine`] feeding [`Fql`] one observation at a time.
@@ -19,8 +19,8 @@ use crate::learning::fql::{Fql, FqlConfig, FqlError, Transition};
 use crate::learning::partition::{Firing, FuzzyPartition, InputTerms, PartitionError};
 
 /// The come-to-me FIS in its TOML form (the file the bus's `fuzzy.engine` loads, as FLL
-/// in `manifests/come-to-me.fll`).
-pub const COME_TO_ME_FIS: &str = include_str!("../../../manifests/come-to-me.fis.toml");
+/// in `manifests/fis/come-to-me.fll`).
+pub const COME_TO_ME_FIS: &str = include_str!("../../../manifests/fis/come-to-me.fis.toml");
 
 /// Distance term peaks, m: close, near, mid, far.
 pub const DISTANCE_PEAKS: [f64; 4] = [0.2, 0.4, 1.0, 2.5];

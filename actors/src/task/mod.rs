@@ -18,7 +18,7 @@
 //! - [`runner`]: [`run_episode`], [`EpisodeRun`] (step-wise), [`PathTrace`] (plots).
 //! - [`outcome`]: [`EpisodeOutcome`]; [`criterion`]: [`CriterionTracker`].
 //! - [`expert`]: a hand-written expert controller (feasibility proof, demonstrator).
-//! - [`learn_setup`]: the learner's FIS (`manifests/come-to-me.fis.toml`), partition,
+//! - [`learn_setup`]: the learner's FIS (`manifests/fis/come-to-me.fis.toml`), partition,
 //!   candidate `[vx, vtheta]` actions, expert demonstrations, [`learn_setup::ComeToMeLearner`];
 //!   [`learn`]: the headless trainer ([`learn::train`]: FuzzyEngine + FQL, either condition).
 //! - [`belief`]: [`ContextBelief`], the context condition's belief from the fusion.
