@@ -66,6 +66,8 @@ pub struct SinkActor {
     context: Sub<ContextEvent>,
     valid: u64,
     invalid: u64,
+    first_seq: Option<u64>,
+    last_seq: u64,
 }
 
 impl Actor for SinkActor {
@@ -77,6 +79,8 @@ impl Actor for SinkActor {
             context: ports.subscribe("context")?,
             valid: 0,
             invalid: 0,
+            first_seq: None,
+            last_seq: 0,
         })
     }
     fn tick(&mut self, _: &mut Context) -> Result<(), ActorError> {
@@ -84,14 +88,20 @@ impl Actor for SinkActor {
         let mut judge = |ok: bool| {
             if ok { valid += 1 } else { invalid += 1 }
         };
-        self.skeleton.drain(|s| judge(s.validate().is_ok()))?;
+        let (first, last) = (&mut self.first_seq, &mut self.last_seq);
+        self.skeleton.drain(|s| {
+            first.get_or_insert(s.header.seq);
+            *last = s.header.seq;
+            judge(s.validate().is_ok())
+        })?;
         self.context.drain(|c| judge(c.validate().is_ok()))?;
         self.valid += valid;
         self.invalid += invalid;
         Ok(())
     }
     fn results(&self) -> Option<serde_json::Value> {
-        Some(serde_json::json!({ "sink": { "valid": self.valid, "invalid": self.invalid } }))
+        Some(serde_json::json!({ "sink": { "valid": self.valid, "invalid": self.invalid,
+            "skeleton_seq": [self.first_seq, self.last_seq] } }))
     }
 }
 
