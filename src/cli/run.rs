@@ -260,6 +260,11 @@ pub fn run(a: RunArgs) -> Result<ExitCode> {
             act.start_jitter_ns.p99
         );
     }
+    for (name, r) in &report.results {
+        if let Some(line) = scalar_summary(r) {
+            eprintln!("results.{name}: {line}");
+        }
+    }
     if let Some(rec) = &report.recording {
         eprintln!(
             "recorded {} messages to {} ({} dropped from the recording)",
@@ -277,6 +282,25 @@ pub fn run(a: RunArgs) -> Result<ExitCode> {
     } else {
         ExitCode::SUCCESS
     })
+}
+
+/// The top-level numbers, strings and booleans of one actor's `results` entry on one
+/// line (`k=v, ...`); nested tables and lists are in the `--report` file only.
+fn scalar_summary(r: &serde_json::Value) -> Option<String> {
+    use serde_json::Value;
+    let parts: Vec<String> = r
+        .as_object()?
+        .iter()
+        .filter_map(|(k, v)| match v {
+            Value::Number(n) if n.is_f64() => Some(format!("{k}={:.4}", n.as_f64()?)),
+            Value::Number(n) => Some(format!("{k}={n}")),
+            Value::Bool(b) => Some(format!("{k}={b}")),
+            Value::String(t) => Some(format!("{k}={t}")),
+            Value::Null => Some(format!("{k}=null")),
+            _ => None,
+        })
+        .collect();
+    (!parts.is_empty()).then(|| parts.join(", "))
 }
 
 pub fn child(a: ChildArgs) -> Result<ExitCode> {

@@ -1,8 +1,9 @@
 //! `task.human_belief` ([`HumanBeliefActor`]): what the robot KNOWS of the human, the
 //! learner's input, in one of two conditions.
 //!
-//! - `context`: from the pose fusion's `robot` (Pose, map) and `human` (HumanState,
-//!   map) through [`ContextBelief`];
+//! - `context`: the head camera while it sees the human, else the pose fusion's
+//!   `robot` (Pose, map) and `human` (HumanState, map) through [`ContextBelief`]
+//!   ([`Observation::own_else_context`]);
 //! - `no_context`: from the head camera's `camera` (HumanState, robot frame, `visible`
 //!   0/1) and memory through `odometry` (Odometry) with [`OwnCameraTracker`].
 //!
@@ -104,6 +105,23 @@ impl Actor for HumanBeliefActor {
             self.resets += 1;
         }
         let t = ctx.now_ns().saturating_sub(self.episode_start_ns) as f64 * 1e-9;
+        // The own camera with memory through odometry: the no-context belief, and the
+        // context belief while the robot sees the human itself.
+        let own = match self.odometry.latest()?.copied() {
+            Some(odo) => {
+                let sighting = self
+                    .camera
+                    .latest()?
+                    .filter(|c| c.visible == 1 && c.distance.is_finite() && c.bearing.is_finite())
+                    .map(|c| Sighting {
+                        distance: c.distance,
+                        bearing: c.bearing,
+                    });
+                let pose = Pose2::new(odo.position.x, odo.position.y, odo.orientation.yaw());
+                Some(self.own.update(t, sighting, pose))
+            }
+            None => None,
+        };
         let obs = match self.condition {
             Condition::Context => {
                 let robot = self.robot.latest()?.map(|p| {
@@ -118,23 +136,16 @@ impl Actor for HumanBeliefActor {
                     .latest()?
                     .filter(|h| h.visible == 1)
                     .map(|h| [h.position.x, h.position.y]);
-                self.context.update(t, robot, human)
+                let context = self.context.update(t, robot, human);
+                match own {
+                    Some(own) => Observation::own_else_context(own, context),
+                    None => context,
+                }
             }
-            Condition::NoContext => {
-                let Some(odo) = self.odometry.latest()?.copied() else {
-                    return self.publish(never_seen(t));
-                };
-                let sighting = self
-                    .camera
-                    .latest()?
-                    .filter(|c| c.visible == 1 && c.distance.is_finite() && c.bearing.is_finite())
-                    .map(|c| Sighting {
-                        distance: c.distance,
-                        bearing: c.bearing,
-                    });
-                let pose = Pose2::new(odo.position.x, odo.position.y, odo.orientation.yaw());
-                self.own.update(t, sighting, pose)
-            }
+            Condition::NoContext => match own {
+                Some(own) => own,
+                None => never_seen(t),
+            },
         };
         self.publish(obs)
     }

@@ -89,6 +89,18 @@ impl Observation {
     /// The distance reported before any sighting, m (beyond the 4 m task range).
     pub const NEVER_SEEN_DISTANCE: f64 = 5.0;
 
+    /// The context condition's observation: the robot's own camera while it sees the
+    /// human (`own` visible), the shared external-camera `context` otherwise. Context
+    /// widens the field of view; it does not replace the robot's eyes, which are the
+    /// more precise at close range, where stopping and facing are judged.
+    pub fn own_else_context(own: Observation, context: Observation) -> Observation {
+        if own.visibility == Visibility::Visible {
+            own
+        } else {
+            context
+        }
+    }
+
     fn never_seen(time_s: f64) -> Self {
         Self {
             distance: Self::NEVER_SEEN_DISTANCE,

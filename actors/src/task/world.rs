@@ -206,7 +206,7 @@ impl ComeToMeWorld {
     /// The learner's observation in a condition.
     pub fn observation(&self, condition: Condition) -> Observation {
         match condition {
-            Condition::Context => self.obs_context,
+            Condition::Context => Observation::own_else_context(self.obs_own, self.obs_context),
             Condition::NoContext => self.obs_own,
         }
     }
