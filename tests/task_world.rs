@@ -151,7 +151,8 @@ fn dropouts_hide_the_human_from_the_context() {
     wc.kinect.dropout_start_prob = 1.0;
     wc.kinect.dropout_end_prob = 0.001;
     let task = ComeToMeTask::new(TaskConfig::default(), &wc).unwrap();
-    let mut w = ComeToMeWorld::new(wc, &static_spec(&task, at(2.0, 0.0, 0.0), [3.0, 0.0])).unwrap();
+    // The human 1 m behind the robot: out of its own camera's view.
+    let mut w = ComeToMeWorld::new(wc, &static_spec(&task, at(2.0, 0.0, 0.0), [1.0, 0.0])).unwrap();
     for _ in 0..100 {
         w.step(WalkVelocity::STOP);
         assert_eq!(
@@ -161,6 +162,25 @@ fn dropouts_hide_the_human_from_the_context() {
     }
     let (frames, dropped) = w.kinect_frames();
     assert!(frames >= 60 && dropped == frames, "{frames} {dropped}");
+}
+
+#[test]
+fn context_is_the_robots_own_camera_while_it_sees_the_human() {
+    let mut wc = quiet();
+    wc.kinect.dropout_start_prob = 1.0;
+    wc.kinect.dropout_end_prob = 0.001;
+    let task = ComeToMeTask::new(TaskConfig::default(), &wc).unwrap();
+    // The human 1 m ahead: the Kinect drops every frame, the head camera sees them.
+    let mut w = ComeToMeWorld::new(wc, &static_spec(&task, at(2.0, 0.0, 0.0), [3.0, 0.0])).unwrap();
+    for _ in 0..50 {
+        w.step(WalkVelocity::STOP);
+        let (own, context) = (
+            w.observation(Condition::NoContext),
+            w.observation(Condition::Context),
+        );
+        assert_eq!(own.visibility, Visibility::Visible);
+        assert_eq!(context, own);
+    }
 }
 
 #[test]

@@ -235,5 +235,5 @@ fn median(values: impl Iterator<Item = Option<u64>>, budget: u64) -> Option<f64>
     v.sort_by(|a, b| a.0.total_cmp(&b.0));
     let n = v.len();
     let (lo, hi) = (v[(n - 1) / 2], v[n / 2]);
-    (lo.1 && hi.1).then(|| 0.5 * (lo.0 + hi.0))
+    (lo.1 && hi.1).then_some(0.5 * (lo.0 + hi.0))
 }

@@ -100,8 +100,10 @@ impl Actor for SinkActor {
         Ok(())
     }
     fn results(&self) -> Option<serde_json::Value> {
-        Some(serde_json::json!({ "sink": { "valid": self.valid, "invalid": self.invalid,
-            "skeleton_seq": [self.first_seq, self.last_seq] } }))
+        Some(
+            serde_json::json!({ "sink": { "valid": self.valid, "invalid": self.invalid,
+            "skeleton_seq": [self.first_seq, self.last_seq] } }),
+        )
     }
 }
 

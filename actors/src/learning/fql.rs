@@ -125,7 +125,7 @@ impl Fql {
         candidates: &[f64],
         config: FqlConfig,
     ) -> Result<Self, FqlError> {
-        if dims == 0 || candidates.len() % dims != 0 {
+        if dims == 0 || !candidates.len().is_multiple_of(dims) {
             return Err(FqlError::Config(format!(
                 "{} candidate values do not split into {dims}-dimensional actions",
                 candidates.len()

@@ -311,6 +311,11 @@ impl Actor for ContextIngressActor {
                 config.listen
             ))
         })?;
+        if config.publish_per_tick == 0 {
+            return Err(ActorError::Config(
+                "publish_per_tick = 0 would never publish: give at least 1 (default 64, at most the topics' buffer)".into(),
+            ));
+        }
         Ok(Self {
             config,
             server: None,
@@ -332,7 +337,8 @@ impl Actor for ContextIngressActor {
         let Some(server) = &self.server else {
             return Ok(());
         };
-        while let Some(m) = server.pop() {
+        for _ in 0..self.config.publish_per_tick {
+            let Some(m) = server.pop() else { break };
             match m {
                 Ingested::Skeleton(s) => self.skeleton.publish(&s)?,
                 Ingested::Context(c) => self.context.publish(&c)?,

@@ -54,6 +54,12 @@ pub struct IngressConfig {
     pub burst: f64,
     /// Capacity of the queue to the bus side, messages.
     pub queue: usize,
+    /// Most messages the actor moves from the queue to the bus per tick (the rest wait
+    /// in the queue for the next tick). Keep it at most the `buffer` of the `skeleton`
+    /// and `context` topics: a backlog (e.g. producers that connected before the first
+    /// tick) then reaches subscribers that drain every tick without overflowing their
+    /// buffers. At 50 Hz, 64 drains 3200 msg/s.
+    pub publish_per_tick: usize,
     /// Simultaneous clients.
     pub max_clients: usize,
     /// Shared token producers and subscribers must present in the handshake
@@ -72,6 +78,7 @@ impl Default for IngressConfig {
             rate: Rate::default(),
             burst: 50.0,
             queue: 1024,
+            publish_per_tick: 64,
             max_clients: 16,
             token: None,
             token_env: None,

@@ -104,6 +104,10 @@ impl Default for DemoConfig {
     }
 }
 
+/// One demonstrated decision: the FIS input `[visibility, distance m, bearing rad]` and
+/// the expert's command `[vx m/s, vtheta rad/s]`.
+pub type Demonstration = ([f64; 3], [f64; 2]);
+
 /// Demonstration pairs `(input [vis, d, b], action [vx, vtheta])`: the expert walks
 /// `cfg.episodes` episodes on the no-context observation and as many on the context
 /// observation (different episodes of the demonstration task). The set is a function of
@@ -113,7 +117,7 @@ pub fn expert_demonstrations(
     world: &WorldConfig,
     seed: u64,
     cfg: &DemoConfig,
-) -> Result<Vec<([f64; 3], [f64; 2])>, LearnError> {
+) -> Result<Vec<Demonstration>, LearnError> {
     let demo_task = ComeToMeTask::new(
         TaskConfig {
             seed: seed.wrapping_add(cfg.seed_offset),
@@ -156,7 +160,7 @@ pub fn expert_demonstrations(
 /// [`Fql::apply_vector_demonstrations`]).
 pub fn apply_demonstrations(
     fql: &mut Fql,
-    pairs: &[([f64; 3], [f64; 2])],
+    pairs: &[Demonstration],
     bonus: f64,
 ) -> Result<usize, LearnError> {
     Ok(fql.apply_vector_demonstrations(pairs.iter().map(|(x, a)| (&x[..], &a[..])), bonus)?)
