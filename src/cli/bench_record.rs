@@ -1,12 +1,12 @@
 //! `ambit bench record`: what recording costs, with the baseline in the same run.
 //!
-//! - Headline (`overhead_percent`): the pipeline demo on the real clock (20 ms cycles,
-//!   its `edge` process included), alternately with and without `--record`. Cycle
+//! - Headline (`overhead_percent`): `--manifest` (the come-to-me graph by default) on
+//!   the real clock (20 ms cycles), alternately with and without `--record`. Cycle
 //!   compute is the sum over actors of the median tick time times ticks per cycle (the
 //!   scheduler's own histograms: what the actors' ticks cost, tap copies included, and
 //!   not the scheduler's sleeping or spinning to the next release). The figure is the
 //!   median over repetitions of each back-to-back pair's ratio.
-//! - `sim`: the same graph on the sim clock (every actor on this thread). It outruns
+//! - `sim`: the pipeline demo on the sim clock (every actor on this thread). It outruns
 //!   the writer by far, so the lossless sim recording makes ticks wait for the writer:
 //!   the scheduler thread's CPU time (`/proc/thread-self/schedstat`, setup removed as a
 //!   long run minus a short one) and wall time there are the cost of a complete sim
@@ -19,7 +19,7 @@ use std::time::Instant;
 
 use ambit_runtime::launcher::{self, RunOptions};
 use ambit_runtime::{CheckedManifest, ClockKind, Manifest};
-use anyhow::{Result, anyhow};
+use anyhow::{Context as _, Result, anyhow};
 use clap::Args;
 use serde_json::json;
 
@@ -38,6 +38,9 @@ pub struct RecordArgs {
     /// Real-clock duration of each headline run, s.
     #[arg(long, default_value_t = 10.0)]
     pub real_seconds: f64,
+    /// The graph of the headline (real-clock) runs.
+    #[arg(long, default_value = "manifests/come-to-me.toml")]
+    pub manifest: std::path::PathBuf,
     /// Print only the JSON report.
     #[arg(long)]
     pub json: bool,
@@ -142,19 +145,29 @@ fn median(v: &mut [f64]) -> f64 {
 }
 
 pub fn run(a: RecordArgs) -> Result<ExitCode> {
-    let pipeline = checked("pipeline-demo.toml", PIPELINE)?;
+    let dir = std::env::temp_dir().join(format!("ambit-bench-record-{}", std::process::id()));
+    std::fs::create_dir_all(&dir)?;
+    // On the real clock the `edge` group is a child process that reads the manifest
+    // from its file: give it one.
+    let manifest_file = dir.join("pipeline-demo.toml");
+    std::fs::write(&manifest_file, PIPELINE)
+        .with_context(|| format!("writing {}", manifest_file.display()))?;
+    let pipeline = Manifest::load(&manifest_file)
+        .and_then(|m| m.check(&ambit_actors::registry()))
+        .map_err(|d| anyhow!("{d}"))?;
+    let headline = Manifest::load(&a.manifest)
+        .and_then(|m| m.check(&ambit_actors::registry()))
+        .map_err(|d| anyhow!("--manifest: {d}"))?;
     let cycle_ns = pipeline.manifest.runtime.cycle_ns;
     let long_ns = (a.seconds.max(1.0) * 1e9) as u64;
     let short_ns = 5 * cycle_ns;
     let cycles = ((long_ns - short_ns) / cycle_ns) as f64;
-    let dir = std::env::temp_dir().join(format!("ambit-bench-record-{}", std::process::id()));
-    std::fs::create_dir_all(&dir)?;
     let file = dir.join("bench.mcap");
     let (mut real_with, mut real_without, mut real_dropped) = (Vec::new(), Vec::new(), 0);
     let real_ns = (a.real_seconds.max(1.0) * 1e9) as u64;
     for _ in 0..a.repeat.max(1) {
-        real_without.push(real_cycle(&pipeline, real_ns, None)?.0);
-        let (c, d) = real_cycle(&pipeline, real_ns, Some(&file))?;
+        real_without.push(real_cycle(&headline, real_ns, None)?.0);
+        let (c, d) = real_cycle(&headline, real_ns, Some(&file))?;
         real_with.push(c);
         real_dropped += d;
     }
@@ -190,7 +203,13 @@ pub fn run(a: RecordArgs) -> Result<ExitCode> {
     let bytes = std::fs::metadata(&file)?.len();
     let _ = std::fs::remove_dir_all(&dir);
     let report = json!({
-        "graph": "manifests/pipeline-demo.toml (7 actors, 2 processes on the real clock)",
+        "graph": format!(
+            "{} ({} actors, {} processes, real clock)",
+            a.manifest.display(),
+            headline.manifest.actors.len(),
+            headline.manifest.processes().len()
+        ),
+        "sim_graph": "manifests/pipeline-demo.toml (sim clock)",
         "repeat": a.repeat.max(1),
         "overhead_percent": real_overhead,
         "cycle_ns_with": rw.round(),

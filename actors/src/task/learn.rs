@@ -48,7 +48,7 @@ pub struct LearnConfig {
 pub fn come_to_me_fql() -> FqlConfig {
     FqlConfig {
         gamma: 0.98,
-        beta: 0.1,
+        beta: 0.03,
         lambda: 0.9,
         trace: TraceKind::Replacing,
         exploration: Exploration::EpsilonGreedy {
