@@ -1,0 +1,43 @@
+//! The headless come-to-me trainer (`task::learn::train`): seeded and deterministic.
+//! On seed 2 (`ambit learn come-to-me --seeds 10` measured the same numbers in release)
+//! the context learner meets the criterion at episode 78; the no-context one does not
+//! within 400. Both start from the very same demonstrations.
+
+use ambit_actors::task::learn::{LearnConfig, train};
+use ambit_actors::task::{Condition, TaskConfig, WorldConfig};
+
+fn run(condition: Condition, episodes: u64) -> ambit_actors::task::learn::LearnReport {
+    let cfg = LearnConfig {
+        episodes,
+        ..LearnConfig::default()
+    };
+    train(
+        &TaskConfig::default(),
+        &WorldConfig::default(),
+        condition,
+        2,
+        &cfg,
+    )
+    .unwrap()
+}
+
+#[test]
+fn context_learns_come_to_me_before_no_context_on_seed_2() {
+    let context = run(Condition::Context, 120);
+    assert_eq!(
+        context.summary.episodes_to_criterion,
+        Some(78),
+        "{context:?}"
+    );
+    assert!(context.max_abs_q.is_finite() && context.max_abs_q < 100.0);
+    assert_eq!(context.summary.falls, 0);
+    let no_context = run(Condition::NoContext, 120);
+    assert_eq!(no_context.summary.episodes_to_criterion, None);
+    assert_eq!(
+        context.demonstration_pairs, no_context.demonstration_pairs,
+        "both conditions start from the same demonstrations"
+    );
+    // Seeded: the same run twice is the same run.
+    let again = run(Condition::Context, 120);
+    assert_eq!(again.successes, context.successes);
+}
