@@ -39,6 +39,21 @@ fn hula_hoop_manifest_meets_the_balance_requirements() {
     assert!(b["solve_ns"]["p50"].as_u64().unwrap() > 0);
     assert_eq!(b["refused_inputs"], 0);
     assert_eq!(r["sim_body"]["limit_violations"], 0);
+    // The LfD metrics (paper eq. 7-9, 11) of the torso path against the checkpoint path:
+    // the resampled path error is the torso RMS error by another road.
+    let l = &b["lfd"];
+    let f = |k: &str| l[k].as_f64().unwrap_or_else(|| panic!("{k}: {l}"));
+    assert_eq!(l["samples"], 248, "{l}");
+    assert!(f("end_point_error_m") <= 0.002, "{l}");
+    let rms = b["torso_rms_error_m"].as_f64().unwrap();
+    assert!((f("path_rms_error_m") - rms).abs() <= 2e-4, "{l} vs {rms}");
+    assert!(f("dtw_cost_m") > 0.0 && f("gmm_mean_log_likelihood").is_finite());
+    assert_eq!(l["duration_s"]["robot"], l["duration_s"]["demo"]);
+    let arc = |w: &str| l["arc_length_m"][w].as_f64().unwrap();
+    assert!(
+        (arc("robot") - arc("demo")).abs() <= 0.05 * arc("demo"),
+        "{l}"
+    );
 }
 
 #[derive(Deserialize)]

@@ -14,6 +14,7 @@ use super::goal::{Goal, MsgFoot};
 use super::hula_run::SolveNs;
 use super::joint_map::JointMap;
 use super::kinematics::{BASE_DOF, Kinematics};
+use super::lfd_report::TorsoPaths;
 use super::qp::pose_error;
 use super::stance::{base_from_sole, sole_in_robot_frame};
 use super::target::{FootTarget, FrameTarget};
@@ -33,6 +34,9 @@ pub struct BalanceActorConfig {
     pub urdf: String,
     /// Motor stiffness written into `JointTargets` (0..1); 0 means 1.
     pub stiffness: f64,
+    /// Ticks of torso path (reached vs asked for) to keep for the LfD metrics in
+    /// `results.balance.lfd` (0: none; the hula-hoop manifest keeps its whole path).
+    pub lfd_samples: usize,
 }
 
 /// The balancer actor. Built on the first `JointState` (that posture is the posture
@@ -60,6 +64,10 @@ pub struct BalanceActor {
     /// The stance held in safe mode (balancer world), built on entry.
     safe: Option<Goal>,
     stats: Stats,
+    /// Torso paths for the LfD metrics, when configured.
+    lfd: Option<TorsoPaths>,
+    /// Tick period, s.
+    dt_s: f64,
 }
 
 #[derive(Debug, Default)]
@@ -160,6 +168,8 @@ impl Actor for BalanceActor {
                 min_margin: f64::INFINITY,
                 ..Stats::default()
             },
+            lfd: (c.lfd_samples > 0).then(|| TorsoPaths::with_capacity(c.lfd_samples)),
+            dt_s: 0.0,
             model,
         })
     }
@@ -189,6 +199,7 @@ impl Actor for BalanceActor {
             .map_err(|e| ActorError::other(e.to_string()))?;
             let mut config = self.config.clone();
             config.dt_s = dt;
+            self.dt_s = dt;
             self.qp = Some(
                 BalanceQp::new(self.model.clone(), config, &base, &self.q)
                     .map_err(|e| ActorError::Config(e.to_string()))?,
@@ -210,7 +221,12 @@ impl Actor for BalanceActor {
         if let Some(due) = &self.due
             && self.safe.is_none()
         {
-            let e = pose_error(&base, &(qp.frame_map() * due.torso));
+            let wanted = qp.frame_map() * due.torso;
+            let e = pose_error(&base, &wanted);
+            if let Some(l) = self.lfd.as_mut() {
+                let (r, w) = (base.translation.vector, wanted.translation.vector);
+                l.push([r.x, r.y, r.z], [w.x, w.y, w.z]);
+            }
             self.stats.se_m += e.fixed_rows::<3>(0).norm_squared();
             self.stats.se_rad += e.fixed_rows::<3>(3).norm_squared();
             self.stats.error_samples += 1;
@@ -375,6 +391,10 @@ impl Actor for BalanceActor {
             "safe_entry_swinging": s.safe_entry_swinging,
             "safe_stance_error_m": s.safe_stance_error,
             "feet_midpoint": { "x_m": s.walked[0], "y_m": s.walked[1], "yaw_rad": s.walked[2] },
+            "lfd": self.lfd.as_ref().filter(|l| l.len() >= 4).map(|l| match l.report(self.dt_s) {
+                Ok(v) => v,
+                Err(e) => serde_json::json!({ "error": e.to_string() }),
+            }),
         }}))
     }
 }

@@ -15,6 +15,7 @@
 //!   `contacts` part follows the support phase (stance/swing soles, CoM target, frames).
 //! - [`target`]: [`BalanceTarget`] in, [`BalanceStep`] + [`BalanceStatus`] out.
 //! - [`kkt`]: [`kkt_residuals`], an independent optimality check of a solve.
+//! - [`lfd_report`]: [`lfd_report::TorsoPaths`], the LfD metrics of a tracked torso path.
 //! - [`se3`]: [`Se3Spline`], SE(3) spline through via points within speed limits.
 //! - [`hula_hoop`]: [`HulaHoop`], the checkpoints and path of NAO's hula-hoop motion.
 //! - [`body`]: [`SimulatedBody`] and the [`RobotBody`] interface a robot bridge implements.
@@ -40,6 +41,7 @@ pub mod joint_map;
 pub mod kinematics;
 pub mod kkt;
 pub mod layout;
+pub mod lfd_report;
 pub mod model;
 pub mod nullspace;
 pub mod qp;
