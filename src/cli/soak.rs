@@ -1,6 +1,8 @@
 //! `ambit soak`: a long real-clock run under injected faults, judged by what was lost.
 //!
-//! The graph (20 ms cycle): a lossless chain `counter -> relay -> checker` in the main
+//! The graph (20 ms cycle): the whole come-to-me graph (`manifests/come-to-me.toml`:
+//! task, Kinect, fusion, belief, fuzzy engine, FQL learner, walk, QP balancer, body)
+//! learning in real time; a lossless chain `counter -> relay -> checker` in the main
 //! process; the same stream into a child process `edge` (`edge_relay -> edge_checker`)
 //! that is SIGKILLed once and restarted by the launcher; the
 //! WebSocket context ingress fed by a producer thread at `--rate` msg/s (Kinect frames and
@@ -53,7 +55,32 @@ pub struct SoakArgs {
 /// Largest acceptable RSS growth after warm-up, bytes.
 const RSS_BUDGET: i64 = 1 << 20;
 
-fn manifest(port: u16, ticks: u64) -> String {
+/// The come-to-me graph the soak carries, and the FIS file its fuzzy engine loads.
+const COME_TO_ME: &str = include_str!("../../manifests/come-to-me.toml");
+const COME_TO_ME_FLL: &str = include_str!("../../manifests/fis/come-to-me.fll");
+
+/// The `[[actor]]` sections of the come-to-me manifest (its `[runtime]` is the soak's),
+/// with the FIS path pointing at `fll`.
+fn come_to_me_actors(fll: &std::path::Path) -> Result<String> {
+    let at = COME_TO_ME
+        .find("[[actor]]")
+        .ok_or_else(|| anyhow!("manifests/come-to-me.toml has no [[actor]]"))?;
+    let actors = &COME_TO_ME[at..];
+    let named = "fll = \"manifests/fis/come-to-me.fll\"";
+    if !actors.contains(named) {
+        bail!("manifests/come-to-me.toml: the fuzzy engine no longer loads {named}");
+    }
+    Ok(actors.replace(named, &format!("fll = {:?}", fll.display().to_string())))
+}
+
+fn manifest(port: u16, ticks: u64, come_to_me: &str) -> String {
+    let soak = soak_actors(port, ticks);
+    format!(
+        "{soak}\n# The come-to-me graph (manifests/come-to-me.toml), on this real clock.\n{come_to_me}"
+    )
+}
+
+fn soak_actors(port: u16, ticks: u64) -> String {
     format!(
         r#"# Written by `ambit soak`.
 [runtime]
@@ -217,7 +244,9 @@ pub fn run(a: SoakArgs) -> Result<ExitCode> {
     // recovered, so `rss_growth_bytes` measures the steady state (a leak) and
     // `rss_fault_step_bytes` what recovering from the two faults cost once.
     let panic_tick = (secs * 0.1 * 50.0) as u64;
-    std::fs::write(&path, manifest(port, panic_tick))
+    let fll = dir.join("come-to-me.fll");
+    std::fs::write(&fll, COME_TO_ME_FLL).with_context(|| format!("writing {}", fll.display()))?;
+    std::fs::write(&path, manifest(port, panic_tick, &come_to_me_actors(&fll)?))
         .with_context(|| format!("writing {}", path.display()))?;
     let reg = registry();
     let checked = Manifest::load(&path)
