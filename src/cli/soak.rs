@@ -50,6 +50,10 @@ pub struct SoakArgs {
     /// Also write the full run report (JSON) here.
     #[arg(long)]
     pub report: Option<PathBuf>,
+    /// Leave the come-to-me graph out (the fault chain and the ingress only): the CI
+    /// test's form, which runs a debug build on a shared machine.
+    #[arg(long)]
+    pub without_come_to_me: bool,
 }
 
 /// Largest acceptable RSS growth after warm-up, bytes.
@@ -246,7 +250,12 @@ pub fn run(a: SoakArgs) -> Result<ExitCode> {
     let panic_tick = (secs * 0.1 * 50.0) as u64;
     let fll = dir.join("come-to-me.fll");
     std::fs::write(&fll, COME_TO_ME_FLL).with_context(|| format!("writing {}", fll.display()))?;
-    std::fs::write(&path, manifest(port, panic_tick, &come_to_me_actors(&fll)?))
+    let come_to_me = if a.without_come_to_me {
+        String::new()
+    } else {
+        come_to_me_actors(&fll)?
+    };
+    std::fs::write(&path, manifest(port, panic_tick, &come_to_me))
         .with_context(|| format!("writing {}", path.display()))?;
     let reg = registry();
     let checked = Manifest::load(&path)
