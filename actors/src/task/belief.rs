@@ -4,7 +4,7 @@
 //! [`OwnCameraTracker`](super::OwnCameraTracker) on its head camera instead.
 
 use super::geometry::Pose2;
-use super::observation::{Observation, Visibility};
+use super::observation::Observation;
 
 /// Context belief: `Visible` while the fused human was tracked within `fresh_s` and the
 /// fused robot pose is localised (position SD at most `localised_sd_m`); after that
@@ -48,41 +48,24 @@ impl ContextBelief {
         }
         let robot = robot.filter(|(_, sd)| *sd <= self.localised_sd_m);
         let (Some((robot, _)), Some((human, t_seen))) = (robot, self.human) else {
-            return Observation {
-                distance: Observation::NEVER_SEEN_DISTANCE,
-                bearing: 0.0,
-                visibility: Visibility::NeverSeen,
-                since_seen_s: time_s,
-                time_s,
-            };
+            return Observation::never_seen(time_s);
         };
         let (distance, bearing) = robot.range_bearing(human);
-        let since = time_s - t_seen;
-        let visibility = if since <= self.fresh_s + 1e-9 {
-            self.bearing_at_sighting = bearing;
-            Visibility::Visible
-        } else if self.bearing_at_sighting > 0.0 {
-            Visibility::LostLeft
-        } else {
-            Visibility::LostRight
-        };
-        Observation {
+        Observation::of_sighting(
             distance,
             bearing,
-            visibility,
-            since_seen_s: if visibility == Visibility::Visible {
-                0.0
-            } else {
-                since
-            },
+            time_s - t_seen,
+            self.fresh_s,
+            &mut self.bearing_at_sighting,
             time_s,
-        }
+        )
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::task::observation::Visibility;
     use std::f64::consts::FRAC_PI_2;
 
     #[test]

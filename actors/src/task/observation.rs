@@ -101,7 +101,35 @@ impl Observation {
         }
     }
 
-    fn never_seen(time_s: f64) -> Self {
+    /// The observation of a human last sighted `since_s` ago at `distance` (m) and
+    /// `bearing` (rad, current estimate): `Visible` within `fresh_s` (remembering the
+    /// bearing in `bearing_at_sighting`), else lost on the side it was last seen.
+    pub(crate) fn of_sighting(
+        distance: f64,
+        bearing: f64,
+        since_s: f64,
+        fresh_s: f64,
+        bearing_at_sighting: &mut f64,
+        time_s: f64,
+    ) -> Self {
+        let visible = since_s <= fresh_s + 1e-9;
+        if visible {
+            *bearing_at_sighting = bearing;
+        }
+        Self {
+            distance,
+            bearing,
+            visibility: if visible {
+                Visibility::Visible
+            } else {
+                Visibility::lost(*bearing_at_sighting)
+            },
+            since_seen_s: if visible { 0.0 } else { since_s },
+            time_s,
+        }
+    }
+
+    pub(crate) fn never_seen(time_s: f64) -> Self {
         Self {
             distance: Self::NEVER_SEEN_DISTANCE,
             bearing: 0.0,
@@ -237,23 +265,13 @@ impl ContextFusion {
             return Observation::never_seen(time_s);
         };
         let (distance, bearing) = robot.range_bearing(human);
-        let since = time_s - t_seen;
-        let visibility = if since <= fresh_s + 1e-9 {
-            self.bearing_at_sighting = bearing;
-            Visibility::Visible
-        } else {
-            Visibility::lost(self.bearing_at_sighting)
-        };
-        Observation {
+        Observation::of_sighting(
             distance,
             bearing,
-            visibility,
-            since_seen_s: if visibility == Visibility::Visible {
-                0.0
-            } else {
-                since
-            },
+            time_s - t_seen,
+            fresh_s,
+            &mut self.bearing_at_sighting,
             time_s,
-        }
+        )
     }
 }
