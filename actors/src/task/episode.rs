@@ -342,6 +342,36 @@ impl ComeToMeTask {
         )
     }
 
+    /// The referee of one step, shared by the headless runner and the bus world: from
+    /// whether the robot fell and whether it has come to the human (see
+    /// [`ComeToMeTask::reached_state`]) at episode time `t_s` of an episode with
+    /// `time_limit_s`, how the episode ends (`None`: it goes on) and the reward added to
+    /// the step's shaping reward (fall and timeout penalties, success or late bonus).
+    pub fn referee(
+        &self,
+        fallen: bool,
+        reached: bool,
+        t_s: f64,
+        time_limit_s: f64,
+    ) -> (Option<super::outcome::Termination>, f64) {
+        use super::outcome::Termination;
+        let r = &self.config.reward;
+        if fallen {
+            (Some(Termination::Fell), -r.fall_penalty)
+        } else if reached {
+            let bonus = if t_s <= time_limit_s + 1e-9 {
+                r.success_bonus
+            } else {
+                r.late_bonus
+            };
+            (Some(Termination::Reached), bonus)
+        } else if t_s >= self.config.timeout_s - 1e-9 {
+            (Some(Termination::Timeout), -r.timeout_penalty)
+        } else {
+            (None, 0.0)
+        }
+    }
+
     /// [`ComeToMeTask::reached`] on a state given piece by piece (the bus world): the
     /// robot's true map pose, the human's true map position (m), the body velocity in
     /// the robot frame and whether the robot has fallen.

@@ -11,7 +11,7 @@ use super::gait::WalkVelocity;
 use super::geometry::Pose2;
 use super::head_camera::Sighting;
 use super::observation::Condition;
-use super::outcome::{EpisodeOutcome, Termination};
+use super::outcome::EpisodeOutcome;
 use super::world::WorldConfig;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -172,25 +172,14 @@ impl LeggedWorld {
         let cfg = *self.task.config();
         let mut reward = cfg.reward.step(&prev, &self.truth, self.human_now, dt);
         let t = self.time_s;
-        let termination = if self.fallen {
-            reward -= cfg.reward.fall_penalty;
-            Some(Termination::Fell)
-        } else if self
-            .task
-            .reached_state(&self.truth, self.human_now, self.velocity, false)
-        {
-            reward += if t <= self.spec.time_limit_s + 1e-9 {
-                cfg.reward.success_bonus
-            } else {
-                cfg.reward.late_bonus
-            };
-            Some(Termination::Reached)
-        } else if t >= cfg.timeout_s - 1e-9 {
-            reward -= cfg.reward.timeout_penalty;
-            Some(Termination::Timeout)
-        } else {
-            None
-        };
+        let reached = !self.fallen
+            && self
+                .task
+                .reached_state(&self.truth, self.human_now, self.velocity, false);
+        let (termination, end_reward) =
+            self.task
+                .referee(self.fallen, reached, t, self.spec.time_limit_s);
+        reward += end_reward;
         self.return_sum += reward;
         if let Some(termination) = termination {
             let (d, b) = self.truth.range_bearing(self.human_now);
@@ -271,6 +260,7 @@ mod tests {
     use super::*;
     use crate::task::body::SlipConfig;
     use crate::task::human::SimHuman;
+    use crate::task::outcome::Termination;
     use crate::task::{TaskConfig, WorldConfig};
 
     fn quiet() -> WorldConfig {

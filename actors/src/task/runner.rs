@@ -4,7 +4,7 @@ use super::episode::ComeToMeTask;
 use super::gait::WalkVelocity;
 use super::geometry::Pose2;
 use super::observation::{Condition, Observation, Visibility};
-use super::outcome::{EpisodeOutcome, Termination};
+use super::outcome::EpisodeOutcome;
 use super::world::ComeToMeWorld;
 use serde::{Deserialize, Serialize};
 
@@ -87,22 +87,10 @@ impl<'a> EpisodeRun<'a> {
             .step(&prev, &now, human, self.world.config().dt_s);
         let t = self.world.time_s();
         let spec = *self.world.episode();
-        let termination = if self.world.fallen() {
-            reward -= cfg.reward.fall_penalty;
-            Some(Termination::Fell)
-        } else if self.task.reached(self.world) {
-            reward += if t <= spec.time_limit_s + 1e-9 {
-                cfg.reward.success_bonus
-            } else {
-                cfg.reward.late_bonus
-            };
-            Some(Termination::Reached)
-        } else if t >= cfg.timeout_s - 1e-9 {
-            reward -= cfg.reward.timeout_penalty;
-            Some(Termination::Timeout)
-        } else {
-            None
-        };
+        let fallen = self.world.fallen();
+        let reached = !fallen && self.task.reached(self.world);
+        let (termination, end_reward) = self.task.referee(fallen, reached, t, spec.time_limit_s);
+        reward += end_reward;
         self.return_sum += reward;
         if let Some(termination) = termination {
             let (d, b) = self.task.true_range_bearing(self.world);
