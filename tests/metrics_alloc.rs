@@ -55,7 +55,7 @@ fn a_snapshot_carries_the_stats_and_its_fill_allocates_nothing() {
         counters("demo/a", 0, 97, 3),
         counters("demo/b", 5, 0, 0),
     ];
-    let actors = || [("src", &src), ("idle", &idle)].into_iter();
+    let actors = || [("src", &src, 0), ("idle", &idle, 1)].into_iter();
 
     // Baseline: what a bare publish of the same type costs on this bus (iceoryx2 0.10
     // allocates once per send in this build); the snapshot must add nothing to it.
@@ -110,6 +110,7 @@ fn a_snapshot_carries_the_stats_and_its_fill_allocates_nothing() {
         (name_of(&m.actors[1].name), m.actors[1].tick_p99_ns),
         ("idle", 0)
     );
+    assert_eq!((a.restarts, m.actors[1].restarts), (0, 1));
     let t = &m.topics[0];
     assert_eq!(
         (name_of(&t.name), t.published, t.received, t.lost),

@@ -50,14 +50,14 @@ fn messages() {
         header @ 0, episode @ 24, step @ 32, reward @ 40, episode_return @ 48, td_error @ 56,
         q @ 64, v_next @ 72, epsilon @ 80, done @ 88, reserved @ 92,
     });
-    pin!(ActorMetrics, size 96, align 8, {
+    pin!(ActorMetrics, size 104, align 8, {
         name @ 0, ticks @ 48, deadline_misses @ 56, tick_p50_ns @ 64, tick_p99_ns @ 72,
-        jitter_p50_ns @ 80, jitter_p99_ns @ 88,
+        jitter_p50_ns @ 80, jitter_p99_ns @ 88, restarts @ 96,
     });
     pin!(TopicMetrics, size 72, align 8, { name @ 0, published @ 48, received @ 56, lost @ 64 });
-    pin!(RunMetrics, size 5464, align 8, {
+    pin!(RunMetrics, size 5720, align 8, {
         header @ 0, process @ 24, actor_count @ 72, topic_count @ 76, uptime_ns @ 80,
-        actors @ 88, topics @ 3160,
+        actors @ 88, topics @ 3416,
     });
     pin!(Stability, size 40, align 8, { header @ 0, margin_m @ 24, outside @ 32, source @ 36 });
     pin!(TaskEpisode, size 128, align 8, {

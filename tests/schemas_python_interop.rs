@@ -444,7 +444,8 @@ fn ctypes_layout_equals_rust_layout() {
                 tick_p50_ns,
                 tick_p99_ns,
                 jitter_p50_ns,
-                jitter_p99_ns
+                jitter_p99_ns,
+                restarts
             ]
         ),
         rust!(

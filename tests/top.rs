@@ -86,6 +86,7 @@ fn top_shows_live_actor_and_topic_metrics_as_plain_lines_when_piped() {
     let p99: u64 = src["tick_p99_ns"].parse().unwrap();
     assert!(p50 > 0 && p99 >= p50 && p99 < 20_000_000, "{src:?}");
     assert!(src.contains_key("jitter_p99_ns") && src.contains_key("misses"));
+    assert_eq!(src["restarts"], "0", "{src:?}");
     assert_eq!(fields(line("actor sink "))["process"], "edge");
     let topic = fields(line("topic demo/a "));
     let rate: f64 = topic["rate_hz"].parse().unwrap();

@@ -236,7 +236,7 @@ class ActorMetrics(_Ambit):
     """One actor's live metrics (name NUL-padded)."""
     _fields_ = [("name", c_u8 * METRICS_NAME), ("ticks", c_u64), ("deadline_misses", c_u64),
                 ("tick_p50_ns", c_u64), ("tick_p99_ns", c_u64),
-                ("jitter_p50_ns", c_u64), ("jitter_p99_ns", c_u64)]
+                ("jitter_p50_ns", c_u64), ("jitter_p99_ns", c_u64), ("restarts", c_u64)]
 
 
 @_ambit("ambit::TopicMetrics")

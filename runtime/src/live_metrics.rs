@@ -60,11 +60,11 @@ impl LiveMetrics {
     }
 
     /// Publishes a snapshot if a period has passed since the last one (`now_ns`:
-    /// CLOCK_MONOTONIC). `actors` yields (name, statistics).
+    /// CLOCK_MONOTONIC). `actors` yields (name, statistics, restarts).
     pub fn maybe_publish<'a>(
         &mut self,
         now_ns: u64,
-        actors: impl Iterator<Item = (&'a str, &'a ActorStats)>,
+        actors: impl Iterator<Item = (&'a str, &'a ActorStats, u64)>,
         counters: &[Rc<TopicCounters>],
     ) {
         if now_ns < self.next_ns || self.failed {
@@ -76,11 +76,12 @@ impl LiveMetrics {
             set_name(&mut m.process, who);
             m.uptime_ns = now_ns.saturating_sub(start);
             let mut n = 0;
-            for (name, s) in actors.take(METRICS_ACTORS) {
+            for (name, s, restarts) in actors.take(METRICS_ACTORS) {
                 let a = &mut m.actors[n];
                 set_name(&mut a.name, name);
                 a.ticks = s.ticks;
                 a.deadline_misses = s.deadline_misses;
+                a.restarts = restarts;
                 let q = |h: &hdrhistogram::Histogram<u64>, p: f64| {
                     if h.is_empty() {
                         0

@@ -271,9 +271,10 @@ pub fn run_group(
             break;
         }
         if let Some(l) = live.as_mut() {
-            let names = running
-                .iter()
-                .map(|r| (m.actors[r.spec].name.as_str(), &r.stats));
+            let names = running.iter().map(|r| {
+                let restarts = r.supervisor.restarts() as u64;
+                (m.actors[r.spec].name.as_str(), &r.stats, restarts)
+            });
             l.maybe_publish(clock::mono_ns(), names, &counters);
         }
         for slot in &table {

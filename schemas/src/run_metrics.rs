@@ -34,10 +34,11 @@ pub fn name_of(b: &[u8; METRICS_NAME]) -> &str {
 
 /// One actor's statistics since its run started.
 ///
-/// C layout (96 bytes, align 8):
+/// C layout (104 bytes, align 8):
 /// ```c
 /// struct ambit_ActorMetrics { uint8_t name[48]; uint64_t ticks; uint64_t deadline_misses;
-///     uint64_t tick_p50_ns; uint64_t tick_p99_ns; uint64_t jitter_p50_ns; uint64_t jitter_p99_ns; };
+///     uint64_t tick_p50_ns; uint64_t tick_p99_ns; uint64_t jitter_p50_ns; uint64_t jitter_p99_ns;
+///     uint64_t restarts; };
 /// ```
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, ZeroCopySend)]
@@ -58,6 +59,8 @@ pub struct ActorMetrics {
     pub jitter_p50_ns: u64,
     /// 99th percentile start jitter, ns.
     pub jitter_p99_ns: u64,
+    /// Times the actor was rebuilt by its restart policy.
+    pub restarts: u64,
 }
 
 impl Default for ActorMetrics {
@@ -70,6 +73,7 @@ impl Default for ActorMetrics {
             tick_p99_ns: 0,
             jitter_p50_ns: 0,
             jitter_p99_ns: 0,
+            restarts: 0,
         }
     }
 }
@@ -108,7 +112,7 @@ impl Default for TopicMetrics {
 
 /// A scheduler thread's live metrics (cumulative since its start), published once a second.
 ///
-/// C layout (5464 bytes, align 8):
+/// C layout (5720 bytes, align 8):
 /// ```c
 /// struct ambit_RunMetrics { ambit_Header header; uint8_t process[48]; uint32_t actor_count;
 ///     uint32_t topic_count; uint64_t uptime_ns; ambit_ActorMetrics actors[32];

@@ -134,7 +134,7 @@ fn render(
         );
         let _ = writeln!(
             s,
-            "{:<20} {:<14} {:>9} {:>11} {:>11} {:>12} {:>12} {:>7}",
+            "{:<20} {:<14} {:>9} {:>11} {:>11} {:>12} {:>12} {:>7} {:>8}",
             "ACTOR",
             "PROCESS",
             "TICKS",
@@ -142,7 +142,8 @@ fn render(
             "TICK p99 us",
             "JIT p50 us",
             "JIT p99 us",
-            "MISSES"
+            "MISSES",
+            "RESTARTS"
         );
     } else {
         let _ = writeln!(
@@ -159,24 +160,26 @@ fn render(
             if tty {
                 let _ = writeln!(
                     s,
-                    "{name:<20} {process:<14} {:>9} {:>11.1} {:>11.1} {:>12.1} {:>12.1} {:>7}",
+                    "{name:<20} {process:<14} {:>9} {:>11.1} {:>11.1} {:>12.1} {:>12.1} {:>7} {:>8}",
                     a.ticks,
                     us(a.tick_p50_ns),
                     us(a.tick_p99_ns),
                     us(a.jitter_p50_ns),
                     us(a.jitter_p99_ns),
-                    a.deadline_misses
+                    a.deadline_misses,
+                    a.restarts
                 );
             } else {
                 let _ = writeln!(
                     s,
-                    "actor {name} process={process} ticks={} tick_p50_ns={} tick_p99_ns={} jitter_p50_ns={} jitter_p99_ns={} misses={}",
+                    "actor {name} process={process} ticks={} tick_p50_ns={} tick_p99_ns={} jitter_p50_ns={} jitter_p99_ns={} misses={} restarts={}",
                     a.ticks,
                     a.tick_p50_ns,
                     a.tick_p99_ns,
                     a.jitter_p50_ns,
                     a.jitter_p99_ns,
-                    a.deadline_misses
+                    a.deadline_misses,
+                    a.restarts
                 );
             }
         }
