@@ -1,9 +1,9 @@
 //! The balance actors on the bus, sim clock: `manifests/hula-hoop.toml` end to end
-//! (hula source -> balance.qp -> balance.sim_body) and refusal of bad targets.
+//! (hula source -> balance.qp -> balance.sim_body) its `BalanceTelemetry` on the bus, and refusal of bad targets.
 
 use ambit_runtime::launcher::{self, RunOptions};
-use ambit_runtime::{Actor, ActorError, ClockKind, Context, Manifest, Ports, Pub, Registry};
-use ambit_schemas::BalanceTarget;
+use ambit_runtime::{Actor, ActorError, ClockKind, Context, Manifest, Ports, Pub, Registry, Sub};
+use ambit_schemas::{BalanceTarget, BalanceTelemetry};
 use serde::Deserialize;
 
 fn run(name: &str, text: &str, reg: &Registry) -> serde_json::Map<String, serde_json::Value> {
@@ -19,11 +19,57 @@ fn run(name: &str, text: &str, reg: &Registry) -> serde_json::Map<String, serde_
         .results
 }
 
+/// Reads the balancer's `BalanceTelemetry` off the bus and reports what it saw.
+struct TelemetryProbe {
+    telemetry: Sub<BalanceTelemetry>,
+    seen: Vec<BalanceTelemetry>,
+}
+
+impl Actor for TelemetryProbe {
+    const KIND: &'static str = "test.balance_telemetry_probe";
+    type Config = Nothing;
+    fn new(_: Nothing, ports: &mut Ports) -> Result<Self, ActorError> {
+        Ok(Self {
+            telemetry: ports.subscribe("telemetry")?,
+            seen: Vec::new(),
+        })
+    }
+    fn tick(&mut self, _: &mut Context) -> Result<(), ActorError> {
+        self.telemetry.drain(|m| self.seen.push(*m))?;
+        Ok(())
+    }
+    fn results(&self) -> Option<serde_json::Value> {
+        let s = &self.seen;
+        let n = s.len().max(1) as f64;
+        let rms = |f: fn(&BalanceTelemetry) -> f64| {
+            (s.iter().map(|m| f(m) * f(m)).sum::<f64>() / n).sqrt()
+        };
+        Some(serde_json::json!({ "probe": {
+            "messages": s.len(),
+            "statuses": s.iter().map(|m| m.status).collect::<std::collections::BTreeSet<_>>(),
+            "stances": s.iter().map(|m| m.stance).collect::<std::collections::BTreeSet<_>>(),
+            "min_solve_ns": s.iter().map(|m| m.solve_ns).min(),
+            "min_iterations": s.iter().map(|m| m.iterations).min(),
+            "min_com_margin_m": s.iter().map(|m| m.com_margin_m).fold(f64::INFINITY, f64::min),
+            "max_joint_speed_ratio": s.iter().map(|m| m.max_joint_speed_ratio).fold(0.0, f64::max),
+            "torso_rms_error_m": rms(|m| m.torso_error_m),
+            "torso_rms_error_rad": rms(|m| m.torso_error_rad),
+            "safe_mode": s.iter().any(|m| m.safe_mode != 0),
+            "seq_gaps": s.windows(2).filter(|w| w[1].header.seq != w[0].header.seq + 1).count(),
+        }}))
+    }
+}
+
+const PROBE: &str = "\n[[actor]]\nname = \"probe\"\nkind = \"test.balance_telemetry_probe\"\n\
+    rate_hz = 50\nsubscribe = { telemetry = \"balance/telemetry\" }\n";
+
 #[test]
 fn hula_hoop_manifest_meets_the_balance_requirements() {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("manifests/hula-hoop.toml");
-    let text = std::fs::read_to_string(&path).unwrap();
-    let r = run("manifests/hula-hoop.toml", &text, &ambit_actors::registry());
+    let text = std::fs::read_to_string(&path).unwrap() + PROBE;
+    let mut reg = ambit_actors::registry();
+    reg.register::<TelemetryProbe>();
+    let r = run("manifests/hula-hoop.toml", &text, &reg);
     let b = &r["balance"];
     // The body publishes first, so the balancer solves from the second cycle: 249.
     assert_eq!(b["solves"], 249, "{r:?}");
@@ -53,6 +99,36 @@ fn hula_hoop_manifest_meets_the_balance_requirements() {
     assert!(
         (arc("robot") - arc("demo")).abs() <= 0.05 * arc("demo"),
         "{l}"
+    );
+
+    // The same solves on the bus, one BalanceTelemetry each, and they tell the story the
+    // report tells: all tracking in double support, the same margin, speed and error.
+    let p = &r["probe"];
+    let g = |k: &str| p[k].as_f64().unwrap_or_else(|| panic!("{k}: {p}"));
+    assert_eq!(p["messages"], b["solves"], "{p}");
+    assert_eq!(p["seq_gaps"], 0, "{p}");
+    assert_eq!(
+        p["statuses"],
+        serde_json::json!([BalanceTelemetry::TRACKING]),
+        "{p}"
+    );
+    assert_eq!(p["stances"], serde_json::json!([0b11]), "{p}");
+    assert!(p["min_solve_ns"].as_u64().unwrap() > 0 && p["min_iterations"].as_u64().unwrap() > 0);
+    assert_eq!(p["safe_mode"], false);
+    assert!(
+        g("min_com_margin_m") >= b["min_com_margin_m"].as_f64().unwrap() - 1e-9,
+        "{p} {b}"
+    );
+    assert!(g("min_com_margin_m") > 0.0);
+    assert_eq!(
+        g("max_joint_speed_ratio"),
+        b["max_joint_speed_ratio"].as_f64().unwrap()
+    );
+    // The report averages over the solves that had a target due (one fewer).
+    let close = |a: f64, b: f64| (a - b).abs() <= 0.01 * b;
+    assert!(
+        close(g("torso_rms_error_m") * (249.0f64 / 248.0).sqrt(), rms),
+        "{p} {b}"
     );
 }
 

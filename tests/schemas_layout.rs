@@ -71,6 +71,12 @@ fn messages() {
         id @ 0, reserved @ 4, range @ 8, bearing @ 16, range_sigma @ 24, bearing_sigma @ 32,
     });
     pin!(LandmarkSightings, size 672, align 8, { header @ 0, count @ 24, reserved @ 28, sightings @ 32 });
+    pin!(BalanceTelemetry, size 112, align 8, {
+        header @ 0, solve_ns @ 24, com_margin_m @ 32, com_margin_next_m @ 40,
+        torso_error_m @ 48, torso_error_rad @ 56, com_error_m @ 64, swing_error_m @ 72,
+        max_joint_speed_ratio @ 80, status @ 88, iterations @ 92, solves @ 96, stance @ 100,
+        limit_rows @ 104, safe_mode @ 108,
+    });
 }
 
 /// The `#[type_name]` that iceoryx2 matches across languages equals `Message::TYPE_NAME`,
@@ -94,7 +100,7 @@ fn type_names_match_registry() {
     names.sort_unstable();
     names.dedup();
     assert_eq!(names.len(), all.len(), "a type is listed twice");
-    assert_eq!(all.len(), 19);
+    assert_eq!(all.len(), 20);
 }
 
 /// Every number in a JSON value is 0 and every string empty.

@@ -476,6 +476,27 @@ fn ctypes_layout_equals_rust_layout() {
             "ambit::LandmarkSightings",
             [header, count, reserved, sightings]
         ),
+        rust!(
+            BalanceTelemetry,
+            "ambit::BalanceTelemetry",
+            [
+                header,
+                solve_ns,
+                com_margin_m,
+                com_margin_next_m,
+                torso_error_m,
+                torso_error_rad,
+                com_error_m,
+                swing_error_m,
+                max_joint_speed_ratio,
+                status,
+                iterations,
+                solves,
+                stance,
+                limit_rows,
+                safe_mode
+            ]
+        ),
     ];
     let py_types = py.as_object().unwrap();
     assert_eq!(

@@ -268,12 +268,23 @@ class LandmarkSightings(_Ambit):
                 ("sightings", LandmarkSighting * MAX_SIGHTINGS)]
 
 
+@_ambit("ambit::BalanceTelemetry")
+class BalanceTelemetry(_Ambit):
+    """One balancer cycle: solve time (ns), CoM margin (m), errors, status 0-3, stance bits."""
+    _fields_ = [("header", Header), ("solve_ns", c_u64), ("com_margin_m", c_f64),
+                ("com_margin_next_m", c_f64), ("torso_error_m", c_f64),
+                ("torso_error_rad", c_f64), ("com_error_m", c_f64), ("swing_error_m", c_f64),
+                ("max_joint_speed_ratio", c_f64), ("status", c_u32), ("iterations", c_u32),
+                ("solves", c_u32), ("stance", c_u32), ("limit_rows", c_u32),
+                ("safe_mode", c_u32)]
+
+
 # Value types first, then messages (the Rust registry's order).
 ALL_TYPES = [Header, Vec3, Quat, Vec3f, Quatf, Joint, Body, FootState, ActorMetrics, TopicMetrics,
              LandmarkSighting,
              Skeleton, Pose, Odometry, HumanState, WalkCommand, JointState, JointTargets,
              BalanceTarget, FuzzyActivation, LearnerTelemetry, ContextEvent, Stability, TaskEpisode,
-             RunMetrics, LandmarkSightings]
+             RunMetrics, LandmarkSightings, BalanceTelemetry]
 MESSAGES = {t.__name__: t for t in ALL_TYPES[11:]}
 
 

@@ -15,6 +15,7 @@
 //! - [`human_state`]: [`HumanState`], the person in the map and relative to the robot.
 //! - [`landmark_sightings`]: [`LandmarkSightings`], landmarks the robot's camera sees.
 //! - [`walk_command`]: [`WalkCommand`]; [`balance_target`]: [`BalanceTarget`].
+//! - [`balance_telemetry`]: [`BalanceTelemetry`], the balancer's solve and its outcome.
 //! - [`nao_joints`]: the [`NAO_JOINTS`] table, [`JointState`], [`JointTargets`].
 //! - [`fuzzy_activation`]: [`FuzzyActivation`]; [`learner_telemetry`]: [`LearnerTelemetry`].
 //! - [`stability`]: [`Stability`], a ZMP or CoM support-polygon margin (falls).
@@ -27,6 +28,7 @@
 //! - [`wire`]: C layout byte views and layout hashes for transports beyond the bus.
 
 pub mod balance_target;
+pub mod balance_telemetry;
 pub mod blob;
 pub mod context_event;
 pub mod fuzzy_activation;
@@ -50,6 +52,7 @@ pub mod walk_command;
 pub mod wire;
 
 pub use balance_target::{BalanceTarget, FootState};
+pub use balance_telemetry::BalanceTelemetry;
 pub use blob::{Blob, Blob1K, Blob4K, Blob64, Blob256};
 pub use context_event::{AMBIT_CONTEXT_IRI, AMBIT_JSONLD_CONTEXT, CONTEXT_CAPACITY, ContextEvent};
 pub use fuzzy_activation::{FuzzyActivation, MAX_RULES};

@@ -49,6 +49,7 @@ macro_rules! for_each_message_type {
         $visit!($crate::Stability);
         $visit!($crate::RunMetrics);
         $visit!($crate::LandmarkSightings);
+        $visit!($crate::BalanceTelemetry);
     };
 }
 

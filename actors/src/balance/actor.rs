@@ -1,12 +1,16 @@
 //! `balance.qp`: binds [`BalanceQp`] to the bus. `BalanceTarget` (odom frame: torso, CoM,
 //! feet with contact flags, each to reach by the end of this period) and `JointState` in,
-//! `JointTargets` out; solve and tracking telemetry in the run report's `results.balance`.
+//! `JointTargets` out, and each cycle's `BalanceTelemetry` (status, solve time, CoM margin,
+//! tracking errors) on the `telemetry` port; their summary in the run report's
+//! `results.balance`.
 //! In safe mode the balancer holds a double-support stance and ignores new targets.
 
 use std::time::Instant;
 
 use ambit_runtime::{Actor, ActorError, Context, Ports, Pub, Sub};
-use ambit_schemas::{BalanceTarget as TargetMsg, JointState, JointTargets, NAO_JOINT_COUNT};
+use ambit_schemas::{
+    BalanceTarget as TargetMsg, BalanceTelemetry, JointState, JointTargets, NAO_JOINT_COUNT,
+};
 use nalgebra::{Isometry3, Vector2};
 use serde::Deserialize;
 
@@ -45,6 +49,7 @@ pub struct BalanceActor {
     target_in: Sub<TargetMsg>,
     state_in: Sub<JointState>,
     joints_out: Pub<JointTargets>,
+    telemetry_out: Pub<BalanceTelemetry>,
     model: RobotModel,
     map: JointMap,
     config: BalanceConfig,
@@ -149,6 +154,7 @@ impl Actor for BalanceActor {
             target_in: ports.subscribe("target")?,
             state_in: ports.subscribe("state")?,
             joints_out: ports.publish("joints")?,
+            telemetry_out: ports.publish("telemetry")?,
             kin: Kinematics::new(&model),
             map,
             config: c.qp,
@@ -218,6 +224,7 @@ impl Actor for BalanceActor {
         let v = polygon.vertices();
         let centre = v.iter().fold(Vector2::zeros(), |a, p| a + p) / v.len().max(1) as f64;
         self.stats.centre_distance = (c - centre).norm();
+        let mut torso_error = (0.0, 0.0);
         if let Some(due) = &self.due
             && self.safe.is_none()
         {
@@ -227,8 +234,9 @@ impl Actor for BalanceActor {
                 let (r, w) = (base.translation.vector, wanted.translation.vector);
                 l.push([r.x, r.y, r.z], [w.x, w.y, w.z]);
             }
-            self.stats.se_m += e.fixed_rows::<3>(0).norm_squared();
-            self.stats.se_rad += e.fixed_rows::<3>(3).norm_squared();
+            torso_error = (e.fixed_rows::<3>(0).norm(), e.fixed_rows::<3>(3).norm());
+            self.stats.se_m += torso_error.0 * torso_error.0;
+            self.stats.se_rad += torso_error.1 * torso_error.1;
             self.stats.error_samples += 1;
         }
 
@@ -328,19 +336,41 @@ impl Actor for BalanceActor {
         st.liftoff_held += u64::from(step.liftoff_held);
 
         let qdot = step.joint_velocities();
+        let mut speed_ratio = 0.0_f64;
         for (d, dof) in self.model.dofs().iter().enumerate() {
             self.q_next[d] = self.q[d] + qdot[d] * dt;
             if self.q_next[d] < dof.lower - 1e-9 || self.q_next[d] > dof.upper + 1e-9 {
                 self.stats.violations += 1;
             }
-            self.stats.speed_ratio = self.stats.speed_ratio.max(qdot[d].abs() / dof.velocity);
+            speed_ratio = speed_ratio.max(qdot[d].abs() / dof.velocity);
         }
+        self.stats.speed_ratio = self.stats.speed_ratio.max(speed_ratio);
         let (map, q_next, stiffness) = (&self.map, &self.q_next, self.stiffness);
         let velocity = &step.velocity.as_slice()[BASE_DOF..];
         self.joints_out.publish_with(|m| {
             map.dofs_to_slots(q_next, &mut m.position);
             map.dofs_to_slots(velocity, &mut m.velocity);
             m.stiffness = [stiffness; NAO_JOINT_COUNT];
+        })?;
+        let stance = step.stance[..self.feet.len()]
+            .iter()
+            .enumerate()
+            .fold(0u32, |bits, (i, &down)| bits | (u32::from(down) << i));
+        let safe_mode = u32::from(self.safe.is_some());
+        self.telemetry_out.publish_with(|m| {
+            m.solve_ns = ns;
+            m.com_margin_m = step.com_margin_m;
+            m.com_margin_next_m = step.com_margin_next_m;
+            (m.torso_error_m, m.torso_error_rad) = torso_error;
+            m.com_error_m = step.com_error_m;
+            m.swing_error_m = step.swing_error_m;
+            m.max_joint_speed_ratio = speed_ratio;
+            m.status = step.status.code();
+            m.iterations = step.iterations;
+            m.solves = step.solves;
+            m.stance = stance;
+            m.limit_rows = step.limit_rows as u32;
+            m.safe_mode = safe_mode;
         })?;
         if let Some(qp) = &self.qp {
             self.stats.walked = Goal::feet_midpoint(qp.foot_references());

@@ -97,6 +97,17 @@ impl BalanceStatus {
         BalanceStatus::FeetRelaxed,
         BalanceStatus::Hold,
     ];
+    /// The `status` code of `BalanceTelemetry` on the bus.
+    pub fn code(self) -> u32 {
+        use ambit_schemas::BalanceTelemetry as T;
+        match self {
+            BalanceStatus::Tracking => T::TRACKING,
+            BalanceStatus::TaskLimited => T::TASK_LIMITED,
+            BalanceStatus::FeetRelaxed => T::FEET_RELAXED,
+            BalanceStatus::Hold => T::HOLD,
+        }
+    }
+
     /// Stable snake_case name (report keys).
     pub fn as_str(self) -> &'static str {
         match self {
@@ -145,5 +156,21 @@ impl BalanceStep {
     /// Joint velocities (rad/s), one per model dof.
     pub fn joint_velocities(&self) -> &[f64] {
         &self.velocity.as_slice()[super::kinematics::BASE_DOF..]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::BalanceStatus;
+    use ambit_schemas::BalanceTelemetry;
+
+    /// The bus codes and names of the statuses are the report's, one to one.
+    #[test]
+    fn status_codes_match_the_schema() {
+        for (i, s) in BalanceStatus::ALL.iter().enumerate() {
+            assert_eq!(s.code(), i as u32);
+            assert_eq!(BalanceTelemetry::status_name(s.code()), Some(s.as_str()));
+        }
+        assert_eq!(BalanceTelemetry::status_name(4), None);
     }
 }
