@@ -1,17 +1,28 @@
-//! The soak in its CI form: `ambit soak --seconds 30 --json --without-come-to-me` (real clock, 20 ms cycle,
-//! 1000 context msg/s over WebSocket with 1 in 25 malformed or NaN, one SIGKILLed child
-//! process, one panicking actor). No valid message may be lost, every bad one must be
+//! The soak in its CI form: `ambit soak --seconds 30 --json --without-come-to-me` (real
+//! clock, 20 ms cycle, 1000 context msg/s from the Python WebSocket producer with 1 in 25
+//! malformed or NaN, one SIGKILLed child process, one panicking actor). No valid message may be lost, every bad one must be
 //! refused, both faults recovered, and the RSS must stay flat after warm-up.
 
 use std::process::Command;
 
+mod common;
+
 #[test]
 fn a_30_second_soak_loses_nothing_and_recovers_from_both_faults() {
+    let python = common::python_with(&["websockets"]);
     let out = Command::new(env!("CARGO_BIN_EXE_ambit"))
         // The come-to-me graph is left out here: a debug build of its QP on a shared CI
         // machine misses deadlines that say nothing about the runtime (the release
         // `ambit soak` carries it; see the README).
-        .args(["soak", "--seconds", "30", "--json", "--without-come-to-me"])
+        .args([
+            "soak",
+            "--seconds",
+            "30",
+            "--json",
+            "--without-come-to-me",
+            "--python",
+        ])
+        .arg(&python)
         .output()
         .unwrap();
     let stdout = String::from_utf8_lossy(&out.stdout);
@@ -33,10 +44,33 @@ fn a_30_second_soak_loses_nothing_and_recovers_from_both_faults() {
     assert_eq!(n(&d["process_restarts"]), 1, "{s}");
     assert!(n(&s["restarts"]) >= 2);
     assert!(d["killed_pid"].is_u64(), "{s}");
+    assert!(d["producer"].as_str().unwrap().starts_with("python"), "{s}");
     // The main chain saw every sample after the kill and the panic.
     assert!(n(&d["chain_received"]) >= 1_450, "{s}");
     assert!(s["rss_growth_bytes"].as_i64().unwrap() <= 1 << 20, "{s}");
     // 0 on an idle machine; the CI machine is shared by parallel builds, so allow a
     // handful of preempted ticks among the 5 x 1500 of the unaffected actors.
     assert!(n(&s["deadline_misses_unaffected"]) <= 15, "{s}");
+}
+
+/// Without a usable Python the soak refuses to start and names the fix.
+#[test]
+fn a_soak_without_python_names_the_fix() {
+    let out = Command::new(env!("CARGO_BIN_EXE_ambit"))
+        .args([
+            "soak",
+            "--seconds",
+            "30",
+            "--python",
+            "/nonexistent/python3",
+        ])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("/nonexistent/python3"), "{err}");
+    assert!(
+        err.contains("--producer rust") && err.contains("websockets"),
+        "{err}"
+    );
 }

@@ -186,6 +186,23 @@ fn two_misses_then_an_on_time_tick_do_not_trip_three() {
          config = { slow_ticks = [5, 6], sleep_ms = 120 }",
     );
     assert!(r.actors[1].deadline_misses >= 2);
+    // The report names when each miss happened and by how much: tick 5 finished 20 ms
+    // past its deadline. It was released at 600 ms: a real-clock process starts at the
+    // first whole cycle after it is up (cycle 1), and times count from the run's start.
+    let first = r.actors[1].first_misses[0];
+    assert_eq!(
+        (first.release_ns, first.late_start),
+        (600_000_000, false),
+        "{first:?}"
+    );
+    assert!(
+        (15_000_000..60_000_000).contains(&first.late_ns),
+        "{first:?}"
+    );
+    assert_eq!(
+        r.actors[1].first_misses.len() as u64,
+        r.actors[1].deadline_misses
+    );
     assert!(!r.safe_mode, "{:?}", r.actors);
     assert_eq!(first_safe_tick(&r), None);
 }

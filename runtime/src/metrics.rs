@@ -66,6 +66,21 @@ pub struct ActorStats {
     pub tick_ns: Histogram<u64>,
     /// Start delay after the release time, ns.
     pub start_jitter_ns: Histogram<u64>,
+    /// The first [`MAX_MISS_RECORDS`] misses, for tracing a stall to its moment.
+    pub first_misses: Vec<MissRecord>,
+}
+
+/// Misses kept per actor with their time (preallocated: recording one never allocates).
+pub const MAX_MISS_RECORDS: usize = 16;
+
+impl ActorStats {
+    /// Counts a miss and keeps its record while there is room.
+    pub fn miss(&mut self, record: MissRecord) {
+        self.deadline_misses += 1;
+        if self.first_misses.len() < MAX_MISS_RECORDS {
+            self.first_misses.push(record);
+        }
+    }
 }
 
 impl Default for ActorStats {
@@ -75,8 +90,21 @@ impl Default for ActorStats {
             deadline_misses: 0,
             tick_ns: ns_histogram(),
             start_jitter_ns: ns_histogram(),
+            first_misses: Vec::with_capacity(MAX_MISS_RECORDS),
         }
     }
+}
+
+/// One deadline miss: when (from the run's start) and by how much.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
+pub struct MissRecord {
+    /// Release time of the missed tick, ns after the run's start (cycle 0).
+    pub release_ns: u64,
+    /// How far past the deadline the tick would have started (`start`) or finished
+    /// (`finish`), ns.
+    pub late_ns: u64,
+    /// `true`: the tick would have started after its deadline; `false`: it finished after it.
+    pub late_start: bool,
 }
 
 /// One process of the run.
@@ -116,6 +144,9 @@ pub struct ActorReport {
     pub tick_ns: Quantiles,
     /// Start jitter (start time minus release time), ns.
     pub start_jitter_ns: Quantiles,
+    /// The first misses with their times (at most [`MAX_MISS_RECORDS`]).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub first_misses: Vec<MissRecord>,
 }
 
 /// One topic's line in the report, summed over all processes.

@@ -19,7 +19,7 @@ use crate::bus::Bus;
 use crate::clock;
 use crate::error::RunError;
 use crate::manifest::{CheckedManifest, ClockKind};
-use crate::metrics::{ActorReport, ActorStats, Quantiles, TopicCounters, TopicReport};
+use crate::metrics::{ActorReport, ActorStats, MissRecord, Quantiles, TopicCounters, TopicReport};
 use crate::registry::Registry;
 use crate::signals;
 use crate::supervisor::{GiveUp, Health, MissPolicy, Supervisor, Verdict};
@@ -365,7 +365,11 @@ pub fn run_group(
             let _ = r.stats.start_jitter_ns.record((started - release).max(1));
             let late_start = !sim && started > release + r.deadline_ns;
             if late_start {
-                r.stats.deadline_misses += 1;
+                r.stats.miss(MissRecord {
+                    release_ns: release - start_ns,
+                    late_ns: started - release - r.deadline_ns,
+                    late_start: true,
+                });
                 if let Some(t) = r.watchdog.as_mut().and_then(Watchdog::missed) {
                     trip(&spec.name, &t, safe);
                 }
@@ -430,7 +434,11 @@ pub fn run_group(
                 }
             }
             if late_finish {
-                r.stats.deadline_misses += 1;
+                r.stats.miss(MissRecord {
+                    release_ns: release - start_ns,
+                    late_ns: t1 - release - r.deadline_ns,
+                    late_start: false,
+                });
                 match spec.supervision.on_miss {
                     MissPolicy::Skip | MissPolicy::Warn => {}
                     MissPolicy::SafeMode => safe.store(true, Ordering::Relaxed),
@@ -498,6 +506,7 @@ pub fn run_group(
             restarts: r.supervisor.restarts() as u64,
             tick_ns: Quantiles::of(&r.stats.tick_ns),
             start_jitter_ns: Quantiles::of(&r.stats.start_jitter_ns),
+            first_misses: r.stats.first_misses.clone(),
         });
     }
     let mut topics: BTreeMap<String, TopicReport> = BTreeMap::new();

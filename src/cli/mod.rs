@@ -23,4 +23,5 @@ pub mod replay;
 pub mod run;
 pub mod soak;
 pub mod soak_faults;
+pub mod soak_producer;
 pub mod top;

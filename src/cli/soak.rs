@@ -5,8 +5,9 @@
 //! learning in real time; a lossless chain `counter -> relay -> checker` in the main
 //! process; the same stream into a child process `edge` (`edge_relay -> edge_checker`)
 //! that is SIGKILLed once and restarted by the launcher; the
-//! WebSocket context ingress fed by a producer thread at `--rate` msg/s (Kinect frames and
-//! JSON-LD documents, 1 in 25 malformed JSON or a NaN frame), drained and validated by
+//! WebSocket context ingress fed by a Python WebSocket client at `--rate` msg/s
+//! (`examples/python/ambit_soak_producer.py`; `--producer rust` for a Rust thread; Kinect
+//! frames and JSON-LD documents, 1 in 25 malformed JSON or a NaN frame), drained and validated by
 //! `soak.sink`; and `soak.fault`, which panics once at 10 % of the run and is restarted
 //! by its policy. The edge process is killed at 20 %.
 //!
@@ -15,15 +16,14 @@
 //! the main chain), `deadline_misses_unaffected` (actors of the main process other than
 //! the faulty one), `restarts` (actor and process restarts), `jitter_p99_ns` (worst start
 //! jitter p99 of the unaffected actors) and `rss_growth_bytes` (of the `ambit soak`
-//! process, which holds the main group's scheduler, the ingress and the producer thread,
+//! process, which holds the main group's scheduler and the ingress (and the producer
+//! thread with `--producer rust`),
 //! from the end of warm-up at 30 % of the run, after both faults recovered, to just
 //! before the end; the one-time cost of the faults is `detail.rss_fault_step_bytes`). It passes when lost = 0, misses = 0,
 //! restarts >= 2, refusals = bad messages sent, and RSS growth <= 1 MiB.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use ambit_runtime::launcher::{self, RunOptions};
@@ -31,7 +31,8 @@ use ambit_runtime::{Manifest, RunReport};
 use anyhow::{Context as _, Result, anyhow, bail};
 use clap::Args;
 
-use super::soak_faults::{ProducerCounts, produce, registry};
+use super::soak_faults::registry;
+use super::soak_producer::{Producer, ProducerKind, Sent, check_python};
 
 #[derive(Args)]
 pub struct SoakArgs {
@@ -44,6 +45,17 @@ pub struct SoakArgs {
     /// Context messages per second from the WebSocket producer.
     #[arg(long, default_value_t = 1000)]
     pub rate: u32,
+    /// The WebSocket producer: the Python client (needs `websockets`) or a Rust thread.
+    #[arg(long, value_enum, default_value_t = ProducerKind::Python)]
+    pub producer: ProducerKind,
+    /// The Python interpreter of the producer (default: $AMBIT_PYTHON, else python3).
+    #[arg(long)]
+    pub python: Option<PathBuf>,
+    /// SCHED_FIFO priority of the scheduler threads (1..=99), as a robot's control loop
+    /// runs; 0 leaves them under SCHED_OTHER. Without the permission (CAP_SYS_NICE or an
+    /// rtprio limit) the run goes on under SCHED_OTHER and the summary says so.
+    #[arg(long, default_value_t = 50, value_parser = clap::value_parser!(i32).range(0..=99))]
+    pub fifo_priority: i32,
     /// Print the summary as one JSON object on stdout.
     #[arg(long)]
     pub json: bool,
@@ -77,20 +89,26 @@ fn come_to_me_actors(fll: &std::path::Path) -> Result<String> {
     Ok(actors.replace(named, &format!("fll = {:?}", fll.display().to_string())))
 }
 
-fn manifest(port: u16, ticks: u64, come_to_me: &str) -> String {
-    let soak = soak_actors(port, ticks);
+fn manifest(port: u16, ticks: u64, fifo: i32, come_to_me: &str) -> String {
+    let soak = soak_actors(port, ticks, fifo);
     format!(
         "{soak}\n# The come-to-me graph (manifests/come-to-me.toml), on this real clock.\n{come_to_me}"
     )
 }
 
-fn soak_actors(port: u16, ticks: u64) -> String {
+fn soak_actors(port: u16, ticks: u64, fifo: i32) -> String {
+    let realtime = if fifo > 0 {
+        format!("fifo_priority = {fifo}")
+    } else {
+        "# fifo_priority: off (--fifo-priority 0)".into()
+    };
     format!(
         r#"# Written by `ambit soak`.
 [runtime]
 cycle = "20ms"
 clock = "real"
 seed = 9
+{realtime}
 
 [[topic]]
 name = "soak/skeleton"
@@ -168,6 +186,20 @@ config = {{ panic_at_tick = {ticks} }}
     )
 }
 
+/// Whether a scheduler thread of this process gets SCHED_FIFO `priority`: probed on a
+/// short-lived thread with the same call the scheduler makes.
+fn fifo_in_effect(priority: i32) -> String {
+    if priority == 0 {
+        return "SCHED_OTHER (--fifo-priority 0)".into();
+    }
+    let probe = std::thread::spawn(move || ambit_runtime::clock::set_fifo(priority));
+    match probe.join() {
+        Ok(Ok(())) => format!("SCHED_FIFO {priority}"),
+        Ok(Err(e)) => format!("SCHED_OTHER (SCHED_FIFO {priority} refused: {e})"),
+        Err(_) => "unknown (the probe thread panicked)".into(),
+    }
+}
+
 /// Resident set size of this process, bytes (from /proc/self/status).
 fn rss_bytes() -> Result<i64> {
     let s = std::fs::read_to_string("/proc/self/status").context("reading /proc/self/status")?;
@@ -240,6 +272,14 @@ pub fn run(a: SoakArgs) -> Result<ExitCode> {
         bail!("--seconds/--minutes: the soak needs at least 20 s (got {secs} s)");
     }
     let total = Duration::from_secs_f64(secs);
+    let python = a
+        .python
+        .clone()
+        .or_else(|| std::env::var_os("AMBIT_PYTHON").map(PathBuf::from))
+        .unwrap_or_else(|| PathBuf::from("python3"));
+    if a.producer == ProducerKind::Python {
+        check_python(&python)?;
+    }
     let dir = std::env::temp_dir().join(format!("ambit-soak-{}", std::process::id()));
     std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
     let port = free_port()?;
@@ -255,8 +295,11 @@ pub fn run(a: SoakArgs) -> Result<ExitCode> {
     } else {
         come_to_me_actors(&fll)?
     };
-    std::fs::write(&path, manifest(port, panic_tick, &come_to_me))
-        .with_context(|| format!("writing {}", path.display()))?;
+    std::fs::write(
+        &path,
+        manifest(port, panic_tick, a.fifo_priority, &come_to_me),
+    )
+    .with_context(|| format!("writing {}", path.display()))?;
     let reg = registry();
     let checked = Manifest::load(&path)
         .and_then(|m| m.check(&reg))
@@ -271,13 +314,8 @@ pub fn run(a: SoakArgs) -> Result<ExitCode> {
     let run = std::thread::spawn(move || -> Result<RunReport> {
         launcher::run(&checked, &registry(), &opts, &exe).map_err(|e| anyhow!(e))
     });
-    let stop = Arc::new(AtomicBool::new(false));
-    let counts = Arc::new(ProducerCounts::default());
-    let producer = {
-        let (stop, counts) = (stop.clone(), counts.clone());
-        let addr = format!("127.0.0.1:{port}");
-        std::thread::spawn(move || produce(addr, a.rate, stop, counts))
-    };
+    let addr = format!("127.0.0.1:{port}");
+    let producer = Producer::start(a.producer, &python, &dir, &addr, a.rate)?;
 
     let mut rss = Vec::new();
     let every = (total / 60).max(Duration::from_secs(1)); // about 60 samples
@@ -305,20 +343,20 @@ pub fn run(a: SoakArgs) -> Result<ExitCode> {
         every,
     );
     let rss_end = rss_bytes()?;
-    stop.store(true, Ordering::Relaxed);
-    let _ = producer.join();
+    let sent = producer.finish();
     let report = run
         .join()
         .map_err(|_| anyhow!("the run thread panicked"))??;
     let _ = std::fs::remove_dir_all(&dir);
+    let sent = sent?;
 
-    let mut summary = judge(
-        &report,
-        &counts,
-        killed,
-        rss_end - rss_warm,
-        start.elapsed(),
-    );
+    let mut summary = judge(&report, &sent, killed, rss_end - rss_warm, start.elapsed());
+    summary["detail"]["scheduling"] = fifo_in_effect(a.fifo_priority).into();
+    summary["detail"]["producer"] = match a.producer {
+        ProducerKind::Python => format!("python ({})", python.display()),
+        ProducerKind::Rust => "rust".into(),
+    }
+    .into();
     summary["detail"]["rss_fault_step_bytes"] = (rss_warm - rss_before_faults).into();
     summary["detail"]["rss_mib_at_s"] = rss
         .iter()
@@ -350,14 +388,12 @@ fn result_u64(r: &RunReport, path: &[&str]) -> u64 {
 
 fn judge(
     r: &RunReport,
-    counts: &ProducerCounts,
+    sent: &Sent,
     killed: Option<u32>,
     rss_growth: i64,
     wall: Duration,
 ) -> serde_json::Value {
-    let valid_sent = counts.valid.load(Ordering::Relaxed);
-    let bad_sent = counts.bad.load(Ordering::Relaxed);
-    let refusals = counts.refusals.load(Ordering::Relaxed);
+    let (valid_sent, bad_sent, refusals) = (sent.valid, sent.bad, sent.refusals);
     let accepted = result_u64(r, &["ingress", "accepted"]);
     let delivered = result_u64(r, &["sink", "valid"]);
     let invalid_delivered = result_u64(r, &["sink", "invalid"]);
@@ -377,6 +413,14 @@ fn judge(
         .map(|a| a.start_jitter_ns.p99)
         .max()
         .unwrap_or(0);
+    // When the unaffected actors missed (release times, s): one time shared by every
+    // actor is a stall of the whole thread or machine, scattered ones are slow ticks.
+    let mut miss_times: Vec<u64> = unaffected
+        .iter()
+        .flat_map(|a| a.first_misses.iter().map(|m| m.release_ns / 10_000_000))
+        .collect();
+    miss_times.sort_unstable();
+    miss_times.dedup();
     let actor_restarts: u64 = r.actors.iter().map(|a| a.restarts).sum();
     let process_restarts: u64 = r.processes.iter().map(|p| p.restarts as u64).sum();
     let restarts = actor_restarts + process_restarts;
@@ -406,7 +450,8 @@ fn judge(
             "actor_restarts": actor_restarts,
             "process_restarts": process_restarts,
             "killed_pid": killed,
-            "producer_reconnects": counts.reconnects.load(Ordering::Relaxed),
+            "producer_reconnects": sent.reconnects,
+            "miss_times_s": miss_times.iter().map(|t| *t as f64 / 100.0).collect::<Vec<_>>(),
             "safe_mode": r.safe_mode,
             "misses_by_actor": r
                 .actors
