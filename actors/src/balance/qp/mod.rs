@@ -246,6 +246,11 @@ impl BalanceQp {
             .tol_feas(config.tolerance)
             .tol_ktratio(1e-6)
             .max_iter(config.max_iterations)
+            // Iterative refinement of the KKT solves cost a quarter of the solve time
+            // (ambit bench qp: hula p50 91 -> 69 us, same iterations) for accuracy this
+            // small, hand-normalised system does not need: every solve in the tests
+            // still meets the KKT conditions to 1e-6.
+            .iterative_refinement_enable(false)
             .time_limit(f64::INFINITY) // required by park_timers
             .build()
             .map_err(|e| BalanceError::Solver(e.to_string()))?;
