@@ -43,8 +43,8 @@ fn shortened(text: &str, episodes: u64, task: &str) -> String {
 #[test]
 fn both_manifests_parse_and_check() {
     for (name, text) in [
-        ("come-to-me.toml", CONTEXT),
-        ("come-to-me-no-context.toml", NO_CONTEXT),
+        ("manifests/come-to-me.toml", CONTEXT),
+        ("manifests/come-to-me-no-context.toml", NO_CONTEXT),
     ] {
         let checked = Manifest::parse(name, text)
             .and_then(|m| m.check(&registry()))
@@ -89,7 +89,7 @@ fn both_manifests_parse_and_check() {
 fn the_real_graph_stops_after_its_budget_with_the_report_shape() {
     // Three 2 s episodes (timeout 2 s): the whole graph, balancer QP included.
     let text = shortened(CONTEXT, 3, "timeout_s = 2.0");
-    let r = run("come-to-me-short.toml", &text, 4);
+    let r = run("manifests/come-to-me-short.toml", &text, 4);
     let c = &r["come_to_me"];
     for key in [
         "episodes",
@@ -222,7 +222,11 @@ rules = [
 
 #[test]
 fn a_fuzzy_controller_reaches_the_human_with_context_judged_on_the_truth() {
-    let r = run("come-to-me-controller.toml", &controlled("context", 3), 3);
+    let r = run(
+        "manifests/come-to-me-controller.toml",
+        &controlled("context", 3),
+        3,
+    );
     let c = &r["come_to_me"];
     let log = c["episode_log"].as_array().unwrap();
     assert_eq!(c["episodes"], 3);

@@ -160,6 +160,7 @@ pub struct Ports<'a> {
     pub(crate) declared: Vec<PortDecl>,
     pub(crate) counters: Vec<Rc<TopicCounters>>,
     pub(crate) recorder: Option<&'a crate::recorder::RecordingHub>,
+    pub(crate) base_dir: Option<&'a std::path::Path>,
 }
 
 impl<'a> Ports<'a> {
@@ -181,6 +182,23 @@ impl<'a> Ports<'a> {
             declared: Vec::new(),
             counters: Vec::new(),
             recorder: None,
+            base_dir: None,
+        }
+    }
+
+    /// Relative file paths of this actor's config resolve against `dir` (the
+    /// manifest's [`base_dir`](crate::Manifest::base_dir)).
+    pub fn set_base_dir(&mut self, dir: &'a std::path::Path) {
+        self.base_dir = Some(dir);
+    }
+
+    /// A file path from the actor's config: absolute as given, relative against the
+    /// manifest's directory (or the working directory for an actor outside a manifest).
+    pub fn resolve(&self, path: impl AsRef<std::path::Path>) -> std::path::PathBuf {
+        let p = path.as_ref();
+        match self.base_dir {
+            Some(dir) if p.is_relative() => dir.join(p),
+            _ => p.to_path_buf(),
         }
     }
 

@@ -128,6 +128,7 @@ fn build(
         .get(&spec.kind)
         .ok_or_else(|| RunError::Manifest(format!("unknown kind {}", spec.kind)))?;
     let limits = |t: &str| m.limits(t);
+    let base = m.base_dir();
     let mut ports = Ports::standalone(
         Some(bus),
         &spec.publish,
@@ -135,6 +136,7 @@ fn build(
         &limits,
         now.clone(),
     );
+    ports.set_base_dir(&base);
     if let Some(hub) = &opts.record {
         ports.record_into(hub);
     }

@@ -137,6 +137,16 @@ fn prepare_manifest(
         );
     };
     *slot = n_toml;
+    // The copy lives elsewhere: its relative files (the FIS) still resolve where the
+    // original's do.
+    let base = std::path::absolute(checked.manifest.base_dir())
+        .with_context(|| format!("condition {condition}: resolving {}", path.display()))?;
+    if let Some(rt) = doc.get_mut("runtime").and_then(|r| r.as_table_mut()) {
+        rt.insert(
+            "base_dir".into(),
+            toml::Value::String(base.display().to_string()),
+        );
+    }
     let copy = out.join(format!("{condition}.manifest.toml"));
     std::fs::write(&copy, toml::to_string(&doc)?)
         .with_context(|| format!("cannot write {}", copy.display()))?;

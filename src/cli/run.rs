@@ -139,7 +139,8 @@ fn check_resume(checked: &CheckedManifest) -> Result<()> {
                 a.name
             ));
         };
-        let path = std::path::Path::new(file);
+        // As the learner resolves it: relative to the manifest's base directory.
+        let path = &checked.manifest.base_dir().join(file);
         if !path.exists() {
             return Err(anyhow!(
                 "--resume: learner `{}`: checkpoint {} does not exist; run without --resume to start fresh",

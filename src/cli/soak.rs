@@ -75,18 +75,21 @@ const RSS_BUDGET: i64 = 1 << 20;
 const COME_TO_ME: &str = include_str!("../../manifests/come-to-me.toml");
 const COME_TO_ME_FLL: &str = include_str!("../../manifests/fis/come-to-me.fll");
 
-/// The `[[actor]]` sections of the come-to-me manifest (its `[runtime]` is the soak's),
-/// with the FIS path pointing at `fll`.
-fn come_to_me_actors(fll: &std::path::Path) -> Result<String> {
+/// The FIS file the come-to-me fuzzy engine loads, relative to its manifest (the soak
+/// writes it at the same place beside its own manifest).
+const COME_TO_ME_FLL_PATH: &str = "fis/come-to-me.fll";
+
+/// The `[[actor]]` sections of the come-to-me manifest (its `[runtime]` is the soak's).
+fn come_to_me_actors() -> Result<String> {
     let at = COME_TO_ME
         .find("[[actor]]")
         .ok_or_else(|| anyhow!("manifests/come-to-me.toml has no [[actor]]"))?;
     let actors = &COME_TO_ME[at..];
-    let named = "fll = \"manifests/fis/come-to-me.fll\"";
-    if !actors.contains(named) {
+    let named = format!("fll = \"{COME_TO_ME_FLL_PATH}\"");
+    if !actors.contains(&named) {
         bail!("manifests/come-to-me.toml: the fuzzy engine no longer loads {named}");
     }
-    Ok(actors.replace(named, &format!("fll = {:?}", fll.display().to_string())))
+    Ok(actors.to_string())
 }
 
 fn manifest(port: u16, ticks: u64, fifo: i32, come_to_me: &str) -> String {
@@ -288,12 +291,14 @@ pub fn run(a: SoakArgs) -> Result<ExitCode> {
     // recovered, so `rss_growth_bytes` measures the steady state (a leak) and
     // `rss_fault_step_bytes` what recovering from the two faults cost once.
     let panic_tick = (secs * 0.1 * 50.0) as u64;
-    let fll = dir.join("come-to-me.fll");
-    std::fs::write(&fll, COME_TO_ME_FLL).with_context(|| format!("writing {}", fll.display()))?;
+    let fll = dir.join(COME_TO_ME_FLL_PATH);
+    std::fs::create_dir_all(dir.join("fis"))
+        .and_then(|()| std::fs::write(&fll, COME_TO_ME_FLL))
+        .with_context(|| format!("writing {}", fll.display()))?;
     let come_to_me = if a.without_come_to_me {
         String::new()
     } else {
-        come_to_me_actors(&fll)?
+        come_to_me_actors()?
     };
     std::fs::write(
         &path,

@@ -34,7 +34,8 @@ const MAX_TIMED: usize = 1 << 17;
 pub struct BalanceActorConfig {
     /// QP weights, limits, contacts (`dt_s` is taken from the actor's period).
     pub qp: BalanceConfig,
-    /// URDF file of the robot; empty = the embedded NAO H25 V5.0.
+    /// URDF file of the robot (relative to the manifest's directory); empty = the
+    /// embedded NAO H25 V5.0.
     pub urdf: String,
     /// Motor stiffness written into `JointTargets` (0..1); 0 means 1.
     pub stiffness: f64,
@@ -115,7 +116,7 @@ impl Actor for BalanceActor {
         let model = if c.urdf.is_empty() {
             RobotModel::nao_h25()
         } else {
-            RobotModel::from_urdf_file(std::path::Path::new(&c.urdf))
+            RobotModel::from_urdf_file(&ports.resolve(&c.urdf))
         }
         .map_err(cfg)?;
         c.qp.validate().map_err(cfg)?;

@@ -27,7 +27,7 @@ use super::toml_form::EngineToml;
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FuzzyActorConfig {
-    /// FLL file of the engine (or give `engine` inline).
+    /// FLL file of the engine, relative to the manifest's directory (or give `engine` inline).
     #[serde(default)]
     pub fll: Option<PathBuf>,
     /// The engine in its TOML form (see `fuzzy::toml_form`).
@@ -106,6 +106,7 @@ impl Actor for FuzzyActor {
     fn new(c: FuzzyActorConfig, ports: &mut Ports) -> Result<Self, ActorError> {
         let def = match (&c.fll, &c.engine) {
             (Some(path), None) => {
+                let path = &ports.resolve(path);
                 let text = std::fs::read_to_string(path)
                     .map_err(|e| cfg(format!("fll = {}: {e}", path.display())))?;
                 super::fll::parse_fll(&text)

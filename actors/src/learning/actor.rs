@@ -107,7 +107,8 @@ pub struct FqlActorConfig {
     /// Hyper-parameters (fields default as [`FqlConfig::default`]).
     #[serde(default)]
     pub fql: FqlConfig,
-    /// Checkpoint file: loaded at start if present, written at stop.
+    /// Checkpoint file (relative to the manifest's directory): loaded at start if
+    /// present, written at stop.
     #[serde(default)]
     pub checkpoint: Option<PathBuf>,
     /// Also save the checkpoint every this many completed episodes (0: only at stop).
@@ -271,7 +272,7 @@ impl Actor for FqlActor {
             pending_reward: 0.0,
             slew: c.slew_per_tick,
             sent: vec![0.0; n_axes],
-            checkpoint: c.checkpoint,
+            checkpoint: c.checkpoint.map(|p| ports.resolve(p)),
             checkpoint_every: c.checkpoint_every,
             checkpointer: None,
             activation: ports.subscribe("activation")?,

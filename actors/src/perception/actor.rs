@@ -178,7 +178,8 @@ impl KinectSimActor {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ReplayConfig {
-    /// JSON-lines file of Kinect frames (one frame per line, each with a time stamp).
+    /// JSON-lines file of Kinect frames (one frame per line, each with a time stamp),
+    /// relative to the manifest's directory.
     pub file: String,
     /// Start again from the first frame after the last.
     #[serde(default)]
@@ -234,9 +235,10 @@ impl Actor for ReplayActor {
     const KIND: &'static str = "perception.replay";
     type Config = ReplayConfig;
 
-    fn new(config: ReplayConfig, ports: &mut Ports) -> Result<Self, ActorError> {
+    fn new(mut config: ReplayConfig, ports: &mut Ports) -> Result<Self, ActorError> {
         let mut skeleton = ports.publish("skeleton")?;
         skeleton.set_frame(Frame::Kinect);
+        config.file = ports.resolve(&config.file).display().to_string();
         Ok(Self {
             config,
             frames: Vec::new(),

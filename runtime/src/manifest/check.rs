@@ -59,6 +59,7 @@ impl Manifest {
         let mut diags: Vec<Diagnostic> = Vec::new();
         let mut bindings = Vec::new();
         let clock = Rc::new(Cell::new(0));
+        let base = self.base_dir();
         for (i, a) in self.actors.iter().enumerate() {
             let Some(factory) = registry.get(&a.kind) else {
                 let hint = match closest(&a.kind, registry.kinds()) {
@@ -78,6 +79,7 @@ impl Manifest {
             let limits = |t: &str| self.limits(t);
             let mut ports =
                 Ports::standalone(None, &a.publish, &a.subscribe, &limits, clock.clone());
+            ports.set_base_dir(&base);
             match factory(a.config.clone(), &mut ports) {
                 Ok(_) => {}
                 Err(ActorError::Config(msg)) => {

@@ -65,6 +65,9 @@ pub struct RuntimeSpec {
     pub spin_ns: u64,
     /// Real-time options.
     pub realtime: RealtimeSpec,
+    /// `base_dir`: where relative file paths in actor configs resolve (relative to the
+    /// manifest's directory); `None`: the manifest's directory itself.
+    pub base_dir: Option<String>,
 }
 
 /// One `[[actor]]` table.
@@ -127,6 +130,21 @@ impl Manifest {
     /// Parses manifest text; `file` is used in diagnostics.
     pub fn parse(file: &str, text: &str) -> Result<Self, Diagnostics> {
         parse::parse(file, text).map_err(Diagnostics)
+    }
+
+    /// The directory that relative file paths in actor configs (FIS files, URDFs,
+    /// recordings, checkpoints) resolve against: `[runtime] base_dir`, itself relative
+    /// to the manifest's directory, else the manifest's directory. A manifest parsed from
+    /// text resolves against the directory of the name it was given (`manifests/x.toml`
+    /// -> `manifests/`, relative to the working directory).
+    pub fn base_dir(&self) -> std::path::PathBuf {
+        let own = std::path::Path::new(&self.file)
+            .parent()
+            .unwrap_or(std::path::Path::new(""));
+        match &self.runtime.base_dir {
+            Some(d) => own.join(d),
+            None => own.to_path_buf(),
+        }
     }
 
     /// Reads and parses a manifest file.

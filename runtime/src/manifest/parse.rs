@@ -30,6 +30,7 @@ struct RawRuntime {
     spin: Option<Spanned<String>>,
     fifo_priority: Option<Spanned<i32>>,
     cpus: Option<Vec<usize>>,
+    base_dir: Option<Spanned<String>>,
 }
 
 #[derive(Deserialize)]
@@ -188,7 +189,17 @@ pub(super) fn parse(file: &str, text: &str) -> Result<Manifest, Vec<Diagnostic>>
             "SCHED_FIFO priorities are 1..=99",
         ));
     }
+    if let Some(d) = &rt.base_dir
+        && d.get_ref().trim().is_empty()
+    {
+        diags.push(map.at(
+            Some(d.span()),
+            "base_dir is empty".to_string(),
+            "leave base_dir out (files resolve against the manifest's directory) or name a directory",
+        ));
+    }
     let runtime = RuntimeSpec {
+        base_dir: rt.base_dir.map(|d| d.into_inner()),
         cycle_ns,
         clock,
         duration_ns,
