@@ -121,9 +121,10 @@ pub fn parse_topics(
         mcap::MessageStream::new(bytes).map_err(|e| format!("{name} is not an MCAP file: {e}"))?;
     let mut out: RawTopics = BTreeMap::new();
     loop {
-        // mcap 0.26 overflows (a panic with overflow checks) on a record length near
-        // u64::MAX (found by fuzzing: tests/fixtures/fuzz/mcap_reader): a corrupt file
-        // is an input error here, never a crash. The stream is not used after a panic.
+        // mcap 0.26 panics on some corrupt files (found by fuzzing, inputs in
+        // tests/fixtures/fuzz/mcap_reader): a record length near u64::MAX overflows, and
+        // a chunk's record longer than the chunk slices out of bounds. A corrupt file is
+        // an input error here, never a crash. The stream is not used after a panic.
         let next = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| stream.next()));
         let m = match next {
             Ok(None) => break,
