@@ -126,6 +126,7 @@ pub fn run_threads(
         }
         all.results.extend(o.results);
         all.elapsed_ns = all.elapsed_ns.max(o.elapsed_ns);
+        all.start_ns = all.start_ns.max(o.start_ns); // the threads share one start
     }
     Ok(all)
 }
@@ -143,6 +144,7 @@ fn base_report(checked: &CheckedManifest, clock: ClockKind, seed: u64) -> RunRep
         results: Default::default(),
         safe_mode: false,
         recording: None,
+        start_mono_ns: 0,
     }
 }
 
@@ -342,6 +344,7 @@ pub fn run(
     report.safe_mode |= opts_here.safe_mode.load(Ordering::Relaxed);
     let outcome = outcome?;
     report.duration_ns = outcome.elapsed_ns;
+    report.start_mono_ns = outcome.start_ns;
     let mut main = base_report(checked, clock, seed);
     main.actors = outcome.actors;
     main.topics = outcome.topics;

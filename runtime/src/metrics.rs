@@ -192,6 +192,10 @@ pub struct RunReport {
     /// The MCAP recording, when the run recorded.
     #[serde(skip_serializing_if = "Option::is_none", default)]
     pub recording: Option<RecordingReport>,
+    /// Release time of cycle 0 on CLOCK_MONOTONIC, ns (real clock; 0 on the sim clock):
+    /// the origin of the `first_misses` times, to line them up with other clocks' logs.
+    #[serde(default)]
+    pub start_mono_ns: u64,
 }
 
 /// What the recorder wrote.

@@ -64,6 +64,8 @@ pub struct GroupOutcome {
     pub results: serde_json::Map<String, serde_json::Value>,
     /// Run time on the run's clock, ns.
     pub elapsed_ns: u64,
+    /// Release time of cycle 0 on CLOCK_MONOTONIC, ns (real clock; 0 on the sim clock).
+    pub start_ns: u64,
 }
 
 /// How a group runs.
@@ -476,6 +478,7 @@ pub fn run_group(
     };
     let mut out = GroupOutcome {
         elapsed_ns,
+        start_ns: if sim { 0 } else { start_ns },
         ..Default::default()
     };
     for r in running.iter_mut() {

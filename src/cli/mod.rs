@@ -22,6 +22,8 @@ pub mod progress;
 pub mod replay;
 pub mod run;
 pub mod soak;
+pub mod soak_baseline;
 pub mod soak_faults;
+pub mod soak_host;
 pub mod soak_producer;
 pub mod top;

@@ -16,11 +16,16 @@
 //! the main chain), `deadline_misses_unaffected` (actors of the main process other than
 //! the faulty one), `restarts` (actor and process restarts), `jitter_p99_ns` (worst start
 //! jitter p99 of the unaffected actors) and `rss_growth_bytes` (of the `ambit soak`
-//! process, which holds the main group's scheduler and the ingress (and the producer
-//! thread with `--producer rust`),
-//! from the end of warm-up at 30 % of the run, after both faults recovered, to just
-//! before the end; the one-time cost of the faults is `detail.rss_fault_step_bytes`). It passes when lost = 0, misses = 0,
-//! restarts >= 2, refusals = bad messages sent, and RSS growth <= 1 MiB.
+//! process, which holds the main group's scheduler and the ingress, and the producer
+//! thread with `--producer rust`; from the end of warm-up at 30 % of the run, after both
+//! faults recovered, to just before the end; the one-time cost of the faults is
+//! `detail.rss_fault_step_bytes`). It passes when lost = 0, misses = 0, restarts >= 2,
+//! refusals = bad messages sent, and RSS growth <= 1 MiB.
+//!
+//! Beside the run, one bare loop per CPU (`soak_baseline`) wakes at the same 20 ms
+//! period and does nothing: the unaffected actors' misses that fall inside a stall one
+//! of them saw are counted as the machine's (`detail.misses_in_machine_stalls`), the
+//! rest as the runtime's (`detail.misses_outside_machine_stalls`).
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -31,7 +36,9 @@ use ambit_runtime::{Manifest, RunReport};
 use anyhow::{Context as _, Result, anyhow, bail};
 use clap::Args;
 
+use super::soak_baseline::{BareLoops, CpuBaseline, in_machine_stall};
 use super::soak_faults::registry;
+use super::soak_host::{child_pid, fifo_in_effect, free_port, rss_bytes};
 use super::soak_producer::{Producer, ProducerKind, Sent, check_python};
 
 #[derive(Args)]
@@ -67,6 +74,9 @@ pub struct SoakArgs {
     #[arg(long)]
     pub without_come_to_me: bool,
 }
+
+/// The soak's cycle (its manifest's `cycle = "20ms"`), ns.
+const CYCLE_NS: u64 = 20_000_000;
 
 /// Largest acceptable RSS growth after warm-up, bytes.
 const RSS_BUDGET: i64 = 1 << 20;
@@ -189,64 +199,6 @@ config = {{ panic_at_tick = {ticks} }}
     )
 }
 
-/// Whether a scheduler thread of this process gets SCHED_FIFO `priority`: probed on a
-/// short-lived thread with the same call the scheduler makes.
-fn fifo_in_effect(priority: i32) -> String {
-    if priority == 0 {
-        return "SCHED_OTHER (--fifo-priority 0)".into();
-    }
-    let probe = std::thread::spawn(move || ambit_runtime::clock::set_fifo(priority));
-    match probe.join() {
-        Ok(Ok(())) => format!("SCHED_FIFO {priority}"),
-        Ok(Err(e)) => format!("SCHED_OTHER (SCHED_FIFO {priority} refused: {e})"),
-        Err(_) => "unknown (the probe thread panicked)".into(),
-    }
-}
-
-/// Resident set size of this process, bytes (from /proc/self/status).
-fn rss_bytes() -> Result<i64> {
-    let s = std::fs::read_to_string("/proc/self/status").context("reading /proc/self/status")?;
-    let kb: i64 = s
-        .lines()
-        .find_map(|l| l.strip_prefix("VmRSS:"))
-        .and_then(|v| v.trim().trim_end_matches("kB").trim().parse().ok())
-        .ok_or_else(|| anyhow!("no VmRSS in /proc/self/status"))?;
-    Ok(kb * 1024)
-}
-
-/// The pid of this process's child that runs process group `group`.
-fn child_pid(group: &str) -> Option<u32> {
-    let me = std::process::id().to_string();
-    for e in std::fs::read_dir("/proc").ok()?.flatten() {
-        let Ok(pid) = e.file_name().to_string_lossy().parse::<u32>() else {
-            continue;
-        };
-        let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).unwrap_or_default();
-        // Fields after the ")" of the command name: state, ppid, ...
-        let ppid = stat
-            .rsplit(')')
-            .next()
-            .and_then(|r| r.split_whitespace().nth(1));
-        if ppid != Some(me.as_str()) {
-            continue;
-        }
-        let cmd = std::fs::read(format!("/proc/{pid}/cmdline")).unwrap_or_default();
-        let args: Vec<&[u8]> = cmd.split(|&b| b == 0).collect();
-        if args
-            .windows(2)
-            .any(|w| w[0] == b"--process" && w[1] == group.as_bytes())
-        {
-            return Some(pid);
-        }
-    }
-    None
-}
-
-fn free_port() -> Result<u16> {
-    let l = std::net::TcpListener::bind("127.0.0.1:0").context("no free loopback port")?;
-    Ok(l.local_addr()?.port())
-}
-
 /// Sleeps until `t` after `start`, unless the run ended; samples the RSS (bytes) every
 /// `every` into `rss`.
 fn sleep_until(
@@ -315,6 +267,7 @@ pub fn run(a: SoakArgs) -> Result<ExitCode> {
         ..Default::default()
     };
 
+    let bare_loops = BareLoops::start(CYCLE_NS, a.fifo_priority);
     let start = Instant::now();
     let run = std::thread::spawn(move || -> Result<RunReport> {
         launcher::run(&checked, &registry(), &opts, &exe).map_err(|e| anyhow!(e))
@@ -349,13 +302,21 @@ pub fn run(a: SoakArgs) -> Result<ExitCode> {
     );
     let rss_end = rss_bytes()?;
     let sent = producer.finish();
+    let baselines = bare_loops.finish();
     let report = run
         .join()
         .map_err(|_| anyhow!("the run thread panicked"))??;
     let _ = std::fs::remove_dir_all(&dir);
     let sent = sent?;
 
-    let mut summary = judge(&report, &sent, killed, rss_end - rss_warm, start.elapsed());
+    let mut summary = judge(
+        &report,
+        &sent,
+        &baselines,
+        killed,
+        rss_end - rss_warm,
+        start.elapsed(),
+    );
     summary["detail"]["scheduling"] = fifo_in_effect(a.fifo_priority).into();
     summary["detail"]["producer"] = match a.producer {
         ProducerKind::Python => format!("python ({})", python.display()),
@@ -394,6 +355,7 @@ fn result_u64(r: &RunReport, path: &[&str]) -> u64 {
 fn judge(
     r: &RunReport,
     sent: &Sent,
+    baselines: &[CpuBaseline],
     killed: Option<u32>,
     rss_growth: i64,
     wall: Duration,
@@ -426,6 +388,35 @@ fn judge(
         .collect();
     miss_times.sort_unstable();
     miss_times.dedup();
+    // The same misses against the bare loops' stalls (times on CLOCK_MONOTONIC). A
+    // miss past the first 16 of an actor has no time: it counts as outside.
+    let origin = r.start_mono_ns;
+    let in_stalls = if origin == 0 {
+        0
+    } else {
+        unaffected
+            .iter()
+            .flat_map(|a| a.first_misses.iter())
+            .filter(|m| in_machine_stall(origin + m.release_ns, baselines, CYCLE_NS))
+            .count() as u64
+    };
+    let bare_loops: Vec<serde_json::Value> = baselines
+        .iter()
+        .map(|b| {
+            let times: Vec<f64> = b
+                .late
+                .iter()
+                .map(|w| (w.release_ns.saturating_sub(origin) / 10_000_000) as f64 / 100.0)
+                .collect();
+            serde_json::json!({
+                "cpu": b.cpu,
+                "wakes": b.wakes,
+                "late_wakes": b.late.len(),
+                "worst_late_ns": b.late.iter().map(|w| w.late_ns).max().unwrap_or(0),
+                "late_times_s": times,
+            })
+        })
+        .collect();
     let actor_restarts: u64 = r.actors.iter().map(|a| a.restarts).sum();
     let process_restarts: u64 = r.processes.iter().map(|p| p.restarts as u64).sum();
     let restarts = actor_restarts + process_restarts;
@@ -457,6 +448,9 @@ fn judge(
             "killed_pid": killed,
             "producer_reconnects": sent.reconnects,
             "miss_times_s": miss_times.iter().map(|t| *t as f64 / 100.0).collect::<Vec<_>>(),
+            "misses_in_machine_stalls": in_stalls,
+            "misses_outside_machine_stalls": misses - in_stalls.min(misses),
+            "bare_loops": bare_loops,
             "safe_mode": r.safe_mode,
             "misses_by_actor": r
                 .actors

@@ -1,0 +1,62 @@
+//! What `ambit soak` reads of its host: its own RSS, the pid of a child process group,
+//! a free loopback port, and the scheduling policy its threads get.
+
+use anyhow::{Context as _, Result, anyhow};
+
+/// Whether a scheduler thread of this process gets SCHED_FIFO `priority`: probed on a
+/// short-lived thread with the same call the scheduler makes.
+pub fn fifo_in_effect(priority: i32) -> String {
+    if priority == 0 {
+        return "SCHED_OTHER (--fifo-priority 0)".into();
+    }
+    let probe = std::thread::spawn(move || ambit_runtime::clock::set_fifo(priority));
+    match probe.join() {
+        Ok(Ok(())) => format!("SCHED_FIFO {priority}"),
+        Ok(Err(e)) => format!("SCHED_OTHER (SCHED_FIFO {priority} refused: {e})"),
+        Err(_) => "unknown (the probe thread panicked)".into(),
+    }
+}
+
+/// Resident set size of this process, bytes (from /proc/self/status).
+pub fn rss_bytes() -> Result<i64> {
+    let s = std::fs::read_to_string("/proc/self/status").context("reading /proc/self/status")?;
+    let kb: i64 = s
+        .lines()
+        .find_map(|l| l.strip_prefix("VmRSS:"))
+        .and_then(|v| v.trim().trim_end_matches("kB").trim().parse().ok())
+        .ok_or_else(|| anyhow!("no VmRSS in /proc/self/status"))?;
+    Ok(kb * 1024)
+}
+
+/// The pid of this process's child that runs process group `group`.
+pub fn child_pid(group: &str) -> Option<u32> {
+    let me = std::process::id().to_string();
+    for e in std::fs::read_dir("/proc").ok()?.flatten() {
+        let Ok(pid) = e.file_name().to_string_lossy().parse::<u32>() else {
+            continue;
+        };
+        let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).unwrap_or_default();
+        // Fields after the ")" of the command name: state, ppid, ...
+        let ppid = stat
+            .rsplit(')')
+            .next()
+            .and_then(|r| r.split_whitespace().nth(1));
+        if ppid != Some(me.as_str()) {
+            continue;
+        }
+        let cmd = std::fs::read(format!("/proc/{pid}/cmdline")).unwrap_or_default();
+        let args: Vec<&[u8]> = cmd.split(|&b| b == 0).collect();
+        if args
+            .windows(2)
+            .any(|w| w[0] == b"--process" && w[1] == group.as_bytes())
+        {
+            return Some(pid);
+        }
+    }
+    None
+}
+
+pub fn free_port() -> Result<u16> {
+    let l = std::net::TcpListener::bind("127.0.0.1:0").context("no free loopback port")?;
+    Ok(l.local_addr()?.port())
+}
