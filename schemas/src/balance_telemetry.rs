@@ -77,10 +77,13 @@ impl BalanceTelemetry {
     /// `status`: the solver failed; zero velocity was commanded.
     pub const HOLD: u32 = 3;
 
+    /// The stable snake_case names of the statuses, indexed by `status` (the balancer's
+    /// report keys too).
+    pub const STATUS_NAMES: [&'static str; 4] =
+        ["tracking", "task_limited", "feet_relaxed", "hold"];
+
     /// The stable snake_case name of `status` (`"tracking"`, ...), `None` when unknown.
     pub fn status_name(status: u32) -> Option<&'static str> {
-        ["tracking", "task_limited", "feet_relaxed", "hold"]
-            .get(status as usize)
-            .copied()
+        Self::STATUS_NAMES.get(status as usize).copied()
     }
 }

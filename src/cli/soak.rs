@@ -36,9 +36,9 @@ use ambit_runtime::{Manifest, RunReport};
 use anyhow::{Context as _, Result, anyhow, bail};
 use clap::Args;
 
-use super::soak_baseline::{BareLoops, CpuBaseline, in_machine_stall};
+use super::soak_baseline::{BareLoops, CpuBaseline, in_machine_stall, scheduling};
 use super::soak_faults::registry;
-use super::soak_host::{child_pid, fifo_in_effect, free_port, rss_bytes};
+use super::soak_host::{child_pid, free_port, rss_bytes};
 use super::soak_producer::{Producer, ProducerKind, Sent, check_python};
 
 #[derive(Args)]
@@ -317,7 +317,7 @@ pub fn run(a: SoakArgs) -> Result<ExitCode> {
         rss_end - rss_warm,
         start.elapsed(),
     );
-    summary["detail"]["scheduling"] = fifo_in_effect(a.fifo_priority).into();
+    summary["detail"]["scheduling"] = scheduling(a.fifo_priority, &baselines).into();
     summary["detail"]["producer"] = match a.producer {
         ProducerKind::Python => format!("python ({})", python.display()),
         ProducerKind::Rust => "rust".into(),

@@ -28,6 +28,9 @@ pub struct LateWake {
 pub struct CpuBaseline {
     /// The CPU it was pinned to (`None`: pinning was refused and it floated).
     pub cpu: Option<usize>,
+    /// What asking for SCHED_FIFO gave (`None`: not asked, `--fifo-priority 0`): the same
+    /// call the scheduler threads make, so it tells what they got.
+    pub fifo: Option<Result<(), String>>,
     /// Wakes in all.
     pub wakes: u64,
     /// Wakes later than one period after their release (the scheduler's deadline).
@@ -67,11 +70,9 @@ impl BareLoops {
 
 fn bare_loop(cpu: usize, period_ns: u64, fifo: i32, stop: &AtomicBool) -> CpuBaseline {
     let pinned = clock::pin_to(&[cpu]).is_ok();
-    if fifo > 0 {
-        let _ = clock::set_fifo(fifo); // refused: the soak's summary says so already
-    }
     let mut out = CpuBaseline {
         cpu: pinned.then_some(cpu),
+        fifo: (fifo > 0).then(|| clock::set_fifo(fifo)),
         wakes: 0,
         late: Vec::with_capacity(MAX_RECORDS),
     };
@@ -92,6 +93,16 @@ fn bare_loop(cpu: usize, period_ns: u64, fifo: i32, stop: &AtomicBool) -> CpuBas
     out
 }
 
+/// The scheduling policy the soak's threads got, as the loops found it.
+pub fn scheduling(fifo: i32, baselines: &[CpuBaseline]) -> String {
+    match baselines.first().and_then(|b| b.fifo.as_ref()) {
+        None if fifo == 0 => "SCHED_OTHER (--fifo-priority 0)".into(),
+        None => "unknown (no bare loop ran)".into(),
+        Some(Ok(())) => format!("SCHED_FIFO {fifo}"),
+        Some(Err(e)) => format!("SCHED_OTHER (SCHED_FIFO {fifo} refused: {e})"),
+    }
+}
+
 /// Whether an event at `t_ns` (CLOCK_MONOTONIC) falls inside a stall some loop saw:
 /// between the stalled release and its late wake, with one period of slack each side.
 pub fn in_machine_stall(t_ns: u64, baselines: &[CpuBaseline], period_ns: u64) -> bool {
@@ -110,6 +121,7 @@ mod tests {
     fn a_miss_inside_a_stall_is_the_machines() {
         let b = [CpuBaseline {
             cpu: Some(0),
+            fifo: None,
             wakes: 10,
             late: vec![LateWake {
                 release_ns: 1_000_000_000,

@@ -1,21 +1,7 @@
-//! What `ambit soak` reads of its host: its own RSS, the pid of a child process group,
-//! a free loopback port, and the scheduling policy its threads get.
+//! What `ambit soak` reads of its host: its own RSS, the pid of a child process group
+//! and a free loopback port.
 
 use anyhow::{Context as _, Result, anyhow};
-
-/// Whether a scheduler thread of this process gets SCHED_FIFO `priority`: probed on a
-/// short-lived thread with the same call the scheduler makes.
-pub fn fifo_in_effect(priority: i32) -> String {
-    if priority == 0 {
-        return "SCHED_OTHER (--fifo-priority 0)".into();
-    }
-    let probe = std::thread::spawn(move || ambit_runtime::clock::set_fifo(priority));
-    match probe.join() {
-        Ok(Ok(())) => format!("SCHED_FIFO {priority}"),
-        Ok(Err(e)) => format!("SCHED_OTHER (SCHED_FIFO {priority} refused: {e})"),
-        Err(_) => "unknown (the probe thread panicked)".into(),
-    }
-}
 
 /// Resident set size of this process, bytes (from /proc/self/status).
 pub fn rss_bytes() -> Result<i64> {
@@ -56,6 +42,7 @@ pub fn child_pid(group: &str) -> Option<u32> {
     None
 }
 
+/// A free loopback TCP port (bound, then released for the ingress to take).
 pub fn free_port() -> Result<u16> {
     let l = std::net::TcpListener::bind("127.0.0.1:0").context("no free loopback port")?;
     Ok(l.local_addr()?.port())

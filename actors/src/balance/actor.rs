@@ -311,11 +311,7 @@ impl Actor for BalanceActor {
             self.stats.times.push(ns);
         }
         self.stats.solves += 1;
-        let si = BalanceStatus::ALL
-            .iter()
-            .position(|s| *s == step.status)
-            .unwrap_or(3);
-        self.stats.counts[si] += 1;
+        self.stats.counts[step.status.code() as usize] += 1;
         let st = &mut self.stats;
         for (ci, &down) in step.stance[..self.feet.len()].iter().enumerate() {
             if down && !st.stance[ci] && st.solves > 1 {

@@ -110,12 +110,8 @@ impl BalanceStatus {
 
     /// Stable snake_case name (report keys).
     pub fn as_str(self) -> &'static str {
-        match self {
-            BalanceStatus::Tracking => "tracking",
-            BalanceStatus::TaskLimited => "task_limited",
-            BalanceStatus::FeetRelaxed => "feet_relaxed",
-            BalanceStatus::Hold => "hold",
-        }
+        // One table for the bus and the report; `code` is always an index into it.
+        ambit_schemas::BalanceTelemetry::STATUS_NAMES[self.code() as usize]
     }
 }
 
