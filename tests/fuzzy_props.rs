@@ -1,6 +1,8 @@
 //! Properties of the fuzzy engine's parts (proptest): memberships in [0, 1], monotone
 //! hedges, t-norm/s-norm laws, and parsers that never panic.
 
+mod common;
+
 use ambit_actors::fuzzy::{Expr, FuzzyEngine, Hedge, SNorm, TNorm, Term, parse_fll};
 use proptest::prelude::*;
 
@@ -61,7 +63,19 @@ fn terms(p: [f64; 4], w: f64) -> Vec<Term> {
         .collect()
 }
 
+/// How far `s(a, b)` may sit from its exact value. Hamacher's sum keeps fuzzylite's
+/// formula `(a + b - 2ab) / (1 - ab)`, whose rounding error grows like `eps / (1 - ab)`
+/// as `ab -> 1` (a = 0.99993, b = 1 is off by 3e-12); the others are well conditioned.
+fn slack(s: &SNorm, a: f64, b: f64) -> f64 {
+    match s {
+        SNorm::HamacherSum => 1e-12 + 8.0 * f64::EPSILON / (1.0 - a * b).max(f64::EPSILON),
+        _ => 1e-12,
+    }
+}
+
 proptest! {
+    #![proptest_config(common::proptest_config(256))]
+
     #[test]
     fn memberships_stay_in_unit_interval(
         p in prop::array::uniform4(-5.0f64..5.0),
@@ -107,14 +121,15 @@ proptest! {
     fn snorm_laws(a in 0.0f64..=1.0, b in 0.0f64..=1.0, c in 0.0f64..=1.0) {
         for s in &SNORMS {
             let n = s.name();
+            let tol = |x: f64, y: f64| slack(s, x, y);
             prop_assert!((s.compute(a, b) - s.compute(b, a)).abs() < 1e-12, "{n} commutative");
             prop_assert!((s.compute(a, 0.0) - a).abs() < 1e-12, "{n} identity 0");
             let (lo, hi) = if b <= c { (b, c) } else { (c, b) };
-            prop_assert!(s.compute(a, lo) <= s.compute(a, hi) + 1e-12, "{n} monotone");
+            prop_assert!(s.compute(a, lo) <= s.compute(a, hi) + tol(a, lo).max(tol(a, hi)), "{n} monotone");
             prop_assert!((s.compute(a, s.compute(b, c)) - s.compute(s.compute(a, b), c)).abs() < 1e-9, "{n} associative");
-            prop_assert!(s.compute(a, b) >= a.max(b) - 1e-12, "{n} above maximum");
+            prop_assert!(s.compute(a, b) >= a.max(b) - tol(a, b), "{n} above maximum");
             if !matches!(s, SNorm::UnboundedSum) {
-                prop_assert!((s.compute(a, 1.0) - 1.0).abs() < 1e-12, "{n} absorbing 1");
+                prop_assert!((s.compute(a, 1.0) - 1.0).abs() < tol(a, 1.0), "{n} absorbing 1");
             }
         }
     }
@@ -146,4 +161,13 @@ proptest! {
             let _ = e.eval(0.5, &[]);
         }
     }
+}
+
+/// The input CI's random seed found: `s(a, 1)` is 1 up to the formula's conditioning.
+#[test]
+fn hamacher_sum_absorbs_one_near_one() {
+    let a = 0.999_928_584_793_569_6;
+    let s = SNorm::HamacherSum.compute(a, 1.0);
+    assert!((s - 1.0).abs() < slack(&SNorm::HamacherSum, a, 1.0), "{s}");
+    assert!((s - 1.0).abs() > 1e-13, "still fuzzylite's formula: {s}");
 }

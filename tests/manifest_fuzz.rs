@@ -1,6 +1,8 @@
 //! The manifest parser and checker never panic: arbitrary bytes, and valid manifests
 //! with random edits, either parse or give diagnostics with a position inside the text.
 
+mod common;
+
 use ambit_runtime::Manifest;
 use proptest::prelude::*;
 
@@ -26,7 +28,7 @@ fn check(text: &str) {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 300, ..ProptestConfig::default() })]
+    #![proptest_config(common::proptest_config(300))]
 
     #[test]
     fn arbitrary_text_never_panics(s in "\\PC{0,400}") {

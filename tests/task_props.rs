@@ -1,10 +1,14 @@
 //! Properties of the come-to-me building blocks over random inputs.
 
+mod common;
+
 use ambit_actors::task::delay_line::DelayLine;
 use ambit_actors::task::{GaitLimits, Pose2, WalkVelocity};
 use proptest::prelude::*;
 
 proptest! {
+    #![proptest_config(common::proptest_config(256))]
+
     #[test]
     fn compose_between_round_trip(
         x in -10.0..10.0f64, y in -10.0..10.0f64, t in -4.0..4.0f64,

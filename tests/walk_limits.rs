@@ -1,5 +1,7 @@
 //! Gait parameters (paper Table I) and the footstep planner's limits.
 
+mod common;
+
 use ambit_actors::walk::gait::{MAX_STEP_THETA, MAX_STEP_X, MAX_STEP_Y, STEP_HEIGHT};
 use ambit_actors::walk::{Foot, FootstepPlanner, GaitConfig, GaitParams, Pose2, VelocityCommand};
 use proptest::prelude::*;
@@ -142,7 +144,7 @@ fn arb_gait() -> impl Strategy<Value = GaitParams> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 200, ..ProptestConfig::default() })]
+    #![proptest_config(common::proptest_config(200))]
 
     /// Whatever the command and settings, steps alternate feet and never exceed the
     /// limits, and the feet never come closer than MinFootSeparation.

@@ -77,3 +77,17 @@ pub fn run_manifest(
         std::path::Path::new(env!("CARGO_BIN_EXE_ambit")),
     )
 }
+
+/// Proptest settings for `cases` cases with a fixed seed, so every run of the suite
+/// (and CI) draws the same inputs and a failure reproduces; set `PROPTEST_RNG_SEED` to
+/// explore other inputs.
+pub fn proptest_config(cases: u32) -> proptest::test_runner::Config {
+    let mut c = proptest::test_runner::Config {
+        cases,
+        ..proptest::test_runner::Config::default()
+    };
+    if std::env::var_os("PROPTEST_RNG_SEED").is_none() {
+        c.rng_seed = proptest::test_runner::RngSeed::Fixed(0x0A3B_1720);
+    }
+    c
+}
