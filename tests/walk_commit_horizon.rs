@@ -79,7 +79,8 @@ fn one_step_horizon_reacts_sooner_than_the_full_window() {
 fn learner_like_switching_keeps_the_zmp_inside() {
     let h = manifest_horizon(include_str!("../manifests/come-to-me.toml"));
     let (v, w) = (0.04 / 0.42, 0.349 / 0.84);
-    // task::learn_setup::come_to_me_actions: stop, forward, forward turning, turn in place.
+    // task::learn_setup::come_to_me_actions: stop, forward, forward turning, turn in
+    // place at the yaw limit and at a quarter of it.
     let actions = [
         [0.0, 0.0],
         [v, 0.0],
@@ -87,6 +88,8 @@ fn learner_like_switching_keeps_the_zmp_inside() {
         [v, -0.5 * w],
         [0.0, w],
         [0.0, -w],
+        [0.0, 0.25 * w],
+        [0.0, -0.25 * w],
     ];
     let mut rng = ChaCha8Rng::seed_from_u64(3);
     let mut e = engine(Some(h));

@@ -72,12 +72,34 @@ pub fn observation_input(o: &Observation) -> [f64; 3] {
     [o.visibility.index() as f64, o.distance, o.bearing]
 }
 
-/// The six candidate walk commands `[vx m/s, vtheta rad/s]` at these limits: stop,
+/// The eight candidate walk commands `[vx m/s, vtheta rad/s]` at these limits: stop,
 /// forward, forward turning left/right at half the yaw limit, turn left/right in place
-/// at the yaw limit. Row-major `[j][dim]`.
+/// at the yaw limit and at a quarter of it. Row-major `[j][dim]`.
+///
+/// The slow turns let a learner face the human within the 20 deg tolerance through the
+/// LIPM walk's ~1 s command delay, where a full-rate turn overshoots by 0.4 rad (bus, 10
+/// seeds: every run of both conditions meets the criterion, 147.5 / 236.5 episodes,
+/// against 9 / 7 runs and medians 167 / 352 with only the first six).
 pub fn come_to_me_actions(limits: &VelocityLimits) -> Vec<f64> {
     let (v, w) = (limits.vx_max, limits.vtheta_max);
-    vec![0.0, 0.0, v, 0.0, v, 0.5 * w, v, -0.5 * w, 0.0, w, 0.0, -w]
+    vec![
+        0.0,
+        0.0,
+        v,
+        0.0,
+        v,
+        0.5 * w,
+        v,
+        -0.5 * w,
+        0.0,
+        w,
+        0.0,
+        -w,
+        0.0,
+        0.25 * w,
+        0.0,
+        -0.25 * w,
+    ]
 }
 
 /// How q is initialised from demonstrations.
