@@ -48,9 +48,18 @@ fn a_30_second_soak_loses_nothing_and_recovers_from_both_faults() {
     // The main chain saw every sample after the kill and the panic.
     assert!(n(&d["chain_received"]) >= 1_450, "{s}");
     assert!(s["rss_growth_bytes"].as_i64().unwrap() <= 1 << 20, "{s}");
-    // 0 on an idle machine; the CI machine is shared by parallel builds, so allow a
-    // handful of preempted ticks among the 5 x 1500 of the unaffected actors.
-    assert!(n(&s["deadline_misses_unaffected"]) <= 15, "{s}");
+    // Misses are judged against the same run's bare loops: this VM's host pauses its
+    // vCPUs for up to 65 ms every 120 s, and a 30 s soak that spans one such stall
+    // misses ~20 ticks the idle loops miss too (CI saw 20, all 20 inside the stall).
+    // Outside the stalls: 0 on an idle machine; allow a handful of ticks preempted by
+    // the shared CI machine among the 5 x 1500 of the unaffected actors.
+    let (raw, in_stalls, outside) = (
+        n(&s["deadline_misses_unaffected"]),
+        n(&d["misses_in_machine_stalls"]),
+        n(&d["misses_outside_machine_stalls"]),
+    );
+    assert_eq!(in_stalls.min(raw) + outside, raw, "{s}");
+    assert!(outside <= 15, "{s}");
 }
 
 /// Without a usable Python the soak refuses to start and names the fix.
