@@ -9,6 +9,7 @@ use ambit_actors::task::{
     ExpertPolicy, LegOdometry, LeggedWorld, Observation, Pose2, TaskConfig, Visibility,
     WalkVelocity, WorldConfig,
 };
+use ambit_actors::walk::support::wrap_angle;
 use ambit_actors::walk::{TimingConfig, VelocityCommand, WalkConfig, WalkEngine};
 
 const EPISODES: u64 = 100;
@@ -20,10 +21,7 @@ fn leg_odometry(engine: &WalkEngine, last: Option<Pose2>, dt: f64) -> LegOdometr
     let pose = Pose2::new(p.x, p.y, p.theta);
     let v = engine.state().com_velocity;
     let (s, c) = pose.theta.sin_cos();
-    let yaw_rate = last.map_or(0.0, |l: Pose2| {
-        let d = pose.theta - l.theta;
-        d.sin().atan2(d.cos()) / dt
-    });
+    let yaw_rate = last.map_or(0.0, |l: Pose2| wrap_angle(pose.theta - l.theta) / dt);
     LegOdometry {
         pose,
         velocity: WalkVelocity::new(c * v[0] + s * v[1], -s * v[0] + c * v[1], yaw_rate),

@@ -2,22 +2,59 @@
 //! whole preview window: commands reach the feet sooner, and the ZMP still stays inside
 //! the support polygon under the learner's switching between its actions.
 
+use ambit_actors::task::GaitLimits;
+use ambit_actors::task::learn_setup::come_to_me_actions;
 use ambit_actors::walk::{SupportPhase, TimingConfig, VelocityCommand, WalkConfig, WalkEngine};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-/// The walk actor's `timing.commit_horizon` in a come-to-me manifest (s).
-fn manifest_horizon(text: &str) -> f64 {
+/// The config of the come-to-me manifest's actor of `kind`.
+fn actor_config(text: &str, kind: &str) -> toml::Value {
     let doc: toml::Table = toml::from_str(text).unwrap();
-    let walk = doc["actor"]
+    doc["actor"]
         .as_array()
         .unwrap()
         .iter()
-        .find(|a| a["kind"].as_str() == Some("walk.lipm"))
-        .expect("a walk.lipm actor");
-    walk["config"]["timing"]["commit_horizon"]
+        .find(|a| a["kind"].as_str() == Some(kind))
+        .unwrap_or_else(|| panic!("a {kind} actor"))["config"]
+        .clone()
+}
+
+/// The walk actor's `timing.commit_horizon` in a come-to-me manifest (s).
+fn manifest_horizon(text: &str) -> f64 {
+    actor_config(text, "walk.lipm")["timing"]["commit_horizon"]
         .as_float()
         .expect("walk config sets timing.commit_horizon")
+}
+
+/// The learner's candidate actions at the default gait, `[j][vx, vtheta]`.
+fn actions() -> Vec<[f64; 2]> {
+    come_to_me_actions(&GaitLimits::default().velocity_limits())
+        .chunks(2)
+        .map(|a| [a[0], a[1]])
+        .collect()
+}
+
+#[test]
+fn both_manifests_list_the_learners_actions() {
+    for text in [
+        include_str!("../manifests/come-to-me.toml"),
+        include_str!("../manifests/come-to-me-no-context.toml"),
+    ] {
+        let listed: Vec<[f64; 2]> = actor_config(text, "learning.fql")["actions"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|a| [a[0].as_float().unwrap(), a[1].as_float().unwrap()])
+            .collect();
+        assert_eq!(listed.len(), actions().len());
+        for (m, a) in listed.iter().zip(actions()) {
+            assert!(
+                (m[0] - a[0]).abs() < 1e-12 && (m[1] - a[1]).abs() < 1e-12,
+                "{m:?} vs {a:?}"
+            );
+        }
+    }
 }
 
 fn engine(horizon: Option<f64>) -> WalkEngine {
@@ -78,19 +115,7 @@ fn one_step_horizon_reacts_sooner_than_the_full_window() {
 #[test]
 fn learner_like_switching_keeps_the_zmp_inside() {
     let h = manifest_horizon(include_str!("../manifests/come-to-me.toml"));
-    let (v, w) = (0.04 / 0.42, 0.349 / 0.84);
-    // task::learn_setup::come_to_me_actions: stop, forward, forward turning, turn in
-    // place at the yaw limit and at a quarter of it.
-    let actions = [
-        [0.0, 0.0],
-        [v, 0.0],
-        [v, 0.5 * w],
-        [v, -0.5 * w],
-        [0.0, w],
-        [0.0, -w],
-        [0.0, 0.25 * w],
-        [0.0, -0.25 * w],
-    ];
+    let actions = actions();
     let mut rng = ChaCha8Rng::seed_from_u64(3);
     let mut e = engine(Some(h));
     let mut min_margin = f64::INFINITY;
