@@ -3,6 +3,8 @@
 //! null space, assembly, clarabel). The same measurement with allocation counts is
 //! `ambit bench qp --json`. `walk_step`: the same over a recorded 4 s walk (CoM task,
 //! swing-foot equalities, support phases), replayed from a fresh balancer each pass.
+//! The `*_clarabel_every_step` twins are the baseline: the same replays with
+//! `unconstrained_first = false`, so clarabel runs on steps where no row binds too.
 
 use std::time::{Duration, Instant};
 
@@ -10,9 +12,32 @@ use ambit_actors::balance::{HulaRecording, HulaRunConfig, WalkRecording, WalkRun
 use criterion::{Criterion, criterion_group, criterion_main};
 
 fn qp(c: &mut Criterion) {
-    let rec = HulaRecording::record(&HulaRunConfig::default()).expect("record the hula-hoop");
+    let hula = HulaRecording::record(&HulaRunConfig::default()).expect("record the hula-hoop");
+    let mut hula_base = hula.clone();
+    hula_base.config.unconstrained_first = false;
+    let walk = WalkRecording::record(&WalkRunConfig::default()).expect("record the walk");
+    let mut walk_base = walk.clone();
+    walk_base.config.unconstrained_first = false;
     let mut g = c.benchmark_group("balance_qp");
-    g.bench_function("hula_step", |b| {
+    for (name, rec) in [
+        ("hula_step", &hula),
+        ("hula_step_clarabel_every_step", &hula_base),
+    ] {
+        hula_bench(&mut g, name, rec);
+    }
+    for (name, rec) in [
+        ("walk_step", &walk),
+        ("walk_step_clarabel_every_step", &walk_base),
+    ] {
+        walk_bench(&mut g, name, rec);
+    }
+    g.finish();
+}
+
+type Group<'a> = criterion::BenchmarkGroup<'a, criterion::measurement::WallTime>;
+
+fn hula_bench(g: &mut Group<'_>, name: &str, rec: &HulaRecording) {
+    g.bench_function(name, |b| {
         let mut qp = rec.new_balancer().expect("balancer");
         let mut i = 0usize;
         b.iter(|| {
@@ -25,8 +50,10 @@ fn qp(c: &mut Criterion) {
             step.iterations
         })
     });
-    let walk = WalkRecording::record(&WalkRunConfig::default()).expect("record the walk");
-    g.bench_function("walk_step", |b| {
+}
+
+fn walk_bench(g: &mut Group<'_>, name: &str, walk: &WalkRecording) {
+    g.bench_function(name, |b| {
         b.iter_custom(|iters| {
             // The walk does not end where it started: each pass replays it in order from a
             // fresh balancer, built outside the timed region.
@@ -48,7 +75,6 @@ fn qp(c: &mut Criterion) {
             total
         })
     });
-    g.finish();
 }
 
 criterion_group!(benches, qp);

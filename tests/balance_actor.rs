@@ -50,6 +50,7 @@ impl Actor for TelemetryProbe {
             "stances": s.iter().map(|m| m.stance).collect::<std::collections::BTreeSet<_>>(),
             "min_solve_ns": s.iter().map(|m| m.solve_ns).min(),
             "min_iterations": s.iter().map(|m| m.iterations).min(),
+            "unconstrained": s.iter().filter(|m| m.iterations == 0).count(),
             "min_com_margin_m": s.iter().map(|m| m.com_margin_m).fold(f64::INFINITY, f64::min),
             "max_joint_speed_ratio": s.iter().map(|m| m.max_joint_speed_ratio).fold(0.0, f64::max),
             "torso_rms_error_m": rms(|m| m.torso_error_m),
@@ -113,7 +114,11 @@ fn hula_hoop_manifest_meets_the_balance_requirements() {
         "{p}"
     );
     assert_eq!(p["stances"], serde_json::json!([0b11]), "{p}");
-    assert!(p["min_solve_ns"].as_u64().unwrap() > 0 && p["min_iterations"].as_u64().unwrap() > 0);
+    assert!(p["min_solve_ns"].as_u64().unwrap() > 0);
+    // Standing, no bound binds: every step is the unconstrained minimiser (0 clarabel
+    // iterations on the bus), as the report counts.
+    assert_eq!(p["unconstrained"], b["unconstrained_solves"], "{p} {b}");
+    assert_eq!(b["unconstrained_solves"], b["solves"], "{b}");
     assert_eq!(p["safe_mode"], false);
     assert!(
         g("min_com_margin_m") >= b["min_com_margin_m"].as_f64().unwrap() - 1e-9,

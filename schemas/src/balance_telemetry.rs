@@ -24,7 +24,8 @@ use serde::{Deserialize, Serialize};
 /// `swing_error_m` m, the largest swing-sole error (0 in double support);
 /// `max_joint_speed_ratio` the largest |qdot| / velocity limit commanded; `status` one of
 /// [`BalanceTelemetry::TRACKING`] .. [`BalanceTelemetry::HOLD`]; `iterations` interior
-/// point iterations of the last solve; `solves` QP solves this cycle (more than 1 when a
+/// point iterations of the last solve (0: no inequality was active, the unconstrained minimiser
+/// was the optimum and clarabel was not called); `solves` QP solves this cycle (more than 1 when a
 /// screened joint limit had to be added); `stance` bit i set when contact i was held
 /// fixed (bit 0 left sole, bit 1 right sole on NAO); `limit_rows` joint-limit rows in
 /// the QP; `safe_mode` 1 while the balancer holds its safe double-support stance.
@@ -52,7 +53,7 @@ pub struct BalanceTelemetry {
     pub max_joint_speed_ratio: f64,
     /// How the step was obtained: [`BalanceTelemetry::TRACKING`] .. [`BalanceTelemetry::HOLD`].
     pub status: u32,
-    /// Interior-point iterations of the last solve.
+    /// Interior-point iterations of the last solve (0: the unconstrained minimiser).
     pub iterations: u32,
     /// QP solves this cycle.
     pub solves: u32,

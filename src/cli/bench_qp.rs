@@ -6,8 +6,11 @@
 //! `BalanceQp::solve` and counting heap allocations with the binary's counting global
 //! allocator (`stats_alloc`, installed in `main.rs`). Prints
 //! `{"solves","solve_ns":{"p50","p99","max"},"allocations_per_solve", ...,
-//! "walking":{...the same fields...}}`. The walking case is 4 s of `walk.lipm` at
-//! 0.08 m/s (walk engine -> BalanceQp with the CoM task and swinging feet -> body).
+//! "walking":{...the same fields...},"clarabel_every_step":{"standing","walking"},
+//! "speedup_p50":{"standing","walking"}}`. The walking case is 4 s of `walk.lipm` at
+//! 0.08 m/s (walk engine -> BalanceQp with the CoM task and swinging feet -> body). The
+//! baseline, measured in the same run on the same inputs, is the balancer with
+//! `unconstrained_first = false`: clarabel on every step.
 
 use std::time::Instant;
 
@@ -39,6 +42,28 @@ pub struct BenchQpReport {
     pub standing: QpCase,
     /// A forward walk: CoM task, swing-foot equalities, support phases.
     pub walking: QpCase,
+    /// The baseline: the same replays with clarabel called on every step.
+    pub clarabel_every_step: CasePair,
+    /// Baseline p50 over this balancer's p50 (best of repeats), per case.
+    pub speedup_p50: SpeedupPair,
+}
+
+/// The two recordings' timings.
+#[derive(Debug, Serialize)]
+pub struct CasePair {
+    /// The standing hula-hoop.
+    pub standing: QpCase,
+    /// The forward walk.
+    pub walking: QpCase,
+}
+
+/// A ratio per recording.
+#[derive(Debug, Serialize)]
+pub struct SpeedupPair {
+    /// The standing hula-hoop.
+    pub standing: f64,
+    /// The forward walk.
+    pub walking: f64,
 }
 
 /// Timings of one recorded trajectory.
@@ -62,6 +87,9 @@ pub struct QpCase {
     pub inequalities: usize,
     /// Mean clarabel iterations per solve.
     pub mean_iterations: f64,
+    /// Share of steps solved by the unconstrained minimiser (no row bound; clarabel not
+    /// called).
+    pub unconstrained_share: f64,
 }
 
 /// Runs the benchmark and prints the report.
@@ -83,15 +111,35 @@ pub fn measure(repeats: usize) -> anyhow::Result<BenchQpReport> {
     let hula =
         HulaRecording::record(&HulaRunConfig::default()).context("recording the hula-hoop")?;
     let walk = WalkRecording::record(&WalkRunConfig::default()).context("recording the walk")?;
+    let (mut hula_base, mut walk_base) = (hula.clone(), walk.clone());
+    hula_base.config.unconstrained_first = false;
+    walk_base.config.unconstrained_first = false;
     let mut standing = Replays::new(hula.steps.len(), repeats);
     let mut walking = Replays::new(walk.steps.len(), repeats);
+    let mut standing_base = Replays::new(hula.steps.len(), repeats);
+    let mut walking_base = Replays::new(walk.steps.len(), repeats);
     for _ in 0..repeats {
         standing.replay(&hula.steps, || hula.new_balancer())?;
+        standing_base.replay(&hula.steps, || hula_base.new_balancer())?;
         walking.replay(&walk.steps, || walk.new_balancer())?;
+        walking_base.replay(&walk.steps, || walk_base.new_balancer())?;
     }
+    let (standing, walking) = (standing.report(repeats), walking.report(repeats));
+    let base = CasePair {
+        standing: standing_base.report(repeats),
+        walking: walking_base.report(repeats),
+    };
+    let ratio = |b: &QpCase, f: &QpCase| {
+        b.solve_ns_best_of_repeats.p50 as f64 / f.solve_ns_best_of_repeats.p50.max(1) as f64
+    };
     Ok(BenchQpReport {
-        standing: standing.report(repeats),
-        walking: walking.report(repeats),
+        speedup_p50: SpeedupPair {
+            standing: ratio(&base.standing, &standing),
+            walking: ratio(&base.walking, &walking),
+        },
+        standing,
+        walking,
+        clarabel_every_step: base,
     })
 }
 
@@ -103,6 +151,7 @@ struct Replays {
     later_solves: usize,
     first_allocs: usize,
     iterations: u64,
+    unconstrained: u64,
     size: (usize, usize),
 }
 
@@ -115,6 +164,7 @@ impl Replays {
             later_solves: 0,
             first_allocs: 0,
             iterations: 0,
+            unconstrained: 0,
             size: (0, 0),
         }
     }
@@ -134,6 +184,7 @@ impl Replays {
             let ns = start.elapsed().as_nanos() as u64;
             let allocs = region.change().allocations;
             self.iterations += u64::from(step.iterations);
+            self.unconstrained += u64::from(step.unconstrained);
             self.times.push(ns);
             self.best[i] = self.best[i].min(ns);
             if i == 0 {
@@ -157,6 +208,7 @@ impl Replays {
             variables: self.size.0,
             inequalities: self.size.1,
             mean_iterations: self.iterations as f64 / solves.max(1) as f64,
+            unconstrained_share: self.unconstrained as f64 / solves.max(1) as f64,
         }
     }
 }

@@ -79,6 +79,8 @@ pub struct BalanceActor {
 #[derive(Debug, Default)]
 struct Stats {
     solves: u64,
+    /// Steps whose last solve was the unconstrained minimiser (clarabel not called).
+    unconstrained: u64,
     counts: [u64; 4],
     times: Vec<u64>,
     min_margin: f64,
@@ -311,6 +313,7 @@ impl Actor for BalanceActor {
             self.stats.times.push(ns);
         }
         self.stats.solves += 1;
+        self.stats.unconstrained += u64::from(step.unconstrained);
         self.stats.counts[step.status.code() as usize] += 1;
         let st = &mut self.stats;
         for (ci, &down) in step.stance[..self.feet.len()].iter().enumerate() {
@@ -394,6 +397,7 @@ impl Actor for BalanceActor {
             .collect();
         Some(serde_json::json!({ "balance": {
             "solves": s.solves,
+            "unconstrained_solves": s.unconstrained,
             "status_counts": counts,
             "solve_ns": SolveNs::from_samples(&mut times),
             "min_com_margin_m": if s.min_margin.is_finite() { s.min_margin } else { 0.0 },

@@ -116,6 +116,10 @@ pub struct BalanceConfig {
     pub tolerance: f64,
     /// clarabel iteration cap.
     pub max_iterations: u32,
+    /// Try the unconstrained minimiser first and call clarabel only when it violates a
+    /// row (exact: a feasible unconstrained minimiser is the optimum; see
+    /// `qp::solution`). `false` calls clarabel on every step (the bench's baseline).
+    pub unconstrained_first: bool,
 }
 
 impl Default for BalanceConfig {
@@ -148,6 +152,7 @@ impl Default for BalanceConfig {
             frame_tasks: Vec::new(),
             tolerance: 1e-8,
             max_iterations: 50,
+            unconstrained_first: true,
         }
     }
 }

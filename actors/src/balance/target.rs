@@ -125,8 +125,10 @@ pub struct BalanceStep {
     pub velocity: DVector<f64>,
     /// QP solves this step (more than 1 when a screened joint limit had to be added).
     pub solves: u32,
-    /// clarabel interior-point iterations of the last solve.
+    /// clarabel interior-point iterations of the last solve (0 when it was not needed).
     pub iterations: u32,
+    /// The last solve was the unconstrained minimiser (no row binds; clarabel skipped).
+    pub unconstrained: bool,
     /// Joint-limit rows in the QP this step.
     pub limit_rows: usize,
     /// CoM ground projection's distance inside the (unshrunk) support polygon now, m.

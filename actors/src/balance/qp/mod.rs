@@ -6,7 +6,9 @@
 //!
 //! Where things are: `contacts` (support phase: stance/swing, lift-off and touchdown,
 //! targets re-expressed through the stance foot, CoM target inside the support),
-//! `steps` (per-step assembly and the clarabel call), `verify` (independent checks).
+//! `steps` (per-step assembly and the clarabel call), `solution` (the last solution and
+//! the exact unconstrained path that spares clarabel the steps where no row binds),
+//! `verify` (independent checks).
 //!
 //! Structure (see [`QpLayout`]): the 12 sole equalities (in every phase) are eliminated
 //! through a null space (`Y = Y_p + T z`, 17 unknowns for NAO), the CoM rows are always
@@ -17,10 +19,11 @@
 //! full problem. The clarabel solver is built once and reused with `update_*`.
 
 use clarabel::algebra::CscMatrix;
-use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, SupportedConeT};
+use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, SupportedConeT};
 use nalgebra::{DMatrix, DVector, Isometry3, Vector2, Vector6};
 
 mod contacts;
+mod solution;
 mod steps;
 mod verify;
 
@@ -36,6 +39,7 @@ use super::model::RobotModel;
 use super::nullspace::NullSpace;
 use super::support::{MAX_CONTACTS, MAX_VERTICES, SupportPolygon};
 use super::target::{BalanceStatus, BalanceStep, BalanceTarget, ComTarget, FrameTarget};
+use solution::{DenseCholesky, QpSolution};
 
 /// CoM rows in the QP: one per edge of the largest support polygon; unused rows are
 /// `0 <= 1`, so the row count (and clarabel's structure) never changes with the phase.
@@ -115,6 +119,10 @@ pub struct BalanceQp {
     b: Vec<f64>,
     y: DVector<f64>,
     y_prev: DVector<f64>,
+    /// The last solution (clarabel's, or the unconstrained minimiser).
+    sol: QpSolution,
+    /// Factor of this attempt's `P` for the unconstrained path.
+    chol: DenseCholesky,
     /// Fraction of the feet's drift correction in the last step (1, 0 relaxed, or the
     /// shrink factor).
     feet_scale: f64,
@@ -155,6 +163,7 @@ impl BalanceQp {
             velocity: DVector::zeros(nf),
             solves: 0,
             iterations: 0,
+            unconstrained: false,
             limit_rows: 0,
             com_margin_m: 0.0,
             com_margin_next_m: 0.0,
@@ -193,6 +202,8 @@ impl BalanceQp {
             b: vec![0.0; m],
             y: DVector::zeros(ny),
             y_prev: DVector::zeros(ny),
+            sol: QpSolution::zeros(nz, m),
+            chol: DenseCholesky::new(nz),
             feet_scale: 1.0,
             recovery: true,
             q_ref: q.to_vec(),
@@ -264,6 +275,10 @@ impl BalanceQp {
         )
         .map_err(|e| BalanceError::Solver(e.to_string()))?;
         park_timers(&mut solver);
+        // clarabel allocates its iteration state on the first `solve()`; the
+        // unconstrained path can delay that call by many steps, so take it here, on the
+        // placeholder problem (P = I, A = 0), where it costs nothing at run time.
+        solver.solve();
         Ok(solver)
     }
 
@@ -348,13 +363,13 @@ impl BalanceQp {
     /// KKT residuals of the last solve against the problem that was built.
     pub fn last_kkt(&self) -> KktResiduals {
         let (p, q, a, b) = self.problem();
-        let sol = &self.solver.solution;
+        let sol = &self.sol;
         kkt_residuals(&p, &q, &a, &b, 0, &sol.x, &sol.s, &sol.z)
     }
 
     /// Last solution of the reduced QP: `(z, s, duals)`.
     pub fn last_solution(&self) -> (&[f64], &[f64], &[f64]) {
-        let s = &self.solver.solution;
+        let s = &self.sol;
         (&s.x, &s.s, &s.z)
     }
 
@@ -440,7 +455,7 @@ impl BalanceQp {
             loop {
                 self.fill_rows();
                 solves += 1;
-                if !self.run_solver() {
+                if !(self.try_unconstrained() || self.run_solver()) {
                     if self.feet_scale > 0.0 {
                         self.feet_scale = 0.0;
                         self.yp.fill(0.0);

@@ -266,9 +266,38 @@ impl BalanceQp {
         }
     }
 
-    /// Hands `P` and `q` to clarabel.
+    /// Hands `P` and `q` to clarabel and factors `P` for the unconstrained path.
     pub(super) fn load_objective(&mut self) -> bool {
+        if self.config.unconstrained_first {
+            self.chol.factor(&self.layout.p_pattern, &self.p_nz);
+        }
         self.solver.update_P(&self.p_nz).is_ok() && self.solver.update_q(&self.q_z).is_ok()
+    }
+
+    /// The unconstrained path (see [`super::solution`]): true, with the solution in
+    /// `sol`, when `x = -P^-1 q` satisfies every row of `A x <= b`.
+    pub(super) fn try_unconstrained(&mut self) -> bool {
+        if !self.config.unconstrained_first || !self.chol.is_factored() {
+            return false;
+        }
+        self.chol.solve_negated(&self.q_z, &mut self.sol.x);
+        let nz = self.layout.nz();
+        for r in 0..self.b.len() {
+            let mut ax = 0.0;
+            for c in 0..nz {
+                ax += self.a_rows[(r, c)] * self.sol.x[c];
+            }
+            let slack = self.b[r] - ax;
+            // A NaN goes to clarabel too (whose failure handling applies).
+            if slack.is_nan() || slack < 0.0 {
+                return false;
+            }
+            self.sol.s[r] = slack;
+        }
+        self.sol.z.fill(0.0);
+        self.sol.iterations = 0;
+        self.sol.unconstrained = true;
+        true
     }
 
     /// Picks the joint-limit rows that can bind this step (bound within the screen speed
@@ -278,7 +307,7 @@ impl BalanceQp {
     pub(super) fn select_slots(&mut self) {
         self.candidates.clear();
         let edges = COM_ROWS;
-        let z = &self.solver.solution.z;
+        let z = &self.sol.z;
         for (s, slot) in self.slots.iter().enumerate() {
             if let Some(code) = *slot
                 && z.get(edges + s).is_some_and(|&d| d > 1e-9)
@@ -382,6 +411,11 @@ impl BalanceQp {
         }
         self.solver.solve();
         let sol = &self.solver.solution;
+        self.sol.x.copy_from_slice(&sol.x);
+        self.sol.s.copy_from_slice(&sol.s);
+        self.sol.z.copy_from_slice(&sol.z);
+        self.sol.iterations = sol.iterations;
+        self.sol.unconstrained = false;
         if !matches!(sol.status, SolverStatus::Solved) {
             tracing::debug!(status = ?sol.status, iterations = sol.iterations, "balance QP not solved");
         }
@@ -393,7 +427,7 @@ impl BalanceQp {
 
     /// `Y = Y_p + T z`.
     pub(super) fn expand_solution(&mut self) {
-        let x = &self.solver.solution.x;
+        let x = &self.sol.x;
         for r in 0..self.y.len() {
             let mut s = self.yp[r];
             for (c, xc) in x.iter().enumerate() {
@@ -427,7 +461,7 @@ impl BalanceQp {
             return;
         }
         let edges = COM_ROWS;
-        let s = &self.solver.solution.s;
+        let s = &self.sol.s;
         let slackest = (0..self.slots.len())
             .max_by(|&a, &b| s[edges + a].total_cmp(&s[edges + b]))
             .unwrap_or(0);
@@ -456,7 +490,7 @@ impl BalanceQp {
 
     /// Did an inequality bind (positive multiplier at zero slack)?
     pub(super) fn any_active(&self) -> bool {
-        let sol = &self.solver.solution;
+        let sol = &self.sol;
         let scale = 1.0 + self.q_z.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
         let used = self.polygon.edge_count() + self.slots.iter().filter(|s| s.is_some()).count();
         let edges = COM_ROWS;
@@ -476,7 +510,8 @@ impl BalanceQp {
         self.y_prev.copy_from(&self.y);
         self.step.status = status;
         self.step.solves = solves;
-        self.step.iterations = self.solver.solution.iterations;
+        self.step.iterations = self.sol.iterations;
+        self.step.unconstrained = self.sol.unconstrained;
         self.step.limit_rows = self.slots.iter().filter(|s| s.is_some()).count();
         let c = self.kin.com();
         let dt = self.config.dt_s;

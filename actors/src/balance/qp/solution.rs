@@ -1,0 +1,174 @@
+//! The reduced QP's last solution, whichever path found it, and the unconstrained path.
+//!
+//! A strictly convex QP whose unconstrained minimiser `x = -P^-1 q` satisfies every
+//! inequality row has that minimiser as its optimum, with all multipliers 0 (the KKT
+//! conditions hold exactly). The balancer's bounds bind on a minority of steps (joint
+//! limits near their ends, the CoM near a sole's edge), so trying the minimiser first
+//! (one 17x17 Cholesky solve) and calling clarabel only when a row would be violated
+//! gives the same answer at a fraction of the cost: the classic first step of dual
+//! active-set methods (Goldfarb-Idnani), with clarabel as the solver of the rest.
+
+/// The last solution of the reduced QP in clarabel's form: `A x + s = b`, `s >= 0`,
+/// multipliers `z >= 0`.
+#[derive(Debug, Clone)]
+pub(super) struct QpSolution {
+    /// Unknowns `z` of the reduced problem (null-space coordinates and free joints).
+    pub x: Vec<f64>,
+    /// Slacks of the inequality rows.
+    pub s: Vec<f64>,
+    /// Multipliers of the inequality rows.
+    pub z: Vec<f64>,
+    /// clarabel interior-point iterations (0 on the unconstrained path).
+    pub iterations: u32,
+    /// Found as the unconstrained minimiser (clarabel not called).
+    pub unconstrained: bool,
+}
+
+impl QpSolution {
+    /// An all-zero solution for `n` unknowns and `m` rows.
+    pub fn zeros(n: usize, m: usize) -> Self {
+        Self {
+            x: vec![0.0; n],
+            s: vec![0.0; m],
+            z: vec![0.0; m],
+            iterations: 0,
+            unconstrained: false,
+        }
+    }
+}
+
+/// In-place dense Cholesky factor `P = L L'` of a small symmetric positive definite
+/// matrix, preallocated once (nothing here allocates after `new`).
+#[derive(Debug, Clone)]
+pub(super) struct DenseCholesky {
+    n: usize,
+    /// Row-major lower triangle of `L` (the strict upper part is unused).
+    l: Vec<f64>,
+    ok: bool,
+}
+
+impl DenseCholesky {
+    /// Workspace for `n x n` matrices.
+    pub fn new(n: usize) -> Self {
+        Self {
+            n,
+            l: vec![0.0; n * n],
+            ok: false,
+        }
+    }
+
+    /// Factors the symmetric matrix given by its upper-triangular entries `(i, j)`,
+    /// `i <= j` (clarabel's `P` pattern) and their values. False (and no factor) when
+    /// the matrix is not numerically positive definite.
+    pub fn factor(&mut self, pattern: &[(usize, usize)], values: &[f64]) -> bool {
+        let n = self.n;
+        self.l.fill(0.0);
+        let mut scale: f64 = 0.0;
+        for (&(i, j), &v) in pattern.iter().zip(values) {
+            // Stored as the lower entry (j, i).
+            self.l[j * n + i] = v;
+            if i == j {
+                scale = scale.max(v.abs());
+            }
+        }
+        // A pivot this small relative to the largest diagonal entry means P is singular
+        // to working precision: the minimiser would be noise, so leave it to clarabel.
+        let tiny = scale * n as f64 * f64::EPSILON;
+        self.ok = false;
+        for j in 0..n {
+            let mut d = self.l[j * n + j];
+            for k in 0..j {
+                d -= self.l[j * n + k] * self.l[j * n + k];
+            }
+            if d.is_nan() || d <= tiny {
+                return false;
+            }
+            let ljj = d.sqrt();
+            self.l[j * n + j] = ljj;
+            for i in j + 1..n {
+                let mut v = self.l[i * n + j];
+                for k in 0..j {
+                    v -= self.l[i * n + k] * self.l[j * n + k];
+                }
+                self.l[i * n + j] = v / ljj;
+            }
+        }
+        self.ok = true;
+        true
+    }
+
+    /// Whether the last `factor` succeeded.
+    pub fn is_factored(&self) -> bool {
+        self.ok
+    }
+
+    /// `x = -P^-1 q` with the last factor.
+    pub fn solve_negated(&self, q: &[f64], x: &mut [f64]) {
+        let n = self.n;
+        // L y = -q
+        for i in 0..n {
+            let mut v = -q[i];
+            for (k, xk) in x[..i].iter().enumerate() {
+                v -= self.l[i * n + k] * xk;
+            }
+            x[i] = v / self.l[i * n + i];
+        }
+        // L' x = y
+        for i in (0..n).rev() {
+            let mut v = x[i];
+            for (k, xk) in x.iter().enumerate().skip(i + 1) {
+                v -= self.l[k * n + i] * xk;
+            }
+            x[i] = v / self.l[i * n + i];
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn upper_pattern(n: usize) -> Vec<(usize, usize)> {
+        (0..n).flat_map(|j| (0..=j).map(move |i| (i, j))).collect()
+    }
+
+    #[test]
+    fn solves_a_hand_computed_system() {
+        // P = [[4, 2], [2, 3]], q = [2, 1]: x = -P^-1 q = -[0.5, 0] .
+        let pat = upper_pattern(2);
+        let mut c = DenseCholesky::new(2);
+        assert!(c.factor(&pat, &[4.0, 2.0, 3.0]));
+        let mut x = [0.0; 2];
+        c.solve_negated(&[2.0, 1.0], &mut x);
+        assert!((x[0] + 0.5).abs() < 1e-15 && x[1].abs() < 1e-15, "{x:?}");
+    }
+
+    #[test]
+    fn matches_nalgebra_on_a_random_spd_matrix() {
+        let n = 17;
+        let m =
+            nalgebra::DMatrix::<f64>::from_fn(n, n, |i, j| ((i * 7 + j * 13) % 11) as f64 - 5.0);
+        let p = &m * m.transpose() + nalgebra::DMatrix::identity(n, n) * 1e-3;
+        let q = nalgebra::DVector::<f64>::from_fn(n, |i, _| (i as f64).sin());
+        let pat = upper_pattern(n);
+        let vals: Vec<f64> = pat.iter().map(|&(i, j)| p[(i, j)]).collect();
+        let mut c = DenseCholesky::new(n);
+        assert!(c.factor(&pat, &vals));
+        let mut x = vec![0.0; n];
+        c.solve_negated(q.as_slice(), &mut x);
+        let want = -p.clone().cholesky().unwrap().solve(&q);
+        for i in 0..n {
+            assert!((x[i] - want[i]).abs() < 1e-9 * (1.0 + want[i].abs()), "{i}");
+        }
+    }
+
+    #[test]
+    fn refuses_an_indefinite_or_singular_matrix() {
+        let pat = upper_pattern(2);
+        let mut c = DenseCholesky::new(2);
+        assert!(!c.factor(&pat, &[1.0, 2.0, 1.0])); // eigenvalues 3, -1
+        assert!(!c.is_factored());
+        assert!(!c.factor(&pat, &[1.0, 1.0, 1.0])); // singular
+        assert!(!c.factor(&pat, &[f64::NAN, 0.0, 1.0]));
+    }
+}
