@@ -59,6 +59,8 @@ pub struct RunResult {
     pub final_success_rate: f64,
     /// Mean time to goal over optimal time (`None`: no success).
     pub time_to_goal_over_optimal: Option<f64>,
+    /// The same over the successes of the final window (the learned policy's).
+    pub final_time_to_goal_over_optimal: Option<f64>,
     /// Falls after the criterion was met.
     pub falls_after_criterion: u64,
     /// Largest |q| of the learner, when reported.
@@ -179,6 +181,7 @@ impl RunResult {
             )?,
             final_success_rate,
             time_to_goal_over_optimal: opt_f64(c, "time_to_goal_over_optimal", what)?,
+            final_time_to_goal_over_optimal: opt_f64(c, "final_time_to_goal_over_optimal", what)?,
             falls_after_criterion: opt_u64(c, "falls_after_criterion", what)?.unwrap_or(0),
             max_abs_q: opt_f64(c, "max_abs_q", what)?,
             episode_log,
@@ -266,6 +269,10 @@ pub fn condition_json(runs: &[RunResult], budget: u64) -> Value {
         .iter()
         .filter_map(|r| r.time_to_goal_over_optimal)
         .collect();
+    let final_ttg: Vec<f64> = runs
+        .iter()
+        .filter_map(|r| r.final_time_to_goal_over_optimal)
+        .collect();
     let max_q = runs
         .iter()
         .filter_map(|r| r.max_abs_q)
@@ -278,6 +285,7 @@ pub fn condition_json(runs: &[RunResult], budget: u64) -> Value {
         "median_episodes_to_criterion_success_only_counting_budget": s.map(|s| s.counting_budget),
         "final_success_rate": median(&rates),
         "time_to_goal_over_optimal": median(&ttg),
+        "final_time_to_goal_over_optimal": median(&final_ttg),
         "falls_after_criterion": runs.iter().map(|r| r.falls_after_criterion).sum::<u64>(),
         "max_abs_q": max_q,
         "seeds": runs.iter().map(|r| r.seed).collect::<Vec<_>>(),

@@ -45,9 +45,14 @@ pub struct LearnConfig {
 }
 
 /// The tuned FQL settings for come-to-me (both conditions).
+///
+/// `gamma` 0.99 per 0.2 s decision (was 0.98): the in-time bonus arrives 10-40 s after
+/// the decisions that earn it, discounted by 0.98^100 = 0.13 at 20 s but 0.37 at 0.99
+/// (bus, facing 3 /rad, seeds 1, 4, 6, 10, context: final success 0.87 -> 0.91 mean,
+/// 1.30x -> 1.28x optimal; 0.995 was worse, 0.85).
 pub fn come_to_me_fql() -> FqlConfig {
     FqlConfig {
-        gamma: 0.98,
+        gamma: 0.99,
         beta: 0.03,
         lambda: 0.9,
         trace: TraceKind::Replacing,

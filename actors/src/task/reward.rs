@@ -20,7 +20,11 @@ use serde::{Deserialize, Serialize};
 pub struct RewardConfig {
     /// Per metre of progress toward the human.
     pub progress_per_m: f64,
-    /// Per radian of bearing error removed.
+    /// Per radian of bearing error removed. 3 (was 1): at 1 a step's progress (10 /m)
+    /// dwarfed turning, and learners on the LIPM walk settled on walking past a human
+    /// 30-60 deg off their heading and circling at 0.7 m until the timeout (bus, seeds
+    /// 1, 4, 6, 10, context: final success 0.72 -> 0.87 mean, timeouts in the last 50
+    /// episodes of 10 seeds 24 -> 1; 6 /rad was worse again, 0.82).
     pub facing_per_rad: f64,
     /// Per second of episode time (a cost).
     pub time_per_s: f64,
@@ -38,7 +42,7 @@ impl Default for RewardConfig {
     fn default() -> Self {
         Self {
             progress_per_m: 10.0,
-            facing_per_rad: 1.0,
+            facing_per_rad: 3.0,
             time_per_s: 0.5,
             success_bonus: 10.0,
             late_bonus: 2.0,
@@ -96,6 +100,7 @@ mod tests {
             [0.0, 2.0],
             0.02,
         );
-        assert!((v - 0.09).abs() < 1e-12, "{v}");
+        // 0.1 rad of bearing removed at 3 /rad, minus 0.5 /s for 20 ms.
+        assert!((v - 0.29).abs() < 1e-12, "{v}");
     }
 }
