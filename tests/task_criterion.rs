@@ -79,3 +79,24 @@ fn falls_are_counted_before_and_after_the_criterion() {
     assert!((r.final_success_rate - 21.0 / 24.0).abs() < 1e-12);
     assert!((t.window_success_rate() - 18.0 / 20.0).abs() < 1e-12);
 }
+
+#[test]
+fn final_success_rate_splits_static_and_walking_humans() {
+    // 60 episodes; the final 50 are indices 10..59. Odd indices have a walking human;
+    // every walking-human episode in the window from index 40 on is late.
+    let mut t = CriterionTracker::new(20, 0.9, 50);
+    for i in 0..60u64 {
+        let moving = i % 2 == 1;
+        let (term, time) = if moving && i >= 40 { LATE } else { S };
+        let mut o = outcome(i, term, time, 17.0);
+        o.moving_human = moving;
+        t.push(o);
+    }
+    let r = t.report();
+    // Window: 25 static, all successes; 25 walking, 15 in time (11..39) and 10 late.
+    assert_eq!(r.final_success_rate_static, Some(1.0));
+    assert!((r.final_success_rate_moving.unwrap() - 15.0 / 25.0).abs() < 1e-12);
+    assert!((r.final_success_rate - 40.0 / 50.0).abs() < 1e-12);
+    // A window without walking humans has no walking-human rate.
+    assert_eq!(track(&[S; 30]).report().final_success_rate_moving, None);
+}

@@ -61,6 +61,11 @@ pub struct RunResult {
     pub time_to_goal_over_optimal: Option<f64>,
     /// The same over the successes of the final window (the learned policy's).
     pub final_time_to_goal_over_optimal: Option<f64>,
+    /// Final-window success rate over static-human / walking-human episodes (`None`:
+    /// not reported, or none of that kind in the window).
+    pub final_success_rate_static: Option<f64>,
+    /// See `final_success_rate_static`.
+    pub final_success_rate_moving: Option<f64>,
     /// Falls after the criterion was met.
     pub falls_after_criterion: u64,
     /// Largest |q| of the learner, when reported.
@@ -182,6 +187,8 @@ impl RunResult {
             final_success_rate,
             time_to_goal_over_optimal: opt_f64(c, "time_to_goal_over_optimal", what)?,
             final_time_to_goal_over_optimal: opt_f64(c, "final_time_to_goal_over_optimal", what)?,
+            final_success_rate_static: opt_f64(c, "final_success_rate_static", what)?,
+            final_success_rate_moving: opt_f64(c, "final_success_rate_moving", what)?,
             falls_after_criterion: opt_u64(c, "falls_after_criterion", what)?.unwrap_or(0),
             max_abs_q: opt_f64(c, "max_abs_q", what)?,
             episode_log,
@@ -273,6 +280,8 @@ pub fn condition_json(runs: &[RunResult], budget: u64) -> Value {
         .iter()
         .filter_map(|r| r.final_time_to_goal_over_optimal)
         .collect();
+    let split =
+        |f: fn(&RunResult) -> Option<f64>| median(&runs.iter().filter_map(f).collect::<Vec<_>>());
     let max_q = runs
         .iter()
         .filter_map(|r| r.max_abs_q)
@@ -286,6 +295,8 @@ pub fn condition_json(runs: &[RunResult], budget: u64) -> Value {
         "final_success_rate": median(&rates),
         "time_to_goal_over_optimal": median(&ttg),
         "final_time_to_goal_over_optimal": median(&final_ttg),
+        "final_success_rate_static": split(|r| r.final_success_rate_static),
+        "final_success_rate_moving": split(|r| r.final_success_rate_moving),
         "falls_after_criterion": runs.iter().map(|r| r.falls_after_criterion).sum::<u64>(),
         "max_abs_q": max_q,
         "seeds": runs.iter().map(|r| r.seed).collect::<Vec<_>>(),

@@ -35,6 +35,11 @@ pub struct CriterionReport {
     pub final_success_rate: f64,
     /// Success-only rate over the last `final_window` episodes.
     pub final_success_only_rate: f64,
+    /// `final_success_rate` over the final window's static-human episodes only (`None`:
+    /// none in the window).
+    pub final_success_rate_static: Option<f64>,
+    /// The same over its walking-human episodes.
+    pub final_success_rate_moving: Option<f64>,
     /// Mean episode time of the successful episodes (full criterion), s; `None` if none.
     pub mean_time_to_goal_s: Option<f64>,
     /// Mean of time / optimal time over the successful episodes; `None` if none.
@@ -108,6 +113,15 @@ impl CriterionTracker {
             (!v.is_empty()).then(|| v.iter().map(|e| f(e)).sum::<f64>() / v.len() as f64)
         };
         let fin_succ: Vec<&EpisodeOutcome> = fin.iter().filter(|e| e.success()).collect();
+        let split = |moving: bool| {
+            let (n, k) = fin
+                .iter()
+                .filter(|e| e.moving_human == moving)
+                .fold((0usize, 0usize), |(n, k), e| {
+                    (n + 1, k + usize::from(e.success()))
+                });
+            (n > 0).then(|| k as f64 / n as f64)
+        };
         CriterionReport {
             episodes: o.len() as u64,
             successes: succ.len() as u64,
@@ -116,6 +130,8 @@ impl CriterionTracker {
             episodes_to_criterion_success_only: self.to_criterion_success_only,
             final_success_rate: rate(fin, EpisodeOutcome::success),
             final_success_only_rate: rate(fin, EpisodeOutcome::success_only),
+            final_success_rate_static: split(false),
+            final_success_rate_moving: split(true),
             mean_time_to_goal_s: mean(&succ, |e| e.time_s),
             time_to_goal_over_optimal: mean(&succ, |e| e.time_over_optimal()),
             final_time_to_goal_over_optimal: mean(&fin_succ, |e| e.time_over_optimal()),

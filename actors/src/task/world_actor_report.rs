@@ -216,6 +216,8 @@ pub fn results(
         "episodes_to_criterion_success_only": r.episodes_to_criterion_success_only,
         "final_success_rate": r.final_success_rate,
         "final_success_only_rate": r.final_success_only_rate,
+        "final_success_rate_static": r.final_success_rate_static,
+        "final_success_rate_moving": r.final_success_rate_moving,
         "mean_time_to_goal_s": r.mean_time_to_goal_s,
         "time_to_goal_over_optimal": r.time_to_goal_over_optimal,
         "final_time_to_goal_over_optimal": r.final_time_to_goal_over_optimal,

@@ -277,6 +277,8 @@ impl BalanceQp {
     /// The unconstrained path (see [`super::solution`]): true, with the solution in
     /// `sol`, when `x = -P^-1 q` satisfies every row of `A x <= b`.
     pub(super) fn try_unconstrained(&mut self) -> bool {
+        // Cleared first: a clarabel call refused before solving must not inherit it.
+        self.sol.unconstrained = false;
         if !self.config.unconstrained_first || !self.chol.is_factored() {
             return false;
         }
