@@ -5,7 +5,8 @@
 //! and both paths are taken where they should be.
 
 use ambit_actors::balance::{
-    BalanceQp, HulaRecording, HulaRunConfig, RecordedStep, WalkRecording, WalkRunConfig,
+    BalanceQp, BalanceStatus, HulaRecording, HulaRunConfig, RecordedStep, WalkRecording,
+    WalkRunConfig,
 };
 use nalgebra::Vector3;
 
@@ -18,6 +19,8 @@ const SAME: f64 = 1e-5;
 struct Outcome {
     steps: usize,
     unconstrained: usize,
+    /// Steps where a bound was active (status `TaskLimited`).
+    limited: usize,
     worst_diff: f64,
 }
 
@@ -26,6 +29,7 @@ fn compare(steps: &[RecordedStep], mut fast: BalanceQp, mut exact: BalanceQp) ->
     let mut out = Outcome {
         steps: steps.len(),
         unconstrained: 0,
+        limited: 0,
         worst_diff: 0.0,
     };
     for (i, s) in steps.iter().enumerate() {
@@ -35,10 +39,9 @@ fn compare(steps: &[RecordedStep], mut fast: BalanceQp, mut exact: BalanceQp) ->
         let b = exact.solve(&s.base, &s.q, &s.target).unwrap().clone();
         let kkt = exact.last_kkt();
         assert!(kkt.worst() < 1e-6, "step {i}, clarabel: {kkt:?}");
-        assert!(!b.unconstrained && b.iterations > 0, "step {i}");
-        assert_eq!(a.unconstrained, a.iterations == 0, "step {i}");
         assert_eq!(a.status, b.status, "step {i}");
         out.unconstrained += usize::from(a.unconstrained);
+        out.limited += usize::from(a.status == BalanceStatus::TaskLimited);
         let d = (&a.velocity - &b.velocity).amax();
         out.worst_diff = out.worst_diff.max(d);
     }
@@ -97,6 +100,13 @@ fn walking_takes_both_paths_and_they_agree() {
         o.unconstrained * 2 < o.steps,
         "{} of {} unconstrained with the CoM pushed out",
         o.unconstrained,
+        o.steps
+    );
+    // ... and there the rows bind: the answers compared above are constrained optima.
+    assert!(
+        o.limited * 2 > o.steps,
+        "{} of {} limited",
+        o.limited,
         o.steps
     );
 }

@@ -85,7 +85,7 @@ pub struct QpCase {
     pub variables: usize,
     /// Reduced QP size: inequality rows (CoM edges + joint-limit slots).
     pub inequalities: usize,
-    /// Mean clarabel iterations per solve.
+    /// Mean clarabel iterations per solve (steps on the unconstrained path count 0).
     pub mean_iterations: f64,
     /// Share of steps solved by the unconstrained minimiser (no row bound; clarabel not
     /// called).

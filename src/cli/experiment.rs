@@ -473,7 +473,7 @@ fn print_table(s: &Value) {
     };
     println!(
         "{:<12} {:>10} {:>12} {:>10} {:>12} {:>12} {:>8}",
-        "condition", "median", "success-only", "final rate", "time/optimal", "(final 50)", "falls*"
+        "condition", "median", "success-only", "final rate", "time/optimal", "(final)", "falls*"
     );
     for c in CONDITIONS {
         let x = &s["conditions"][c];

@@ -23,8 +23,8 @@ pub struct RewardConfig {
     /// Per radian of bearing error removed. 3 (was 1): at 1 a step's progress (10 /m)
     /// dwarfed turning, and learners on the LIPM walk settled on walking past a human
     /// 30-60 deg off their heading and circling at 0.7 m until the timeout (bus, seeds
-    /// 1, 4, 6, 10, context: final success 0.72 -> 0.87 mean, timeouts in the last 50
-    /// episodes of 10 seeds 24 -> 1; 6 /rad was worse again, 0.82).
+    /// 1, 4, 6, 10, context: final success 0.72 -> 0.87 mean; timeouts in the last 50
+    /// episodes of 10 seeds 24 -> 1, 3 with gamma 0.99; 6 /rad was worse again, 0.82).
     pub facing_per_rad: f64,
     /// Per second of episode time (a cost).
     pub time_per_s: f64,

@@ -8,6 +8,49 @@
 //! gives the same answer at a fraction of the cost: the classic first step of dual
 //! active-set methods (Goldfarb-Idnani), with clarabel as the solver of the rest.
 
+use super::BalanceQp;
+
+impl BalanceQp {
+    /// Hands `P` and `q` to clarabel and factors `P` for the unconstrained path.
+    pub(in crate::balance::qp) fn load_objective(&mut self) -> bool {
+        if self.config.unconstrained_first {
+            self.chol.factor(&self.layout.p_pattern, &self.p_nz);
+        }
+        self.solver.update_P(&self.p_nz).is_ok() && self.solver.update_q(&self.q_z).is_ok()
+    }
+
+    /// The unconstrained path (see [`self`]): true, with the solution in
+    /// `sol`, when `x = -P^-1 q` satisfies every row of `A x <= b`.
+    pub(in crate::balance::qp) fn try_unconstrained(&mut self) -> bool {
+        // Cleared first: a clarabel call refused before solving must not inherit it.
+        self.sol.unconstrained = false;
+        if !self.config.unconstrained_first || !self.chol.is_factored() {
+            return false;
+        }
+        self.chol.solve_negated(&self.q_z, &mut self.sol.x);
+        if !self.sol.x.iter().all(|v| v.is_finite()) {
+            return false;
+        }
+        let nz = self.layout.nz();
+        for r in 0..self.b.len() {
+            let mut ax = 0.0;
+            for c in 0..nz {
+                ax += self.a_rows[(r, c)] * self.sol.x[c];
+            }
+            let slack = self.b[r] - ax;
+            // A NaN row goes to clarabel too (whose failure handling applies).
+            if slack.is_nan() || slack < 0.0 {
+                return false;
+            }
+            self.sol.s[r] = slack;
+        }
+        self.sol.z.fill(0.0);
+        self.sol.iterations = 0;
+        self.sol.unconstrained = true;
+        true
+    }
+}
+
 /// The last solution of the reduced QP in clarabel's form: `A x + s = b`, `s >= 0`,
 /// multipliers `z >= 0`.
 #[derive(Debug, Clone)]

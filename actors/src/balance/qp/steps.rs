@@ -266,42 +266,6 @@ impl BalanceQp {
         }
     }
 
-    /// Hands `P` and `q` to clarabel and factors `P` for the unconstrained path.
-    pub(super) fn load_objective(&mut self) -> bool {
-        if self.config.unconstrained_first {
-            self.chol.factor(&self.layout.p_pattern, &self.p_nz);
-        }
-        self.solver.update_P(&self.p_nz).is_ok() && self.solver.update_q(&self.q_z).is_ok()
-    }
-
-    /// The unconstrained path (see [`super::solution`]): true, with the solution in
-    /// `sol`, when `x = -P^-1 q` satisfies every row of `A x <= b`.
-    pub(super) fn try_unconstrained(&mut self) -> bool {
-        // Cleared first: a clarabel call refused before solving must not inherit it.
-        self.sol.unconstrained = false;
-        if !self.config.unconstrained_first || !self.chol.is_factored() {
-            return false;
-        }
-        self.chol.solve_negated(&self.q_z, &mut self.sol.x);
-        let nz = self.layout.nz();
-        for r in 0..self.b.len() {
-            let mut ax = 0.0;
-            for c in 0..nz {
-                ax += self.a_rows[(r, c)] * self.sol.x[c];
-            }
-            let slack = self.b[r] - ax;
-            // A NaN goes to clarabel too (whose failure handling applies).
-            if slack.is_nan() || slack < 0.0 {
-                return false;
-            }
-            self.sol.s[r] = slack;
-        }
-        self.sol.z.fill(0.0);
-        self.sol.iterations = 0;
-        self.sol.unconstrained = true;
-        true
-    }
-
     /// Picks the joint-limit rows that can bind this step (bound within the screen speed
     /// of the joint's last velocity), tightest first.
     /// Rows that bound the previous solution (positive multiplier) come first, so the
@@ -409,6 +373,8 @@ impl BalanceQp {
     /// Updates `A`, `b` and solves. True when clarabel reports a (near) optimum.
     pub(super) fn run_solver(&mut self) -> bool {
         if self.solver.update_A(&self.a_nz).is_err() || self.solver.update_b(&self.b).is_err() {
+            // Not solved: report no iterations rather than the last solve's.
+            self.sol.iterations = 0;
             return false;
         }
         self.solver.solve();
