@@ -123,6 +123,8 @@ pub struct BalanceQp {
     sol: QpSolution,
     /// Factor of this attempt's `P` for the unconstrained path.
     chol: DenseCholesky,
+    /// This attempt's `P`, `q` are not yet handed to clarabel (done when it is called).
+    objective_pending: bool,
     /// Fraction of the feet's drift correction in the last step (1, 0 relaxed, or the
     /// shrink factor).
     feet_scale: f64,
@@ -204,6 +206,7 @@ impl BalanceQp {
             y_prev: DVector::zeros(ny),
             sol: QpSolution::zeros(nz, m),
             chol: DenseCholesky::new(nz),
+            objective_pending: false,
             feet_scale: 1.0,
             recovery: true,
             q_ref: q.to_vec(),
@@ -447,16 +450,12 @@ impl BalanceQp {
         let mut limited = false;
         'attempt: loop {
             self.reduce_objective();
-            if !self.load_objective() {
-                return Err(BalanceError::Solver(
-                    "update_P/update_q refused the data".into(),
-                ));
-            }
+            self.load_objective();
             self.select_slots();
             loop {
                 self.fill_rows();
                 solves += 1;
-                if !(self.try_unconstrained() || self.run_solver()) {
+                if !(self.try_unconstrained() || self.run_solver()?) {
                     if self.feet_scale > 0.0 {
                         self.feet_scale = 0.0;
                         self.yp.fill(0.0);

@@ -8,15 +8,18 @@
 //! gives the same answer at a fraction of the cost: the classic first step of dual
 //! active-set methods (Goldfarb-Idnani), with clarabel as the solver of the rest.
 
+use nalgebra::{Cholesky, DMatrix, DVectorViewMut, Dyn};
+
 use super::BalanceQp;
 
 impl BalanceQp {
-    /// Hands `P` and `q` to clarabel and factors `P` for the unconstrained path.
-    pub(in crate::balance::qp) fn load_objective(&mut self) -> bool {
+    /// Takes this attempt's `P`, `q`: factors `P` for the unconstrained path; clarabel
+    /// gets them only if it is called ([`BalanceQp::run_solver`]).
+    pub(in crate::balance::qp) fn load_objective(&mut self) {
         if self.config.unconstrained_first {
             self.chol.factor(&self.layout.p_pattern, &self.p_nz);
         }
-        self.solver.update_P(&self.p_nz).is_ok() && self.solver.update_q(&self.q_z).is_ok()
+        self.objective_pending = true;
     }
 
     /// The unconstrained path (see [`self`]): true, with the solution in
@@ -80,14 +83,15 @@ impl QpSolution {
     }
 }
 
-/// In-place dense Cholesky factor `P = L L'` of a small symmetric positive definite
-/// matrix, preallocated once (nothing here allocates after `new`).
+/// Dense Cholesky factor `P = L L'` of the small reduced Hessian, on nalgebra's
+/// [`Cholesky`], with its storage kept between steps (nothing here allocates after
+/// `new` while `P` stays positive definite).
 #[derive(Debug, Clone)]
 pub(super) struct DenseCholesky {
     n: usize,
-    /// Row-major lower triangle of `L` (the strict upper part is unused).
-    l: Vec<f64>,
-    ok: bool,
+    /// Storage of the next matrix to factor (empty while `factor` holds it).
+    work: DMatrix<f64>,
+    factor: Option<Cholesky<f64, Dyn>>,
 }
 
 impl DenseCholesky {
@@ -95,8 +99,8 @@ impl DenseCholesky {
     pub fn new(n: usize) -> Self {
         Self {
             n,
-            l: vec![0.0; n * n],
-            ok: false,
+            work: DMatrix::zeros(n, n),
+            factor: None,
         }
     }
 
@@ -105,65 +109,48 @@ impl DenseCholesky {
     /// the matrix is not numerically positive definite.
     pub fn factor(&mut self, pattern: &[(usize, usize)], values: &[f64]) -> bool {
         let n = self.n;
-        self.l.fill(0.0);
+        let mut m = match self.factor.take() {
+            Some(c) => c.unpack_dirty(),
+            None if self.work.nrows() == n => std::mem::take(&mut self.work),
+            // Only after a refused factor (P not positive definite).
+            None => DMatrix::zeros(n, n),
+        };
+        m.fill(0.0);
         let mut scale: f64 = 0.0;
         for (&(i, j), &v) in pattern.iter().zip(values) {
-            // Stored as the lower entry (j, i).
-            self.l[j * n + i] = v;
+            // nalgebra reads the lower triangle: entry (i, j) goes to (j, i).
+            m[(j, i)] = v;
             if i == j {
                 scale = scale.max(v.abs());
             }
         }
+        let Some(c) = Cholesky::new(m) else {
+            return false;
+        };
         // A pivot this small relative to the largest diagonal entry means P is singular
         // to working precision: the minimiser would be noise, so leave it to clarabel.
         let tiny = scale * n as f64 * f64::EPSILON;
-        self.ok = false;
-        for j in 0..n {
-            let mut d = self.l[j * n + j];
-            for k in 0..j {
-                d -= self.l[j * n + k] * self.l[j * n + k];
-            }
-            if d.is_nan() || d <= tiny {
-                return false;
-            }
-            let ljj = d.sqrt();
-            self.l[j * n + j] = ljj;
-            for i in j + 1..n {
-                let mut v = self.l[i * n + j];
-                for k in 0..j {
-                    v -= self.l[i * n + k] * self.l[j * n + k];
-                }
-                self.l[i * n + j] = v / ljj;
-            }
+        if !(0..n).all(|k| c.l_dirty()[(k, k)].powi(2) > tiny) {
+            self.work = c.unpack_dirty();
+            return false;
         }
-        self.ok = true;
+        self.factor = Some(c);
         true
     }
 
     /// Whether the last `factor` succeeded.
     pub fn is_factored(&self) -> bool {
-        self.ok
+        self.factor.is_some()
     }
 
-    /// `x = -P^-1 q` with the last factor.
+    /// `x = -P^-1 q` with the last factor (`x` untouched without one).
     pub fn solve_negated(&self, q: &[f64], x: &mut [f64]) {
+        let Some(c) = &self.factor else { return };
+        for (xi, qi) in x.iter_mut().zip(q) {
+            *xi = -qi;
+        }
         let n = self.n;
-        // L y = -q
-        for i in 0..n {
-            let mut v = -q[i];
-            for (k, xk) in x[..i].iter().enumerate() {
-                v -= self.l[i * n + k] * xk;
-            }
-            x[i] = v / self.l[i * n + i];
-        }
-        // L' x = y
-        for i in (0..n).rev() {
-            let mut v = x[i];
-            for (k, xk) in x.iter().enumerate().skip(i + 1) {
-                v -= self.l[k * n + i] * xk;
-            }
-            x[i] = v / self.l[i * n + i];
-        }
+        c.solve_mut(&mut DVectorViewMut::from_slice(x, n));
     }
 }
 

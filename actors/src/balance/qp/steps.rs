@@ -5,6 +5,7 @@ use clarabel::solver::{IPSolver, SolverStatus};
 use nalgebra::Vector2;
 
 use super::{BalanceQp, COM_ROWS, pose_error};
+use crate::balance::error::BalanceError;
 use crate::balance::kinematics::BASE_DOF;
 use crate::balance::target::BalanceStatus;
 
@@ -370,12 +371,23 @@ impl BalanceQp {
         }
     }
 
-    /// Updates `A`, `b` and solves. True when clarabel reports a (near) optimum.
-    pub(super) fn run_solver(&mut self) -> bool {
+    /// Hands clarabel this attempt's `P`, `q` if it does not have them yet, updates `A`, `b`
+    /// and solves. `Ok(true)` when clarabel reports a (near) optimum; `Err` when it
+    /// refuses the objective (its structure is fixed, so that is a bug, not bad input).
+    pub(super) fn run_solver(&mut self) -> Result<bool, BalanceError> {
+        if self.objective_pending {
+            if self.solver.update_P(&self.p_nz).is_err() || self.solver.update_q(&self.q_z).is_err()
+            {
+                return Err(BalanceError::Solver(
+                    "update_P/update_q refused the data".into(),
+                ));
+            }
+            self.objective_pending = false;
+        }
         if self.solver.update_A(&self.a_nz).is_err() || self.solver.update_b(&self.b).is_err() {
             // Not solved: report no iterations rather than the last solve's.
             self.sol.iterations = 0;
-            return false;
+            return Ok(false);
         }
         self.solver.solve();
         let sol = &self.solver.solution;
@@ -387,10 +399,10 @@ impl BalanceQp {
         if !matches!(sol.status, SolverStatus::Solved) {
             tracing::debug!(status = ?sol.status, iterations = sol.iterations, "balance QP not solved");
         }
-        matches!(
+        Ok(matches!(
             sol.status,
             SolverStatus::Solved | SolverStatus::AlmostSolved
-        ) && sol.x.iter().all(|v| v.is_finite())
+        ) && sol.x.iter().all(|v| v.is_finite()))
     }
 
     /// `Y = Y_p + T z`.
