@@ -6,8 +6,9 @@
 //!
 //! Where things are: `contacts` (support phase: stance/swing, lift-off and touchdown,
 //! targets re-expressed through the stance foot, CoM target inside the support),
-//! `steps` (per-step assembly and the clarabel call), `solution` (the last solution and
-//! the exact unconstrained path that spares clarabel the steps where no row binds),
+//! `steps` (per-step assembly and the solution checks), `solution` (the two solution
+//! paths: the exact unconstrained minimiser, which spares clarabel the steps where no row
+//! binds, and the clarabel call; the last solution),
 //! `verify` (independent checks).
 //!
 //! Structure (see [`QpLayout`]): the 12 sole equalities (in every phase) are eliminated

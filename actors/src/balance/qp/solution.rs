@@ -1,4 +1,5 @@
-//! The reduced QP's last solution, whichever path found it, and the unconstrained path.
+//! The reduced QP's two solution paths (the unconstrained minimiser, clarabel) and the
+//! last solution, whichever path found it.
 //!
 //! A strictly convex QP whose unconstrained minimiser `x = -P^-1 q` satisfies every
 //! inequality row has that minimiser as its optimum, with all multipliers 0 (the KKT
@@ -8,7 +9,10 @@
 //! gives the same answer at a fraction of the cost: the classic first step of dual
 //! active-set methods (Goldfarb-Idnani), with clarabel as the solver of the rest.
 
+use clarabel::solver::{IPSolver, SolverStatus};
 use nalgebra::{Cholesky, DMatrix, DVectorViewMut, Dyn};
+
+use crate::balance::error::BalanceError;
 
 use super::BalanceQp;
 
@@ -51,6 +55,40 @@ impl BalanceQp {
         self.sol.iterations = 0;
         self.sol.unconstrained = true;
         true
+    }
+
+    /// Hands clarabel this attempt's `P`, `q` if it does not have them yet, updates `A`, `b`
+    /// and solves. `Ok(true)` when clarabel reports a (near) optimum; `Err` when it
+    /// refuses the objective (its structure is fixed, so that is a bug, not bad input).
+    pub(in crate::balance::qp) fn run_solver(&mut self) -> Result<bool, BalanceError> {
+        if self.objective_pending {
+            if self.solver.update_P(&self.p_nz).is_err() || self.solver.update_q(&self.q_z).is_err()
+            {
+                return Err(BalanceError::Solver(
+                    "update_P/update_q refused the data".into(),
+                ));
+            }
+            self.objective_pending = false;
+        }
+        if self.solver.update_A(&self.a_nz).is_err() || self.solver.update_b(&self.b).is_err() {
+            // Not solved: report no iterations rather than the last solve's.
+            self.sol.iterations = 0;
+            return Ok(false);
+        }
+        self.solver.solve();
+        let sol = &self.solver.solution;
+        self.sol.x.copy_from_slice(&sol.x);
+        self.sol.s.copy_from_slice(&sol.s);
+        self.sol.z.copy_from_slice(&sol.z);
+        self.sol.iterations = sol.iterations;
+        self.sol.unconstrained = false;
+        if !matches!(sol.status, SolverStatus::Solved) {
+            tracing::debug!(status = ?sol.status, iterations = sol.iterations, "balance QP not solved");
+        }
+        Ok(matches!(
+            sol.status,
+            SolverStatus::Solved | SolverStatus::AlmostSolved
+        ) && sol.x.iter().all(|v| v.is_finite()))
     }
 }
 

@@ -1,11 +1,9 @@
 //! The per-step assembly of `BalanceQp`: equalities and their null space, objective,
-//! bounds, row slots, the clarabel call and the solution checks. Nothing here allocates.
+//! bounds, row slots and the solution checks. Nothing here allocates.
 
-use clarabel::solver::{IPSolver, SolverStatus};
 use nalgebra::Vector2;
 
 use super::{BalanceQp, COM_ROWS, pose_error};
-use crate::balance::error::BalanceError;
 use crate::balance::kinematics::BASE_DOF;
 use crate::balance::target::BalanceStatus;
 
@@ -369,40 +367,6 @@ impl BalanceQp {
             }
             self.b[row] = b.max(0.0);
         }
-    }
-
-    /// Hands clarabel this attempt's `P`, `q` if it does not have them yet, updates `A`, `b`
-    /// and solves. `Ok(true)` when clarabel reports a (near) optimum; `Err` when it
-    /// refuses the objective (its structure is fixed, so that is a bug, not bad input).
-    pub(super) fn run_solver(&mut self) -> Result<bool, BalanceError> {
-        if self.objective_pending {
-            if self.solver.update_P(&self.p_nz).is_err() || self.solver.update_q(&self.q_z).is_err()
-            {
-                return Err(BalanceError::Solver(
-                    "update_P/update_q refused the data".into(),
-                ));
-            }
-            self.objective_pending = false;
-        }
-        if self.solver.update_A(&self.a_nz).is_err() || self.solver.update_b(&self.b).is_err() {
-            // Not solved: report no iterations rather than the last solve's.
-            self.sol.iterations = 0;
-            return Ok(false);
-        }
-        self.solver.solve();
-        let sol = &self.solver.solution;
-        self.sol.x.copy_from_slice(&sol.x);
-        self.sol.s.copy_from_slice(&sol.s);
-        self.sol.z.copy_from_slice(&sol.z);
-        self.sol.iterations = sol.iterations;
-        self.sol.unconstrained = false;
-        if !matches!(sol.status, SolverStatus::Solved) {
-            tracing::debug!(status = ?sol.status, iterations = sol.iterations, "balance QP not solved");
-        }
-        Ok(matches!(
-            sol.status,
-            SolverStatus::Solved | SolverStatus::AlmostSolved
-        ) && sol.x.iter().all(|v| v.is_finite()))
     }
 
     /// `Y = Y_p + T z`.
