@@ -207,22 +207,22 @@ impl ComeToMeTask {
     }
 
     fn usable(&self, p: [f64; 2]) -> bool {
-        let k = &self.kinect;
-        let (d, b) = k.pose.range_bearing(p);
-        d >= k.min_range_m + self.config.view_margin_m
-            && d <= k.max_range_m - self.config.view_margin_m
-            && b.abs() <= 0.5 * k.hfov_rad - self.config.view_margin_rad
+        let c = &self.config;
+        self.kinect
+            .in_view_with_margin(p, c.view_margin_m, c.view_margin_rad)
     }
 
-    fn sample_in_view(&self, rng: &mut ChaCha8Rng) -> [f64; 2] {
+    /// A point area-uniform in the usable view, `None` when the draw falls outside it
+    /// (the near limit is on depth, so the annular sector drawn from is a bit wider).
+    fn sample_in_view(&self, rng: &mut ChaCha8Rng) -> Option<[f64; 2]> {
         let k = &self.kinect;
-        let r1 = k.min_range_m + self.config.view_margin_m;
+        let r1 = k.min_depth_m + self.config.view_margin_m;
         let r2 = k.max_range_m - self.config.view_margin_m;
         let half = 0.5 * k.hfov_rad - self.config.view_margin_rad;
-        // Area-uniform in the annular sector.
         let r = uniform(rng, r1 * r1, r2 * r2).sqrt();
         let a = uniform(rng, -half, half);
-        k.pose.to_parent([r * a.cos(), r * a.sin()])
+        let p = k.pose.to_parent([r * a.cos(), r * a.sin()]);
+        self.usable(p).then_some(p)
     }
 
     /// Whether episode `index` has a walking human.
@@ -248,7 +248,9 @@ impl ComeToMeTask {
             d = uniform(&mut rng, c.distance_m[0], c.distance_m[1]);
             let bearing = uniform(&mut rng, -PI, PI);
             for _ in 0..INNER {
-                let robot = self.sample_in_view(&mut rng);
+                let Some(robot) = self.sample_in_view(&mut rng) else {
+                    continue;
+                };
                 let phi = uniform(&mut rng, -PI, PI);
                 let human = [robot[0] + d * phi.cos(), robot[1] + d * phi.sin()];
                 if !self.usable(human) {

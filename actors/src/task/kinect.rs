@@ -17,8 +17,11 @@ pub struct KinectConfig {
     pub pose: Pose2,
     /// Horizontal field of view, rad (Kinect v2 depth: 70 deg).
     pub hfov_rad: f64,
-    /// Nearest tracked distance, m (0.5).
-    pub min_range_m: f64,
+    /// Nearest tracked depth (distance along the optical axis, what a depth camera
+    /// measures), m (0.5). The come-to-me manifests set 1.0: from 0.9 m high with a
+    /// 60 deg vertical FOV, `perception.kinect_sim` sees NAO's torso (0.33 m high) from
+    /// 0.99 m depth and a standing human's spine from 0.95 m; nearer, it loses them.
+    pub min_depth_m: f64,
     /// Farthest tracked distance, m (4.5).
     pub max_range_m: f64,
     /// SD of each position coordinate (robot and human), m.
@@ -40,7 +43,7 @@ impl Default for KinectConfig {
         Self {
             pose: Pose2::default(),
             hfov_rad: 70f64.to_radians(),
-            min_range_m: 0.5,
+            min_depth_m: 0.5,
             max_range_m: 4.5,
             position_sd_m: 0.03,
             robot_heading_sd_rad: 0.05,
@@ -63,8 +66,8 @@ impl KinectConfig {
             "rad",
         )?;
         check_range(
-            "kinect.min_range_m",
-            self.min_range_m,
+            "kinect.min_depth_m",
+            self.min_depth_m,
             0.0,
             self.max_range_m,
             "m",
@@ -104,11 +107,20 @@ impl KinectConfig {
         )
     }
 
-    /// Whether a map point is inside the camera's tracking volume (range and FOV,
-    /// boundary included).
+    /// Whether a map point is inside the camera's tracking volume (depth, range and
+    /// FOV, boundary included).
     pub fn in_view(&self, point: [f64; 2]) -> bool {
+        self.in_view_with_margin(point, 0.0, 0.0)
+    }
+
+    /// [`KinectConfig::in_view`] shrunk by `margin_m` (m) at the near and far limits and
+    /// `margin_rad` (rad) at each side: depth `d cos b >= min_depth_m + margin_m`, range
+    /// `d <= max_range_m - margin_m`, `|b| <= hfov/2 - margin_rad`.
+    pub fn in_view_with_margin(&self, point: [f64; 2], margin_m: f64, margin_rad: f64) -> bool {
         let (d, b) = self.pose.range_bearing(point);
-        d >= self.min_range_m && d <= self.max_range_m && b.abs() <= 0.5 * self.hfov_rad
+        d * b.cos() >= self.min_depth_m + margin_m
+            && d <= self.max_range_m - margin_m
+            && b.abs() <= 0.5 * self.hfov_rad - margin_rad
     }
 }
 

@@ -23,14 +23,14 @@ use crate::learning::partition::{Firing, FuzzyPartition, InputTerms, PartitionEr
 pub const COME_TO_ME_FIS: &str = include_str!("../../../manifests/fis/come-to-me.fis.toml");
 
 /// Distance term peaks, m: close, near, mid, far.
-pub const DISTANCE_PEAKS: [f64; 4] = [0.2, 0.4, 1.0, 2.5];
+pub const DISTANCE_PEAKS: [f64; 4] = [0.25, 0.35, 1.0, 2.5];
 /// Bearing term peaks, rad: behind right, right, slight right, ahead, and mirrored.
 pub const BEARING_PEAKS: [f64; 7] = [
     -std::f64::consts::PI,
     -1.2,
-    -0.35,
+    -0.6,
     0.0,
-    0.35,
+    0.6,
     1.2,
     std::f64::consts::PI,
 ];
