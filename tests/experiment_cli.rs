@@ -346,6 +346,9 @@ fn a_missing_manifest_is_named_with_its_condition() {
     let err = run_fails(m.path(), out.path(), &[]);
     assert!(err.contains("condition context: missing manifest"), "{err}");
     assert!(err.contains("come-to-me.toml"), "{err}");
+    // The expert baseline reads its own pair of manifests.
+    let err = run_fails(m.path(), out.path(), &["--controller", "expert"]);
+    assert!(err.contains("come-to-me-expert.toml"), "{err}");
 }
 
 #[test]

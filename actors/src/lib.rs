@@ -46,6 +46,7 @@ pub fn registry() -> ambit_runtime::Registry {
         .register::<fuzzy::FuzzyActor>()
         .register::<task::world_actor::ComeToMeActor>()
         .register::<task::belief_actor::HumanBeliefActor>()
+        .register::<task::expert_actor::ExpertActor>()
         .register::<ambit_runtime::replay::ReplayActor>();
     #[cfg(feature = "zenoh")]
     r.register::<bridge::ZenohBridge>();

@@ -16,7 +16,7 @@ use std::time::Instant;
 
 use ambit_runtime::Manifest;
 use anyhow::{Context as _, Result, anyhow, bail};
-use clap::{Args, Subcommand};
+use clap::{Args, Subcommand, ValueEnum};
 use serde_json::{Value, json};
 
 use super::experiment_summary::{CONDITIONS, RunResult, summary_json};
@@ -47,9 +47,14 @@ pub struct ComeToMeArgs {
     /// manifest with it goes to --out).
     #[arg(long)]
     pub episodes: Option<u64>,
-    /// Directory holding come-to-me.toml and come-to-me-no-context.toml.
+    /// Directory holding come-to-me.toml and come-to-me-no-context.toml (and the
+    /// expert's come-to-me-expert.toml and come-to-me-expert-no-context.toml).
     #[arg(long, default_value = "manifests")]
     pub manifests: PathBuf,
+    /// Who drives the robot: the FQL learner (the experiment) or the hand-written
+    /// expert (a baseline that does not learn).
+    #[arg(long, value_enum, default_value_t = Controller::Learner)]
+    pub controller: Controller,
     /// Do not run: aggregate the reports a previous run left in --out.
     #[arg(long)]
     pub from_reports: bool,
@@ -58,12 +63,22 @@ pub struct ComeToMeArgs {
     pub json: bool,
 }
 
+/// Who drives the robot in the experiment's runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Controller {
+    /// `learning.fql` (come-to-me.toml, come-to-me-no-context.toml).
+    Learner,
+    /// `task.expert` (come-to-me-expert.toml, come-to-me-expert-no-context.toml).
+    Expert,
+}
+
 /// The manifest file of a condition.
-fn manifest_file(condition: &str) -> &'static str {
-    if condition == "context" {
-        "come-to-me.toml"
-    } else {
-        "come-to-me-no-context.toml"
+fn manifest_file(condition: &str, controller: Controller) -> &'static str {
+    match (controller, condition == "context") {
+        (Controller::Learner, true) => "come-to-me.toml",
+        (Controller::Learner, false) => "come-to-me-no-context.toml",
+        (Controller::Expert, true) => "come-to-me-expert.toml",
+        (Controller::Expert, false) => "come-to-me-expert-no-context.toml",
     }
 }
 
@@ -82,11 +97,12 @@ pub fn run(c: ExperimentCommand) -> Result<ExitCode> {
 /// budget replaced. Returns it and its episode budget (if the task actor states one).
 fn prepare_manifest(
     dir: &Path,
+    controller: Controller,
     condition: &str,
     episodes: Option<u64>,
     out: &Path,
 ) -> Result<(PathBuf, Option<u64>)> {
-    let path = dir.join(manifest_file(condition));
+    let path = dir.join(manifest_file(condition, controller));
     if !path.is_file() {
         bail!(
             "condition {condition}: missing manifest {} (the come-to-me graph lives in manifests/; pass --manifests DIR)",
@@ -362,8 +378,20 @@ fn come_to_me(a: ComeToMeArgs) -> Result<ExitCode> {
     let mut budget = a.episodes;
     if !a.from_reports {
         let manifests = [
-            prepare_manifest(&a.manifests, CONDITIONS[0], a.episodes, &a.out)?,
-            prepare_manifest(&a.manifests, CONDITIONS[1], a.episodes, &a.out)?,
+            prepare_manifest(
+                &a.manifests,
+                a.controller,
+                CONDITIONS[0],
+                a.episodes,
+                &a.out,
+            )?,
+            prepare_manifest(
+                &a.manifests,
+                a.controller,
+                CONDITIONS[1],
+                a.episodes,
+                &a.out,
+            )?,
         ];
         budget = budget.or(manifests[0].1).or(manifests[1].1);
         let jobs: Vec<Job> = seeds

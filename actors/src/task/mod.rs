@@ -27,7 +27,8 @@
 //!
 //! On the bus: [`world_actor`] (`task.come_to_me`: the world and referee, episodes;
 //! [`world_actor_report`]: `results.come_to_me`) and [`belief_actor`]
-//! (`task.human_belief`: what the robot knows of the human, with or without context).
+//! (`task.human_belief`: what the robot knows of the human, with or without context);
+//! [`expert_actor`] (`task.expert`: the expert in the learner's place, a baseline).
 //!
 //! ```
 //! use ambit_actors::task::*;
@@ -59,6 +60,7 @@ pub mod delay_line;
 pub mod episode;
 pub mod error;
 pub mod expert;
+pub mod expert_actor;
 pub mod gait;
 pub mod geometry;
 pub mod head_camera;
