@@ -1,6 +1,6 @@
 //! The headless come-to-me trainer (`task::learn::train`): seeded and deterministic.
 //! On seed 4 (`ambit learn come-to-me --seeds 10` measured the same numbers in release)
-//! the context learner meets the criterion at episode 36, the no-context one at 67.
+//! the context learner meets the criterion at episode 38, the no-context one at 62.
 //! Both start from the very same demonstrations.
 
 use ambit_actors::task::learn::{LearnConfig, train};
@@ -26,13 +26,13 @@ fn context_learns_come_to_me_before_no_context_on_seed_4() {
     let context = run(Condition::Context, 120);
     assert_eq!(
         context.summary.episodes_to_criterion,
-        Some(36),
+        Some(38),
         "{context:?}"
     );
     assert!(context.max_abs_q.is_finite() && context.max_abs_q < 100.0);
     assert_eq!(context.summary.falls, 0);
     let no_context = run(Condition::NoContext, 120);
-    assert_eq!(no_context.summary.episodes_to_criterion, Some(67));
+    assert_eq!(no_context.summary.episodes_to_criterion, Some(62));
     assert_eq!(
         context.demonstration_pairs, no_context.demonstration_pairs,
         "both conditions start from the same demonstrations"

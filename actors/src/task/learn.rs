@@ -49,15 +49,18 @@ pub struct LearnConfig {
 /// `gamma` 0.99 per 0.2 s decision (was 0.98): the in-time bonus arrives 10-40 s after
 /// the decisions that earn it, discounted by 0.98^100 = 0.13 at 20 s but 0.37 at 0.99
 /// (bus, facing 3 /rad, seeds 1, 4, 6, 10, context: final success 0.87 -> 0.91 mean,
-/// 1.30x -> 1.28x optimal; 0.995 was worse, 0.85).
+/// 1.30x -> 1.28x optimal; 0.995 was worse, 0.85). `epsilon` 0.05 (was 0.1) and
+/// `lambda` 0.95 (was 0.9), with the 0.25 / 0.35 m, +-0.6 rad grid (bus, context, means
+/// of seeds 1-10: final success 0.90 -> 0.93, 1.26x -> 1.25x; epsilon alone 0.92, lambda
+/// alone 0.91, beta 0.05 unstable mid-run).
 pub fn come_to_me_fql() -> FqlConfig {
     FqlConfig {
         gamma: 0.99,
         beta: 0.03,
-        lambda: 0.9,
+        lambda: 0.95,
         trace: TraceKind::Replacing,
         exploration: Exploration::EpsilonGreedy {
-            epsilon: 0.1,
+            epsilon: 0.05,
             decay: 0.99,
             min: 0.01,
         },
