@@ -33,25 +33,13 @@ pub struct ExpertActorConfig {
 /// The `task.expert` actor.
 pub struct ExpertActor {
     policy: ExpertPolicy,
-    dt_s: f64,
     episode: Sub<TaskEpisode>,
     belief: Sub<HumanState>,
     command: Pub<WalkCommand>,
     last: Option<HumanState>,
-    time_s: f64,
+    episode_start_ns: u64,
     seen_at_s: Option<f64>,
     refused: u64,
-}
-
-fn visibility(index: u32) -> Option<Visibility> {
-    [
-        Visibility::Visible,
-        Visibility::NeverSeen,
-        Visibility::LostLeft,
-        Visibility::LostRight,
-    ]
-    .into_iter()
-    .find(|v| v.index() == index as usize)
 }
 
 impl Actor for ExpertActor {
@@ -67,28 +55,29 @@ impl Actor for ExpertActor {
         let accel = [limits.vx_max / t, limits.vy_max / t, limits.vtheta_max / t];
         Ok(Self {
             policy: ExpertPolicy::new(c.expert, limits, accel, c.world.dt_s),
-            dt_s: c.world.dt_s,
             episode: ports.subscribe("episode")?,
             belief: ports.subscribe("belief")?,
             command: ports.publish("command")?,
             last: None,
-            time_s: 0.0,
+            episode_start_ns: 0,
             seen_at_s: None,
             refused: 0,
         })
     }
 
-    fn tick(&mut self, _ctx: &mut Context) -> Result<(), ActorError> {
+    fn tick(&mut self, ctx: &mut Context) -> Result<(), ActorError> {
         let mut restart = false;
         self.episode.drain(|e| restart |= e.is_start())?;
         if restart {
             self.policy.reset();
             self.last = None;
-            self.time_s = 0.0;
+            self.episode_start_ns = ctx.now_ns();
             self.seen_at_s = None;
         }
+        // Episode time from the run's clock, as task.human_belief counts it.
+        let t = ctx.now_ns().saturating_sub(self.episode_start_ns) as f64 * 1e-9;
         if let Some(b) = self.belief.latest()? {
-            match visibility(b.visible) {
+            match Visibility::from_index(b.visible) {
                 Some(_) if b.distance.is_finite() && b.bearing.is_finite() => self.last = Some(*b),
                 _ => {
                     if self.refused == 0 {
@@ -104,23 +93,22 @@ impl Actor for ExpertActor {
             }
         }
         let obs = match self.last {
-            None => Observation::never_seen(self.time_s),
+            None => Observation::never_seen(t),
             Some(b) => {
-                let v = visibility(b.visible).unwrap_or(Visibility::NeverSeen);
+                let v = Visibility::from_index(b.visible).unwrap_or(Visibility::NeverSeen);
                 if v == Visibility::Visible {
-                    self.seen_at_s = Some(self.time_s);
+                    self.seen_at_s = Some(t);
                 }
                 Observation {
                     distance: b.distance,
                     bearing: b.bearing,
                     visibility: v,
-                    since_seen_s: self.seen_at_s.map_or(self.time_s, |t| self.time_s - t),
-                    time_s: self.time_s,
+                    since_seen_s: self.seen_at_s.map_or(t, |seen| t - seen),
+                    time_s: t,
                 }
             }
         };
         let a = self.policy.act(&obs);
-        self.time_s += self.dt_s;
         self.command.publish_with(|m| {
             m.vx = a.vx;
             m.vy = a.vy;
@@ -130,23 +118,5 @@ impl Actor for ExpertActor {
 
     fn results(&self) -> Option<serde_json::Value> {
         Some(serde_json::json!({ "expert": { "refused_beliefs": self.refused } }))
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn belief_visibility_indices_round_trip_and_others_are_refused() {
-        for v in [
-            Visibility::Visible,
-            Visibility::NeverSeen,
-            Visibility::LostLeft,
-            Visibility::LostRight,
-        ] {
-            assert_eq!(visibility(v.index() as u32), Some(v));
-        }
-        assert_eq!(visibility(4), None);
     }
 }

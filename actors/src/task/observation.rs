@@ -55,6 +55,18 @@ impl Visibility {
         }
     }
 
+    /// The inverse of [`Visibility::index`] (how a `HumanState.visible` carries it);
+    /// `None` outside 0..4.
+    pub fn from_index(index: u32) -> Option<Self> {
+        match index {
+            0 => Some(Visibility::Visible),
+            1 => Some(Visibility::NeverSeen),
+            2 => Some(Visibility::LostLeft),
+            3 => Some(Visibility::LostRight),
+            _ => None,
+        }
+    }
+
     fn lost(bearing_at_sighting: f64) -> Self {
         if bearing_at_sighting > 0.0 {
             Visibility::LostLeft
@@ -273,5 +285,23 @@ impl ContextFusion {
             &mut self.bearing_at_sighting,
             time_s,
         )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn visibility_indices_round_trip_and_others_are_refused() {
+        for v in [
+            Visibility::Visible,
+            Visibility::NeverSeen,
+            Visibility::LostLeft,
+            Visibility::LostRight,
+        ] {
+            assert_eq!(Visibility::from_index(v.index() as u32), Some(v));
+        }
+        assert_eq!(Visibility::from_index(4), None);
     }
 }
