@@ -45,6 +45,12 @@ fn report(
     })
 }
 
+/// `report` with a learner's results beside come_to_me (as learning.fql writes them).
+fn with_learner(mut v: Value, max_abs_q: f64) -> Value {
+    v["results"]["learner"] = json!({"episodes": 100, "max_abs_q": max_abs_q});
+    v
+}
+
 fn write(dir: &Path, name: &str, v: &Value) {
     std::fs::write(dir.join(name), serde_json::to_string(v).unwrap()).unwrap();
 }
@@ -128,14 +134,17 @@ fn medians_nulls_and_ratios_from_hand_made_reports() {
     write(
         d,
         "context-seed1.json",
-        &report(
-            Some(40),
-            Some(20),
-            0.9,
-            Some(1.2),
-            0,
-            100,
-            &[true, false, true, true],
+        &with_learner(
+            report(
+                Some(40),
+                Some(20),
+                0.9,
+                Some(1.2),
+                0,
+                100,
+                &[true, false, true, true],
+            ),
+            12.5,
         ),
     );
     write(
@@ -146,7 +155,10 @@ fn medians_nulls_and_ratios_from_hand_made_reports() {
     write(
         d,
         "context-seed3.json",
-        &report(Some(60), None, 1.0, Some(1.4), 1, 100, &[true, true]),
+        &with_learner(
+            report(Some(60), None, 1.0, Some(1.4), 1, 100, &[true, true]),
+            30.0,
+        ),
     );
     // no context: 30, 50, 70 -> 50; success-only 10, never, never -> null (counts 100).
     write(
@@ -174,6 +186,9 @@ fn medians_nulls_and_ratios_from_hand_made_reports() {
     assert_eq!(c["falls_after_criterion"], 3);
     assert_eq!(c["seeds_reaching_criterion"], 2);
     assert_eq!(c["episodes_to_criterion"], json!([40, null, 60]));
+    // The learners' largest |q| over the seeds that report one (issue 7: watch it).
+    close(&c["max_abs_q"], 30.0);
+    assert_eq!(n["max_abs_q"], Value::Null, "no learner results, no |q|");
     close(&n["median_episodes_to_criterion"], 50.0);
     assert_eq!(n["median_episodes_to_criterion_success_only"], Value::Null);
     close(

@@ -500,20 +500,28 @@ fn print_table(s: &Value) {
         other => other.to_string(),
     };
     println!(
-        "{:<12} {:>10} {:>12} {:>10} {:>12} {:>12} {:>8}",
-        "condition", "median", "success-only", "final rate", "time/optimal", "(final)", "falls*"
+        "{:<12} {:>10} {:>12} {:>10} {:>12} {:>12} {:>8} {:>8}",
+        "condition",
+        "median",
+        "success-only",
+        "final rate",
+        "time/optimal",
+        "(final)",
+        "falls*",
+        "max |q|"
     );
     for c in CONDITIONS {
         let x = &s["conditions"][c];
         println!(
-            "{:<12} {:>10} {:>12} {:>10} {:>12} {:>12} {:>8}",
+            "{:<12} {:>10} {:>12} {:>10} {:>12} {:>12} {:>8} {:>8}",
             c,
             f(&x["median_episodes_to_criterion"]),
             f(&x["median_episodes_to_criterion_success_only"]),
             f(&x["final_success_rate"]),
             f(&x["time_to_goal_over_optimal"]),
             f(&x["final_time_to_goal_over_optimal"]),
-            f(&x["falls_after_criterion"])
+            f(&x["falls_after_criterion"]),
+            f(&x["max_abs_q"])
         );
     }
     println!(

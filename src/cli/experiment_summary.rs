@@ -126,6 +126,20 @@ fn parse_sample(s: &Value) -> Option<PathPoint> {
     })
 }
 
+/// The largest |q| any learner of the run reported (`results.<learner>.max_abs_q`, as
+/// `learning.fql` writes it); `None` for a run without a learner (the expert).
+fn learner_max_abs_q(report: &Value, what: &str) -> Result<Option<f64>> {
+    let mut max: Option<f64> = None;
+    if let Some(results) = report.get("results").and_then(Value::as_object) {
+        for (name, r) in results {
+            if let Some(q) = opt_f64(r, "max_abs_q", &format!("{what}: results.{name}"))? {
+                max = Some(max.map_or(q, |m| m.max(q)));
+            }
+        }
+    }
+    Ok(max)
+}
+
 impl RunResult {
     /// Reads `results.come_to_me` from a run report (`what` names the run in errors).
     pub fn from_report(report: &Value, seed: u64, what: &str) -> Result<Self> {
@@ -190,7 +204,7 @@ impl RunResult {
             final_success_rate_static: opt_f64(c, "final_success_rate_static", what)?,
             final_success_rate_moving: opt_f64(c, "final_success_rate_moving", what)?,
             falls_after_criterion: opt_u64(c, "falls_after_criterion", what)?.unwrap_or(0),
-            max_abs_q: opt_f64(c, "max_abs_q", what)?,
+            max_abs_q: learner_max_abs_q(report, what)?,
             episode_log,
             paths,
         })
