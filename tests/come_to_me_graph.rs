@@ -127,10 +127,12 @@ fn the_real_graph_stops_after_its_budget_with_the_report_shape() {
         ] {
             assert!(e.get(key).is_some(), "episode_log[{i}].{key}: {e}");
         }
+        assert_eq!(e["in_radius_s"], Value::Null, "never within 0.35 m: {e}");
         // Nothing reaches a human 1-4 m away at 0.1 m/s within 2 s.
         assert_eq!(e["termination"], "timeout", "{e}");
         assert!((e["time_s"].as_f64().unwrap() - 2.0).abs() < 1e-9);
     }
+    assert_eq!(c["final_settle_s"], Value::Null, "no episode reached");
     // The run ended itself: one START tick, 3 x 100 steps, one tick to stop.
     let sim = c["sim_seconds"].as_f64().unwrap();
     assert!((sim - 6.04).abs() < 0.03, "sim_seconds {sim}");
@@ -236,10 +238,25 @@ fn a_fuzzy_controller_reaches_the_human_with_context_judged_on_the_truth() {
         .filter(|e| e["termination"] == "reached")
         .collect();
     assert!(reached.len() >= 2, "{log:?}");
+    let mut settle = Vec::new();
     for e in &reached {
         // The referee's predicate on the TRUE pose: within the 0.35 m success radius.
         assert!(e["final_distance_m"].as_f64().unwrap() <= 0.35, "{e}");
+        // It got within the radius before (or when) it was judged stopped there.
+        let (t_in, t_end) = (
+            e["in_radius_s"].as_f64().unwrap(),
+            e["time_s"].as_f64().unwrap(),
+        );
+        assert!(t_in > 0.0 && t_in <= t_end, "{e}");
+        settle.push(t_end - t_in);
     }
+    // final_settle_s: the mean of those over the final window (50 > 3: all reached).
+    let mean = settle.iter().sum::<f64>() / settle.len() as f64;
+    assert!(
+        (c["final_settle_s"].as_f64().unwrap() - mean).abs() < 1e-9,
+        "{} vs {mean}",
+        c["final_settle_s"]
+    );
     // Success = reached within the time limit.
     for e in log {
         let ok = e["termination"] == "reached"

@@ -45,9 +45,11 @@ fn report(
     })
 }
 
-/// `report` with a learner's results beside come_to_me (as learning.fql writes them).
-fn with_learner(mut v: Value, max_abs_q: f64) -> Value {
+/// `report` with a learner's results beside come_to_me (as learning.fql writes them)
+/// and come_to_me's final settle time (s).
+fn with_learner(mut v: Value, max_abs_q: f64, settle_s: f64) -> Value {
     v["results"]["learner"] = json!({"episodes": 100, "max_abs_q": max_abs_q});
+    v["results"]["come_to_me"]["final_settle_s"] = json!(settle_s);
     v
 }
 
@@ -145,6 +147,7 @@ fn medians_nulls_and_ratios_from_hand_made_reports() {
                 &[true, false, true, true],
             ),
             12.5,
+            2.0,
         ),
     );
     write(
@@ -158,6 +161,7 @@ fn medians_nulls_and_ratios_from_hand_made_reports() {
         &with_learner(
             report(Some(60), None, 1.0, Some(1.4), 1, 100, &[true, true]),
             30.0,
+            3.0,
         ),
     );
     // no context: 30, 50, 70 -> 50; success-only 10, never, never -> null (counts 100).
@@ -188,6 +192,8 @@ fn medians_nulls_and_ratios_from_hand_made_reports() {
     assert_eq!(c["episodes_to_criterion"], json!([40, null, 60]));
     // The learners' largest |q| over the seeds that report one (issue 7: watch it).
     close(&c["max_abs_q"], 30.0);
+    close(&c["final_settle_s"], 2.5); // median of the seeds that report it
+    assert_eq!(n["final_settle_s"], Value::Null);
     assert_eq!(n["max_abs_q"], Value::Null, "no learner results, no |q|");
     close(&n["median_episodes_to_criterion"], 50.0);
     assert_eq!(n["median_episodes_to_criterion_success_only"], Value::Null);

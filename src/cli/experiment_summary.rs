@@ -61,6 +61,8 @@ pub struct RunResult {
     pub time_to_goal_over_optimal: Option<f64>,
     /// The same over the successes of the final window (the learned policy's).
     pub final_time_to_goal_over_optimal: Option<f64>,
+    /// Final window: mean time from first within the success radius to the end, s.
+    pub final_settle_s: Option<f64>,
     /// Final-window success rate over static-human / walking-human episodes (`None`:
     /// not reported, or none of that kind in the window).
     pub final_success_rate_static: Option<f64>,
@@ -201,6 +203,7 @@ impl RunResult {
             final_success_rate,
             time_to_goal_over_optimal: opt_f64(c, "time_to_goal_over_optimal", what)?,
             final_time_to_goal_over_optimal: opt_f64(c, "final_time_to_goal_over_optimal", what)?,
+            final_settle_s: opt_f64(c, "final_settle_s", what)?,
             final_success_rate_static: opt_f64(c, "final_success_rate_static", what)?,
             final_success_rate_moving: opt_f64(c, "final_success_rate_moving", what)?,
             falls_after_criterion: opt_u64(c, "falls_after_criterion", what)?.unwrap_or(0),
@@ -309,6 +312,7 @@ pub fn condition_json(runs: &[RunResult], budget: u64) -> Value {
         "final_success_rate": median(&rates),
         "time_to_goal_over_optimal": median(&ttg),
         "final_time_to_goal_over_optimal": median(&final_ttg),
+        "final_settle_s": split(|r| r.final_settle_s),
         "final_success_rate_static": split(|r| r.final_success_rate_static),
         "final_success_rate_moving": split(|r| r.final_success_rate_moving),
         "falls_after_criterion": runs.iter().map(|r| r.falls_after_criterion).sum::<u64>(),

@@ -1,7 +1,7 @@
 //! What `task.come_to_me` remembers of a run and how it reports it:
 //! [`RunLog`] (the episode log, the localisation errors), [`PathRecorder`] (top-down
-//! paths of a few episodes) and [`results`] (`results.come_to_me`, the shape fixed in
-//! COME_TO_ME.md).
+//! paths of a few episodes) and [`results`] (`results.come_to_me`: the fields issue 7
+//! names, the static/moving and final-window splits, the episode log, the paths).
 
 use serde_json::{Value, json};
 
@@ -18,6 +18,7 @@ pub const SETTLE_S: f64 = 0.5;
 struct Entry {
     outcome: EpisodeOutcome,
     fusion_error_m: Option<f64>,
+    in_radius_s: Option<f64>,
 }
 
 /// The episode log and the fused pose's error against the truth.
@@ -29,6 +30,7 @@ pub struct RunLog {
     run_sum: f64,
     run_n: u64,
     run_max: f64,
+    in_radius_s: Option<f64>,
 }
 
 impl RunLog {
@@ -41,11 +43,19 @@ impl RunLog {
             run_sum: 0.0,
             run_n: 0,
             run_max: 0.0,
+            in_radius_s: None,
         }
     }
 
-    /// One step: the fused robot position `estimate` (map, m) if any, against the truth.
+    /// One step: the fused robot position `estimate` (map, m) if any, against the truth;
+    /// and the first time of the episode the robot is within the success radius.
     pub fn sample(&mut self, w: &LeggedWorld, estimate: Option<(f64, f64)>) {
+        if self.in_radius_s.is_none() {
+            let (d, _) = w.robot_pose().range_bearing(w.human_position());
+            if d <= w.task().config().success_radius_m {
+                self.in_radius_s = Some(w.time_s());
+            }
+        }
         if let Some((x, y)) = estimate
             && w.time_s() >= SETTLE_S
         {
@@ -65,6 +75,7 @@ impl RunLog {
         self.entries.push(Entry {
             outcome: *outcome,
             fusion_error_m,
+            in_radius_s: self.in_radius_s.take(),
         });
         (self.sum, self.n) = (0.0, 0);
     }
@@ -174,6 +185,19 @@ fn termination(t: Termination) -> &'static str {
     }
 }
 
+/// Mean time from first entering the success radius to the end, s, over the episodes
+/// of the final window that were reached (in time or not): what stopping and facing
+/// cost once the robot got there. `None` without such episodes.
+fn final_settle_s(log: &RunLog, window: usize) -> Option<f64> {
+    let start = log.entries.len().saturating_sub(window);
+    let settle: Vec<f64> = log.entries[start..]
+        .iter()
+        .filter(|e| e.outcome.termination == Termination::Reached)
+        .filter_map(|e| e.in_radius_s.map(|t| e.outcome.time_s - t))
+        .collect();
+    (!settle.is_empty()).then(|| settle.iter().sum::<f64>() / settle.len() as f64)
+}
+
 /// `results.come_to_me`: the criterion report's fields, the run's sim and wall time,
 /// the episode log and the kept paths.
 pub fn results(
@@ -197,6 +221,7 @@ pub fn results(
                 "return": o.return_sum, "walked_m": o.walked_m,
                 "final_distance_m": o.final_distance_m,
                 "odometry_error_m": o.odometry_error_m, "fusion_error_m": e.fusion_error_m,
+                "in_radius_s": e.in_radius_s,
             })
         })
         .collect();
@@ -209,6 +234,7 @@ pub fn results(
         / n;
     json!({
         "condition": config.condition.name(),
+        "final_settle_s": final_settle_s(log, config.criterion.final_window),
         "episodes": r.episodes,
         "successes": r.successes,
         "successes_only": r.successes_only,
