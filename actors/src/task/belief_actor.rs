@@ -8,8 +8,8 @@
 //!   0/1) and memory through `odometry` (Odometry) with [`OwnCameraTracker`].
 //!
 //! Publishes `belief` (HumanState, robot frame): `distance` m, `bearing` rad, `visible`
-//! = [`Visibility::index`] (0 visible, 1 never seen, 2 lost left, 3 lost right), and
-//! `position` the human in the robot frame. An `episode` START (TaskEpisode) forgets
+//! = [`Visibility::index`](super::observation::Visibility::index) (0 visible, 1 never
+//! seen, 2 lost left, 3 lost right), and `position` the human in the robot frame. An `episode` START (TaskEpisode) forgets
 //! everything: episode time restarts at 0.
 
 use ambit_runtime::{Actor, ActorError, Context, Ports, Pub, Sub};
@@ -19,7 +19,7 @@ use serde::Deserialize;
 use super::belief::ContextBelief;
 use super::geometry::Pose2;
 use super::head_camera::Sighting;
-use super::observation::{Condition, Observation, OwnCameraTracker, Visibility};
+use super::observation::{Condition, Observation, OwnCameraTracker};
 
 fn default_fresh() -> f64 {
     0.25
@@ -144,7 +144,7 @@ impl Actor for HumanBeliefActor {
             }
             Condition::NoContext => match own {
                 Some(own) => own,
-                None => never_seen(t),
+                None => Observation::never_seen(t),
             },
         };
         self.publish(obs)
@@ -157,16 +157,6 @@ impl Actor for HumanBeliefActor {
             "ticks": { "visible": v, "never_seen": n, "lost_left": l, "lost_right": r },
             "episode_resets": self.resets,
         }}))
-    }
-}
-
-fn never_seen(t: f64) -> Observation {
-    Observation {
-        distance: Observation::NEVER_SEEN_DISTANCE,
-        bearing: 0.0,
-        visibility: Visibility::NeverSeen,
-        since_seen_s: t,
-        time_s: t,
     }
 }
 

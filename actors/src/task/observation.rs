@@ -141,6 +141,8 @@ impl Observation {
         }
     }
 
+    /// Nothing known of the human yet at `time_s` (s): "never seen", at the far
+    /// sentinel distance, straight ahead.
     pub(crate) fn never_seen(time_s: f64) -> Self {
         Self {
             distance: Self::NEVER_SEEN_DISTANCE,
