@@ -1,7 +1,7 @@
 //! What the robot knows of the human WITH context, from the pose fusion's outputs
 //! (pure: no bus, no clock). [`ContextBelief`] turns the fused robot pose and the fused
 //! human position into the learner's [`Observation`]; without context the robot uses
-//! [`OwnCameraTracker`](super::OwnCameraTracker) on its head camera instead.
+//! [`OwnCameraTracker`](super::observation::OwnCameraTracker) on its head camera instead.
 
 use super::geometry::Pose2;
 use super::observation::Observation;

@@ -57,7 +57,7 @@ impl<'a> EpisodeRun<'a> {
     }
 
     /// Reports a fall detected outside the world (the bus version's ZMP test); the
-    /// next [`EpisodeRun::step`] ends the episode as [`Termination::Fell`].
+    /// next [`EpisodeRun::step`] ends the episode as [`Termination::Fell`](super::outcome::Termination::Fell).
     pub fn fall(&mut self) {
         self.world.fall();
     }
