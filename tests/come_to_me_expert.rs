@@ -69,3 +69,34 @@ fn the_expert_reaches_the_human_in_time_on_the_bus_in_both_conditions() {
     assert!(successes[0] >= EPISODES - 1, "{successes:?}");
     assert!(successes[0] > successes[1], "{successes:?}");
 }
+
+/// The config table of the actor named `name` in a manifest.
+fn actor_config(manifest: &toml::Table, name: &str) -> toml::Value {
+    let actors = manifest["actor"].as_array().expect("[[actor]] tables");
+    let actor = actors
+        .iter()
+        .find(|a| a["name"].as_str() == Some(name))
+        .unwrap_or_else(|| panic!("no actor {name}"));
+    actor["config"].clone()
+}
+
+#[test]
+fn the_demonstrations_are_walked_on_the_manifests_walk_the_same_in_both_conditions() {
+    let mut priors = Vec::new();
+    for (name, learner, _) in PAIRS {
+        let m: toml::Table = learner.parse().unwrap();
+        let prior = actor_config(&m, "learner")["prior"].clone();
+        // The demonstrator's walk is walk.lipm's table, so the demonstrations move as
+        // the learner's own commands will.
+        assert_eq!(
+            prior["legged"]["walk"],
+            actor_config(&m, "walk"),
+            "{name}: prior.legged.walk differs from the walk actor's config"
+        );
+        priors.push(prior);
+    }
+    assert_eq!(
+        priors[0], priors[1],
+        "the two conditions' demonstrations differ"
+    );
+}

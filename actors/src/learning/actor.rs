@@ -31,7 +31,10 @@ use super::fql::{Fql, FqlConfig, Transition};
 use super::partition::{Firing, FuzzyPartition, InputTerms};
 use super::persist::{load_matching, save_checkpoint};
 use crate::task::learn_setup::{DemoConfig, apply_demonstrations, expert_demonstrations};
-use crate::task::{TaskConfig, WorldConfig};
+use crate::task::legged_demo::{LeggedDemoConfig, legged_expert_demonstrations};
+use crate::task::{ExpertConfig, TaskConfig, WorldConfig};
+use crate::walk::WalkConfig;
+use crate::walk::actor::WalkActorConfig;
 use rand::RngCore;
 
 /// Which [`WalkCommand`] field carries the action.
@@ -71,6 +74,39 @@ pub struct PriorConfig {
     /// The world they are walked in (default: the default world).
     #[serde(default)]
     pub world: WorldConfig,
+    /// Walk them on the legged body (the LIPM walk of the bus) with this expert and walk;
+    /// absent: on the headless kinematic body with the default expert.
+    #[serde(default)]
+    pub legged: Option<PriorLegged>,
+}
+
+/// The legged body's demonstrations: the expert's settings and the walk's, which should
+/// be those of the manifest's `walk.lipm` (tests/come_to_me_expert.rs checks it).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PriorLegged {
+    /// The expert's settings (fields default as `ExpertConfig::default`, which is
+    /// tuned for the kinematic body).
+    #[serde(default)]
+    pub expert: ExpertConfig,
+    /// walk.lipm's config table (its `step_frequency` absent: full frequency, 1).
+    #[serde(default)]
+    pub walk: WalkActorConfig,
+}
+
+impl PriorLegged {
+    fn demo_config(&self) -> LeggedDemoConfig {
+        let w = &self.walk;
+        LeggedDemoConfig {
+            expert: self.expert,
+            walk: WalkConfig {
+                gait: w.gait,
+                preview: w.preview,
+                timing: w.timing,
+            },
+            step_frequency: w.step_frequency.unwrap_or(1.0),
+        }
+    }
 }
 
 fn one_tick() -> u32 {
@@ -316,8 +352,13 @@ impl Actor for FqlActor {
                 bonus: p.bonus,
                 seed_offset: 0,
             };
-            let pairs = expert_demonstrations(&p.task, &p.world, seed, &demo)
-                .map_err(|e| ActorError::Config(format!("prior: {e}")))?;
+            let pairs = match &p.legged {
+                None => expert_demonstrations(&p.task, &p.world, seed, &demo),
+                Some(l) => {
+                    legged_expert_demonstrations(&p.task, &p.world, seed, &demo, &l.demo_config())
+                }
+            }
+            .map_err(|e| ActorError::Config(format!("prior: {e}")))?;
             apply_demonstrations(&mut self.fql, &pairs, p.bonus)
                 .map_err(|e| ActorError::Config(format!("prior: {e}")))?;
             tracing::info!(pairs = pairs.len(), "FQL q initialised from demonstrations");

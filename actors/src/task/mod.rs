@@ -68,6 +68,7 @@ pub mod human;
 pub mod kinect;
 pub mod learn;
 pub mod learn_setup;
+pub mod legged_demo;
 pub mod legged_world;
 pub mod noise;
 pub mod observation;

@@ -18,7 +18,7 @@ use ambit_schemas::{
 use super::{Pose2, SupportPhase, VelocityCommand, WalkConfig, WalkEngine, support::wrap_angle};
 
 /// Config of `walk.lipm`: the engine's settings, plus how old a command may get.
-#[derive(Debug, Clone, serde::Deserialize, Default)]
+#[derive(Debug, Clone, PartialEq, serde::Deserialize, Default)]
 #[serde(deny_unknown_fields, default)]
 pub struct WalkActorConfig {
     /// Settable gait parameters (paper Table I).
