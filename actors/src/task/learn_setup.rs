@@ -140,13 +140,7 @@ pub fn expert_demonstrations(
     seed: u64,
     cfg: &DemoConfig,
 ) -> Result<Vec<Demonstration>, LearnError> {
-    let demo_task = ComeToMeTask::new(
-        TaskConfig {
-            seed: seed.wrapping_add(cfg.seed_offset),
-            ..*task
-        },
-        world,
-    )?;
+    let demo_task = demonstration_task(task, world, seed, cfg)?;
     let mut w = ComeToMeWorld::new(*world, &demo_task.episode(0)?)?;
     let mut expert = ExpertPolicy::new(
         ExpertConfig::default(),
@@ -155,27 +149,49 @@ pub fn expert_demonstrations(
         world.dt_s,
     );
     let mut pairs = Vec::new();
-    for (k, condition) in [Condition::NoContext, Condition::Context]
-        .into_iter()
-        .enumerate()
-    {
-        for e in 0..cfg.episodes {
-            w.reset(&demo_task.episode(k as u64 * cfg.episodes + e)?);
-            expert.reset();
-            let mut run = EpisodeRun::begin(&mut w, &demo_task, condition);
-            let mut obs = run.observation();
-            loop {
-                let a = expert.act(&obs);
-                pairs.push((observation_input(&obs), [a.vx, a.vtheta]));
-                let t = run.step(a);
-                obs = t.observation;
-                if t.outcome.is_some() {
-                    break;
-                }
+    for (condition, index) in demonstration_episodes(cfg) {
+        w.reset(&demo_task.episode(index)?);
+        expert.reset();
+        let mut run = EpisodeRun::begin(&mut w, &demo_task, condition);
+        let mut obs = run.observation();
+        loop {
+            let a = expert.act(&obs);
+            pairs.push((observation_input(&obs), [a.vx, a.vtheta]));
+            let t = run.step(a);
+            obs = t.observation;
+            if t.outcome.is_some() {
+                break;
             }
         }
     }
     Ok(pairs)
+}
+
+/// The task the demonstrations are drawn from: `task` with the seed `seed +
+/// cfg.seed_offset` (so they are not the training episodes).
+pub(crate) fn demonstration_task(
+    task: &TaskConfig,
+    world: &WorldConfig,
+    seed: u64,
+    cfg: &DemoConfig,
+) -> Result<ComeToMeTask, LearnError> {
+    Ok(ComeToMeTask::new(
+        TaskConfig {
+            seed: seed.wrapping_add(cfg.seed_offset),
+            ..*task
+        },
+        world,
+    )?)
+}
+
+/// Which demonstration episode is walked on which observation: the first
+/// `cfg.episodes` of the demonstration task on the own camera, the next as many on the
+/// context.
+pub(crate) fn demonstration_episodes(cfg: &DemoConfig) -> impl Iterator<Item = (Condition, u64)> {
+    let n = cfg.episodes;
+    (0..n)
+        .map(|e| (Condition::NoContext, e))
+        .chain((0..n).map(move |e| (Condition::Context, n + e)))
 }
 
 /// Applies demonstrations to a learner (normalised per rule, see

@@ -13,7 +13,10 @@ use super::episode::{ComeToMeTask, EpisodeSpec, TaskConfig};
 use super::expert::{ExpertConfig, ExpertPolicy};
 use super::geometry::Pose2;
 use super::kinect::SimKinect;
-use super::learn_setup::{DemoConfig, Demonstration, LearnError, observation_input};
+use super::learn_setup::{
+    DemoConfig, Demonstration, LearnError, demonstration_episodes, demonstration_task,
+    observation_input,
+};
 use super::legged_world::{LegOdometry, LeggedWorld};
 use super::observation::{Condition, ContextFusion, Observation, OwnCameraTracker};
 use super::outcome::EpisodeOutcome;
@@ -171,13 +174,7 @@ pub fn legged_expert_demonstrations(
     cfg: &DemoConfig,
     legged: &LeggedDemoConfig,
 ) -> Result<Vec<Demonstration>, LearnError> {
-    let demo_task = ComeToMeTask::new(
-        TaskConfig {
-            seed: seed.wrapping_add(cfg.seed_offset),
-            ..*task
-        },
-        world,
-    )?;
+    let demo_task = demonstration_task(task, world, seed, cfg)?;
     let first = demo_task.episode(0)?;
     // The kinematic world only for the gait's limits, which the expert respects.
     let kinematic = ComeToMeWorld::new(*world, &first)?;
@@ -189,20 +186,15 @@ pub fn legged_expert_demonstrations(
     );
     let mut w = LeggedDemoWorld::new(demo_task.clone(), *world, legged, &first)?;
     let mut pairs = Vec::new();
-    for (k, condition) in [Condition::NoContext, Condition::Context]
-        .into_iter()
-        .enumerate()
-    {
-        for e in 0..cfg.episodes {
-            w.reset(&demo_task.episode(k as u64 * cfg.episodes + e)?);
-            expert.reset();
-            loop {
-                let obs = w.observation(condition);
-                let a = expert.act(&obs);
-                pairs.push((observation_input(&obs), [a.vx, a.vtheta]));
-                if w.step(a)?.is_some() {
-                    break;
-                }
+    for (condition, index) in demonstration_episodes(cfg) {
+        w.reset(&demo_task.episode(index)?);
+        expert.reset();
+        loop {
+            let obs = w.observation(condition);
+            let a = expert.act(&obs);
+            pairs.push((observation_input(&obs), [a.vx, a.vtheta]));
+            if w.step(a)?.is_some() {
+                break;
             }
         }
     }
