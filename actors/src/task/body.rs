@@ -69,6 +69,13 @@ impl Default for BodyConfig {
 }
 
 impl BodyConfig {
+    /// Acceleration limits `[x m/s^2, y m/s^2, theta rad/s^2]` for these velocity limits:
+    /// full speed on any axis in `accel_time_s`.
+    pub fn accel_limits(&self, limits: VelocityLimits) -> [f64; 3] {
+        let t = self.accel_time_s;
+        [limits.vx_max / t, limits.vy_max / t, limits.vtheta_max / t]
+    }
+
     /// Checks the ranges.
     pub fn validate(&self) -> Result<(), TaskError> {
         check_range("body.accel_time_s", self.accel_time_s, 0.02, 5.0, "s")?;
@@ -133,10 +140,9 @@ impl SimBody {
         start: Pose2,
         rng: &mut ChaCha8Rng,
     ) -> Self {
-        let t = config.accel_time_s;
         Self {
             limits,
-            accel: [limits.vx_max / t, limits.vy_max / t, limits.vtheta_max / t],
+            accel: config.accel_limits(limits),
             config,
             truth: start,
             odometry: start,

@@ -182,15 +182,15 @@ impl ComeToMeTask {
         config.validate()?;
         world.validate()?;
         let l = world.gait.velocity_limits();
-        let t = world.body.accel_time_s;
+        let a = world.body.accel_limits(l);
         Ok(Self {
             config,
             kinect: world.kinect,
             reference: ReferenceMotion {
                 speed: l.vx_max,
-                accel: l.vx_max / t,
+                accel: a[0],
                 yaw_rate: l.vtheta_max,
-                yaw_accel: l.vtheta_max / t,
+                yaw_accel: a[2],
                 stop_radius: config.success_radius_m,
             },
             dt_s: world.dt_s,

@@ -51,8 +51,7 @@ impl Actor for ExpertActor {
             .validate()
             .map_err(|e| ActorError::Config(format!("task.expert: world: {e}")))?;
         let limits = c.world.gait.velocity_limits();
-        let t = c.world.body.accel_time_s;
-        let accel = [limits.vx_max / t, limits.vy_max / t, limits.vtheta_max / t];
+        let accel = c.world.body.accel_limits(limits);
         Ok(Self {
             policy: ExpertPolicy::new(c.expert, limits, accel, c.world.dt_s),
             episode: ports.subscribe("episode")?,

@@ -6,7 +6,6 @@
 //! 0.1 m after a stop, so the kinematic body's expert (yaw gain 3 /s) hunts here and
 //! teaches moves that fail (tests/task_expert_legged.rs).
 
-use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 use super::episode::{ComeToMeTask, EpisodeSpec, TaskConfig};
@@ -20,13 +19,10 @@ use super::learn_setup::{
 use super::legged_world::{LegOdometry, LeggedWorld};
 use super::observation::{Condition, ContextFusion, Observation, OwnCameraTracker};
 use super::outcome::EpisodeOutcome;
-use super::world::{ComeToMeWorld, WorldConfig};
+use super::world::{STREAM_KINECT, WorldConfig, stream};
 use crate::task::gait::WalkVelocity;
 use crate::walk::support::wrap_angle;
 use crate::walk::{VelocityCommand, WalkConfig, WalkEngine};
-
-/// The Kinect's random stream id (the headless world's, so a seed sees alike).
-const STREAM_KINECT: u64 = 3;
 
 /// How the expert walks on the legged body.
 #[derive(Debug, Clone, Copy)]
@@ -78,7 +74,7 @@ impl LeggedDemoWorld {
             own: OwnCameraTracker::default(),
             kinect: SimKinect::new(config.kinect),
             fusion: ContextFusion::new(config.context_robot_gain, config.context_human_gain),
-            rng_kinect: ChaCha8Rng::seed_from_u64(spec.seed),
+            rng_kinect: stream(spec.seed, STREAM_KINECT),
             obs_own: Observation::never_seen(0.0),
             obs_context: Observation::never_seen(0.0),
         };
@@ -95,8 +91,7 @@ impl LeggedDemoWorld {
         self.own.reset();
         self.fusion.reset();
         self.kinect = SimKinect::new(*self.kinect.config());
-        self.rng_kinect = ChaCha8Rng::seed_from_u64(spec.seed);
-        self.rng_kinect.set_stream(STREAM_KINECT);
+        self.rng_kinect = stream(spec.seed, STREAM_KINECT);
         self.sense();
     }
 
@@ -176,14 +171,9 @@ pub fn legged_expert_demonstrations(
 ) -> Result<Vec<Demonstration>, LearnError> {
     let demo_task = demonstration_task(task, world, seed, cfg)?;
     let first = demo_task.episode(0)?;
-    // The kinematic world only for the gait's limits, which the expert respects.
-    let kinematic = ComeToMeWorld::new(*world, &first)?;
-    let mut expert = ExpertPolicy::new(
-        legged.expert,
-        kinematic.limits(),
-        kinematic.accel_limits(),
-        world.dt_s,
-    );
+    let limits = world.gait.velocity_limits();
+    let accel = world.body.accel_limits(limits);
+    let mut expert = ExpertPolicy::new(legged.expert, limits, accel, world.dt_s);
     let mut w = LeggedDemoWorld::new(demo_task.clone(), *world, legged, &first)?;
     let mut pairs = Vec::new();
     for (condition, index) in demonstration_episodes(cfg) {
@@ -235,8 +225,9 @@ mod tests {
             expert,
             ..manifest_config()
         };
-        let k = ComeToMeWorld::new(world, &first).unwrap();
-        let mut policy = ExpertPolicy::new(expert, k.limits(), k.accel_limits(), world.dt_s);
+        let limits = world.gait.velocity_limits();
+        let accel = world.body.accel_limits(limits);
+        let mut policy = ExpertPolicy::new(expert, limits, accel, world.dt_s);
         let mut w = LeggedDemoWorld::new(task.clone(), world, &cfg, &first).unwrap();
         [Condition::NoContext, Condition::Context].map(|condition| {
             let mut ok = 0;

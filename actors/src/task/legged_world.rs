@@ -12,19 +12,8 @@ use super::geometry::Pose2;
 use super::head_camera::Sighting;
 use super::observation::Condition;
 use super::outcome::EpisodeOutcome;
-use super::world::WorldConfig;
-use rand::SeedableRng;
+use super::world::{STREAM_BODY, STREAM_HEAD, WorldConfig, stream};
 use rand_chacha::ChaCha8Rng;
-
-/// Random stream ids (the headless world's ids: the same seed slips the same way).
-const STREAM_BODY: u64 = 1;
-const STREAM_HEAD: u64 = 2;
-
-fn stream(seed: u64, id: u64) -> ChaCha8Rng {
-    let mut r = ChaCha8Rng::seed_from_u64(seed);
-    r.set_stream(id);
-    r
-}
 
 /// One leg-odometry sample of the walk engine: its pose in the odometry frame and its
 /// body velocity in the robot frame.

@@ -70,11 +70,13 @@ impl WorldConfig {
 
 /// Random stream ids: one stream per noise source, so that, e.g., the head camera's
 /// noise is the same whatever the Kinect does.
-const STREAM_BODY: u64 = 1;
-const STREAM_HEAD: u64 = 2;
-const STREAM_KINECT: u64 = 3;
+/// The bus version's worlds use the same ids, so a seed slips and sees alike.
+pub(crate) const STREAM_BODY: u64 = 1;
+pub(crate) const STREAM_HEAD: u64 = 2;
+pub(crate) const STREAM_KINECT: u64 = 3;
 
-fn stream(seed: u64, id: u64) -> ChaCha8Rng {
+/// The random stream `id` of `seed`.
+pub(crate) fn stream(seed: u64, id: u64) -> ChaCha8Rng {
     let mut r = ChaCha8Rng::seed_from_u64(seed);
     r.set_stream(id);
     r
