@@ -4,7 +4,7 @@
 
 use std::hint::black_box;
 
-use ambit_actors::fuzzy::FuzzyEngine;
+use ambit_fuzzy::FuzzyEngine;
 use criterion::{Criterion, criterion_group, criterion_main};
 
 fn fixture(name: &str) -> String {

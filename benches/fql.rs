@@ -6,10 +6,8 @@
 
 use std::hint::black_box;
 
-use ambit_actors::learning::trainer::seeded_rng;
-use ambit_actors::learning::{
-    Exploration, Fql, FqlConfig, FuzzyPartition, InputTerms, TraceKind, Transition,
-};
+use ambit_learn::trainer::seeded_rng;
+use ambit_learn::{Exploration, Fql, FqlConfig, FuzzyPartition, InputTerms, TraceKind, Transition};
 use criterion::{Criterion, criterion_group, criterion_main};
 use rand::Rng;
 

@@ -3,10 +3,10 @@
 //! the perception steps that feed it (a simulated Kinect frame, parsing and writing
 //! one Kinect JSON frame, the ingress's per-message cost without the socket).
 
-use ambit_actors::fusion::human_locator::HumanLocator;
-use ambit_actors::fusion::pose_fusion::{PoseFusion, PoseFusionConfig};
-use ambit_actors::perception::kinect_camera::CameraExtrinsics;
-use ambit_actors::perception::kinect_sim::{HumanConfig, KinectSim, KinectSimConfig, PlanarPose};
+use ambit_fusion::human_locator::HumanLocator;
+use ambit_fusion::pose_fusion::{PoseFusion, PoseFusionConfig};
+use ambit_perception::kinect_camera::CameraExtrinsics;
+use ambit_perception::kinect_sim::{HumanConfig, KinectSim, KinectSimConfig, PlanarPose};
 use ambit_schemas::{HumanState, Odometry, Pose, Quat, Skeleton, Vec3};
 use criterion::{Criterion, criterion_group, criterion_main};
 use rand::SeedableRng;
@@ -86,7 +86,7 @@ fn bench(c: &mut Criterion) {
 }
 
 fn bench_json(c: &mut Criterion) {
-    use ambit_actors::perception::kinect_json::{parse_kinect_frame, write_kinect_frame};
+    use ambit_perception::kinect_json::{parse_kinect_frame, write_kinect_frame};
     let camera = CameraExtrinsics {
         position: [0.0, 0.0, 0.8],
         yaw: 0.0,

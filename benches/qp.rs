@@ -8,7 +8,7 @@
 
 use std::time::{Duration, Instant};
 
-use ambit_actors::balance::{HulaRecording, HulaRunConfig, WalkRecording, WalkRunConfig};
+use ambit_balance::{HulaRecording, HulaRunConfig, WalkRecording, WalkRunConfig};
 use criterion::{Criterion, criterion_group, criterion_main};
 
 fn qp(c: &mut Criterion) {

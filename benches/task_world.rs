@@ -1,7 +1,7 @@
 //! The come-to-me world's cost: one 20 ms step (body, human, head camera, Kinect with
 //! delay line, both observations), and one whole expert episode.
 
-use ambit_actors::task::{
+use ambit_come_to_me::{
     ComeToMeTask, ComeToMeWorld, Condition, ExpertConfig, ExpertPolicy, TaskConfig, WalkVelocity,
     WorldConfig, run_episode,
 };

@@ -4,9 +4,7 @@
 
 use std::hint::black_box;
 
-use ambit_actors::walk::{
-    PreviewConfig, PreviewController, VelocityCommand, WalkConfig, WalkEngine,
-};
+use ambit_walk::{PreviewConfig, PreviewController, VelocityCommand, WalkConfig, WalkEngine};
 use criterion::{Criterion, criterion_group, criterion_main};
 
 fn bench_tick(c: &mut Criterion) {

@@ -4,8 +4,8 @@
 //!
 //! `cargo run --release --example q_toy`
 
-use ambit_actors::learning::six_rooms::{SIX_ROOMS_GOAL, SIX_ROOMS_R};
-use ambit_actors::learning::{Environment, QConfig, QLearner, SixRooms, q_value_iteration};
+use ambit_learn::six_rooms::{SIX_ROOMS_GOAL, SIX_ROOMS_R};
+use ambit_learn::{Environment, QConfig, QLearner, SixRooms, q_value_iteration};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 

@@ -4,7 +4,7 @@
 //!
 //! `cargo run --release --example task_expert -- [episodes=200] [seed=1] [paths=4]`
 
-use ambit_actors::task::{
+use ambit_come_to_me::{
     ComeToMeTask, ComeToMeWorld, Condition, CriterionTracker, ExpertConfig, ExpertPolicy,
     PathTrace, TaskConfig, WorldConfig, run_episode_traced,
 };

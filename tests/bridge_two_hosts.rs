@@ -12,8 +12,8 @@ use std::process::{Child, Command, Stdio};
 use std::rc::Rc;
 use std::time::{Duration, Instant};
 
-use ambit_actors::bridge::ZenohRouter;
 use ambit_actors::core::blob_port::check_pattern;
+use ambit_bridge::ZenohRouter;
 use ambit_runtime::{Bus, Ports, Pub, Sub, TopicLimits};
 use ambit_schemas::{Blob256, WalkCommand};
 

@@ -67,8 +67,8 @@ fn seed(target: &str, name: &str) -> Vec<u8> {
 
 #[test]
 fn ingress_seeds_are_accepted_or_refused_as_written() {
-    use ambit_actors::perception::context_doc::to_context_event;
-    use ambit_actors::perception::kinect_json::parse_kinect_frame;
+    use ambit_perception::context_doc::to_context_event;
+    use ambit_perception::kinect_json::parse_kinect_frame;
     let frame = |name: &str| {
         let text = String::from_utf8(seed("ingress_json", name)).unwrap();
         parse_kinect_frame(&text, &mut ambit_schemas::Skeleton::default()).map(|_| ())

@@ -1,7 +1,7 @@
 //! Learning curves (CSV + SVG) and the `ambit learn` command end to end.
 
-use ambit_actors::learning::EpisodeStats;
-use ambit_actors::learning::curve::{curve_csv, curve_svg, moving_mean, write_curve};
+use ambit_learn::EpisodeStats;
+use ambit_learn::curve::{curve_csv, curve_svg, moving_mean, write_curve};
 use std::process::Command;
 
 fn stats() -> Vec<EpisodeStats> {

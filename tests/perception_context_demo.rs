@@ -4,9 +4,7 @@
 //! (presenting the token the test adds) streams Kinect frames into the bus; the
 //! robot's camera sights the demo's markers, which fusion maps.
 
-mod common;
-
-use ambit_actors::perception::kinect_json::write_kinect_frame;
+use ambit_perception::kinect_json::write_kinect_frame;
 use ambit_runtime::launcher::RunOptions;
 use ambit_schemas::{Skeleton, TrackingState, Vec3f};
 use std::time::{Duration, Instant};
@@ -114,7 +112,7 @@ fn context_demo_runs_end_to_end() {
         duration_ns: Some(6_000_000_000),
         ..Default::default()
     };
-    let r = common::run_manifest("context-demo.toml", &text, &reg, &opts).unwrap();
+    let r = ambit_testkit::run_manifest("context-demo.toml", &text, &reg, &opts).unwrap();
     let (robots, humans, refused) = clients.join().unwrap();
     let ingress = &r.results["ingress"];
     assert_eq!(ingress["accepted"], 40, "{ingress}");

@@ -5,10 +5,8 @@
 //! Needs `websockets` in `$AMBIT_PYTHON` (default `python3`); without it the test
 //! prints SKIPPED with the pip line, unless `AMBIT_REQUIRE_PYTHON=1`.
 
-mod common;
-
-use ambit_actors::perception::ingress::{Ingested, IngressConfig, IngressServer};
-use ambit_actors::perception::throttle::Rate;
+use ambit_perception::ingress::{Ingested, IngressConfig, IngressServer};
+use ambit_perception::throttle::Rate;
 use std::process::Command;
 
 #[test]
@@ -95,7 +93,7 @@ fn python_producer_feeds_the_ingress() {
 /// reason (exit status 3, nothing on the bus), accepted with it.
 #[test]
 fn python_producer_needs_the_token() {
-    let py = common::python_with(&["websockets"]);
+    let py = ambit_testkit::python_with(&["websockets"]);
     let server = IngressServer::start(&IngressConfig {
         listen: "127.0.0.1:0".into(),
         rate: Rate::Off,

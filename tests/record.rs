@@ -1,8 +1,6 @@
 //! Recording to MCAP: every published sample, one channel per topic with a JSON Schema,
 //! across processes, readable by the official Python reader, and readable after kill -9.
 
-mod common;
-
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
@@ -110,7 +108,7 @@ fn a_multi_process_recording_is_one_file_read_by_the_official_python_reader() {
             .unwrap()
             .published
     );
-    let py = common::python_with(&["mcap"]);
+    let py = ambit_testkit::python_with(&["mcap"]);
     let script = r#"
 import json, sys
 from mcap.reader import make_reader

@@ -3,15 +3,13 @@
 //! checkpoint; `ambit run --resume` refuses a missing, truncated or corrupt checkpoint
 //! naming the file.
 
-mod common;
-
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::{Duration, Instant};
 
-use ambit_actors::learning::persist::{load_checkpoint, save_checkpoint};
-use ambit_actors::learning::{Fql, FqlConfig, FuzzyPartition, InputTerms};
+use ambit_learn::persist::{load_checkpoint, save_checkpoint};
+use ambit_learn::{Fql, FqlConfig, FuzzyPartition, InputTerms};
 use ambit_runtime::launcher::RunOptions;
 use ambit_runtime::{Actor, ActorError, Context, Ports, Pub, Registry, RunReport, Sub};
 use ambit_schemas::{FuzzyActivation, LearnerTelemetry, WalkCommand};
@@ -28,7 +26,7 @@ struct TaskConfig {
 /// +10 at d < 0.25 (terminal); episodes are cut after 60 steps.
 struct LineTask {
     partition: FuzzyPartition,
-    firing: ambit_actors::learning::Firing,
+    firing: ambit_learn::Firing,
     command: Sub<WalkCommand>,
     activation: Pub<FuzzyActivation>,
     reward: Pub<LearnerTelemetry>,
@@ -157,7 +155,7 @@ fn crash_child() {
         &dir.join("learner.ckpt"),
         &dir.join("episodes.log"),
     );
-    common::run_manifest("crash.toml", &text, &registry(), &RunOptions::default()).unwrap();
+    ambit_testkit::run_manifest("crash.toml", &text, &registry(), &RunOptions::default()).unwrap();
 }
 
 fn last_logged(log: &Path) -> u64 {
@@ -206,7 +204,8 @@ fn sigkill_mid_run_loses_at_most_one_episode_and_the_next_run_resumes() {
     // its epsilon keeps decaying from the saved value (0.97 per episode).
     let text = manifest("sim", 50, "20s", &ckpt, &dir.join("resumed.log"));
     let r: RunReport =
-        common::run_manifest("resume.toml", &text, &registry(), &RunOptions::default()).unwrap();
+        ambit_testkit::run_manifest("resume.toml", &text, &registry(), &RunOptions::default())
+            .unwrap();
     let new = r.results["task"]["episodes"].as_u64().unwrap();
     let learner = &r.results["learner"];
     assert!(new > 5, "{:?}", r.results);

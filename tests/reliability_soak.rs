@@ -5,11 +5,9 @@
 
 use std::process::Command;
 
-mod common;
-
 #[test]
 fn a_30_second_soak_loses_nothing_and_recovers_from_both_faults() {
-    let python = common::python_with(&["websockets"]);
+    let python = ambit_testkit::python_with(&["websockets"]);
     let out = Command::new(env!("CARGO_BIN_EXE_ambit"))
         // The come-to-me graph is left out here: a debug build of its QP on a shared CI
         // machine misses deadlines that say nothing about the runtime (the release

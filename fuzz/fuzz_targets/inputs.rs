@@ -10,9 +10,9 @@ use std::cell::Cell;
 use std::collections::BTreeMap;
 use std::rc::Rc;
 
-use ambit_actors::fuzzy::{FuzzyEngine, from_toml, parse_fll};
-use ambit_actors::perception::context_doc::to_context_event;
-use ambit_actors::perception::kinect_json::parse_kinect_frame;
+use ambit_fuzzy::{FuzzyEngine, from_toml, parse_fll};
+use ambit_perception::context_doc::to_context_event;
+use ambit_perception::kinect_json::parse_kinect_frame;
 use ambit_runtime::{Manifest, Ports, TopicLimits};
 use ambit_schemas::{ContextEvent, Skeleton, Validate};
 

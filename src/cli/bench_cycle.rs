@@ -74,14 +74,14 @@ fn ambit(period_ns: u64, duration_ns: u64) -> Result<(Quantiles, u64)> {
         "[runtime]\ncycle = \"{period_ns}ns\"\nclock = \"real\"\n\n[[actor]]\nname = \"tick\"\nkind = \"core.counter\"\nrate_hz = {rate}\npublish = {{ out = \"bench/tick\" }}\n"
     );
     let checked = Manifest::parse("<bench cycle>", &text)
-        .and_then(|m| m.check(&ambit_actors::registry()))
+        .and_then(|m| m.check(crate::active_registry()))
         .map_err(|d| anyhow!("{d}"))?;
     let opts = RunOptions {
         duration_ns: Some(duration_ns),
         ..Default::default()
     };
     let exe = std::env::current_exe()?;
-    let r = launcher::run(&checked, &ambit_actors::registry(), &opts, &exe)?;
+    let r = launcher::run(&checked, crate::active_registry(), &opts, &exe)?;
     let a = &r.actors[0];
     Ok((a.start_jitter_ns, a.deadline_misses))
 }

@@ -110,7 +110,7 @@ fn prepare_manifest(
         );
     }
     let checked = Manifest::load(&path)
-        .and_then(|m| m.check(&ambit_actors::registry()))
+        .and_then(|m| m.check(crate::active_registry()))
         .map_err(|d| anyhow!("condition {condition}: {d}"))?;
     let task = episode_topic(&checked);
     let budget = task.and_then(|(_, b)| b);

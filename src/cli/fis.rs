@@ -14,9 +14,7 @@ use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use ambit_actors::fuzzy::{
-    EngineDef, FuzzyEngine, fll_export, from_toml, parse_fll, to_fll, to_toml,
-};
+use ambit_fuzzy::{EngineDef, FuzzyEngine, fll_export, from_toml, parse_fll, to_fll, to_toml};
 use anyhow::{Context, bail};
 
 /// `ambit fis ...`
@@ -43,7 +41,7 @@ pub enum FisCommand {
         #[arg(long, requires = "input")]
         explain: bool,
         /// Degree a rule must exceed to fire (fuzzylite C++: 1e-6; pyfuzzylite: 0).
-        #[arg(long, default_value_t = ambit_actors::fuzzy::FIRING_THRESHOLD)]
+        #[arg(long, default_value_t = ambit_fuzzy::FIRING_THRESHOLD)]
         firing_threshold: f64,
     },
     /// Time evaluation over an FLD file, side by side with `fuzzylite benchmark` if on PATH.
@@ -124,7 +122,7 @@ fn read_fld(path: &Path, n: usize) -> anyhow::Result<Vec<f64>> {
             header_seen = true;
             if l.split_whitespace()
                 .next()
-                .is_some_and(|t| ambit_actors::fuzzy::term::parse_number(t).is_none())
+                .is_some_and(|t| ambit_fuzzy::term::parse_number(t).is_none())
             {
                 continue;
             }
@@ -138,7 +136,7 @@ fn read_fld(path: &Path, n: usize) -> anyhow::Result<Vec<f64>> {
                     i + 1
                 );
             };
-            let v = ambit_actors::fuzzy::term::parse_number(tok).with_context(|| {
+            let v = ambit_fuzzy::term::parse_number(tok).with_context(|| {
                 format!(
                     "{}:{}: expected a number in column {}, found '{tok}'",
                     path.display(),
@@ -237,7 +235,7 @@ fn eval(
                 names.join(", ")
             )
         })?;
-        let v = ambit_actors::fuzzy::term::parse_number(value)
+        let v = ambit_fuzzy::term::parse_number(value)
             .with_context(|| format!("--input {name}: expected a number, found '{value}'"))?;
         engine.set_input(i, v);
         given[i] = true;
@@ -445,7 +443,7 @@ fn bench(path: &Path, fld: &Path, runs: usize, _json: bool) -> anyhow::Result<()
                         changed = true;
                         return format!(
                             "  defuzzifier: {d} {}\n",
-                            ambit_actors::fuzzy::defuzzifier::DEFAULT_RESOLUTION
+                            ambit_fuzzy::defuzzifier::DEFAULT_RESOLUTION
                         );
                     }
                 }

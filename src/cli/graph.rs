@@ -164,7 +164,7 @@ pub fn mermaid(c: &CheckedManifest) -> String {
 
 pub fn run(a: GraphArgs) -> Result<ExitCode> {
     let checked = match ambit_runtime::Manifest::load(&a.manifest)
-        .and_then(|m| m.check(&ambit_actors::registry()))
+        .and_then(|m| m.check(crate::active_registry()))
     {
         Ok(c) => c,
         Err(d) => {

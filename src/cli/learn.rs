@@ -3,16 +3,16 @@
 
 use std::path::PathBuf;
 
-use ambit_actors::learning::curve::write_curve;
-use ambit_actors::learning::persist::{load_matching, save_checkpoint};
-use ambit_actors::learning::prior::DemoAction;
-use ambit_actors::learning::recipes::{
+use ambit_learn::curve::write_curve;
+use ambit_learn::persist::{load_matching, save_checkpoint};
+use ambit_learn::prior::DemoAction;
+use ambit_learn::recipes::{
     CARTPOLE_SOLVED_RETURN, CartPoleGrid, PENDULUM_SOLVED_RETURN, PendulumGrid, SOLVE_WINDOW,
     cartpole_config, cartpole_demonstrations, cartpole_fql, pendulum_config, pendulum_fql,
 };
-use ambit_actors::learning::six_rooms::SIX_ROOMS_R;
-use ambit_actors::learning::trainer::seeded_rng;
-use ambit_actors::learning::{
+use ambit_learn::six_rooms::SIX_ROOMS_R;
+use ambit_learn::trainer::seeded_rng;
+use ambit_learn::{
     CartPole, Environment, EpisodeStats, Pendulum, QConfig, QLearner, SixRooms, episodes_to_solve,
     q_value_iteration, run_fql_episode, stays_solved,
 };
@@ -297,7 +297,7 @@ fn fql_seed(args: &LearnArgs, seed: u64) -> anyhow::Result<(Vec<EpisodeStats>, O
         }
     };
     let run_seed = match &args.resume {
-        Some(p) => ambit_actors::learning::persist::load_checkpoint(p)?.seed,
+        Some(p) => ambit_learn::persist::load_checkpoint(p)?.seed,
         None => seed,
     };
     let max = args.episodes.unwrap_or(default_eps);

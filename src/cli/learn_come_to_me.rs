@@ -8,8 +8,8 @@ use std::path::Path;
 use std::sync::Mutex;
 use std::time::Instant;
 
-use ambit_actors::task::learn::{LearnConfig, LearnReport, train};
-use ambit_actors::task::{Condition, TaskConfig, WorldConfig};
+use ambit_come_to_me::learn::{LearnConfig, LearnReport, train};
+use ambit_come_to_me::{Condition, TaskConfig, WorldConfig};
 use anyhow::{Context as _, bail};
 use serde::Serialize;
 

@@ -1,5 +1,5 @@
 //! SVG plots of the come-to-me experiment, written by hand like
-//! `ambit_actors::learning::curve` (deterministic text a test can check, no plotting
+//! `ambit_learn::curve` (deterministic text a test can check, no plotting
 //! dependency tree for two charts):
 //!
 //! - [`learning_curves_svg`]: success rate over a 20-episode window vs episode, per
@@ -8,7 +8,7 @@
 
 use std::fmt::Write as _;
 
-use ambit_actors::learning::curve::moving_mean;
+use ambit_learn::curve::moving_mean;
 
 use super::experiment_summary::{EpisodePath, RunResult};
 

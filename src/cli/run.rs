@@ -7,7 +7,7 @@ use ambit_runtime::launcher::{self, RunOptions};
 use ambit_runtime::manifest::parse_duration;
 use ambit_runtime::replay::{TimeBase, replace_with_replay};
 use ambit_runtime::scheduler::GroupOptions;
-use ambit_runtime::{CheckedManifest, ClockKind, Manifest};
+use ambit_runtime::{CheckedManifest, ClockKind, Manifest, Registry};
 use anyhow::{Context as _, Result, anyhow};
 use clap::{Args, ValueEnum};
 
@@ -112,14 +112,14 @@ fn with_replay(
         ClockKind::Sim => TimeBase::Log,
         ClockKind::Real => TimeBase::Start,
     };
-    replace_with_replay(&checked, &ambit_actors::registry(), file, actors, time)
+    replace_with_replay(&checked, crate::active_registry(), file, actors, time)
         .map_err(|e| anyhow!(e))
 }
 
 /// `--resume`: verifies every learner's checkpoint before anything runs (the learners
 /// load them in `start`); a missing, truncated or corrupt one is refused naming the file.
 fn check_resume(checked: &CheckedManifest) -> Result<()> {
-    use ambit_actors::learning::persist::load_checkpoint;
+    use ambit_learn::persist::load_checkpoint;
     let learners: Vec<_> = checked
         .manifest
         .actors
@@ -163,7 +163,7 @@ fn check_resume(checked: &CheckedManifest) -> Result<()> {
 /// Loads and fully checks a manifest; diagnostics go to stderr.
 fn load(path: &std::path::Path) -> std::result::Result<CheckedManifest, String> {
     Manifest::load(path)
-        .and_then(|m| m.check(&ambit_actors::registry()))
+        .and_then(|m| m.check(crate::active_registry()))
         .map_err(|d| d.to_string())
 }
 
@@ -189,7 +189,7 @@ pub fn check(a: CheckArgs) -> Result<ExitCode> {
 }
 
 pub fn kinds() -> Result<ExitCode> {
-    for k in ambit_actors::registry().kinds() {
+    for k in crate::active_registry().kinds() {
         println!("{k}");
     }
     Ok(ExitCode::SUCCESS)
@@ -237,7 +237,7 @@ pub fn run(a: RunArgs) -> Result<ExitCode> {
     let watch = episodes
         .zip(domain)
         .map(|(_, domain)| super::progress::EpisodeWatch::start(domain));
-    let report = launcher::run(&checked, &ambit_actors::registry(), &opts, &exe);
+    let report = launcher::run(&checked, crate::active_registry(), &opts, &exe);
     if let Some(w) = watch {
         w.finish();
     }
@@ -304,11 +304,10 @@ fn scalar_summary(r: &serde_json::Value) -> Option<String> {
     (!parts.is_empty()).then(|| parts.join(", "))
 }
 
-pub fn child(a: ChildArgs) -> Result<ExitCode> {
-    // The soak's fault kinds are known to every child (a superset of ambit_actors').
-    let registry = super::soak_faults::registry();
+/// One process group of a run, with the kinds of the binary that started it.
+pub fn child(a: ChildArgs, registry: &Registry) -> Result<ExitCode> {
     let checked = Manifest::load(&a.manifest)
-        .and_then(|m| m.check(&registry))
+        .and_then(|m| m.check(registry))
         .map_err(|d| anyhow!("{d}"))?;
     let checked = with_replay(checked, a.replay.zip(a.replace).as_ref(), ClockKind::Real)?;
     let opts = GroupOptions {
@@ -324,7 +323,7 @@ pub fn child(a: ChildArgs) -> Result<ExitCode> {
     };
     launcher::run_child(
         &checked,
-        &registry,
+        registry,
         &a.process,
         opts,
         &a.report_out,

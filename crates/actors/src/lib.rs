@@ -1,0 +1,48 @@
+//! # ambit-actors: the thin actor kinds
+//!
+//! Each file binds one science type to bus ports (subscribe, convert, call, publish) and
+//! holds no control logic of its own: the science lives in the crates named beside it.
+//!
+//! - [`core`]: generic kinds (`core.counter`, `core.relay`, `core.checker`) and the
+//!   [`core::blob_port`] helpers.
+//! - [`fuzzy`]: `fuzzy.engine` ([`ambit_fuzzy::FuzzyEngine`]).
+//! - [`fql`]: `learning.fql` ([`ambit_learn::Fql`]), generic over an [`fql::FqlPrior`]
+//!   that an application supplies (its demonstrations).
+//! - [`walk`]: `walk.lipm` ([`ambit_walk::WalkEngine`]).
+//! - [`balancer`]: `balance.qp` ([`ambit_balance::BalanceQp`]); [`hula_hoop`]:
+//!   `balance.hula_hoop` (SE(3) targets); [`sim_body`]: `balance.sim_body`.
+//! - [`perception`]: `perception.kinect_sim`, `perception.replay`,
+//!   `perception.context_ingress` ([`ambit_perception`]).
+//! - [`pose_fusion`]: `fusion.pose` ([`ambit_fusion::pose_fusion::PoseFusion`]).
+//!
+//! [`registry`] holds every kind of this crate; applications add their own.
+
+pub mod balancer;
+pub mod core;
+pub mod fql;
+pub mod fuzzy;
+pub mod hula_hoop;
+pub mod perception;
+pub mod pose_fusion;
+pub mod sim_body;
+pub mod walk;
+
+/// Every generic actor kind (applications such as come-to-me register theirs on top).
+pub fn registry() -> ambit_runtime::Registry {
+    let mut r = ambit_runtime::Registry::new();
+    r.register::<core::Counter>()
+        .register::<core::Relay>()
+        .register::<core::Checker>()
+        .register::<walk::WalkActor>()
+        .register::<fql::FqlActor>()
+        .register::<perception::KinectSimActor>()
+        .register::<perception::ReplayActor>()
+        .register::<perception::ContextIngressActor>()
+        .register::<pose_fusion::PoseFusionActor>()
+        .register::<balancer::BalanceActor>()
+        .register::<hula_hoop::HulaHoopActor>()
+        .register::<sim_body::SimBodyActor>()
+        .register::<fuzzy::FuzzyActor>()
+        .register::<ambit_runtime::replay::ReplayActor>();
+    r
+}

@@ -1,0 +1,289 @@
+//! `walk.lipm`: binds [`WalkEngine`] to the bus. A [`WalkCommand`] in, every tick out:
+//! - `target` ([`BalanceTarget`], odom frame: CoM, torso, feet and their contacts);
+//! - `odometry` ([`Odometry`], odom frame): leg odometry from the footsteps, the walk
+//!   frame midway between the feet (the swinging one where it is now), velocity from
+//!   the CoM (torso frame) and the yaw rate;
+//! - `stability` ([`Stability`]): the ZMP's support-polygon margin, `outside` = 1 when
+//!   the ZMP leaves the support polygon (the fall predicate).
+//!
+//! An `episode` START ([`TaskEpisode`], optional) puts the engine back to standing at
+//! rest where it is (the robot was carried to a new start and put down); the odometry
+//! frame carries on without a jump.
+
+use ambit_runtime::{Actor, ActorError, Context, Ports, Pub, Sub};
+use ambit_schemas::{
+    BalanceTarget, FootState, Frame, Odometry, Quat, Stability, TaskEpisode, Vec3, WalkCommand,
+};
+
+use ambit_walk::{
+    Pose2, SupportPhase, VelocityCommand, WalkConfig, WalkEngine, support::wrap_angle,
+};
+
+/// Config of `walk.lipm`: the engine's settings, plus how old a command may get.
+#[derive(Debug, Clone, PartialEq, serde::Deserialize, Default)]
+#[serde(deny_unknown_fields, default)]
+pub struct WalkActorConfig {
+    /// Settable gait parameters (paper Table I).
+    pub gait: ambit_walk::GaitConfig,
+    /// Preview controller settings.
+    pub preview: ambit_walk::PreviewConfig,
+    /// Support-phase timing.
+    pub timing: ambit_walk::engine::TimingConfig,
+    /// A command older than this stops the walk (s); 0 means 0.5 s.
+    pub command_timeout_s: f64,
+    /// Normalised step frequency in [0, 1] used for every command (1 = MinStepPeriod
+    /// 0.42 s, the gait the come-to-me task's optimal time assumes); absent: the
+    /// command's own `step_frequency`.
+    pub step_frequency: Option<f64>,
+}
+
+/// The walk actor. Commands with non-finite fields are refused and counted (the last
+/// valid command stays in force); a stale command decays to standing.
+pub struct WalkActor {
+    command: Sub<WalkCommand>,
+    episode: Sub<TaskEpisode>,
+    target: Pub<BalanceTarget>,
+    odometry: Pub<Odometry>,
+    stability: Pub<Stability>,
+    engine: WalkEngine,
+    /// Published odometry = `odom_correction ⊕ engine walk frame` (changes on a reset
+    /// so that the odometry never jumps).
+    odom_correction: Pose2,
+    last_odom: Option<Pose2>,
+    step_frequency: Option<f64>,
+    resets: u64,
+    current: VelocityCommand,
+    last_command_ns: Option<u64>,
+    timeout_ns: u64,
+    rejected: u64,
+    falls: u64,
+    min_margin_m: f64,
+}
+
+impl Actor for WalkActor {
+    const KIND: &'static str = "walk.lipm";
+    type Config = WalkActorConfig;
+
+    fn new(c: WalkActorConfig, ports: &mut Ports) -> Result<Self, ActorError> {
+        let engine = WalkEngine::new(&WalkConfig {
+            gait: c.gait,
+            preview: c.preview,
+            timing: c.timing,
+        })
+        .map_err(|e| ActorError::Config(e.to_string()))?;
+        if !(c.command_timeout_s >= 0.0 && c.command_timeout_s.is_finite()) {
+            return Err(ActorError::Config(format!(
+                "command_timeout_s = {} must be >= 0 s",
+                c.command_timeout_s
+            )));
+        }
+        let timeout_s = if c.command_timeout_s == 0.0 {
+            0.5
+        } else {
+            c.command_timeout_s
+        };
+        if let Some(f) = c.step_frequency
+            && !(0.0..=1.0).contains(&f)
+        {
+            return Err(ActorError::Config(format!(
+                "step_frequency = {f} must be within [0, 1] (0: 0.6 s steps, 1: 0.42 s)"
+            )));
+        }
+        let mut target = ports.publish("target")?;
+        target.set_frame(Frame::Odom);
+        let mut odometry = ports.publish("odometry")?;
+        odometry.set_frame(Frame::Odom);
+        Ok(Self {
+            command: ports.subscribe("command")?,
+            episode: ports.subscribe("episode")?,
+            target,
+            odometry,
+            stability: ports.publish("stability")?,
+            engine,
+            odom_correction: Pose2::default(),
+            step_frequency: c.step_frequency,
+            last_odom: None,
+            resets: 0,
+            current: VelocityCommand::default(),
+            last_command_ns: None,
+            timeout_ns: (timeout_s * 1e9) as u64,
+            rejected: 0,
+            falls: 0,
+            min_margin_m: f64::INFINITY,
+        })
+    }
+
+    fn start(&mut self, ctx: &mut Context) -> Result<(), ActorError> {
+        let dt = self.engine.dt();
+        if (ctx.period_s() - dt).abs() > 1e-9 {
+            return Err(ActorError::Config(format!(
+                "the walk's preview period is {dt} s but the actor ticks every {} s: set rate_hz = {} or preview.period = {}",
+                ctx.period_s(),
+                1.0 / dt,
+                ctx.period_s()
+            )));
+        }
+        Ok(())
+    }
+
+    fn tick(&mut self, ctx: &mut Context) -> Result<(), ActorError> {
+        let now = ctx.now_ns();
+        let mut restart = false;
+        self.episode.drain(|e| restart |= e.is_start())?;
+        if restart {
+            self.restart();
+        }
+        let (mut fresh, mut rejected) = (None, 0);
+        let fixed_frequency = self.step_frequency;
+        self.command.drain(|c| {
+            if [c.vx, c.vy, c.vtheta, c.step_frequency]
+                .iter()
+                .all(|v| v.is_finite())
+            {
+                fresh = Some(VelocityCommand {
+                    vx: c.vx,
+                    vy: c.vy,
+                    vtheta: c.vtheta,
+                    frequency: fixed_frequency.unwrap_or(c.step_frequency.clamp(0.0, 1.0)),
+                });
+            } else {
+                rejected += 1;
+            }
+        })?;
+        if rejected > 0 {
+            self.rejected += rejected;
+            tracing::warn!(
+                rejected = self.rejected,
+                "walk command with a non-finite field refused; the last valid command stays"
+            );
+        }
+        if let Some(c) = fresh {
+            self.current = c;
+            self.last_command_ns = Some(now);
+        }
+        // Safe mode: stand still (the balancer holds the double-support stance).
+        let stale = self
+            .last_command_ns
+            .is_none_or(|t| now.saturating_sub(t) > self.timeout_ns);
+        if ctx.safe_mode() || stale {
+            self.current = VelocityCommand::default();
+        }
+        let s = self
+            .engine
+            .tick(&self.current)
+            .map_err(|e| ActorError::other(e.to_string()))?;
+        if s.falling {
+            self.falls += 1;
+        }
+        self.min_margin_m = self.min_margin_m.min(s.support_margin);
+        let (margin, outside) = (s.support_margin, s.falling);
+        self.stability.publish_with(|m| {
+            m.margin_m = margin;
+            m.outside = u32::from(outside);
+            m.source = Stability::ZMP;
+        })?;
+        let (feet_mid, com_velocity) = (feet_midpoint(&s.left.pose, &s.right.pose), s.com_velocity);
+        let quat = |q: [f64; 4]| Quat {
+            x: q[0],
+            y: q[1],
+            z: q[2],
+            w: q[3],
+        };
+        let foot = |f: &ambit_walk::FootPose, which: ambit_walk::Foot, contact: bool| {
+            let p = f.sole_centre_position(which);
+            FootState {
+                position: Vec3 {
+                    x: p[0],
+                    y: p[1],
+                    z: p[2],
+                },
+                orientation: quat(f.orientation_quat()),
+                contact: contact as u32,
+                reserved: 0,
+            }
+        };
+        let (left_down, right_down) = match s.phase {
+            SupportPhase::Double => (true, true),
+            SupportPhase::Left => (true, false),
+            SupportPhase::Right => (false, true),
+        };
+        let msg = BalanceTarget {
+            torso_position: Vec3 {
+                x: s.torso.position[0],
+                y: s.torso.position[1],
+                z: s.torso.position[2],
+            },
+            torso_orientation: quat(s.torso.orientation_quat()),
+            com: Vec3 {
+                x: s.com[0],
+                y: s.com[1],
+                z: s.com[2],
+            },
+            left_foot: foot(&s.left, ambit_walk::Foot::Left, left_down),
+            right_foot: foot(&s.right, ambit_walk::Foot::Right, right_down),
+            ..Default::default()
+        };
+        self.target.publish(&msg)?;
+        self.publish_odometry(feet_mid, com_velocity, ctx.period_s())
+    }
+
+    fn results(&self) -> Option<serde_json::Value> {
+        Some(serde_json::json!({ "walk": {
+            "rejected_commands": self.rejected,
+            "zmp_outside_ticks": self.falls,
+            "min_support_margin_m": if self.min_margin_m.is_finite() { self.min_margin_m } else { 0.0 },
+            "episode_resets": self.resets,
+        }}))
+    }
+}
+
+impl WalkActor {
+    /// Standing at rest where the robot is, the odometry frame carrying on.
+    fn restart(&mut self) {
+        let before = self.last_odom.unwrap_or_default();
+        let body = self.engine.body_pose();
+        self.engine.reset(body);
+        let s = self.engine.state();
+        let after = feet_midpoint(&s.left.pose, &s.right.pose);
+        self.odom_correction = before.compose(&after.relative(&Pose2::default()));
+        self.current = VelocityCommand::default();
+        self.last_command_ns = None;
+        self.resets += 1;
+    }
+
+    fn publish_odometry(
+        &mut self,
+        feet_mid: Pose2,
+        com_velocity: [f64; 3],
+        dt: f64,
+    ) -> Result<(), ActorError> {
+        let pose = self.odom_correction.compose(&feet_mid);
+        let yaw_rate = self
+            .last_odom
+            .map_or(0.0, |p| wrap_angle(pose.theta - p.theta) / dt);
+        self.last_odom = Some(pose);
+        // The CoM velocity in the engine frame, into the torso (walk) frame.
+        let (s, c) = feet_mid.theta.sin_cos();
+        let (vx, vy) = (
+            c * com_velocity[0] + s * com_velocity[1],
+            -s * com_velocity[0] + c * com_velocity[1],
+        );
+        self.odometry.publish_with(|m| {
+            m.position = Vec3::new(pose.x, pose.y, 0.0);
+            m.orientation = Quat::from_yaw(pose.theta);
+            m.linear_velocity = Vec3::new(vx, vy, 0.0);
+            m.angular_velocity = Vec3::new(0.0, 0.0, yaw_rate);
+            m.covariance = [0.0; 36];
+        })
+    }
+}
+
+/// The walk frame midway between two foot poses (the engine's `body_pose` rule).
+fn feet_midpoint(l: &Pose2, r: &Pose2) -> Pose2 {
+    let dth = wrap_angle(l.theta - r.theta);
+    Pose2::new(
+        0.5 * (l.x + r.x),
+        0.5 * (l.y + r.y),
+        wrap_angle(r.theta + 0.5 * dth),
+    )
+}

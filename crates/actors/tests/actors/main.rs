@@ -1,0 +1,16 @@
+//! The integration tests of ambit-actors, one binary (one link step) for all.
+
+mod balance;
+mod balance_walk;
+mod fql;
+mod fuzzy;
+mod landmarks;
+mod manifest_fuzz;
+mod manifest_paths;
+mod perception;
+mod pose_fusion;
+mod scheduler_sim;
+mod supervision;
+mod threads;
+mod walk;
+mod watchdog;

@@ -1,0 +1,7 @@
+//! The integration tests of ambit-balance, one binary (one link step) for all.
+
+mod hula;
+mod model;
+mod qp;
+mod se3;
+mod unconstrained;

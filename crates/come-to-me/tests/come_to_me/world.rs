@@ -1,0 +1,506 @@
+//! The come-to-me world and task against hand-computed cases: FOV, latency, drift,
+//! success edge cases, the reference time, determinism, reward, criterion.
+
+use ambit_come_to_me::head_camera::HeadCameraConfig;
+use ambit_come_to_me::kinect::KinectConfig;
+use ambit_come_to_me::{
+    ComeToMeTask, ComeToMeWorld, Condition, EpisodeRun, EpisodeSpec, ExpertConfig, ExpertPolicy,
+    HumanWalk, PathTrace, Pose2, SimHuman, TaskConfig, Visibility, WalkVelocity, WorldConfig,
+    run_episode, run_episode_traced,
+};
+use ambit_geom::delay_line::DelayLine;
+use std::f64::consts::PI;
+
+/// A world without noise, slip, missed detections or dropouts.
+fn quiet() -> WorldConfig {
+    let mut wc = WorldConfig::default();
+    let s = &mut wc.body.slip;
+    s.scale_bias_sd = 0.0;
+    s.yaw_bias_sd_per_m = 0.0;
+    s.turn_scale_bias_sd = 0.0;
+    s.position_rw = 0.0;
+    s.yaw_rw = 0.0;
+    wc.head_camera.bearing_sd_rad = 0.0;
+    wc.head_camera.range_sd_frac = 0.0;
+    wc.head_camera.detection_prob = 1.0;
+    wc.kinect.position_sd_m = 0.0;
+    wc.kinect.robot_heading_sd_rad = 0.0;
+    wc.kinect.dropout_start_prob = 0.0;
+    wc
+}
+
+fn static_spec(task: &ComeToMeTask, robot: Pose2, human: [f64; 2]) -> EpisodeSpec {
+    task.custom_episode(
+        0,
+        7,
+        robot,
+        SimHuman {
+            start: human,
+            walk: None,
+        },
+    )
+}
+
+/// A robot at (2, 0) facing +x, well inside the Kinect's view (Kinect at the origin).
+fn at(x: f64, y: f64, th: f64) -> Pose2 {
+    Pose2::new(x, y, th)
+}
+
+fn polar(from: Pose2, d: f64, bearing_deg: f64) -> [f64; 2] {
+    let b = bearing_deg.to_radians();
+    from.to_parent([d * b.cos(), d * b.sin()])
+}
+
+#[test]
+fn head_camera_fov_hand_computed() {
+    let cam = HeadCameraConfig::default(); // 60.97 deg: half 30.485 deg, 5 m
+    let r = at(1.0, 1.0, PI / 2.0);
+    assert!(cam.in_view(&r, polar(r, 2.0, 30.0)));
+    assert!(cam.in_view(&r, polar(r, 2.0, -30.4)));
+    assert!(!cam.in_view(&r, polar(r, 2.0, 30.6)));
+    assert!(!cam.in_view(&r, polar(r, 2.0, -31.0)));
+    assert!(!cam.in_view(&r, polar(r, 2.0, 180.0)));
+    assert!(cam.in_view(&r, polar(r, 4.99, 0.0)));
+    assert!(!cam.in_view(&r, polar(r, 5.01, 0.0)));
+    // The same through the world: seen at 25 deg, not at 40 deg (noise-free).
+    let wc = quiet();
+    let task = ComeToMeTask::new(TaskConfig::default(), &wc).unwrap();
+    let robot = at(2.0, 0.0, 0.0);
+    let w = ComeToMeWorld::new(wc, &static_spec(&task, robot, polar(robot, 2.0, 25.0))).unwrap();
+    let o = w.observation(Condition::NoContext);
+    assert_eq!(o.visibility, Visibility::Visible);
+    assert!((o.bearing - 25f64.to_radians()).abs() < 1e-12 && (o.distance - 2.0).abs() < 1e-12);
+    let w = ComeToMeWorld::new(wc, &static_spec(&task, robot, polar(robot, 2.0, 40.0))).unwrap();
+    assert_eq!(
+        w.observation(Condition::NoContext).visibility,
+        Visibility::NeverSeen
+    );
+}
+
+#[test]
+fn kinect_view_hand_computed() {
+    let k = KinectConfig::default(); // at the origin facing +x, 70 deg, 0.5-4.5 m
+    let p = |d: f64, deg: f64| [d * deg.to_radians().cos(), d * deg.to_radians().sin()];
+    assert!(k.in_view(p(2.0, 34.9)) && k.in_view(p(2.0, -34.9)));
+    assert!(!k.in_view(p(2.0, 35.1)) && !k.in_view(p(2.0, -35.1)));
+    assert!(!k.in_view(p(0.49, 0.0)) && k.in_view(p(0.51, 0.0)));
+    assert!(k.in_view(p(4.49, 0.0)) && !k.in_view(p(4.51, 0.0)));
+    assert!(!k.in_view(p(2.0, 180.0)));
+}
+
+#[test]
+fn delay_line_releases_after_the_latency() {
+    let mut line: DelayLine<u32, 2> = DelayLine::new(0.05);
+    line.push(0.0, 1);
+    let mut out = Vec::new();
+    for t in [0.02, 0.04] {
+        line.drain_ready(t, |x| out.push(x));
+        assert!(out.is_empty(), "released early at {t}");
+    }
+    line.push(1.0 / 30.0, 2); // ready at 0.0833
+    assert_eq!(line.drain_ready(0.06, |x| out.push(x)), 1);
+    assert_eq!(out, [1]);
+    assert_eq!(line.drain_ready(0.08, |x| out.push(x)), 0);
+    assert_eq!(line.drain_ready(0.10, |x| out.push(x)), 1);
+    assert_eq!(out, [1, 2]);
+    // Full line drops the oldest.
+    line.push(0.2, 3);
+    line.push(0.2, 4);
+    line.push(0.2, 5);
+    assert_eq!(line.overflows(), 1);
+    line.drain_ready(1.0, |x| out.push(x));
+    assert_eq!(out, [1, 2, 4, 5]);
+}
+
+#[test]
+fn context_arrives_after_latency_and_compensates_it_with_odometry() {
+    let wc = quiet();
+    let task = ComeToMeTask::new(TaskConfig::default(), &wc).unwrap();
+    let robot = at(2.0, 0.0, 0.0);
+    let mut w = ComeToMeWorld::new(wc, &static_spec(&task, robot, [3.0, 1.0])).unwrap();
+    // Frame captured at t = 0 is delivered at the first step >= 0.05 s: t = 0.06.
+    for k in 0..3 {
+        assert_eq!(
+            w.observation(Condition::Context).visibility,
+            Visibility::NeverSeen,
+            "step {k}"
+        );
+        w.step(WalkVelocity::STOP);
+    }
+    assert!((w.time_s() - 0.06).abs() < 1e-12);
+    assert_eq!(
+        w.observation(Condition::Context).visibility,
+        Visibility::Visible
+    );
+    // Turning and walking: every fix is 50-83 ms old, yet the fused bearing equals the
+    // truth, because fusion carries the fix forward by the odometry since its capture.
+    for _ in 0..50 {
+        w.step(WalkVelocity::new(0.05, 0.0, 0.3));
+    }
+    let (d, b) = w.robot_pose().range_bearing(w.human_position());
+    let o = w.observation(Condition::Context);
+    assert!(
+        (o.bearing - b).abs() < 1e-9 && (o.distance - d).abs() < 1e-9,
+        "{o:?} vs {d} {b}"
+    );
+}
+
+#[test]
+fn dropouts_hide_the_human_from_the_context() {
+    let mut wc = quiet();
+    wc.kinect.dropout_start_prob = 1.0;
+    wc.kinect.dropout_end_prob = 0.001;
+    let task = ComeToMeTask::new(TaskConfig::default(), &wc).unwrap();
+    // The human 1 m behind the robot: out of its own camera's view.
+    let mut w = ComeToMeWorld::new(wc, &static_spec(&task, at(2.0, 0.0, 0.0), [1.0, 0.0])).unwrap();
+    for _ in 0..100 {
+        w.step(WalkVelocity::STOP);
+        assert_eq!(
+            w.observation(Condition::Context).visibility,
+            Visibility::NeverSeen
+        );
+    }
+    let (frames, dropped) = w.kinect_frames();
+    assert!(frames >= 60 && dropped == frames, "{frames} {dropped}");
+}
+
+#[test]
+fn context_is_the_robots_own_camera_while_it_sees_the_human() {
+    let mut wc = quiet();
+    wc.kinect.dropout_start_prob = 1.0;
+    wc.kinect.dropout_end_prob = 0.001;
+    let task = ComeToMeTask::new(TaskConfig::default(), &wc).unwrap();
+    // The human 1 m ahead: the Kinect drops every frame, the head camera sees them.
+    let mut w = ComeToMeWorld::new(wc, &static_spec(&task, at(2.0, 0.0, 0.0), [3.0, 0.0])).unwrap();
+    for _ in 0..50 {
+        w.step(WalkVelocity::STOP);
+        let (own, context) = (
+            w.observation(Condition::NoContext),
+            w.observation(Condition::Context),
+        );
+        assert_eq!(own.visibility, Visibility::Visible);
+        assert_eq!(context, own);
+    }
+}
+
+#[test]
+fn own_camera_remembers_the_side_and_the_spot() {
+    let wc = quiet();
+    let task = ComeToMeTask::new(TaskConfig::default(), &wc).unwrap();
+    let robot = at(2.0, 0.0, 0.0);
+    let mut w = ComeToMeWorld::new(wc, &static_spec(&task, robot, [4.0, 0.0])).unwrap();
+    assert_eq!(
+        w.observation(Condition::NoContext).visibility,
+        Visibility::Visible
+    );
+    // Turn left at 0.4 rad/s for 2 s (after the ramp: well past the 30.5 deg edge).
+    for _ in 0..100 {
+        w.step(WalkVelocity::new(0.0, 0.0, 0.4));
+    }
+    let o = w.observation(Condition::NoContext);
+    assert_eq!(o.visibility, Visibility::LostRight, "{o:?}");
+    let (d, b) = w.robot_pose().range_bearing(w.human_position());
+    assert!(b < -0.5 * wc.head_camera.hfov_rad);
+    // Noise-free odometry: the remembered spot re-projects exactly.
+    assert!((o.bearing - b).abs() < 1e-9 && (o.distance - d).abs() < 1e-9);
+    assert!(o.since_seen_s > 0.3 && o.since_seen_s < 0.6, "{o:?}"); // left the view at about 1.5 s
+    // Keep turning left: the human comes back into view after a full circle.
+    let mut seen_again = false;
+    for _ in 0..1000 {
+        w.step(WalkVelocity::new(0.0, 0.0, 0.4));
+        if w.observation(Condition::NoContext).visibility == Visibility::Visible {
+            seen_again = true;
+            break;
+        }
+    }
+    assert!(seen_again);
+}
+
+#[test]
+fn odometry_drift_grows_with_distance_walked() {
+    let wc = WorldConfig::default();
+    let task = ComeToMeTask::new(TaskConfig::default(), &wc).unwrap();
+    let (mut e_short, mut e_long, mut e_still) = (0.0, 0.0, 0.0);
+    let seeds = 40;
+    for seed in 0..seeds {
+        let spec = task.custom_episode(
+            0,
+            seed,
+            at(1.0, 0.0, 0.0),
+            SimHuman {
+                start: [4.0, 1.0],
+                walk: None,
+            },
+        );
+        let mut w = ComeToMeWorld::new(wc, &spec).unwrap();
+        let err = |w: &ComeToMeWorld| {
+            let (t, o) = (w.robot_pose(), w.odometry());
+            (t.x - o.x).hypot(t.y - o.y)
+        };
+        for _ in 0..100 {
+            w.step(WalkVelocity::STOP);
+        }
+        e_still += err(&w);
+        let mut short_done = false;
+        while w.walked_m() < 2.0 {
+            w.step(WalkVelocity::new(1.0, 0.0, 0.0));
+            if !short_done && w.walked_m() >= 0.5 {
+                e_short += err(&w);
+                short_done = true;
+            }
+        }
+        e_long += err(&w);
+    }
+    let n = seeds as f64;
+    let (s, l) = (e_short / n, e_long / n);
+    assert_eq!(e_still, 0.0, "standing still must not drift");
+    assert!(s > 0.005, "0.5 m walked: mean drift {s}");
+    // Stride bias alone makes drift proportional to distance (4x); heading bias makes
+    // it grow faster; random walks (sqrt) slower.
+    assert!(l > 3.0 * s, "drift 0.5 m: {s}, 2 m: {l}");
+}
+
+#[test]
+fn success_edge_cases_hand_computed() {
+    let wc = quiet();
+    let task = ComeToMeTask::new(TaskConfig::default(), &wc).unwrap();
+    let robot = at(2.0, 0.0, 0.0);
+    let world =
+        |human: [f64; 2]| ComeToMeWorld::new(wc, &static_spec(&task, robot, human)).unwrap();
+    assert!(task.reached(&world(polar(robot, 0.34, 0.0))));
+    assert!(!task.reached(&world(polar(robot, 0.36, 0.0))));
+    assert!(task.reached(&world(polar(robot, 0.30, 19.0))));
+    assert!(!task.reached(&world(polar(robot, 0.30, -21.0))));
+    // Moving is not stopped: within reach but walking past.
+    let mut w = world(polar(robot, 0.30, 0.0));
+    for _ in 0..5 {
+        w.step(WalkVelocity::new(0.0, 0.0, 0.4));
+    }
+    assert!(w.body_velocity().vtheta > 0.05 && !task.reached(&w));
+    // Fallen is not reached: run at the human, then reverse hard.
+    let mut w = world(polar(robot, 0.30, 0.0));
+    for _ in 0..30 {
+        w.step(WalkVelocity::new(-1.0, 0.0, 0.0));
+    }
+    let mut k = 0;
+    while !w.fallen() && k < 50 {
+        w.step(WalkVelocity::new(1.0, 0.0, 0.0));
+        k += 1;
+    }
+    assert!(w.fallen());
+    assert!(!task.reached(&w));
+    // A stop policy next to the human succeeds on the first step; its time limit is
+    // the 2 s slack (optimal 0).
+    let mut w = world(polar(robot, 0.30, 0.0));
+    let o = run_episode(&mut w, &task, Condition::NoContext, &mut |_| {
+        WalkVelocity::STOP
+    });
+    assert!(o.success() && o.success_only(), "{o:?}");
+    assert_eq!(o.steps, 1);
+    assert_eq!(o.optimal_s, 0.0);
+    assert_eq!(o.time_limit_s, 2.0);
+    // Late: same outcome past the limit is success-only; a fall is neither.
+    let late = ambit_come_to_me::EpisodeOutcome { time_s: 2.02, ..o };
+    assert!(!late.success() && late.success_only());
+    let at_limit = ambit_come_to_me::EpisodeOutcome { time_s: 2.0, ..o };
+    assert!(at_limit.success());
+    let fell = ambit_come_to_me::EpisodeOutcome {
+        termination: ambit_come_to_me::Termination::Fell,
+        ..o
+    };
+    assert!(!fell.success() && !fell.success_only() && fell.fell());
+    // The external fall hook ends the episode as a fall on the next step.
+    let mut w = world(polar(robot, 2.0, 0.0));
+    let mut run = EpisodeRun::begin(&mut w, &task, Condition::Context);
+    run.step(WalkVelocity::new(1.0, 0.0, 0.0));
+    run.fall();
+    let t = run.step(WalkVelocity::new(1.0, 0.0, 0.0));
+    let o = t.outcome.expect("a fall ends the episode");
+    assert!(o.fell() && o.steps == 2, "{o:?}");
+    assert!((t.reward - (-task.config().reward.fall_penalty - 0.01)).abs() < 1e-9);
+    // A robot that never moves, human out of reach: timeout at 60 s.
+    let mut w = world(polar(robot, 2.0, 90.0));
+    let o = run_episode(&mut w, &task, Condition::Context, &mut |_| {
+        WalkVelocity::STOP
+    });
+    assert_eq!(o.termination, ambit_come_to_me::Termination::Timeout);
+    assert!((o.time_s - 60.0).abs() < 1e-9 && o.steps == 3000);
+}
+
+#[test]
+fn optimal_time_hand_computed_and_achievable() {
+    // Table I: vx = 0.04 / 0.42, yaw = 0.349 / (2 * 0.42); one step (0.42 s) to full
+    // speed. Human 2 m to the left: turn pi/2, then walk 2 - 0.35 = 1.65 m.
+    let (v, w) = (0.04 / 0.42, 0.349 / 0.84);
+    let turn = (PI / 2.0) / w + 0.42; // ramp angle w * 0.42 = 0.17 rad < pi/2
+    let walk = 1.65 / v + 0.42; // ramp distance v * 0.42 = 0.04 m < 1.65 m
+    let expect = turn + walk; // 4.2007 + 17.745 = 21.9457 s
+    assert!((expect - 21.9457).abs() < 1e-3);
+    let wc = quiet();
+    let task = ComeToMeTask::new(TaskConfig::default(), &wc).unwrap();
+    let robot = at(2.0, -1.0, 0.0);
+    let spec = static_spec(&task, robot, polar(robot, 2.0, 90.0));
+    assert!((spec.optimal_s - expect).abs() < 1e-9, "{}", spec.optimal_s);
+    assert!((spec.time_limit_s - (1.5 * expect + 2.0)).abs() < 1e-9);
+
+    // A clairvoyant controller on the noise-free world doing exactly turn-then-walk
+    // at the limits arrives within a few ticks of the formula.
+    let mut world = ComeToMeWorld::new(wc, &spec).unwrap();
+    let mut run = EpisodeRun::begin(&mut world, &task, Condition::Context);
+    let (a_yaw, a_x) = (w / 0.42, v / 0.42);
+    let mut phase_turn = true;
+    let outcome = loop {
+        let wd = run.world();
+        let (d, b) = wd.robot_pose().range_bearing(wd.human_position());
+        let vel = wd.body_velocity();
+        let cmd = if phase_turn {
+            // Brake when the remaining angle equals the braking angle w^2 / 2a.
+            if b.abs() <= vel.vtheta * vel.vtheta / (2.0 * a_yaw) + 1e-4 {
+                if vel.vtheta.abs() < 1e-9 {
+                    phase_turn = false;
+                }
+                WalkVelocity::STOP
+            } else {
+                WalkVelocity::new(0.0, 0.0, w)
+            }
+        } else if d - 0.35 <= vel.vx * vel.vx / (2.0 * a_x) + 1e-4 {
+            WalkVelocity::STOP
+        } else {
+            WalkVelocity::new(v, 0.0, 0.0)
+        };
+        if let Some(o) = run.step(cmd).outcome {
+            break o;
+        }
+    };
+    assert!(outcome.success(), "{outcome:?}");
+    assert!(
+        (outcome.time_s - expect).abs() < 0.15,
+        "simulated {} vs reference {expect}",
+        outcome.time_s
+    );
+}
+
+#[test]
+fn episodes_are_deterministic_and_cover_the_spec() {
+    let wc = WorldConfig::default();
+    let task = ComeToMeTask::new(
+        TaskConfig {
+            seed: 11,
+            ..TaskConfig::default()
+        },
+        &wc,
+    )
+    .unwrap();
+    let other = ComeToMeTask::new(
+        TaskConfig {
+            seed: 12,
+            ..TaskConfig::default()
+        },
+        &wc,
+    )
+    .unwrap();
+    let mut moving = 0;
+    for i in 0..100 {
+        let s = task.episode(i).unwrap();
+        assert_eq!(s, task.episode(i).unwrap());
+        assert_ne!(s, other.episode(i).unwrap());
+        let (d, _) = s.robot_start.range_bearing(s.human.start);
+        assert!((1.0..=4.0).contains(&d), "episode {i}: {d} m");
+        assert!(wc.kinect.in_view(s.robot_start.position()) && wc.kinect.in_view(s.human.start));
+        if let Some(HumanWalk { goal, speed, .. }) = s.human.walk {
+            moving += 1;
+            assert!(wc.kinect.in_view(goal) && (0.2..=0.4).contains(&speed));
+        }
+        assert!(s.optimal_s > 0.0 && s.time_limit_s <= 60.0);
+    }
+    assert_eq!(moving, 50);
+
+    // Same seed, same policy: identical paths and outcomes, in both conditions.
+    let spec = task.episode(3).unwrap();
+    assert!(spec.moving_human());
+    let mut world = ComeToMeWorld::new(wc, &spec).unwrap();
+    let mut expert = ExpertPolicy::new(
+        ExpertConfig::default(),
+        world.limits(),
+        world.accel_limits(),
+        wc.dt_s,
+    );
+    for c in Condition::BOTH {
+        let mut runs = Vec::new();
+        for _ in 0..2 {
+            world.reset(&spec);
+            expert.reset();
+            let mut trace = PathTrace::with_capacity(3001);
+            let cap = trace.samples.capacity();
+            let o = run_episode_traced(
+                &mut world,
+                &task,
+                c,
+                &mut |ob| expert.act(ob),
+                Some(&mut trace),
+            );
+            assert_eq!(trace.samples.capacity(), cap, "the trace must not grow");
+            assert_eq!(trace.samples.len() as u64, o.steps + 1);
+            runs.push((o, trace.samples));
+        }
+        assert_eq!(runs[0], runs[1], "{c:?}");
+    }
+    // The world does not depend on the condition: an open-loop command sequence gives
+    // the same truth whichever observation is read.
+    let mut truths = Vec::new();
+    for c in Condition::BOTH {
+        world.reset(&spec);
+        let mut k = 0u32;
+        let mut trace = PathTrace::with_capacity(3001);
+        run_episode_traced(
+            &mut world,
+            &task,
+            c,
+            &mut |_| {
+                k += 1;
+                WalkVelocity::new(0.05, 0.0, if k < 200 { 0.3 } else { -0.1 })
+            },
+            Some(&mut trace),
+        );
+        truths.push(
+            trace
+                .samples
+                .iter()
+                .map(|s| (s.robot, s.human))
+                .collect::<Vec<_>>(),
+        );
+    }
+    assert_eq!(truths[0], truths[1]);
+    // The world owns no heap memory, so stepping it cannot grow any.
+    assert!(!std::mem::needs_drop::<ComeToMeWorld>());
+}
+
+#[test]
+fn return_telescopes_for_a_static_human() {
+    let wc = quiet();
+    let task = ComeToMeTask::new(TaskConfig::default(), &wc).unwrap();
+    let robot = at(2.0, 0.0, 0.3);
+    let spec = static_spec(&task, robot, [3.5, 1.0]);
+    let mut world = ComeToMeWorld::new(wc, &spec).unwrap();
+    let (d0, b0) = robot.range_bearing([3.5, 1.0]);
+    let mut expert = ExpertPolicy::new(
+        ExpertConfig::default(),
+        world.limits(),
+        world.accel_limits(),
+        wc.dt_s,
+    );
+    let o = run_episode(&mut world, &task, Condition::NoContext, &mut |ob| {
+        expert.act(ob)
+    });
+    assert!(o.success(), "{o:?}");
+    let r = task.config().reward;
+    let expect = r.progress_per_m * (d0 - o.final_distance_m)
+        + r.facing_per_rad * (b0.abs() - o.final_bearing_rad.abs())
+        - r.time_per_s * o.time_s
+        + r.success_bonus;
+    assert!(
+        (o.return_sum - expect).abs() < 1e-9,
+        "{} vs {expect}",
+        o.return_sum
+    );
+}

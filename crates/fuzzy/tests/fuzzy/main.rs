@@ -1,0 +1,5 @@
+//! The integration tests of ambit-fuzzy, one binary (one link step) for all.
+
+mod engine;
+mod oracles;
+mod props;

@@ -1,0 +1,15 @@
+//! # ambit-geom: the shared geometry vocabulary (no bus, no clock)
+//!
+//! - [`pose2`]: [`Pose2`], a pose on the ground plane (m, rad), and [`wrap_angle`].
+//! - [`noise`]: seeded normal and uniform samples (Box-Muller on a ChaCha8 stream).
+//! - [`delay_line`]: [`DelayLine`], a fixed-capacity line that releases samples after a
+//!   latency (s), for sensors such as the Kinect's 50 ms.
+//!
+//! Every science crate depends on this one and on nothing above it.
+
+pub mod delay_line;
+pub mod noise;
+pub mod pose2;
+
+pub use delay_line::DelayLine;
+pub use pose2::{Pose2, distance, point_segment_distance, wrap_angle};

@@ -1,0 +1,4 @@
+//! The integration tests of ambit-perception, one binary (one link step) for all.
+
+mod ingress;
+mod jsonld;

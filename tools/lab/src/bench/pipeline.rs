@@ -1,0 +1,257 @@
+//! `ambit bench pipeline`: the compute of one full 20 ms control cycle of the come-to-me
+//! graph (every actor's tick of that cycle, summed) over many cycles, each actor's tick
+//! time, and the sim clock's speed over real time.
+//!
+//! The runtime already times every tick (`ActorReport::tick_ns`, the per-actor
+//! quantiles) and wraps each in a `tick` tracing span, but it keeps no per-cycle sum.
+//! This bench listens to those spans on its own thread (a scoped tracing subscriber)
+//! and groups them into cycles by the run's own release table, so it adds no timing
+//! code to the runtime. The speed-up comes from a second, unobserved run: simulated s
+//! over wall s (`sim_speedup`) and over the run thread's CPU s (`sim_speedup_cpu`,
+//! what an idle core gives; the two differ on a shared machine).
+
+use std::process::ExitCode;
+use std::sync::{Arc, Mutex};
+use std::time::Instant;
+
+use ambit_runtime::launcher::{self, RunOptions};
+use ambit_runtime::metrics::{Quantiles, ns_histogram};
+use ambit_runtime::scheduler::build_table;
+use ambit_runtime::{CheckedManifest, ClockKind, Manifest, RunReport};
+use anyhow::{Result, anyhow, bail};
+use clap::Args;
+use serde_json::{Map, json};
+use tracing::span::{Attributes, Id};
+use tracing_subscriber::layer::{Context, Layer, SubscriberExt as _};
+use tracing_subscriber::registry::LookupSpan;
+
+#[derive(Args)]
+pub struct PipelineArgs {
+    /// The graph to measure.
+    #[arg(long, default_value = "manifests/come-to-me.toml")]
+    pub manifest: std::path::PathBuf,
+    /// Control cycles to run (on the sim clock) in each of the two runs.
+    #[arg(long, default_value_t = 3000)]
+    pub cycles: u64,
+    /// First cycles left out of the cycle statistics (actor setup, caches).
+    #[arg(long, default_value_t = 20)]
+    pub warmup: u64,
+    /// Seed of both runs.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Print only the JSON report.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// One finished tick: actor name and its span's duration, ns.
+type Tick = (String, u64);
+
+/// Collects the duration of every `tick` span (enter to exit) on the thread it is the
+/// default subscriber of.
+struct TickSpans(Arc<Mutex<Vec<Tick>>>);
+
+struct Started(Instant, String);
+
+struct ActorField(String);
+
+impl tracing::field::Visit for ActorField {
+    fn record_str(&mut self, field: &tracing::field::Field, value: &str) {
+        if field.name() == "actor" {
+            self.0 = value.to_string();
+        }
+    }
+    fn record_debug(&mut self, field: &tracing::field::Field, value: &dyn std::fmt::Debug) {
+        if field.name() == "actor" {
+            self.0 = format!("{value:?}");
+        }
+    }
+}
+
+impl<S: tracing::Subscriber + for<'a> LookupSpan<'a>> Layer<S> for TickSpans {
+    fn on_new_span(&self, attrs: &Attributes<'_>, id: &Id, ctx: Context<'_, S>) {
+        if attrs.metadata().name() != "tick" {
+            return;
+        }
+        let mut name = ActorField(String::new());
+        attrs.record(&mut name);
+        if let Some(span) = ctx.span(id) {
+            span.extensions_mut()
+                .insert(Started(Instant::now(), name.0));
+        }
+    }
+    fn on_enter(&self, id: &Id, ctx: Context<'_, S>) {
+        if let Some(span) = ctx.span(id)
+            && let Some(s) = span.extensions_mut().get_mut::<Started>()
+        {
+            s.0 = Instant::now();
+        }
+    }
+    fn on_exit(&self, id: &Id, ctx: Context<'_, S>) {
+        if let Some(span) = ctx.span(id)
+            && let Some(s) = span.extensions().get::<Started>()
+        {
+            let ns = s.0.elapsed().as_nanos() as u64;
+            if let Ok(mut v) = self.0.lock() {
+                v.push((s.1.clone(), ns));
+            }
+        }
+    }
+}
+
+/// CPU time of this thread so far, s (Linux `/proc/thread-self/schedstat`), `None`
+/// elsewhere. The sim clock runs the whole graph on this thread, so sim seconds over
+/// this is the speed-up on an idle core even when the machine is shared.
+fn thread_cpu_s() -> Option<f64> {
+    let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    Some(s.split_whitespace().next()?.parse::<u64>().ok()? as f64 * 1e-9)
+}
+
+/// Runs `checked` on the sim clock for `cycles` cycles; with `spans`, under a subscriber
+/// that collects every tick's duration. Returns the report, wall s and CPU s.
+fn sim_run(
+    checked: &CheckedManifest,
+    cycles: u64,
+    seed: u64,
+    spans: Option<Arc<Mutex<Vec<Tick>>>>,
+) -> Result<(RunReport, f64, Option<f64>)> {
+    let opts = RunOptions {
+        clock: Some(ClockKind::Sim),
+        duration_ns: Some(cycles * checked.manifest.runtime.cycle_ns),
+        seed: Some(seed),
+        ..Default::default()
+    };
+    let exe = std::env::current_exe()?;
+    let registry = crate::registry();
+    let go = || {
+        let (t, cpu) = (Instant::now(), thread_cpu_s());
+        let r = launcher::run(checked, &registry, &opts, &exe);
+        let cpu_s = cpu.zip(thread_cpu_s()).map(|(a, b)| b - a);
+        (r, t.elapsed().as_secs_f64(), cpu_s)
+    };
+    let (report, wall_s, cpu_s) = match spans {
+        None => go(),
+        Some(v) => {
+            let warnings = tracing_subscriber::fmt::layer()
+                .with_writer(std::io::stderr)
+                .with_filter(tracing_subscriber::filter::LevelFilter::WARN);
+            let ticks = TickSpans(v).with_filter(tracing_subscriber::filter::filter_fn(|m| {
+                m.name() == "tick"
+            }));
+            let sub = tracing_subscriber::registry().with(ticks).with(warnings);
+            tracing::subscriber::with_default(sub, go)
+        }
+    };
+    let report = report?;
+    if let Some(p) = report.processes.iter().find(|p| p.failure.is_some()) {
+        bail!("the run failed in process {}: {:?}", p.name, p.failure);
+    }
+    Ok((report, wall_s, cpu_s))
+}
+
+/// Sums the ticks of each cycle, walking the run's release table (the same table the
+/// scheduler builds) over the recorded tick sequence.
+fn cycle_sums(checked: &CheckedManifest, ticks: &[Tick]) -> Result<Vec<u64>> {
+    let m = &checked.manifest;
+    let fit: Vec<(u32, u32)> = checked
+        .order
+        .iter()
+        .map(|&i| (m.actors[i].ticks_per_cycle, m.actors[i].every_cycles))
+        .collect();
+    let table = build_table(m.runtime.cycle_ns, &fit);
+    let mut sums = Vec::new();
+    let mut at = 0;
+    for cycle in 0u64.. {
+        let mut sum = 0;
+        for slot in &table {
+            if slot.every > 1 && !cycle.is_multiple_of(slot.every as u64) {
+                continue;
+            }
+            let Some((name, ns)) = ticks.get(at) else {
+                return Ok(sums); // the run ended within this cycle
+            };
+            let want = &m.actors[checked.order[slot.actor]].name;
+            if name != want {
+                bail!(
+                    "cycle {cycle}: tick of `{name}` where the table has `{want}` (did an actor fail or restart?)"
+                );
+            }
+            sum += ns;
+            at += 1;
+        }
+        sums.push(sum);
+    }
+    unreachable!("the loop returns when the ticks run out")
+}
+
+pub fn run(a: PipelineArgs) -> Result<ExitCode> {
+    let checked = Manifest::load(&a.manifest)
+        .and_then(|m| m.check(&crate::registry()))
+        .map_err(|d| anyhow!("{d}"))?;
+    if a.cycles <= a.warmup {
+        bail!(
+            "--cycles ({}) must exceed --warmup ({})",
+            a.cycles,
+            a.warmup
+        );
+    }
+    // Unobserved run first: the sim clock's speed-up over real time.
+    let (plain, wall_s, cpu_s) = sim_run(&checked, a.cycles, a.seed, None)?;
+    let sim_s = plain.duration_ns as f64 * 1e-9;
+    let spans = Arc::new(Mutex::new(Vec::with_capacity(
+        (a.cycles as usize) * checked.manifest.actors.len() * 2,
+    )));
+    let (observed, _, _) = sim_run(&checked, a.cycles, a.seed, Some(spans.clone()))?;
+    let ticks = spans
+        .lock()
+        .map_err(|_| anyhow!("tick collector poisoned"))?;
+    let sums = cycle_sums(&checked, &ticks)?;
+    let mut h = ns_histogram();
+    for s in sums.iter().skip(a.warmup as usize) {
+        let _ = h.record((*s).max(1));
+    }
+    if h.is_empty() {
+        bail!(
+            "the run ended after {} cycles, within the {}-cycle warm-up (does the task stop early?)",
+            sums.len(),
+            a.warmup
+        );
+    }
+    let q = Quantiles::of(&h);
+    let mut per_actor = Map::new();
+    for act in &observed.actors {
+        per_actor.insert(
+            act.name.clone(),
+            json!({"kind": act.kind, "ticks": act.ticks, "p50": act.tick_ns.p50, "p99": act.tick_ns.p99, "max": act.tick_ns.max}),
+        );
+    }
+    let report = json!({
+        "manifest": a.manifest.display().to_string(),
+        "cycle_ns": checked.manifest.runtime.cycle_ns,
+        "cycles_measured": h.len(),
+        "cycle_compute_ns": {"p50": q.p50, "p99": q.p99, "max": q.max, "mean": h.mean()},
+        "cycle_budget_fraction_p99": q.p99 as f64 / checked.manifest.runtime.cycle_ns as f64,
+        "per_actor_ns": per_actor,
+        "sim_speedup": sim_s / wall_s,
+        "sim_speedup_cpu": cpu_s.map(|c| sim_s / c),
+        "sim_seconds": sim_s,
+        "wall_seconds": wall_s,
+        "cpu_seconds": cpu_s,
+        "targets": {"cycle_compute_p50_ns": 400_000, "cycle_compute_p99_ns": 1_000_000, "sim_speedup": 50.0},
+    });
+    if !a.json {
+        eprintln!(
+            "{}: cycle compute p50 {} ns p99 {} ns max {} ns over {} cycles; sim {:.1} s in {:.2} s wall = {:.1}x",
+            a.manifest.display(),
+            q.p50,
+            q.p99,
+            q.max,
+            h.len(),
+            sim_s,
+            wall_s,
+            sim_s / wall_s
+        );
+    }
+    println!("{}", serde_json::to_string_pretty(&report)?);
+    Ok(ExitCode::SUCCESS)
+}
