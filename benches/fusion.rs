@@ -5,8 +5,9 @@
 
 use ambit_fusion::human_locator::HumanLocator;
 use ambit_fusion::pose_fusion::{PoseFusion, PoseFusionConfig};
+use ambit_geom::Pose2;
 use ambit_perception::kinect_camera::CameraExtrinsics;
-use ambit_perception::kinect_sim::{HumanConfig, KinectSim, KinectSimConfig, PlanarPose};
+use ambit_perception::kinect_sim::{HumanConfig, KinectSim, KinectSimConfig};
 use ambit_schemas::{HumanState, Odometry, Pose, Quat, Skeleton, Vec3};
 use criterion::{Criterion, criterion_group, criterion_main};
 use rand::SeedableRng;
@@ -43,10 +44,10 @@ fn bench(c: &mut Criterion) {
     .unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(1);
     // A pool of real observations, so the update sees varied innovations.
-    let truth = PlanarPose {
+    let truth = Pose2 {
         x: 2.0,
         y: 0.0,
-        yaw: 0.0,
+        theta: 0.0,
     };
     let obs: Vec<Pose> = (0..64)
         .map(|_| {

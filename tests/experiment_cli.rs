@@ -190,7 +190,7 @@ fn medians_nulls_and_ratios_from_hand_made_reports() {
     assert_eq!(c["falls_after_criterion"], 3);
     assert_eq!(c["seeds_reaching_criterion"], 2);
     assert_eq!(c["episodes_to_criterion"], json!([40, null, 60]));
-    // The learners' largest |q| over the seeds that report one (issue 7: watch it).
+    // The learners' largest |q| over the seeds that report one (bounded q is a target).
     close(&c["max_abs_q"], 30.0);
     close(&c["final_settle_s"], 2.5); // median of the seeds that report it
     assert_eq!(n["final_settle_s"], Value::Null);

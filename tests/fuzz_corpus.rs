@@ -111,7 +111,7 @@ fn manifest_seeds_check_or_fail_as_written() {
     let check = |name: &str| {
         let text = String::from_utf8(seed("manifest", name)).unwrap();
         ambit_runtime::Manifest::parse(name, &text)
-            .and_then(|m| m.check(&ambit_actors::registry()))
+            .and_then(|m| m.check(&ambit::registry()))
             .map(|_| ())
     };
     assert_eq!(check("pipeline-demo.toml"), Ok(()));

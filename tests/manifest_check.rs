@@ -4,7 +4,7 @@
 use ambit_runtime::{Diagnostic, Manifest};
 
 fn diags(text: &str) -> Vec<Diagnostic> {
-    match Manifest::parse("bad.toml", text).and_then(|m| m.check(&ambit_actors::registry())) {
+    match Manifest::parse("bad.toml", text).and_then(|m| m.check(&ambit::registry())) {
         Ok(_) => panic!("manifest was accepted:\n{text}"),
         Err(d) => d.0,
     }
@@ -187,7 +187,7 @@ fn two_publishers_where_one_is_allowed() {
     let fixed = format!("{text}[[topic]]\nname = \"t\"\nmax_publishers = 2\n");
     Manifest::parse("ok.toml", &fixed)
         .unwrap()
-        .check(&ambit_actors::registry())
+        .check(&ambit::registry())
         .unwrap();
 }
 
@@ -225,7 +225,7 @@ fn cycle_in_the_graph_and_its_fix() {
     );
     let c = Manifest::parse("ok.toml", &fixed)
         .unwrap()
-        .check(&ambit_actors::registry())
+        .check(&ambit::registry())
         .unwrap();
     assert_eq!(c.order, vec![0, 1]);
 }
@@ -263,7 +263,7 @@ fn topological_order_ignores_manifest_order() {
     );
     let c = Manifest::parse("ok.toml", &text)
         .unwrap()
-        .check(&ambit_actors::registry())
+        .check(&ambit::registry())
         .unwrap();
     assert_eq!(c.order, vec![2, 1, 0]);
 }
@@ -274,7 +274,7 @@ fn shipped_manifests_pass() {
         let path = entry.unwrap().path();
         if path.extension().is_some_and(|e| e == "toml") {
             Manifest::load(&path)
-                .and_then(|m| m.check(&ambit_actors::registry()))
+                .and_then(|m| m.check(&ambit::registry()))
                 .unwrap_or_else(|d| panic!("{d}"));
         }
     }

@@ -87,11 +87,14 @@ fn context_demo_runs_end_to_end() {
         let mut intruder = connect(port, None);
         let _ = intruder.send(Message::text(frame(99)));
         let refused = matches!(intruder.read(), Ok(Message::Close(Some(c))) if c.code == tungstenite::protocol::frame::coding::CloseCode::Policy);
+        // Read until 20 of each arrived, or the run ends (the ingress closes the socket;
+        // the 5 s read timeout is the limit for a run that hangs): counts, not a deadline.
         let (mut robots, mut humans) = (Vec::new(), Vec::new());
-        let deadline = Instant::now() + Duration::from_secs(3);
-        while Instant::now() < deadline && (robots.len() < 20 || humans.len() < 20) {
-            let Ok(Message::Text(t)) = sub.read() else {
-                continue;
+        while robots.len() < 20 || humans.len() < 20 {
+            let t = match sub.read() {
+                Ok(Message::Text(t)) => t,
+                Ok(Message::Close(_)) | Err(_) => break,
+                Ok(_) => continue,
             };
             let v: serde_json::Value = serde_json::from_str(t.as_str()).unwrap();
             if v.get("subscribed").is_some() {
@@ -107,7 +110,7 @@ fn context_demo_runs_end_to_end() {
         let _ = sub.close(None);
         (robots, humans, refused)
     });
-    let reg = ambit_actors::registry();
+    let reg = ambit::registry();
     let opts = RunOptions {
         duration_ns: Some(6_000_000_000),
         ..Default::default()

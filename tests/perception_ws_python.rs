@@ -2,31 +2,18 @@
 //! package) against the ingress server: its frames and document arrive as typed
 //! messages, its bad inputs are refused with the right reasons.
 //!
-//! Needs `websockets` in `$AMBIT_PYTHON` (default `python3`); without it the test
-//! prints SKIPPED with the pip line, unless `AMBIT_REQUIRE_PYTHON=1`.
+//! Needs `websockets` in `$AMBIT_PYTHON` (default `python3`): both tests are ignored in
+//! the default suite and run by `.ci/run` (`cargo test --workspace -- --ignored`, with
+//! its venv); `ambit_testkit::python_with` names the fix when the package is missing.
 
 use ambit_perception::ingress::{Ingested, IngressConfig, IngressServer};
 use ambit_perception::throttle::Rate;
 use std::process::Command;
 
 #[test]
+#[ignore = "needs Python with websockets: AMBIT_PYTHON; .ci/run runs it"]
 fn python_producer_feeds_the_ingress() {
-    let py = std::env::var("AMBIT_PYTHON").unwrap_or_else(|_| "python3".into());
-    let have = Command::new(&py)
-        .args(["-c", "import websockets.sync.client"])
-        .output()
-        .is_ok_and(|o| o.status.success());
-    if !have {
-        let msg = format!(
-            "python_producer_feeds_the_ingress: SKIPPED: {py} has no websockets; `{py} -m pip install websockets` or set AMBIT_PYTHON"
-        );
-        assert!(
-            std::env::var("AMBIT_REQUIRE_PYTHON").as_deref() != Ok("1"),
-            "{msg}"
-        );
-        eprintln!("{msg}");
-        return;
-    }
+    let py = ambit_testkit::python_with(&["websockets"]);
     let server = IngressServer::start(&IngressConfig {
         listen: "127.0.0.1:0".into(),
         rate: Rate::Off,
@@ -92,6 +79,7 @@ fn python_producer_feeds_the_ingress() {
 /// The producer with and without the ingress token: refused with close 1008 and the
 /// reason (exit status 3, nothing on the bus), accepted with it.
 #[test]
+#[ignore = "needs Python with websockets: AMBIT_PYTHON; .ci/run runs it"]
 fn python_producer_needs_the_token() {
     let py = ambit_testkit::python_with(&["websockets"]);
     let server = IngressServer::start(&IngressConfig {

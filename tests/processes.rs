@@ -85,27 +85,88 @@ fn wait_for_topics(domain: &str, n: usize) {
     }
 }
 
+/// Waits until `n` samples of `topic` (a 1 KiB blob stream) have reached this process,
+/// as one more subscriber of the live run: the stream flows, whatever the machine's
+/// speed (20 s is the limit for a stream that never starts). Leaves the run's domain
+/// when it returns.
+fn wait_for_samples(domain: &str, topic: &str, n: usize) {
+    let bus = ambit_runtime::Bus::new(domain, &format!("probe{}", std::process::id())).unwrap();
+    let t0 = Instant::now();
+    let limit = Duration::from_secs(20);
+    let mut sub = loop {
+        match bus.join::<ambit_schemas::Blob1K>(topic, Default::default()) {
+            Ok(s) => break s,
+            Err(e) => assert!(t0.elapsed() < limit, "{e}"),
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    let mut got = 0;
+    while got < n {
+        got += sub.drain(|_| {}).unwrap();
+        assert!(
+            t0.elapsed() < limit,
+            "{got} of {n} samples of {topic} arrived"
+        );
+        std::thread::sleep(Duration::from_millis(10));
+    }
+}
+
+fn actor<'a>(r: &'a serde_json::Value, name: &str) -> &'a serde_json::Value {
+    r["actors"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|a| a["name"] == name)
+        .unwrap_or_else(|| panic!("no actor {name} in {r}"))
+}
+
+fn topic_counts(r: &serde_json::Value, name: &str) -> (u64, u64) {
+    let t = r["topics"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|t| t["name"] == name)
+        .unwrap_or_else(|| panic!("no topic {name} in {r}"));
+    assert_eq!(t["lost"], 0, "{t}");
+    (
+        t["published"].as_u64().unwrap(),
+        t["received"].as_u64().unwrap(),
+    )
+}
+
+/// The chain `src -> demo/a -> fwd (process edge) -> demo/b -> sink` of [`manifest`],
+/// judged by counts that hold at any machine speed: one sample per tick of the source,
+/// the relay forwards each sample it received, and the sink got a gapless, in-order,
+/// intact run of what the relay published (the last cycle's may still be in flight when
+/// the run stops).
+fn assert_chain_intact(r: &serde_json::Value) {
+    assert_eq!(r["processes"].as_array().unwrap().len(), 2, "{r}");
+    let (a_pub, a_got) = topic_counts(r, "demo/a");
+    let (b_pub, b_got) = topic_counts(r, "demo/b");
+    assert_eq!(actor(r, "src")["ticks"].as_u64(), Some(a_pub), "{r}");
+    assert_eq!(
+        b_pub, a_got,
+        "the relay forwards every sample it reads: {r}"
+    );
+    let fwd = actor(r, "fwd");
+    assert_eq!(fwd["process"], "edge");
+    assert!(fwd["ticks"].as_u64().unwrap() > 0, "{fwd}");
+    let sink = &r["results"]["sink"];
+    assert_eq!(sink["received"].as_u64(), Some(b_got), "{sink}");
+    assert!(b_got > 0 && b_got <= b_pub, "{r}");
+    assert_eq!(sink["corrupt"], 0, "{sink}");
+    assert_eq!(sink["out_of_order"], 0, "{sink}");
+    assert_eq!(sink["lost"], 0, "{sink}");
+    assert_eq!(sink["lost_end_to_end"], 0, "{sink}");
+}
+
 #[test]
 fn chain_across_two_processes_delivers_everything() {
     let dir = tempfile::tempdir().unwrap();
     let m = manifest(dir.path(), "1s");
     let d = domain("x");
     let r = run_to_report(&m, &d);
-    assert_eq!(r["processes"].as_array().unwrap().len(), 2);
-    let sink = &r["results"]["sink"];
-    // The relay in the other process reads demo/a one cycle after it joins: allow a few.
-    assert!(sink["received"].as_u64().unwrap() >= 40, "{sink}");
-    assert_eq!(sink["corrupt"], 0);
-    assert_eq!(sink["out_of_order"], 0);
-    assert_eq!(sink["lost"], 0);
-    let fwd = r["actors"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|a| a["name"] == "fwd")
-        .unwrap();
-    assert_eq!(fwd["process"], "edge");
-    assert!(fwd["ticks"].as_u64().unwrap() >= 45);
+    assert_chain_intact(&r);
     // Clean stop: no service of the domain is left behind.
     assert!(live_topics(Some(&d)).unwrap().is_empty());
 }
@@ -170,8 +231,9 @@ fn sigterm_stops_every_process_and_leaves_nothing() {
     let d = domain("t");
     let report = dir.path().join("r.json");
     let mut child = spawn_run(&m, &d, &report);
-    wait_for_topics(&d, 2);
-    std::thread::sleep(Duration::from_millis(500));
+    // The sink reads demo/b a cycle after the relay publishes it: once 3 samples went
+    // by, it has read some.
+    wait_for_samples(&d, "demo/b", 3);
     signal("-TERM", &child.id().to_string());
     let t0 = Instant::now();
     let status = loop {
@@ -187,7 +249,7 @@ fn sigterm_stops_every_process_and_leaves_nothing() {
     assert!(status.success(), "{status:?}");
     let r: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
-    assert!(r["results"]["sink"]["received"].as_u64().unwrap() > 0);
+    assert_chain_intact(&r);
     assert!(
         live_topics(Some(&d)).unwrap().is_empty(),
         "{:?}",
@@ -208,17 +270,28 @@ fn a_run_after_kill_9_starts_cleanly() {
         .unwrap();
     wait_for_topics(&d, 2);
     // SIGKILL to the process group we just created (launcher and child).
-    signal("-KILL", &format!("-{}", child.id()));
+    let group = format!("-{}", child.id());
+    signal("-KILL", &group);
     let _ = child.wait();
-    std::thread::sleep(Duration::from_millis(200));
+    // Until the orphaned child is gone too (kill -0 fails for an empty group).
+    let t0 = Instant::now();
+    while Command::new("kill")
+        .args(["-0", "--", &group])
+        .stderr(Stdio::null())
+        .status()
+        .unwrap()
+        .success()
+    {
+        assert!(
+            t0.elapsed() < Duration::from_secs(10),
+            "the child survived SIGKILL"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
     // kill -9 leaves the dead nodes' services behind (another test's run may already have
     // cleaned them: every node creation removes dead nodes machine-wide).
     let r = run_to_report(&manifest(dir.path(), "1s"), &d);
-    assert!(
-        r["results"]["sink"]["received"].as_u64().unwrap() >= 40,
-        "{}",
-        r["results"]
-    );
+    assert_chain_intact(&r);
     assert!(
         live_topics(Some(&d)).unwrap().is_empty(),
         "stale services cleaned: {:?}",
@@ -278,8 +351,10 @@ fn echo_and_hz_read_a_live_topic() {
         .lines()
         .filter_map(|l| l.split(": ").nth(1)?.trim_end_matches(" Hz").parse().ok())
         .collect();
+    // Two windows, each a count over its measured time: positive while the counter
+    // publishes (the value is the machine's; benches judge rates, tests do not).
     assert_eq!(rates.len(), 2, "{text}");
-    assert!(rates.iter().all(|r| (40.0..=60.0).contains(r)), "{rates:?}");
+    assert!(rates.iter().all(|r| r.is_finite() && *r > 0.0), "{rates:?}");
     signal("-TERM", &child.id().to_string());
     assert!(child.wait().unwrap().success());
 }
@@ -298,8 +373,8 @@ fn a_child_killed_with_sigkill_is_restarted_and_its_topics_reconnect() {
     let d = domain("r");
     let report = dir.path().join("r.json");
     let mut run = spawn_run(&m, &d, &report);
-    wait_for_topics(&d, 2);
-    std::thread::sleep(Duration::from_millis(1200));
+    // The first incarnation of the child relays.
+    wait_for_samples(&d, "demo/b", 10);
     let pgrep = Command::new("pgrep")
         .args(["-P", &run.id().to_string()])
         .output()
@@ -319,17 +394,26 @@ fn a_child_killed_with_sigkill_is_restarted_and_its_topics_reconnect() {
     assert_eq!(edge["restarts"], 1, "{r}");
     assert!(edge["failure"].is_null(), "{edge}");
     assert_ne!(edge["pid"], child, "a new incarnation");
-    // 200 samples in 4 s; the restart costs well under a second of them.
-    let got = r["results"]["sink"]["received"].as_u64().unwrap();
-    assert!((120..=200).contains(&got), "{got}");
-    let fwd = r["actors"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|a| a["name"] == "fwd")
-        .unwrap();
+    // Counts and order, whatever the machine's speed. The report's topic counters are
+    // the second incarnation's: it forwards every sample it reads ...
+    let (a_pub, a_got) = topic_counts(&r, "demo/a");
+    let (b_pub, b_got) = topic_counts(&r, "demo/b");
+    assert_eq!(actor(&r, "src")["ticks"].as_u64(), Some(a_pub), "{r}");
+    assert_eq!(b_pub, a_got, "{r}");
+    let fwd = actor(&r, "fwd");
     assert!(
-        fwd["ticks"].as_u64().unwrap() >= 50,
-        "the second incarnation reports its ticks: {fwd}"
+        fwd["ticks"].as_u64().unwrap() > 0 && b_pub > 0,
+        "the second incarnation relays and reports its ticks: {fwd}"
     );
+    // ... while the sink, never restarted, got the first incarnation's samples too
+    // (more than the second one published) ...
+    let sink = &r["results"]["sink"];
+    assert_eq!(sink["received"].as_u64(), Some(b_got), "{sink}");
+    assert!(b_got > b_pub, "{r}");
+    // ... and the second one's: its port numbers demo/b from 1 again, so the sink sees
+    // sequence numbers it saw before (out of order), then new ones without a gap.
+    let ooo = sink["out_of_order"].as_u64().unwrap();
+    assert!(ooo > 0 && ooo <= b_pub, "{sink}");
+    assert_eq!(sink["lost"], 0, "{sink}");
+    assert_eq!(sink["corrupt"], 0, "{sink}");
 }

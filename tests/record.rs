@@ -21,7 +21,7 @@ fn record(
     topics: Option<Vec<String>>,
     file: &std::path::Path,
 ) -> ambit_runtime::RunReport {
-    let reg = ambit_actors::registry();
+    let reg = ambit::registry();
     // Child processes re-read the manifest from its file.
     let path = file.with_extension("toml");
     std::fs::write(&path, text).unwrap();
@@ -84,30 +84,42 @@ fn a_topic_selection_records_only_those_topics() {
     );
 }
 
-#[test]
-fn a_multi_process_recording_is_one_file_read_by_the_official_python_reader() {
-    let dir = tempfile::tempdir().unwrap();
-    let file = dir.path().join("mp.mcap");
+/// A 1 s real-clock recording of [`CHAIN`] with `fwd` in the child process `edge`: the
+/// file and the number of `demo/b` messages in it, checked against the run's counters.
+fn multi_process_recording(dir: &std::path::Path) -> (std::path::PathBuf, u64) {
+    let file = dir.join("mp.mcap");
     let real = CHAIN
         .replace("clock = \"sim\"", "clock = \"real\"")
         .replace("duration = \"2s\"", "duration = \"1s\"");
     let report = record(&real, ClockKind::Real, None, &file);
     assert_eq!(report.processes.len(), 2);
     let info = read_recording(&file, |_, _, _| {}).unwrap();
-    let b = info
-        .channels
-        .iter()
-        .find(|c| c.topic == "demo/b")
-        .expect("the child's topic is merged in");
-    assert_eq!(
-        b.messages,
-        report
-            .topics
+    assert!(info.has_summary && info.truncated.is_none());
+    assert_eq!(info.channels.len(), 2, "{info:?}");
+    for t in &report.topics {
+        let c = info
+            .channels
             .iter()
-            .find(|t| t.name == "demo/b")
-            .unwrap()
-            .published
-    );
+            .find(|c| c.topic == t.name)
+            .unwrap_or_else(|| panic!("no channel {} (the child's topic is merged in)", t.name));
+        assert_eq!(c.messages, t.published, "{}", t.name);
+        assert!(c.messages > 0, "{}", t.name);
+    }
+    let b = info.channels.iter().find(|c| c.topic == "demo/b").unwrap();
+    (file, b.messages)
+}
+
+#[test]
+fn a_multi_process_recording_is_one_file() {
+    let dir = tempfile::tempdir().unwrap();
+    multi_process_recording(dir.path());
+}
+
+#[test]
+#[ignore = "needs Python with mcap: AMBIT_PYTHON; .ci/run runs it"]
+fn a_multi_process_recording_is_read_by_the_official_python_reader() {
+    let dir = tempfile::tempdir().unwrap();
+    let (file, b_messages) = multi_process_recording(dir.path());
     let py = ambit_testkit::python_with(&["mcap"]);
     let script = r#"
 import json, sys
@@ -134,7 +146,7 @@ print(json.dumps({"counts": counts, "schemas": schemas, "encodings": sorted(enc)
         String::from_utf8_lossy(&out.stderr)
     );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    assert_eq!(v["counts"]["demo/b"], b.messages);
+    assert_eq!(v["counts"]["demo/b"], b_messages);
     assert_eq!(v["schemas"]["demo/a"], "ambit::Blob256");
     assert_eq!(v["encodings"], serde_json::json!(["jsonschema"]));
     assert_eq!(v["first"]["len"], 256);

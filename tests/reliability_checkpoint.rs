@@ -128,7 +128,7 @@ fn manifest(clock: &str, hz: u32, duration: &str, ckpt: &Path, log: &Path) -> St
 }
 
 fn registry() -> Registry {
-    let mut reg: Registry = ambit_actors::registry();
+    let mut reg: Registry = ambit::registry();
     reg.register::<LineTask>();
     reg
 }
@@ -142,12 +142,10 @@ fn scratch(name: &str) -> PathBuf {
 
 const CHILD_ENV: &str = "AMBIT_TEST_CRASH_CHILD_DIR";
 
-/// Entry point of the child process that `sigkill_mid_run_loses_at_most_one_episode`
-/// starts (this test binary again) and kills; not a test on its own.
-#[test]
-#[ignore = "run by sigkill_mid_run_loses_at_most_one_episode in a child process"]
-fn crash_child() {
-    let dir = PathBuf::from(std::env::var(CHILD_ENV).expect("started by the crash test"));
+/// The child process of `sigkill_mid_run_loses_at_most_one_episode_and_the_next_run_resumes`
+/// (this test binary again, running that test with [`CHILD_ENV`] set): the real-clock
+/// learner that the test kills.
+fn crash_child(dir: &Path) {
     let text = manifest(
         "real",
         200,
@@ -169,10 +167,18 @@ fn last_logged(log: &Path) -> u64 {
 
 #[test]
 fn sigkill_mid_run_loses_at_most_one_episode_and_the_next_run_resumes() {
+    if let Some(dir) = std::env::var_os(CHILD_ENV) {
+        // Started by this test below as the process it kills.
+        return crash_child(Path::new(&dir));
+    }
     let dir = scratch("crash");
     let (ckpt, log) = (dir.join("learner.ckpt"), dir.join("episodes.log"));
     let mut child = Command::new(std::env::current_exe().unwrap())
-        .args(["crash_child", "--exact", "--ignored", "--nocapture"])
+        .args([
+            "sigkill_mid_run_loses_at_most_one_episode_and_the_next_run_resumes",
+            "--exact",
+            "--nocapture",
+        ])
         .env(CHILD_ENV, &dir)
         .spawn()
         .unwrap();

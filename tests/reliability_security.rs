@@ -5,7 +5,7 @@
 use std::os::unix::fs::{MetadataExt, PermissionsExt};
 use std::path::Path;
 use std::process::Command;
-use std::time::{Duration, SystemTime};
+use std::time::{Duration, Instant, SystemTime};
 
 /// (path, mode) of every file under `dir` (recursively) modified at or after `since`.
 fn files_since(dir: &Path, since: SystemTime, out: &mut Vec<(String, u32)>) {
@@ -35,18 +35,39 @@ fn my_uid() -> u32 {
 fn a_runs_shared_memory_files_are_owner_only_even_under_umask_000() {
     let since = SystemTime::now() - Duration::from_secs(1);
     let manifest = Path::new(env!("CARGO_MANIFEST_DIR")).join("manifests/pipeline-demo.toml");
+    let domain = format!("umask{}", std::process::id());
     let mut run = Command::new("sh")
         .arg("-c")
-        .arg(r#"umask 000 && exec "$0" run "$1" --clock real --duration 1500ms"#)
+        .arg(r#"umask 000 && exec "$0" run "$1" --clock real --duration 60s --domain "$2""#)
         .arg(env!("CARGO_BIN_EXE_ambit"))
         .arg(&manifest)
+        .arg(&domain)
         .stderr(std::process::Stdio::null())
         .spawn()
         .unwrap();
-    std::thread::sleep(Duration::from_millis(900)); // the run's services exist now
+    // Each scheduler opens its metrics topic after it built all its actors: once both
+    // processes' are live, every port of the demo has its files.
+    let t0 = Instant::now();
+    let want = ["_metrics/main", "_metrics/edge"];
+    loop {
+        let live = ambit_runtime::bus::live_topics(Some(&domain)).unwrap();
+        if want.iter().all(|w| live.iter().any(|t| t.topic == *w)) {
+            break;
+        }
+        assert!(
+            t0.elapsed() < Duration::from_secs(20) && run.try_wait().unwrap().is_none(),
+            "the demo never started both processes: {live:?}"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
     let mut files = Vec::new();
     files_since(Path::new("/dev/shm"), since, &mut files);
     files_since(Path::new("/tmp/iceoryx2"), since, &mut files);
+    let stopped = Command::new("kill")
+        .args(["-TERM", &run.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(stopped.success());
     assert!(run.wait().unwrap().success());
     let data = files
         .iter()

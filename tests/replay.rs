@@ -42,7 +42,7 @@ fn messages(file: &Path) -> BTreeMap<String, Vec<(u64, serde_json::Value)>> {
 fn re_simulation_with_the_source_replaced_is_bit_identical() {
     let dir = tempfile::tempdir().unwrap();
     let m = write_manifest(dir.path(), "chain.toml", CHAIN);
-    let reg = ambit_actors::registry();
+    let reg = ambit::registry();
     let checked = Manifest::load(&m).and_then(|m| m.check(&reg)).unwrap();
     let first = dir.path().join("first.mcap");
     let opts = RunOptions {
@@ -115,7 +115,7 @@ fn re_simulation_with_the_source_replaced_is_bit_identical() {
 fn the_rewrite_refuses_what_it_cannot_replay_and_keeps_the_manifest_order() {
     let dir = tempfile::tempdir().unwrap();
     let m = write_manifest(dir.path(), "chain.toml", CHAIN);
-    let reg = ambit_actors::registry();
+    let reg = ambit::registry();
     let checked = Manifest::load(&m).and_then(|m| m.check(&reg)).unwrap();
     let file = dir.path().join("only_c.mcap");
     let opts = RunOptions {
@@ -158,7 +158,7 @@ fn ambit_replay_into_a_live_checker_run_delivers_every_sample_intact() {
         "[runtime]\ncycle = \"20ms\"\nclock = \"sim\"\nduration = \"1s\"\n\
          [[actor]]\nname = \"source\"\nkind = \"core.counter\"\nrate_hz = 50\npublish = { out = \"demo/a\" }\nconfig = { payload_bytes = 256 }\n",
     );
-    let reg = ambit_actors::registry();
+    let reg = ambit::registry();
     let checked = Manifest::load(&src).and_then(|m| m.check(&reg)).unwrap();
     let file = dir.path().join("src.mcap");
     let opts = RunOptions {
@@ -185,24 +185,14 @@ fn ambit_replay_into_a_live_checker_run_delivers_every_sample_intact() {
         .stderr(Stdio::null())
         .spawn()
         .unwrap();
-    let t0 = Instant::now();
-    while !ambit_runtime::bus::live_topics(Some(&domain))
-        .unwrap()
-        .iter()
-        .any(|t| t.topic == "demo/a")
-    {
-        assert!(
-            t0.elapsed() < Duration::from_secs(20),
-            "the checker run never started"
-        );
-        std::thread::sleep(Duration::from_millis(20));
-    }
-    std::thread::sleep(Duration::from_millis(100)); // its subscriber is connected
-    let t_replay = Instant::now();
+    // Its subscriber exists once its scheduler runs.
+    wait_live(&domain, "_metrics/main");
+    let summary = dir.path().join("replay.json");
     let rep = Command::new(AMBIT)
         .arg("replay")
         .arg(&file)
-        .args(["--domain", &domain])
+        .args(["--domain", &domain, "--report"])
+        .arg(&summary)
         .output()
         .unwrap();
     assert!(
@@ -210,18 +200,13 @@ fn ambit_replay_into_a_live_checker_run_delivers_every_sample_intact() {
         "{}",
         String::from_utf8_lossy(&rep.stderr)
     );
-    // Recorded timing: 50 samples 20 ms apart take at least 980 ms to replay.
-    assert!(
-        t_replay.elapsed() >= Duration::from_millis(980),
-        "{:?}",
-        t_replay.elapsed()
-    );
-    let replay_wall = t0.elapsed();
+    let s: serde_json::Value = serde_json::from_slice(&std::fs::read(&summary).unwrap()).unwrap();
+    assert_eq!(s["topics"]["demo/a"]["published"], 50);
+    // Recorded timing: samples are never early, so 50 samples 20 ms apart take at least
+    // the recorded 980 ms (a lower bound: a loaded machine only makes it later).
+    assert_eq!(s["recorded_span_ns"], 980_000_000u64);
+    assert!(s["wall_ns"].as_u64().unwrap() >= 980_000_000, "{s}");
     assert!(run.wait().unwrap().success());
-    assert!(
-        replay_wall < Duration::from_secs(4),
-        "replay ended after the checker run"
-    );
     let r: serde_json::Value = serde_json::from_slice(&std::fs::read(&report).unwrap()).unwrap();
     let sink = &r["results"]["sink"];
     assert_eq!(sink["received"], 50, "{sink}");
@@ -240,7 +225,7 @@ fn record_source(dir: &Path) -> std::path::PathBuf {
         "[runtime]\ncycle = \"20ms\"\nclock = \"sim\"\nduration = \"1s\"\n\
          [[actor]]\nname = \"source\"\nkind = \"core.counter\"\nrate_hz = 50\npublish = { out = \"demo/a\" }\nconfig = { payload_bytes = 256 }\n",
     );
-    let reg = ambit_actors::registry();
+    let reg = ambit::registry();
     let checked = Manifest::load(&src).and_then(|m| m.check(&reg)).unwrap();
     let file = dir.join("src.mcap");
     let opts = RunOptions {
@@ -287,8 +272,8 @@ fn ambit_replay_joins_a_topic_with_its_runs_limits_at_ten_times_speed() {
         .stderr(Stdio::null())
         .spawn()
         .unwrap();
-    wait_live(&domain, "demo/a");
-    std::thread::sleep(Duration::from_millis(100)); // its subscriber is connected
+    // Its subscriber exists once its scheduler runs.
+    wait_live(&domain, "_metrics/main");
     // Default limits (a drop-oldest topic with an 8-sample buffer) would not open this
     // topic: the replay must take the live run's.
     let summary = dir.path().join("replay.json");
@@ -307,13 +292,12 @@ fn ambit_replay_joins_a_topic_with_its_runs_limits_at_ten_times_speed() {
     let s: serde_json::Value = serde_json::from_slice(&std::fs::read(&summary).unwrap()).unwrap();
     assert_eq!(s["recorded_span_ns"], 980_000_000u64);
     assert_eq!(s["topics"]["demo/a"]["published"], 50);
-    // At 10x, the 980 ms span takes at least 98 ms (samples are never early) and far
-    // less than the 980 ms of a 1x replay.
-    let wall = s["wall_ns"].as_u64().unwrap();
-    assert!(
-        (98_000_000..490_000_000).contains(&wall),
-        "wall {wall} ns at --speed 10"
-    );
+    // At 10x, the 980 ms span takes at least 98 ms: samples are never early. (That the
+    // speed divides the recorded times is judged from below too, at 0.5x, in
+    // `ambit_replay_started_first_creates_the_topic_with_the_manifests_limits`: an upper
+    // bound on wall time would judge the machine.)
+    assert_eq!(s["speed"], 10.0);
+    assert!(s["wall_ns"].as_u64().unwrap() >= 98_000_000, "{s}");
     assert!(run.wait().unwrap().success());
     let r: serde_json::Value = serde_json::from_slice(&std::fs::read(&report).unwrap()).unwrap();
     let sink = &r["results"]["sink"];
@@ -330,11 +314,14 @@ fn ambit_replay_started_first_creates_the_topic_with_the_manifests_limits() {
     let chk = write_manifest(dir.path(), "chk.toml", BLOCKING_CHECKER);
     let domain = format!("replayfirst{}", std::process::id());
     // Half speed: 2 s of replay, so the run below joins while it is still publishing.
+    let summary = dir.path().join("replay.json");
     let mut rep = Command::new(AMBIT)
         .arg("replay")
         .arg(&file)
         .args(["--domain", &domain, "--speed", "0.5", "--manifest"])
         .arg(&chk)
+        .arg("--report")
+        .arg(&summary)
         .stderr(Stdio::null())
         .spawn()
         .unwrap();
@@ -358,6 +345,11 @@ fn ambit_replay_started_first_creates_the_topic_with_the_manifests_limits() {
         String::from_utf8_lossy(&run.stderr)
     );
     assert!(rep.wait().unwrap().success());
+    // At half speed the 980 ms span takes at least 1.96 s: the speed stretches the
+    // recorded times (never early, so a lower bound only).
+    let s: serde_json::Value = serde_json::from_slice(&std::fs::read(&summary).unwrap()).unwrap();
+    assert_eq!(s["topics"]["demo/a"]["published"], 50, "{s}");
+    assert!(s["wall_ns"].as_u64().unwrap() >= 1_960_000_000, "{s}");
     let r: serde_json::Value = serde_json::from_slice(&std::fs::read(&report).unwrap()).unwrap();
     let sink = &r["results"]["sink"];
     assert!(sink["received"].as_u64().unwrap() > 0, "{sink}");

@@ -2,24 +2,19 @@
 //! Rust payloads byte for byte through its ctypes mirrors, and Rust reads what Python
 //! publishes.
 //!
-//! Needs a Python with `iceoryx2==0.10.0` (`$AMBIT_PYTHON`, default `python3`). Without
-//! it the iceoryx2 tests print `SKIPPED` with the pip line; with `AMBIT_REQUIRE_PYTHON=1`
-//! (CI) a missing package fails the test instead.
+//! Needs a Python with `iceoryx2==0.10.0` (`$AMBIT_PYTHON`, default `python3`; the
+//! layout test only needs Python 3's ctypes): every test is ignored in the default suite
+//! and run by `.ci/run` (`cargo test --workspace -- --ignored`, with its venv);
+//! `ambit_testkit::python_with` names the fix when a package is missing.
 
 use ambit_schemas::*;
 use core::mem::{align_of, offset_of, size_of};
 use iceoryx2::prelude::*;
 use std::io::{BufRead, BufReader};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
-
-const PIP_LINE: &str = "python3 -m pip install iceoryx2==0.10.0";
-
-fn python() -> String {
-    std::env::var("AMBIT_PYTHON").unwrap_or_else(|_| "python3".to_string())
-}
 
 fn script(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -27,40 +22,25 @@ fn script(name: &str) -> PathBuf {
         .join(name)
 }
 
-fn required() -> bool {
-    std::env::var("AMBIT_REQUIRE_PYTHON").is_ok_and(|v| v == "1")
-}
-
-/// `true` when `$AMBIT_PYTHON` imports iceoryx2 0.10; otherwise prints SKIPPED (or
-/// panics when `AMBIT_REQUIRE_PYTHON=1`).
-fn python_iceoryx2_available(test: &str) -> bool {
-    let out = Command::new(python())
+/// `$AMBIT_PYTHON` (default `python3`), checked to have iceoryx2 0.10 (the wire format
+/// of another minor version differs); panics with the fix otherwise.
+fn python_iceoryx2() -> PathBuf {
+    let py = ambit_testkit::python_with(&["iceoryx2"]);
+    let out = Command::new(&py)
         .args([
             "-c",
-            "import importlib.metadata as m, iceoryx2; v = m.version('iceoryx2'); \
-             print(v); assert v.startswith('0.10.'), v",
+            "import importlib.metadata as m; print(m.version('iceoryx2'))",
         ])
-        .output();
-    let reason = match out {
-        Ok(o) if o.status.success() => return true,
-        Ok(o) => String::from_utf8_lossy(&o.stderr)
-            .lines()
-            .last()
-            .unwrap_or("")
-            .to_string(),
-        Err(e) => format!("cannot run {}: {e}", python()),
-    };
-    let msg = format!(
-        "{test}: SKIPPED: {} has no iceoryx2 0.10 ({reason}). Install it with `{PIP_LINE}` \
-         or point AMBIT_PYTHON at a venv that has it.",
-        python()
-    );
+        .output()
+        .unwrap();
+    let version = String::from_utf8_lossy(&out.stdout).trim().to_string();
     assert!(
-        !required(),
-        "{msg} (AMBIT_REQUIRE_PYTHON=1 makes this a failure)"
+        version.starts_with("0.10."),
+        "{py} has iceoryx2 {version}, not 0.10: `{py} -m pip install iceoryx2==0.10.0` \
+         (a venv, as .ci/run makes) and set AMBIT_PYTHON",
+        py = py.display()
     );
-    eprintln!("{msg}");
-    false
+    py
 }
 
 /// A service name no other test or run uses.
@@ -76,8 +56,8 @@ fn unique_service(topic: &str) -> String {
 }
 
 /// Spawns a Python script and collects its stdout lines on a channel.
-fn spawn_python(args: &[&str]) -> (Child, mpsc::Receiver<String>) {
-    let mut child = Command::new(python())
+fn spawn_python(py: &Path, args: &[&str]) -> (Child, mpsc::Receiver<String>) {
+    let mut child = Command::new(py)
         .args(args)
         .stdout(Stdio::piped())
         .stderr(Stdio::inherit())
@@ -141,6 +121,7 @@ fn pose(seq: u64) -> Pose {
 /// Publishes `make(seq)` for seq = 1, 2, ... every 10 ms until the Python subscriber has
 /// printed `want` samples, then checks each printed sample equals what was sent for its seq.
 fn rust_to_python<T: Message + PartialEq>(
+    py: &Path,
     topic: &str,
     type_arg: &str,
     want: usize,
@@ -156,17 +137,20 @@ fn rust_to_python<T: Message + PartialEq>(
     let publisher = service.publisher_builder().create().expect("publisher");
     let sub = script("ambit_subscribe.py");
     let want_s = want.to_string();
-    let (mut child, lines) = spawn_python(&[
-        sub.to_str().unwrap(),
-        "--service",
-        &name,
-        "--type",
-        type_arg,
-        "--count",
-        &want_s,
-        "--timeout",
-        "30",
-    ]);
+    let (mut child, lines) = spawn_python(
+        py,
+        &[
+            sub.to_str().unwrap(),
+            "--service",
+            &name,
+            "--type",
+            type_arg,
+            "--count",
+            &want_s,
+            "--timeout",
+            "30",
+        ],
+    );
     let mut got = Vec::new();
     let deadline = Instant::now() + Duration::from_secs(40);
     let mut sent = 0;
@@ -207,24 +191,23 @@ fn rust_to_python<T: Message + PartialEq>(
 }
 
 #[test]
+#[ignore = "needs Python with iceoryx2 0.10: AMBIT_PYTHON; .ci/run runs it"]
 fn python_reads_rust_skeleton() {
-    if python_iceoryx2_available("python_reads_rust_skeleton") {
-        rust_to_python("human/skeleton", "Skeleton", 3, skeleton);
-    }
+    let py = python_iceoryx2();
+    rust_to_python(&py, "human/skeleton", "Skeleton", 3, skeleton);
 }
 
 #[test]
+#[ignore = "needs Python with iceoryx2 0.10: AMBIT_PYTHON; .ci/run runs it"]
 fn python_reads_rust_pose() {
-    if python_iceoryx2_available("python_reads_rust_pose") {
-        rust_to_python("map/robot", "Pose", 3, pose);
-    }
+    let py = python_iceoryx2();
+    rust_to_python(&py, "map/robot", "Pose", 3, pose);
 }
 
 #[test]
+#[ignore = "needs Python with iceoryx2 0.10: AMBIT_PYTHON; .ci/run runs it"]
 fn rust_reads_python_context_event() {
-    if !python_iceoryx2_available("rust_reads_python_context_event") {
-        return;
-    }
+    let py = python_iceoryx2();
     let doc = r#"{"@context":"https://ambit.invalid/context/ambit.jsonld","@type":"Observation","madeBySensor":"kinect-1","observedProperty":"room","hasResult":"Küche","resultTime":"2026-01-01T00:00:00Z"}"#;
     let name = unique_service("context/events");
     let node = NodeBuilder::new().create::<ipc::Service>().expect("node");
@@ -235,17 +218,20 @@ fn rust_reads_python_context_event() {
         .expect("service");
     let subscriber = service.subscriber_builder().create().expect("subscriber");
     let publ = script("ambit_publish_context.py");
-    let (mut child, _lines) = spawn_python(&[
-        publ.to_str().unwrap(),
-        "--service",
-        &name,
-        "--document",
-        doc,
-        "--count",
-        "50",
-        "--rate",
-        "100",
-    ]);
+    let (mut child, _lines) = spawn_python(
+        &py,
+        &[
+            publ.to_str().unwrap(),
+            "--service",
+            &name,
+            "--document",
+            doc,
+            "--count",
+            "50",
+            "--rate",
+            "100",
+        ],
+    );
     let mut seqs = Vec::new();
     let deadline = Instant::now() + Duration::from_secs(30);
     while seqs.len() < 5 && Instant::now() < deadline {
@@ -270,22 +256,14 @@ fn rust_reads_python_context_event() {
 /// The offsets Python's ctypes computes equal Rust's `offset_of!`, for every field of
 /// every type (this needs only python3, not iceoryx2).
 #[test]
+#[ignore = "needs Python 3 (ctypes): AMBIT_PYTHON; .ci/run runs it"]
 fn ctypes_layout_equals_rust_layout() {
-    let out = match Command::new(python())
+    let py = ambit_testkit::python_with(&["ctypes"]);
+    let out = Command::new(py)
         .arg(script("ambit_types.py"))
         .arg("--layout")
         .output()
-    {
-        Ok(o) => o,
-        Err(e) => {
-            assert!(!required(), "cannot run {}: {e}", python());
-            eprintln!(
-                "ctypes_layout_equals_rust_layout: SKIPPED: cannot run {}: {e}",
-                python()
-            );
-            return;
-        }
-    };
+        .unwrap();
     assert!(
         out.status.success(),
         "{}",

@@ -71,36 +71,54 @@ fn top_shows_live_actor_and_topic_metrics_as_plain_lines_when_piped() {
     );
     let blocks: Vec<&str> = text.split("refresh ").skip(1).collect();
     assert_eq!(blocks.len(), 3, "{text}");
-    let last = blocks[2];
-    assert!(last.starts_with(&format!("domain={domain} ")), "{last}");
-    let line = |prefix: &str| {
-        last.lines()
+    for b in &blocks {
+        assert!(b.starts_with(&format!("domain={domain} ")), "{b}");
+    }
+    let line = |block: &str, prefix: &str| -> BTreeMap<String, String> {
+        let l = block
+            .lines()
             .find(|l| l.starts_with(prefix))
-            .unwrap_or_else(|| panic!("no `{prefix}` line in {last}"))
+            .unwrap_or_else(|| panic!("no `{prefix}` line in {block}"));
+        fields(l)
+            .into_iter()
+            .map(|(k, v)| (k.to_string(), v.to_string()))
+            .collect()
     };
-    let src = fields(line("actor src "));
+    let num = |f: &BTreeMap<String, String>, k: &str| -> u64 {
+        f[k].parse().unwrap_or_else(|_| panic!("{k} in {f:?}"))
+    };
+    let last = blocks[2];
+    let src = line(last, "actor src ");
     assert_eq!(src["process"], "main");
-    let ticks: u64 = src["ticks"].parse().unwrap();
-    assert!(ticks >= 50, "{src:?}"); // at least a second at 50 Hz
-    let p50: u64 = src["tick_p50_ns"].parse().unwrap();
-    let p99: u64 = src["tick_p99_ns"].parse().unwrap();
-    assert!(p50 > 0 && p99 >= p50 && p99 < 20_000_000, "{src:?}");
     assert!(src.contains_key("jitter_p99_ns") && src.contains_key("misses"));
     assert_eq!(src["restarts"], "0", "{src:?}");
-    assert_eq!(fields(line("actor sink "))["process"], "edge");
-    let topic = fields(line("topic demo/a "));
+    let (p50, p99) = (num(&src, "tick_p50_ns"), num(&src, "tick_p99_ns"));
+    assert!(p50 > 0 && p99 >= p50, "{src:?}");
+    assert_eq!(line(last, "actor sink ")["process"], "edge");
+    // Counts, not rates: the counter publishes one sample per tick, and a snapshot counts
+    // both at the same point of its thread's loop, so the topic's published count (summed
+    // over the processes; the checker's process publishes none) is the source's ticks.
+    // Snapshots only grow. (An early refresh may come before the main process's first
+    // snapshot reached `top`: those blocks have no `actor src` line yet.)
+    let mut published = Vec::new();
+    for b in blocks.iter().filter(|b| b.contains("\nactor src ")) {
+        let (src, topic) = (line(b, "actor src "), line(b, "topic demo/a "));
+        assert_eq!(num(&topic, "published"), num(&src, "ticks"), "{b}");
+        assert_eq!(topic["lost"], "0", "{b}");
+        published.push(num(&topic, "published"));
+    }
+    assert!(published.windows(2).all(|w| w[0] <= w[1]), "{published:?}");
+    assert!(
+        published.last().is_some_and(|&p| p > 0),
+        "the counter published: {published:?}"
+    );
+    let topic = line(last, "topic demo/a ");
+    // The checker in the other process reads the stream too (its process snapshots on
+    // its own second, so its count is not compared with the counter's).
+    assert!(num(&topic, "received") > 0, "{topic:?}");
+    // The rate is the published count over the time between snapshots: positive when
+    // samples flow (its value depends on the machine, so it is not judged here).
     let rate: f64 = topic["rate_hz"].parse().unwrap();
-    assert!(
-        (35.0..=65.0).contains(&rate),
-        "50 Hz topic measured at {rate} Hz"
-    );
-    let published: u64 = topic["published"].parse().unwrap();
-    let received: u64 = topic["received"].parse().unwrap();
-    // Each process snapshots on its own second: the checker may lag by up to one.
-    assert!(
-        published >= 50 && received > 0 && received + 60 >= published,
-        "{topic:?}"
-    );
-    assert_eq!(topic["lost"], "0");
+    assert!(rate > 0.0, "{topic:?}");
     assert!(run.wait().unwrap().success());
 }

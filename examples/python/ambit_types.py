@@ -5,7 +5,7 @@ the same order, and a `type_name()` staticmethod returning the Rust
 `#[type_name("ambit::X")]`, which is what iceoryx2 matches when a Python process opens a
 service that a Rust process created (name, size and alignment must all agree).
 
-Layout changes are pinned on the Rust side by tests/schemas_layout.rs, and
+Layout changes are pinned on the Rust side by crates/schemas/tests/schemas/layout.rs, and
 tests/schemas_python_interop.rs checks that `python3 ambit_types.py --layout` prints
 the same offsets. Run that command to see them.
 """

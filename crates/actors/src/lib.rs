@@ -9,8 +9,9 @@
 //! - [`fql`]: `learning.fql` ([`ambit_learn::Fql`]), generic over an [`fql::FqlPrior`]
 //!   that an application supplies (its demonstrations).
 //! - [`walk`]: `walk.lipm` ([`ambit_walk::WalkEngine`]).
-//! - [`balancer`]: `balance.qp` ([`ambit_balance::BalanceQp`]); [`hula_hoop`]:
-//!   `balance.hula_hoop` (SE(3) targets); [`sim_body`]: `balance.sim_body`.
+//! - [`balancer`]: `balance.qp` ([`ambit_balance::Balancer`]); [`hula_hoop`]:
+//!   `balance.hula_hoop` ([`ambit_balance::HulaTargets`]); [`sim_body`]: `balance.sim_body`
+//!   ([`ambit_balance::IdealServoBody`]).
 //! - [`perception`]: `perception.kinect_sim`, `perception.replay`,
 //!   `perception.context_ingress` ([`ambit_perception`]).
 //! - [`pose_fusion`]: `fusion.pose` ([`ambit_fusion::pose_fusion::PoseFusion`]).

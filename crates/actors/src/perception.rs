@@ -12,10 +12,11 @@
 //!   and `robot` (Pose) as JSON to WebSocket subscribers of those topics. Its report
 //!   has `results.ingress`.
 
+use ambit_geom::Pose2;
 use ambit_geom::delay_line::DelayLine;
 use ambit_perception::ingress::{Ingested, IngressConfig, IngressServer, IngressStats};
 use ambit_perception::kinect_json::parse_kinect_frame;
-use ambit_perception::kinect_sim::{KinectSim, KinectSimConfig, PlanarPose};
+use ambit_perception::kinect_sim::{KinectSim, KinectSimConfig};
 use ambit_runtime::{Actor, ActorError, Context, Ports, Pub, Sub};
 use ambit_schemas::{ContextEvent, Frame, HumanState, Pose, Skeleton, TaskEpisode};
 use rand::Rng;
@@ -95,10 +96,10 @@ impl Actor for KinectSimActor {
             self.dropped = false;
         }
         self.robot_truth.latest()?;
-        let robot = self.robot_truth.last().map(|p| PlanarPose {
+        let robot = self.robot_truth.last().map(|p| Pose2 {
             x: p.position.x,
             y: p.position.y,
-            yaw: p.orientation.yaw(),
+            theta: p.orientation.yaw(),
         });
         if let Some(h) = self.human_truth.latest()?
             && h.position.x.is_finite()
@@ -149,7 +150,7 @@ impl Actor for KinectSimActor {
 impl KinectSimActor {
     /// Captures one frame at `now_s` (the demonstrators advanced by `dt` s) into the
     /// latency line.
-    fn capture(&mut self, now_s: f64, dt: f64, robot: Option<PlanarPose>, ctx: &mut Context) {
+    fn capture(&mut self, now_s: f64, dt: f64, robot: Option<Pose2>, ctx: &mut Context) {
         self.last_capture_s = Some(now_s);
         self.sim.frame(dt, robot, ctx.rng(), &mut self.frame);
         self.frames += 1;

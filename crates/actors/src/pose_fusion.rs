@@ -4,7 +4,8 @@
 //! [`ambit_fusion::landmarks`]); publishes `robot` (Pose, map frame, with covariance) and
 //! `human` (HumanState) every tick. An optional `episode` (TaskEpisode) START restarts
 //! the filter and the human locator from the configuration (a task carried the robot to
-//! a new start pose).
+//! a new start pose); `results.fusion` counts over the whole run, `last_episode` over
+//! the current filter life.
 //!
 //! Inputs that fail validation are refused, counted in `results.fusion.bad_inputs`
 //! and logged once each kind; they never reach the filter.
@@ -44,6 +45,8 @@ pub struct PoseFusionActor {
     config: PoseFusionActorConfig,
     episode: Sub<TaskEpisode>,
     restarts: u64,
+    /// Counters of the filter lives before the current one (episodes restart it).
+    earlier: FusionStats,
     filter: PoseFusion,
     locator: HumanLocator,
     odometry: Sub<Odometry>,
@@ -79,6 +82,7 @@ impl Actor for PoseFusionActor {
         Ok(Self {
             episode: ports.subscribe("episode")?,
             restarts: 0,
+            earlier: FusionStats::default(),
             config: c,
             filter,
             locator,
@@ -100,6 +104,8 @@ impl Actor for PoseFusionActor {
         self.episode.drain(|e| restart |= e.is_start())?;
         if restart {
             let c = &self.config;
+            // The filter restarts with the episode; its counters carry into the run's.
+            self.earlier += self.filter.stats();
             self.filter = PoseFusion::new(&c.filter);
             self.locator = HumanLocator::new(
                 *self.filter.map_from_camera(),
@@ -161,23 +167,18 @@ impl Actor for PoseFusionActor {
     }
 
     fn results(&self) -> Option<serde_json::Value> {
-        let FusionStats {
-            predictions,
-            accepted,
-            rejected,
-            reinitialised,
-            landmarks_mapped,
-            landmark_updates,
-            landmark_rejected,
-        } = self.filter.stats();
+        let episode = self.filter.stats();
+        let mut run = self.earlier;
+        run += episode;
         let x = self.filter.state();
+        let bad = (self.bad_odometry, self.bad_observations, self.bad_landmarks);
         Some(serde_json::json!({ "fusion": {
-            "predictions": predictions, "accepted": accepted, "gated": rejected,
-            "reinitialised": reinitialised, "episode_restarts": self.restarts,
-            "bad_inputs": { "odometry": self.bad_odometry, "observations": self.bad_observations,
-                            "landmarks": self.bad_landmarks },
-            "landmarks": { "mapped": landmarks_mapped, "in_map": self.filter.landmark_count(),
-                           "updates": landmark_updates, "gated": landmark_rejected },
+            "predictions": run.predictions, "accepted": run.accepted, "gated": run.rejected,
+            "reinitialised": run.reinitialised, "episode_restarts": self.restarts,
+            "bad_inputs": { "odometry": bad.0, "observations": bad.1, "landmarks": bad.2 },
+            "landmarks": { "mapped": run.landmarks_mapped, "in_map": self.filter.landmark_count(),
+                           "updates": run.landmark_updates, "gated": run.landmark_rejected },
+            "last_episode": episode,
             "final_pose": [x.x, x.y, x.z],
         }}))
     }

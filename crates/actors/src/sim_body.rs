@@ -1,4 +1,4 @@
-//! `balance.sim_body`: a [`SimulatedBody`] on the bus. `JointTargets` in (their
+//! `balance.sim_body`: an [`IdealServoBody`] on the bus. `JointTargets` in (their
 //! velocities are integrated over the period within the limits), `JointState` out,
 //! starting from NAO's stand posture.
 
@@ -7,7 +7,7 @@ use ambit_schemas::{JointState, JointTargets};
 use serde::Deserialize;
 
 use ambit_balance::RobotModel;
-use ambit_balance::body::{RobotBody, SimulatedBody};
+use ambit_balance::body::{IdealServoBody, RobotBody};
 use ambit_balance::joint_map::JointMap;
 use ambit_balance::stance::nao_stand;
 
@@ -21,7 +21,7 @@ pub struct SimBodyActor {
     targets_in: Sub<JointTargets>,
     state_out: Pub<JointState>,
     map: JointMap,
-    body: SimulatedBody,
+    body: IdealServoBody,
     qdot: Vec<f64>,
     violations: u64,
     speed_ratio: f64,
@@ -36,7 +36,7 @@ impl Actor for SimBodyActor {
         let cfg = |e: ambit_balance::BalanceError| ActorError::Config(e.to_string());
         let model = RobotModel::nao_h25().map_err(cfg)?;
         let map = JointMap::new(&model).map_err(cfg)?;
-        let body = SimulatedBody::new(&model, &nao_stand(&model).map_err(cfg)?).map_err(cfg)?;
+        let body = IdealServoBody::new(&model, &nao_stand(&model).map_err(cfg)?).map_err(cfg)?;
         Ok(Self {
             targets_in: ports.subscribe("targets")?,
             state_out: ports.publish("state")?,

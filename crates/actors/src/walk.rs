@@ -16,7 +16,8 @@ use ambit_schemas::{
 };
 
 use ambit_walk::{
-    Pose2, SupportPhase, VelocityCommand, WalkConfig, WalkEngine, support::wrap_angle,
+    Pose2, SupportPhase, VelocityCommand, WalkConfig, WalkEngine, support::feet_midpoint,
+    support::wrap_angle,
 };
 
 /// Config of `walk.lipm`: the engine's settings, plus how old a command may get.
@@ -276,14 +277,4 @@ impl WalkActor {
             m.covariance = [0.0; 36];
         })
     }
-}
-
-/// The walk frame midway between two foot poses (the engine's `body_pose` rule).
-fn feet_midpoint(l: &Pose2, r: &Pose2) -> Pose2 {
-    let dth = wrap_angle(l.theta - r.theta);
-    Pose2::new(
-        0.5 * (l.x + r.x),
-        0.5 * (l.y + r.y),
-        wrap_angle(r.theta + 0.5 * dth),
-    )
 }

@@ -1,5 +1,6 @@
-//! `SimulatedBody`: integrates commanded joint velocities into joint positions within the
-//! model's limits. [`RobotBody`] is the interface a real robot bridge implements too.
+//! `IdealServoBody`: an ideal position-servo body, which integrates the commanded joint
+//! velocities into joint positions within the model's limits (no dynamics, no lag).
+//! [`RobotBody`] is the interface a real robot bridge implements too.
 
 use super::error::BalanceError;
 use super::model::RobotModel;
@@ -21,16 +22,17 @@ pub trait RobotBody {
     fn command(&mut self, qdot: &[f64], dt: f64) -> Result<BodyStepReport, BalanceError>;
 }
 
-/// Ideal joint-velocity integrator with position and velocity limits.
+/// An ideal position-servo body: each joint follows the commanded velocity exactly
+/// (clamped to its velocity limit) and stops at its position limits.
 #[derive(Debug, Clone)]
-pub struct SimulatedBody {
+pub struct IdealServoBody {
     q: Vec<f64>,
     lower: Vec<f64>,
     upper: Vec<f64>,
     vmax: Vec<f64>,
 }
 
-impl SimulatedBody {
+impl IdealServoBody {
     /// A body of `model` at positions `q0` (rad).
     pub fn new(model: &RobotModel, q0: &[f64]) -> Result<Self, BalanceError> {
         if q0.len() != model.dof_count() {
@@ -49,7 +51,7 @@ impl SimulatedBody {
     }
 }
 
-impl RobotBody for SimulatedBody {
+impl RobotBody for IdealServoBody {
     fn joint_positions(&self) -> &[f64] {
         &self.q
     }

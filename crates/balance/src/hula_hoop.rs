@@ -6,11 +6,16 @@
 //! `move_s`. Offsets are world-axis (robot frame) translations and rotations applied to
 //! the start pose.
 
+use ambit_schemas::{BalanceTarget as TargetMsg, FootState, Quat, Vec3};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3, Vector6};
 use serde::Deserialize;
 
 use super::error::BalanceError;
+use super::kinematics::Kinematics;
+use super::model::RobotModel;
 use super::se3::{Se3Spline, SpeedLimits};
+use super::stance::base_in_robot_frame;
+use super::support::SoleRect;
 
 /// Hula-hoop parameters (defaults are NAO's example).
 #[derive(Debug, Clone, Copy, Deserialize, PartialEq)]
@@ -86,5 +91,89 @@ impl HulaHoop {
                 angular_rad_s: self.max_angular_rad_s,
             },
         )
+    }
+}
+
+/// The hula-hoop as a `BalanceTarget` stream (what `balance.hula_hoop` publishes): the
+/// torso on the motion's spline from where it stood at the start, both feet down where
+/// they stood, in the robot frame of the start stance (odom).
+#[derive(Debug, Clone)]
+pub struct HulaTargets {
+    spline: Se3Spline,
+    /// Left and right sole poses at the start.
+    feet: [Isometry3<f64>; 2],
+}
+
+impl HulaTargets {
+    /// Starts `hula` at posture `q` (rad, one per dof of `model`, which needs `l_sole`
+    /// and `r_sole`): the torso's pose in the robot frame of that stance is the start
+    /// pose. `kin` is scratch.
+    pub fn start(
+        hula: &HulaHoop,
+        model: &RobotModel,
+        kin: &mut Kinematics,
+        q: &[f64],
+    ) -> Result<Self, BalanceError> {
+        let (lsole, rsole) = (model.link_index("l_sole")?, model.link_index("r_sole")?);
+        let base = base_in_robot_frame(model, kin, q, lsole, rsole)?;
+        let feet = [*kin.pose(lsole), *kin.pose(rsole)];
+        Ok(Self {
+            spline: hula.spline(&base)?,
+            feet,
+        })
+    }
+
+    /// Duration of the motion, s.
+    pub fn duration(&self) -> f64 {
+        self.spline.duration()
+    }
+
+    /// The target asking for the torso pose of the path `t_s` s after the start (the
+    /// start pose before, the end pose after); feet at their sole-box centres, in contact.
+    pub fn target_at(&self, t_s: f64) -> TargetMsg {
+        let (pose, _) = self.spline.sample(t_s);
+        let (p, r) = (pose.translation.vector, pose.rotation);
+        TargetMsg {
+            torso_position: Vec3 {
+                x: p.x,
+                y: p.y,
+                z: p.z,
+            },
+            torso_orientation: Quat {
+                x: r.i,
+                y: r.j,
+                z: r.k,
+                w: r.w,
+            },
+            left_foot: sole_centre(&self.feet[0], &SoleRect::NAO_LEFT),
+            right_foot: sole_centre(&self.feet[1], &SoleRect::NAO_RIGHT),
+            ..TargetMsg::default()
+        }
+    }
+}
+
+/// The schema's foot: the sole-box centre of `rect` at sole pose `p`, in contact.
+fn sole_centre(p: &Isometry3<f64>, rect: &SoleRect) -> FootState {
+    let centre = Translation3::new(
+        0.5 * (rect.x_min + rect.x_max),
+        0.5 * (rect.y_min + rect.y_max),
+        0.0,
+    );
+    let c = p * centre;
+    let (t, r) = (c.translation.vector, c.rotation);
+    FootState {
+        position: Vec3 {
+            x: t.x,
+            y: t.y,
+            z: t.z,
+        },
+        orientation: Quat {
+            x: r.i,
+            y: r.j,
+            z: r.k,
+            w: r.w,
+        },
+        contact: 1,
+        reserved: 0,
     }
 }

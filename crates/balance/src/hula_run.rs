@@ -1,19 +1,22 @@
 //! The closed-loop hula-hoop run without a bus: SE(3) interpolation -> `BalanceQp` ->
-//! `SimulatedBody` at a fixed rate, and the `results.balance` metrics of the run.
+//! `IdealServoBody` at a fixed rate, and the `results.balance` metrics of the run; and
+//! [`BalanceRecording::hula_hoop`], the hula-hoop as the bus graph runs it (hula targets
+//! -> `Balancer` -> body), recorded for replay.
 
 use std::collections::BTreeMap;
 use std::time::Instant;
 
-use nalgebra::{Isometry3, Vector2};
+use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
-use super::body::{RobotBody, SimulatedBody};
+use super::body::{IdealServoBody, RobotBody};
 use super::config::BalanceConfig;
 use super::error::BalanceError;
-use super::hula_hoop::HulaHoop;
+use super::hula_hoop::{HulaHoop, HulaTargets};
 use super::kinematics::{BASE_DOF, Kinematics};
 use super::model::RobotModel;
 use super::qp::BalanceQp;
+use super::recording::{BalanceRecording, RecordedStep};
 use super::stance::{base_from_sole, nao_left_sole_world, nao_stand};
 use super::target::{BalanceStatus, BalanceTarget, FrameTarget};
 
@@ -94,75 +97,25 @@ pub struct BalanceResults {
     pub max_foot_drift_m: f64,
 }
 
-/// One recorded balancer input (for replay in benches).
-#[derive(Debug, Clone)]
-pub struct RecordedStep {
-    /// Base (torso) pose, world.
-    pub base: Isometry3<f64>,
-    /// Joint positions, rad.
-    pub q: Vec<f64>,
-    /// Target handed to the balancer.
-    pub target: BalanceTarget,
-}
-
-/// A recorded hula-hoop: what is needed to rebuild the balancer and replay its inputs.
-#[derive(Debug, Clone)]
-pub struct HulaRecording {
-    /// The robot.
-    pub model: RobotModel,
-    /// Balancer configuration used (dt set from the rate).
-    pub config: BalanceConfig,
-    /// Initial base pose.
-    pub base0: Isometry3<f64>,
-    /// Initial joint positions.
-    pub q0: Vec<f64>,
-    /// Balancer inputs, one per control step.
-    pub steps: Vec<RecordedStep>,
-}
-
-impl HulaRecording {
-    /// Runs the closed loop once and records every balancer input.
-    pub fn record(cfg: &HulaRunConfig) -> Result<Self, BalanceError> {
-        let mut steps = Vec::new();
-        run_hula_hoop(cfg, |_, rec| steps.push(rec.clone()))?;
-        let (model, config, base0, q0) = hula_setup(cfg)?;
-        Ok(Self {
-            model,
-            config,
-            base0,
-            q0,
-            steps,
-        })
+impl BalanceRecording {
+    /// The hula-hoop of `cfg` as `balance.hula_hoop` -> `balance.qp` -> `balance.sim_body`
+    /// run it, without the bus: the torso targets of [`HulaTargets`] (each the pose to
+    /// reach by the end of its period) through the balancer, every input recorded.
+    pub fn hula_hoop(cfg: &HulaRunConfig) -> Result<Self, BalanceError> {
+        if !(cfg.rate_hz > 0.0 && cfg.settle_s >= 0.0) {
+            return Err(BalanceError::Config(
+                "rate_hz must be > 0 and settle_s >= 0".into(),
+            ));
+        }
+        let dt = 1.0 / cfg.rate_hz;
+        let mut config = cfg.balance.clone();
+        config.dt_s = dt;
+        let model = RobotModel::nao_h25()?;
+        let mut kin = Kinematics::new(&model);
+        let targets = HulaTargets::start(&cfg.hula, &model, &mut kin, &nao_stand(&model)?)?;
+        let n = ((targets.duration() + cfg.settle_s) * cfg.rate_hz).round() as usize;
+        BalanceRecording::closed_loop(config, n, |k| Ok(targets.target_at(k as f64 * dt + dt)))
     }
-
-    /// A fresh balancer in the recording's initial state.
-    pub fn new_balancer(&self) -> Result<BalanceQp, BalanceError> {
-        BalanceQp::new(
-            self.model.clone(),
-            self.config.clone(),
-            &self.base0,
-            &self.q0,
-        )
-    }
-}
-
-/// Model, balancer config (dt from the rate), start base pose and posture of a run.
-fn hula_setup(
-    cfg: &HulaRunConfig,
-) -> Result<(RobotModel, BalanceConfig, Isometry3<f64>, Vec<f64>), BalanceError> {
-    if !(cfg.rate_hz > 0.0 && cfg.settle_s >= 0.0) {
-        return Err(BalanceError::Config(
-            "rate_hz must be > 0 and settle_s >= 0".into(),
-        ));
-    }
-    let mut balance = cfg.balance.clone();
-    balance.dt_s = 1.0 / cfg.rate_hz;
-    let model = RobotModel::nao_h25()?;
-    let q0 = nao_stand(&model)?;
-    let mut kin = Kinematics::new(&model);
-    let lsole = model.link_index("l_sole")?;
-    let base0 = base_from_sole(&model, &mut kin, &q0, lsole, &nao_left_sole_world())?;
-    Ok((model, balance, base0, q0))
 }
 
 /// Runs the hula-hoop on NAO from its stand posture. `observe` sees the balancer right
@@ -188,7 +141,7 @@ pub fn run_hula_hoop(
     let base0 = base_from_sole(&model, &mut kin, &q0, lsole, &sole_world)?;
     let r_ref = *kin.pose(rsole);
     let spline = cfg.hula.spline(&base0)?;
-    let mut body = SimulatedBody::new(&model, &q0)?;
+    let mut body = IdealServoBody::new(&model, &q0)?;
     let mut qp = BalanceQp::new(model.clone(), balance, &base0, &q0)?;
     let polygon = *qp.support_polygon();
 

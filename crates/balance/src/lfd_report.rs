@@ -1,4 +1,4 @@
-//! The paper's LfD metrics (eq. 7-9, 11; [`crate::lfd`]) of a tracked torso path: the
+//! The paper's LfD metrics (eq. 7-9, 11; [`ambit_lfd`]) of a tracked torso path: the
 //! torso positions the balancer reached (the robot's trajectory) against the positions
 //! its targets asked for (the demonstration, e.g. the hula-hoop checkpoint path through
 //! the SE(3) spline), both sampled once per tick. Eq. 10 (discounted reward) needs a task

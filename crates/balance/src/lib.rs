@@ -1,8 +1,7 @@
 //! # balance: the NAO H25 model, kinematics and the whole-body QP balancer
 //!
-//! Pure science, no bus, except the thin bindings: [`actor`] (`balance.qp`),
-//! [`hula_actor`] (`balance.hula_hoop`, the SE(3) target source) and [`body_actor`]
-//! (`balance.sim_body`).
+//! Pure science, no bus: the actor kinds that bind it to ports (`balance.qp`,
+//! `balance.hula_hoop`, `balance.sim_body`) are thin wrappers in `ambit-actors`.
 //!
 //! - [`model`]: [`RobotModel`], a kinematic tree with inertials loaded from URDF
 //!   (`robots/nao_h25_v50.urdf` is embedded as [`NAO_H25_V50_URDF`]).
@@ -14,20 +13,28 @@
 //! - [`qp`]: [`BalanceQp`], the whole-body QP on clarabel (eq. 12 of the paper); its
 //!   `contacts` part follows the support phase (stance/swing soles, CoM target, frames).
 //! - [`target`]: [`BalanceTarget`] in, [`BalanceStep`] + [`BalanceStatus`] out.
+//! - [`balancer`]: [`Balancer`], the controller `balance.qp` runs each period (goal,
+//!   secant and safe-mode targets around the QP, the commanded joints, the run's
+//!   [`BalanceStats`] and [`BalanceSummary`]).
 //! - [`kkt`]: [`kkt_residuals`], an independent optimality check of a solve.
 //! - [`lfd_report`]: [`lfd_report::TorsoPaths`], the LfD metrics of a tracked torso path.
 //! - [`se3`]: [`Se3Spline`], SE(3) spline through via points within speed limits.
-//! - [`hula_hoop`]: [`HulaHoop`], the checkpoints and path of NAO's hula-hoop motion.
-//! - [`body`]: [`SimulatedBody`] and the [`RobotBody`] interface a robot bridge implements.
+//! - [`hula_hoop`]: [`HulaHoop`], the checkpoints and path of NAO's hula-hoop motion;
+//!   [`HulaTargets`], that path as the `BalanceTarget` stream of `balance.hula_hoop`.
+//! - [`body`]: [`IdealServoBody`] and the [`RobotBody`] interface a robot bridge implements.
 //! - [`hula_run`]: [`run_hula_hoop`], the closed loop (spline -> QP -> body) and its metrics.
-//! - [`walk_run`]: [`WalkRecording`], the walking closed loop (walk engine -> QP -> body)
-//!   without the bus, recorded for `ambit bench qp` and the allocation test.
+//! - [`recording`]: [`BalanceRecording`], the balancer's closed loop (target source ->
+//!   [`Balancer`] -> body) without the bus, every input recorded for `ambit-lab bench
+//!   qp`, `benches/qp.rs` and the allocation test; [`walk_run`] (walk engine targets)
+//!   and [`hula_run`] (hula-hoop targets) are its two sources.
 //! - [`goal`]: [`goal::Goal`], a `BalanceTarget` message in sole frames, the secant
 //!   target between two of them, the safe-mode stance.
 //! - [`joint_map`]: [`JointMap`], model dofs <-> NAO's 26 joint slots.
-//! - [`stance`]: NAO's stand posture, base pose from a sole on the ground.
+//! - [`stance`]: NAO's stand posture, base pose from a sole on the ground or in the
+//!   robot frame of a stance.
 //! - [`error`] holds [`BalanceError`].
 
+pub mod balancer;
 pub mod body;
 pub mod config;
 pub mod error;
@@ -42,25 +49,28 @@ pub mod lfd_report;
 pub mod model;
 pub mod nullspace;
 pub mod qp;
+pub mod recording;
 pub mod se3;
 pub mod stance;
 pub mod support;
 pub mod target;
 pub mod walk_run;
 
-pub use body::{BodyStepReport, RobotBody, SimulatedBody};
-pub use config::{BalanceConfig, ContactConfig, FrameTaskConfig};
-pub use hula_hoop::{HULA_PATH, HulaHoop};
-pub use hula_run::{
-    BalanceResults, HulaRecording, HulaRunConfig, RecordedStep, SolveNs, run_hula_hoop,
+pub use balancer::{
+    BalanceCommand, BalanceOutput, BalanceStats, BalanceSummary, Balancer, FeetMidpoint,
 };
+pub use body::{BodyStepReport, IdealServoBody, RobotBody};
+pub use config::{BalanceConfig, ContactConfig, FrameTaskConfig};
+pub use hula_hoop::{HULA_PATH, HulaHoop, HulaTargets};
+pub use hula_run::{BalanceResults, HulaRunConfig, SolveNs, run_hula_hoop};
 pub use joint_map::JointMap;
 pub use kkt::{KktResiduals, kkt_residuals};
 pub use layout::QpLayout;
 pub use qp::{BalanceQp, StepCheck, park_timers, pose_error};
+pub use recording::{BalanceRecording, RecordedPeriod, RecordedStep};
 pub use se3::{Se3Spline, SpeedLimits, right_jacobian};
 pub use target::{BalanceStatus, BalanceStep, BalanceTarget, ComTarget, FootTarget, FrameTarget};
-pub use walk_run::{WalkRecording, WalkRunConfig};
+pub use walk_run::WalkRunConfig;
 
 pub use error::BalanceError;
 pub use kinematics::{BASE_DOF, Kinematics};

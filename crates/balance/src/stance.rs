@@ -76,3 +76,17 @@ pub fn sole_in_robot_frame(
     );
     Ok(frame.inverse() * a)
 }
+
+/// World pose of the base at joints `q` when the world is the robot frame of the stance
+/// at `q` (see [`sole_in_robot_frame`]): where the balancer and the hula-hoop source put
+/// the robot on its first posture. `kin` ends at that base pose.
+pub fn base_in_robot_frame(
+    model: &RobotModel,
+    kin: &mut Kinematics,
+    q: &[f64],
+    sole: usize,
+    other_sole: usize,
+) -> Result<Isometry3<f64>, BalanceError> {
+    let sole_world = sole_in_robot_frame(model, kin, q, sole, other_sole)?;
+    base_from_sole(model, kin, q, sole, &sole_world)
+}

@@ -1,24 +1,19 @@
-//! `WalkRecording`: the walking closed loop without the bus ([`WalkEngine`] ->
-//! [`BalanceQp`] -> [`SimulatedBody`]), recording every balancer input, so `ambit bench
-//! qp` can replay a walk beside the hula-hoop and tests can count its allocations.
+//! The walking closed loop without the bus ([`WalkEngine`] -> [`Balancer`] ->
+//! [`IdealServoBody`]) as a [`BalanceRecording`] ([`BalanceRecording::walk`]), so `ambit-lab
+//! bench qp` can replay a walk beside the hula-hoop and tests can count its allocations.
 //!
 //! The engine's state becomes a schema `BalanceTarget` exactly as `walk.lipm` publishes it
-//! (feet at their sole-box centres, odom frame), then the same [`Goal`] path as
-//! `balance.qp` reads it.
+//! (feet at their sole-box centres, odom frame), which the [`Balancer`] reads as
+//! `balance.qp` hands it over.
+//!
+//! [`Balancer`]: super::balancer::Balancer
+//! [`IdealServoBody`]: super::body::IdealServoBody
 
 use ambit_schemas::{BalanceTarget as TargetMsg, FootState, Quat, Vec3};
-use nalgebra::Isometry3;
 
-use super::body::{RobotBody, SimulatedBody};
 use super::config::BalanceConfig;
 use super::error::BalanceError;
-use super::goal::{Goal, MsgFoot};
-use super::hula_run::RecordedStep;
-use super::kinematics::{BASE_DOF, Kinematics};
-use super::model::RobotModel;
-use super::qp::BalanceQp;
-use super::stance::{base_from_sole, nao_stand, sole_in_robot_frame};
-use super::target::{BalanceTarget, FootTarget, FrameTarget};
+use super::recording::BalanceRecording;
 use ambit_walk::{
     Foot, FootPose, SupportPhase, VelocityCommand, WalkConfig, WalkEngine, WalkState,
 };
@@ -48,21 +43,6 @@ impl Default for WalkRunConfig {
             balance: BalanceConfig::walking(),
         }
     }
-}
-
-/// A recorded walk: what is needed to rebuild the balancer and replay its inputs.
-#[derive(Debug, Clone)]
-pub struct WalkRecording {
-    /// The robot.
-    pub model: RobotModel,
-    /// Balancer configuration used.
-    pub config: BalanceConfig,
-    /// Initial base pose (robot frame of the initial stance).
-    pub base0: Isometry3<f64>,
-    /// Initial joint positions (NAO's stand), rad.
-    pub q0: Vec<f64>,
-    /// Balancer inputs, one per control step.
-    pub steps: Vec<RecordedStep>,
 }
 
 fn foot_msg(f: &FootPose, which: Foot, contact: bool) -> FootState {
@@ -116,78 +96,17 @@ pub fn walk_state_msg(s: &WalkState) -> TargetMsg {
     }
 }
 
-impl WalkRecording {
-    /// Walks the closed loop once and records every balancer input.
-    pub fn record(cfg: &WalkRunConfig) -> Result<Self, BalanceError> {
+impl BalanceRecording {
+    /// Walks the closed loop once (at the walk's 20 ms period) and records every input.
+    pub fn walk(cfg: &WalkRunConfig) -> Result<Self, BalanceError> {
         let walk_err = |e: ambit_walk::WalkError| BalanceError::Config(e.to_string());
         let mut engine = WalkEngine::new(&WalkConfig::default()).map_err(walk_err)?;
         let dt = engine.dt();
-        let model = RobotModel::nao_h25()?;
-        let q0 = nao_stand(&model)?;
-        let mut kin = Kinematics::new(&model);
-        let lsole = model.link_index("l_sole")?;
-        let rsole = model.link_index("r_sole")?;
-        let sole = sole_in_robot_frame(&model, &mut kin, &q0, lsole, rsole)?;
-        let base0 = base_from_sole(&model, &mut kin, &q0, lsole, &sole)?;
         let mut config = cfg.balance.clone();
         config.dt_s = dt;
-        let feet = config
-            .contacts
-            .iter()
-            .map(|c| {
-                MsgFoot::for_frame(&c.frame).ok_or_else(|| {
-                    BalanceError::Config(format!("contact `{}` is not l_sole/r_sole", c.frame))
-                })
-            })
-            .collect::<Result<Vec<_>, _>>()?;
-        let mut qp = BalanceQp::new(model.clone(), config.clone(), &base0, &q0)?;
-        let mut body = SimulatedBody::new(&model, &q0)?;
-        let mut target = BalanceTarget::torso_only(FrameTarget::hold(base0));
-        target.feet = vec![
-            FootTarget {
-                contact: true,
-                sole: FrameTarget::hold(base0),
-            };
-            feet.len()
-        ];
-        let mut due: Option<Goal> = None;
         let n = (cfg.seconds / dt).round() as usize;
-        let mut steps = Vec::with_capacity(n);
-        let mut qdot = vec![0.0; model.dof_count()];
-        for _ in 0..n {
-            let s = engine.tick(&cfg.command).map_err(walk_err)?;
-            let goal = Goal::from_msg(&walk_state_msg(s), &config.contacts, &feet)
-                .ok_or(BalanceError::NonFinite("walk target"))?;
-            let from = due.unwrap_or(goal);
-            Goal::secant(&from, &goal, dt, config.com_weight > 0.0, &mut target);
-            due = Some(goal);
-            let q = body.joint_positions().to_vec();
-            let base = qp.base_from_stance(&mut kin, &q)?;
-            let step = qp.solve(&base, &q, &target)?;
-            qdot.copy_from_slice(&step.velocity.as_slice()[BASE_DOF..]);
-            steps.push(RecordedStep {
-                base,
-                q,
-                target: target.clone(),
-            });
-            body.command(&qdot, dt)?;
-        }
-        Ok(Self {
-            model,
-            config,
-            base0,
-            q0,
-            steps,
+        BalanceRecording::closed_loop(config, n, |_| {
+            Ok(walk_state_msg(engine.tick(&cfg.command).map_err(walk_err)?))
         })
-    }
-
-    /// A fresh balancer in the recording's initial state.
-    pub fn new_balancer(&self) -> Result<BalanceQp, BalanceError> {
-        BalanceQp::new(
-            self.model.clone(),
-            self.config.clone(),
-            &self.base0,
-            &self.q0,
-        )
     }
 }

@@ -1,15 +1,15 @@
 //! Allocation budget of the balancer hot path, counted by a counting global allocator.
 //!
-//! Our code allocates nothing per solve after the first. clarabel 0.11 by itself
-//! allocates once per `solve()` (its timer tree: `reset_timer("solve")` drops the nested
-//! sub-timer maps, rebuilt on the next solve); `park_timers` (a root timer started once
-//! through clarabel's public `timers` API) removes that, so the balancer's budget is 0,
-//! standing (hula-hoop) and walking (swing feet, contact changes, CoM task) alike. The
+//! Our code allocates nothing per period after the first: `Balancer::step`, what
+//! `balance.qp` runs each tick (goal, secant, base estimate, QP solve, commanded joints,
+//! statistics and the LfD torso path). clarabel 0.11 by itself allocates once per
+//! `solve()` (its timer tree: `reset_timer("solve")` drops the nested sub-timer maps,
+//! rebuilt on the next solve); `park_timers` (a root timer started once through
+//! clarabel's public `timers` API) removes that, so the balancer's budget is 0, standing
+//! (hula-hoop) and walking (swing feet, contact changes, CoM task) alike. The
 //! bare-clarabel case pins the upstream behaviour and the workaround's effect.
 
-use ambit_balance::{
-    HulaRecording, HulaRunConfig, RecordedStep, WalkRecording, WalkRunConfig, park_timers,
-};
+use ambit_balance::{BalanceRecording, HulaRunConfig, WalkRunConfig, park_timers};
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, SupportedConeT};
 use stats_alloc::{INSTRUMENTED_SYSTEM, Region, StatsAlloc};
@@ -22,29 +22,32 @@ static GLOBAL: &StatsAlloc<System> = &INSTRUMENTED_SYSTEM;
 // thread allocates while a region is open.
 #[test]
 fn allocation_budget() {
-    let hula = HulaRecording::record(&HulaRunConfig::default()).unwrap();
-    balancer_allocates_nothing_after_the_first_solve(&hula.steps, hula.new_balancer().unwrap());
-    let walk = WalkRecording::record(&WalkRunConfig::default()).unwrap();
-    balancer_allocates_nothing_after_the_first_solve(&walk.steps, walk.new_balancer().unwrap());
+    let hula = BalanceRecording::hula_hoop(&HulaRunConfig::default()).unwrap();
+    balancer_allocates_nothing_after_the_first_period(&hula);
+    let walk = BalanceRecording::walk(&WalkRunConfig::default()).unwrap();
+    balancer_allocates_nothing_after_the_first_period(&walk);
     bare_clarabel_allocates_once_per_solve_unless_its_timers_are_parked();
 }
 
-fn balancer_allocates_nothing_after_the_first_solve(
-    steps: &[RecordedStep],
-    mut qp: ambit_balance::BalanceQp,
-) {
-    let first = &steps[0];
-    qp.solve(&first.base, &first.q, &first.target).unwrap();
-    for s in &steps[1..] {
+fn balancer_allocates_nothing_after_the_first_period(rec: &BalanceRecording) {
+    let dt = rec.config.dt_s;
+    let periods = &rec.periods;
+    // The torso path recorded too, as the hula-hoop manifest has it.
+    let mut balancer = rec.new_balancer().unwrap().with_torso_paths(periods.len());
+    balancer
+        .step(&periods[0].q, periods[0].command(), dt)
+        .unwrap();
+    for p in &periods[1..] {
         let region = Region::new(&INSTRUMENTED_SYSTEM);
-        let step = qp.solve(&s.base, &s.q, &s.target).unwrap();
-        let solves = step.solves;
+        let out = balancer.step(&p.q, p.command(), dt).unwrap().unwrap();
+        let solves = out.step.solves;
         let n = region.change().allocations;
         assert_eq!(
             n, 0,
-            "{n} allocations in a step of {solves} clarabel solves"
+            "{n} allocations in a period of {solves} clarabel solves"
         );
     }
+    assert_eq!(balancer.stats().solves, periods.len() as u64);
 }
 
 fn bare_clarabel_allocates_once_per_solve_unless_its_timers_are_parked() {

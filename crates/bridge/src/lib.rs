@@ -19,6 +19,10 @@
 //! receiving host count loss end to end; a sample the bridge
 //! imported is never exported back (a topic is either exported or imported by a bridge,
 //! exporters do not deliver to their own session, and receivers drop their own origin).
+//!
+//! Everything is behind the feature `zenoh` (Zenoh roughly doubles the build), so
+//! `cargo test --workspace` builds this crate empty; `.ci/run` builds it with the feature.
+#![cfg(feature = "zenoh")]
 
 pub mod actor;
 pub mod config;

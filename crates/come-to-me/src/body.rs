@@ -1,5 +1,10 @@
-//! The simulated NAO body on the ground plane: velocity-limited, acceleration-limited,
-//! slipping, with dead-reckoned odometry and a fall predicate.
+//! A robot body on the ground plane as a world needs it: the [`Body`] trait (a command
+//! in per step; the true pose, the odometry, the velocity and a fall out), and what the
+//! simulated bodies share: [`BodyConfig`] (acceleration limits, fall predicate) and the
+//! foot slip ([`SlipConfig`], [`SlipModel`]) that makes the truth drift from the
+//! odometry. The bodies: [`KinematicBody`](super::kinematic_body::KinematicBody) and
+//! [`LeggedBody`](super::legged_body::LeggedBody) (the LIPM walk), or on the bus
+//! [`LegOdometryBody`](super::legged_body::LegOdometryBody).
 
 use super::error::{TaskError, check_range};
 use super::gait::{VelocityLimits, WalkVelocity};
@@ -48,7 +53,7 @@ pub struct BodyConfig {
     /// `limit / accel_time_s` per axis.
     pub accel_time_s: f64,
     /// The fall threshold on the low-passed normalised velocity demand, see
-    /// [`SimBody::demand`] (default 1.2).
+    /// [`KinematicBody::demand`](super::kinematic_body::KinematicBody::demand) (default 1.2).
     pub fall_demand: f64,
     /// Time constant of the demand's low-pass filter, s (default 0.1 s: the swing in
     /// progress is committed, the next step can be re-planned).
@@ -114,147 +119,60 @@ impl BodyConfig {
     }
 }
 
-/// The simulated body: true pose in the map frame, odometry pose in the odometry frame
-/// (equal to the true start pose at reset, so that drift is `truth - odometry`), and the
-/// body velocity in the robot frame.
-#[derive(Debug, Clone)]
-pub struct SimBody {
-    limits: VelocityLimits,
-    accel: [f64; 3],
-    config: BodyConfig,
-    truth: Pose2,
-    odometry: Pose2,
-    velocity: WalkVelocity,
-    slip: SlipModel,
-    walked_m: f64,
-    fallen: bool,
-    last_demand: f64,
-    filtered_demand: f64,
-}
+/// A robot body on the ground plane, stepped by a world once per control period
+/// (20 ms): a command in; the true map pose, the dead-reckoned odometry, the body
+/// velocity and whether it has fallen out. The world owns the body's noise stream
+/// (the episode seed's body stream) and lends it to every call, so a seed slips alike
+/// whatever else draws.
+///
+/// A physics body plugs in here: `step` advances its model by `dt_s` in as many
+/// substeps as it likes, `truth` reads the pelvis' ground pose from the model,
+/// `odometry` what its legs believe (or the truth integrated with a slip model),
+/// `velocity` the pelvis velocity in the robot frame, and `step` returns a fall when a
+/// contact or the pelvis height says so; `reset` puts the model at the start pose,
+/// standing. The world adds the human, the sensors and time; the
+/// [`Referee`](super::referee::Referee) judges what the body did.
+pub trait Body {
+    /// What the body takes each step: a walk velocity, or on the bus the walk's leg
+    /// odometry (the walk engine runs in another actor); a physics body may take joint
+    /// targets.
+    type Command;
+    /// Why a step failed (a command the body refuses, a model that diverged);
+    /// [`Infallible`](std::convert::Infallible) for a body that never fails.
+    type Error: std::error::Error + Send + Sync + 'static;
 
-impl SimBody {
-    /// A standing body at `start`, with the per-episode slip biases drawn from `rng`.
-    pub fn new(
-        limits: VelocityLimits,
-        config: BodyConfig,
-        start: Pose2,
+    /// Stands the body still at `start` (true map pose; the odometry restarts there),
+    /// drawing the episode's randomness (e.g. slip biases) from `rng`.
+    fn reset(&mut self, start: Pose2, rng: &mut ChaCha8Rng);
+
+    /// Advances the body by `dt_s` seconds under `cmd`; `Ok(true)` if it fell on this
+    /// step (a fallen body stays fallen until `reset`).
+    fn step(
+        &mut self,
+        cmd: Self::Command,
+        dt_s: f64,
         rng: &mut ChaCha8Rng,
-    ) -> Self {
-        Self {
-            limits,
-            accel: config.accel_limits(limits),
-            config,
-            truth: start,
-            odometry: start,
-            velocity: WalkVelocity::STOP,
-            slip: SlipModel::new(config.slip, rng),
-            walked_m: 0.0,
-            fallen: false,
-            last_demand: 0.0,
-            filtered_demand: 0.0,
-        }
-    }
+    ) -> Result<bool, Self::Error>;
 
-    /// The normalised velocity demand of a (clamped) command: the change it asks of the
-    /// current body velocity, per axis as a fraction of that axis' limit, combined as a
-    /// Euclidean norm. This is the fall predicate's stand-in for the ZMP test of the bus
-    /// version: the walk engine must absorb the demanded change within about one step,
-    /// which shifts the ZMP by `(z_c / g) * a`. The body falls when the demand,
-    /// low-passed with `fall_time_constant_s`, exceeds `fall_demand`. With the defaults
-    /// (0.1 s, 1.2; hand-computed for the continuous filter): a full stop from full
-    /// speed peaks at 0.61 and a start on all three axes at once at 1.05 (both safe),
-    /// a held full reversal peaks at 1.47 (falls after about 0.1 s), and a one-tick
-    /// reversal blip (an exploratory action) adds only 0.36.
-    pub fn demand(&self, cmd: &WalkVelocity) -> f64 {
-        let l = &self.limits;
-        let fx = (cmd.vx - self.velocity.vx) / l.vx_max;
-        let fy = (cmd.vy - self.velocity.vy) / l.vy_max;
-        let ft = (cmd.vtheta - self.velocity.vtheta) / l.vtheta_max;
-        (fx * fx + fy * fy + ft * ft).sqrt()
-    }
-
-    /// Advances the body by `dt` seconds under `cmd`. The command is clamped to the gait
-    /// limits, the velocity follows it within the acceleration limits, the odometry
-    /// integrates the believed displacement and the truth the slipped one. Returns
-    /// `true` if the body fell on this step (it then stands still for good).
-    pub fn step(&mut self, cmd: WalkVelocity, dt: f64, rng: &mut ChaCha8Rng) -> bool {
-        if self.fallen {
-            return false;
-        }
-        let cmd = self.limits.clamp(cmd);
-        self.last_demand = self.demand(&cmd);
-        let alpha = 1.0 - (-dt / self.config.fall_time_constant_s).exp();
-        self.filtered_demand += alpha * (self.last_demand - self.filtered_demand);
-        if self.filtered_demand > self.config.fall_demand {
-            self.fallen = true;
-            self.velocity = WalkVelocity::STOP;
-            return true;
-        }
-        let toward = |v: f64, target: f64, a: f64| v + (target - v).clamp(-a * dt, a * dt);
-        self.velocity = WalkVelocity {
-            vx: toward(self.velocity.vx, cmd.vx, self.accel[0]),
-            vy: toward(self.velocity.vy, cmd.vy, self.accel[1]),
-            vtheta: toward(self.velocity.vtheta, cmd.vtheta, self.accel[2]),
-        };
-        let v = self.velocity;
-        let (dx, dy, dth) = (v.vx * dt, v.vy * dt, v.vtheta * dt);
-        // Midpoint heading keeps arcs accurate to second order.
-        let believed = arc_delta(dx, dy, dth);
-        self.odometry = self.odometry.compose(&believed);
-
-        self.walked_m += dx.hypot(dy);
-        self.truth = self.truth.compose(&self.slip.apply(dx, dy, dth, rng));
-        false
-    }
-
-    /// Marks the body fallen (it stands still for good): the hook for an external fall
-    /// detector, e.g. the bus version's ZMP-outside-the-support-polygon test.
-    pub fn fall(&mut self) {
-        self.fallen = true;
-        self.velocity = WalkVelocity::STOP;
-    }
+    /// Makes the body fall now: the hook for an external fall detector.
+    fn fall(&mut self);
 
     /// True pose in the map frame.
-    pub fn truth(&self) -> Pose2 {
-        self.truth
-    }
-    /// Dead-reckoned pose (odometry frame = true start pose).
-    pub fn odometry(&self) -> Pose2 {
-        self.odometry
-    }
-    /// Current body velocity in the robot frame (what the walk engine executes).
-    pub fn velocity(&self) -> WalkVelocity {
-        self.velocity
-    }
-    /// Distance walked so far (believed), m.
-    pub fn walked_m(&self) -> f64 {
-        self.walked_m
-    }
+    fn truth(&self) -> Pose2;
+    /// Dead-reckoned pose, from the start pose of the last `reset`.
+    fn odometry(&self) -> Pose2;
+    /// Body velocity in the robot frame (m/s, rad/s).
+    fn velocity(&self) -> WalkVelocity;
+    /// Distance walked since the last `reset`, as the odometry believes it, m.
+    fn walked_m(&self) -> f64;
     /// Whether the body has fallen.
-    pub fn fallen(&self) -> bool {
-        self.fallen
-    }
-    /// The demand of the last command, see [`SimBody::demand`].
-    pub fn last_demand(&self) -> f64 {
-        self.last_demand
-    }
-    /// The low-passed demand the fall predicate compares with `fall_demand`.
-    pub fn filtered_demand(&self) -> f64 {
-        self.filtered_demand
-    }
-    /// The velocity limits in force.
-    pub fn limits(&self) -> VelocityLimits {
-        self.limits
-    }
-    /// Acceleration limits `[x m/s^2, y m/s^2, theta rad/s^2]`.
-    pub fn accel_limits(&self) -> [f64; 3] {
-        self.accel
-    }
+    fn fallen(&self) -> bool;
 }
 
 /// The slip of one episode: the biases of [`SlipConfig`] drawn once, then per-increment
-/// noise. Shared by the headless [`SimBody`] and the bus world (which slips the walk
-/// engine's leg-odometry increments), so both drift alike.
+/// noise. Shared by the [`KinematicBody`](super::kinematic_body::KinematicBody) and the
+/// legged bodies (which slip the walk engine's leg-odometry increments), so all drift
+/// alike.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SlipModel {
     config: SlipConfig,
@@ -264,6 +182,16 @@ pub struct SlipModel {
 }
 
 impl SlipModel {
+    /// No bias until the first draw (a body not yet reset).
+    pub(crate) fn unbiased(config: SlipConfig) -> Self {
+        Self {
+            config,
+            scale_bias: 0.0,
+            yaw_bias_per_m: 0.0,
+            turn_scale_bias: 0.0,
+        }
+    }
+
     /// Draws the episode's biases from `rng` (three normal draws, in field order).
     pub fn new(config: SlipConfig, rng: &mut ChaCha8Rng) -> Self {
         Self {
@@ -299,101 +227,5 @@ pub fn arc_delta(dx: f64, dy: f64, dth: f64) -> Pose2 {
         x: c * dx - s * dy,
         y: s * dx + c * dy,
         theta: dth,
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::gait::GaitLimits;
-    use rand::SeedableRng;
-
-    fn quiet() -> BodyConfig {
-        BodyConfig {
-            slip: SlipConfig {
-                scale_bias_sd: 0.0,
-                yaw_bias_sd_per_m: 0.0,
-                turn_scale_bias_sd: 0.0,
-                position_rw: 0.0,
-                yaw_rw: 0.0,
-            },
-            ..BodyConfig::default()
-        }
-    }
-
-    #[test]
-    fn accelerates_at_the_limit_then_cruises() {
-        let l = GaitLimits::default().velocity_limits();
-        let mut rng = ChaCha8Rng::seed_from_u64(1);
-        let mut b = SimBody::new(l, quiet(), Pose2::default(), &mut rng);
-        let cmd = WalkVelocity::new(1.0, 0.0, 0.0);
-        // Full speed after accel_time = 0.42 s = 21 steps of 20 ms.
-        for _ in 0..21 {
-            b.step(cmd, 0.02, &mut rng);
-        }
-        assert!((b.velocity().vx - l.vx_max).abs() < 1e-12);
-        // Distance of the ramp: 1/2 v T = 0.5 * 0.0952 * 0.42 = 0.02 m (discrete: sum
-        // of k/21 * v * dt for k = 1..21 = 11/21 * 0.42 * v).
-        let ramp = l.vx_max * 0.02 * (1..=21).map(|k| k as f64 / 21.0).sum::<f64>();
-        assert!(
-            (b.truth().x - ramp).abs() < 1e-12,
-            "{} vs {ramp}",
-            b.truth().x
-        );
-        assert_eq!(b.truth(), b.odometry());
-    }
-
-    fn cruise(b: &mut SimBody, rng: &mut ChaCha8Rng) {
-        for _ in 0..30 {
-            assert!(!b.step(WalkVelocity::new(1.0, 0.0, 0.0), 0.02, rng));
-        }
-    }
-
-    #[test]
-    fn held_reversal_at_full_speed_falls_but_a_stop_does_not() {
-        let l = GaitLimits::default().velocity_limits();
-        let mut rng = ChaCha8Rng::seed_from_u64(2);
-        let mut b = SimBody::new(l, quiet(), Pose2::default(), &mut rng);
-        cruise(&mut b, &mut rng);
-        let mut stop = b.clone();
-        assert!(!stop.step(WalkVelocity::STOP, 0.02, &mut rng));
-        assert!((stop.last_demand() - 1.0).abs() < 1e-12);
-        for _ in 0..100 {
-            assert!(!stop.step(WalkVelocity::STOP, 0.02, &mut rng));
-        }
-        // Continuous-filter peak 0.61; the discrete one is close.
-        let mut reverse = b.clone();
-        let mut fell_at = None;
-        for k in 0..50 {
-            if reverse.step(WalkVelocity::new(-1.0, 0.0, 0.0), 0.02, &mut rng) {
-                fell_at = Some(k);
-                break;
-            }
-        }
-        // Filter crosses 1.2 after u = t/tau of about 1.1 (about 0.11 s = 5-6 ticks).
-        let k = fell_at.expect("a held reversal at full speed must fall");
-        assert!((3..=8).contains(&k), "fell at tick {k}");
-        assert!(reverse.fallen());
-        // A one-tick blip back and forth stays up.
-        let mut blip = b.clone();
-        assert!(!blip.step(WalkVelocity::new(-1.0, 0.0, 0.0), 0.02, &mut rng));
-        assert!((blip.last_demand() - 2.0).abs() < 0.02);
-        for _ in 0..50 {
-            assert!(!blip.step(WalkVelocity::new(1.0, 0.0, 0.0), 0.02, &mut rng));
-        }
-    }
-
-    #[test]
-    fn starting_on_all_axes_at_once_does_not_fall() {
-        let l = GaitLimits::default().velocity_limits();
-        let mut rng = ChaCha8Rng::seed_from_u64(3);
-        let mut b = SimBody::new(l, quiet(), Pose2::default(), &mut rng);
-        let mut peak: f64 = 0.0;
-        for _ in 0..60 {
-            assert!(!b.step(WalkVelocity::new(1.0, 1.0, 1.0), 0.02, &mut rng));
-            peak = peak.max(b.filtered_demand());
-        }
-        // Continuous-filter peak: 1.05 (sqrt(3) decaying over 0.42 s).
-        assert!(peak > 0.95 && peak < 1.15, "peak {peak}");
     }
 }

@@ -55,7 +55,7 @@ pub struct CriterionReport {
 }
 
 impl CriterionTracker {
-    /// A tracker; the criterion is `new(20, 0.9, 50)`.
+    /// A tracker; the experiment's criterion is `new(20, 0.9, 50)`.
     pub fn new(window: usize, threshold: f64, final_window: usize) -> Self {
         Self {
             window: window.max(1),

@@ -1,20 +1,20 @@
-//! The come-to-me task: the seeded episode generator, the success predicate and the
-//! time limit.
+//! The come-to-me task: the seeded episode generator and each episode's reference
+//! time and time limit (the [`Referee`](super::referee::Referee) judges by them).
 
 use super::error::{TaskError, check_interval, check_range};
 use super::human::{HumanWalk, SimHuman};
-use super::kinect::KinectConfig;
 use super::optimal::ReferenceMotion;
 use super::reward::RewardConfig;
-use super::world::{ComeToMeWorld, WorldConfig};
+use super::world::WorldConfig;
 use ambit_geom::noise::uniform;
 use ambit_geom::{Pose2, distance, point_segment_distance};
+use ambit_perception::kinect_planar::PlanarKinectConfig;
 use rand::{RngCore, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
-/// Task parameters. Defaults follow the issue: human 1-4 m away at any bearing; half the
+/// Task parameters. Defaults follow the experiment: human 1-4 m away at any bearing; half the
 /// episodes with a human walking 0.2-0.4 m/s to a second spot; success = stopped within
 /// 0.35 m, facing within 20 deg, no fall, within 1.5x optimal + 2 s, never after 60 s.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -166,11 +166,11 @@ impl EpisodeSpec {
     }
 }
 
-/// The task: generates episodes and judges the world.
+/// The task: generates episodes.
 #[derive(Debug, Clone)]
 pub struct ComeToMeTask {
     config: TaskConfig,
-    kinect: KinectConfig,
+    kinect: PlanarKinectConfig,
     reference: ReferenceMotion,
     dt_s: f64,
 }
@@ -216,12 +216,12 @@ impl ComeToMeTask {
     /// (the near limit is on depth, so the annular sector drawn from is a bit wider).
     fn sample_in_view(&self, rng: &mut ChaCha8Rng) -> Option<[f64; 2]> {
         let k = &self.kinect;
-        let r1 = k.min_depth_m + self.config.view_margin_m;
-        let r2 = k.max_range_m - self.config.view_margin_m;
-        let half = 0.5 * k.hfov_rad - self.config.view_margin_rad;
+        let r1 = k.limits.near + self.config.view_margin_m;
+        let r2 = k.limits.far - self.config.view_margin_m;
+        let half = 0.5 * k.limits.fov_h - self.config.view_margin_rad;
         let r = uniform(rng, r1 * r1, r2 * r2).sqrt();
         let a = uniform(rng, -half, half);
-        let p = k.pose.to_parent([r * a.cos(), r * a.sin()]);
+        let p = k.ground_pose().to_parent([r * a.cos(), r * a.sin()]);
         self.usable(p).then_some(p)
     }
 
@@ -325,71 +325,5 @@ impl ComeToMeTask {
             }
         }
         None
-    }
-
-    /// The true distance (m) and bearing (rad) of the human from the robot.
-    pub fn true_range_bearing(&self, world: &ComeToMeWorld) -> (f64, f64) {
-        world.robot_pose().range_bearing(world.human_position())
-    }
-
-    /// Whether the robot has come to the human: within the success radius, facing
-    /// within the tolerance, stopped (body speed and yaw rate under the thresholds) and
-    /// not fallen. Judged on the true state.
-    pub fn reached(&self, world: &ComeToMeWorld) -> bool {
-        self.reached_state(
-            &world.robot_pose(),
-            world.human_position(),
-            world.body_velocity(),
-            world.fallen(),
-        )
-    }
-
-    /// The referee of one step, shared by the headless runner and the bus world: from
-    /// whether the robot fell and whether it has come to the human (see
-    /// [`ComeToMeTask::reached_state`]) at episode time `t_s` of an episode with
-    /// `time_limit_s`, how the episode ends (`None`: it goes on) and the reward added to
-    /// the step's shaping reward (fall and timeout penalties, success or late bonus).
-    pub fn referee(
-        &self,
-        fallen: bool,
-        reached: bool,
-        t_s: f64,
-        time_limit_s: f64,
-    ) -> (Option<super::outcome::Termination>, f64) {
-        use super::outcome::Termination;
-        let r = &self.config.reward;
-        if fallen {
-            (Some(Termination::Fell), -r.fall_penalty)
-        } else if reached {
-            let bonus = if t_s <= time_limit_s + 1e-9 {
-                r.success_bonus
-            } else {
-                r.late_bonus
-            };
-            (Some(Termination::Reached), bonus)
-        } else if t_s >= self.config.timeout_s - 1e-9 {
-            (Some(Termination::Timeout), -r.timeout_penalty)
-        } else {
-            (None, 0.0)
-        }
-    }
-
-    /// [`ComeToMeTask::reached`] on a state given piece by piece (the bus world): the
-    /// robot's true map pose, the human's true map position (m), the body velocity in
-    /// the robot frame and whether the robot has fallen.
-    pub fn reached_state(
-        &self,
-        robot: &Pose2,
-        human: [f64; 2],
-        velocity: super::gait::WalkVelocity,
-        fallen: bool,
-    ) -> bool {
-        let c = &self.config;
-        let (d, b) = robot.range_bearing(human);
-        !fallen
-            && d <= c.success_radius_m
-            && b.abs() <= c.facing_tolerance_rad
-            && velocity.vx.hypot(velocity.vy) <= c.stop_speed_mps
-            && velocity.vtheta.abs() <= c.stop_yaw_rate_rps
     }
 }

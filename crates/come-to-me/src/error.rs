@@ -17,6 +17,9 @@ pub enum TaskError {
         /// Unit of the value.
         unit: &'static str,
     },
+    /// The external Kinect's settings.
+    #[error("kinect.{0}")]
+    Kinect(ambit_perception::kinect_sim::KinectSimError),
     /// An interval whose lower bound exceeds its upper bound.
     #[error("{field} = [{lo}, {hi}] is empty; give [low, high] with low <= high")]
     EmptyInterval {

@@ -9,12 +9,10 @@
 use serde::{Deserialize, Serialize};
 
 use super::criterion::{CriterionReport, CriterionTracker};
+use super::demonstrations::{DemoConfig, apply_demonstrations, expert_demonstrations};
 use super::episode::{ComeToMeTask, TaskConfig};
 use super::gait::WalkVelocity;
-use super::learn_setup::{
-    COME_TO_ME_FIS, ComeToMeLearner, DemoConfig, LearnError, apply_demonstrations,
-    come_to_me_actions, expert_demonstrations,
-};
+use super::learn_setup::{COME_TO_ME_FIS, ComeToMeLearner, LearnError, come_to_me_actions};
 use super::observation::Condition;
 use super::outcome::EpisodeOutcome;
 use super::runner::EpisodeRun;

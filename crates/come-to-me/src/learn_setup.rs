@@ -1,19 +1,14 @@
 //! What the come-to-me learner is made of, shared by the headless trainer
 //! ([`super::learn`]) and the bus learner (`learning.fql`): the FIS
 //! (`manifests/fis/come-to-me.fis.toml`), the identical [`FuzzyPartition`] FQL keeps for its
-//! q table, the candidate walk commands `[vx m/s, vtheta rad/s]`, the expert
-//! demonstrations that initialise q (the same in both conditions), and
-//! [`ComeToMeLearner`]: the real [`FuzzyEngine`] feeding [`Fql`] one observation at a time.
+//! q table, the candidate walk commands `[vx m/s, vtheta rad/s]` and
+//! [`ComeToMeLearner`]: the real [`FuzzyEngine`] feeding [`Fql`] one observation at a
+//! time. The demonstrations that initialise q are [`super::demonstrations`].
 
 use rand::Rng;
-use serde::{Deserialize, Serialize};
 
-use super::episode::{ComeToMeTask, TaskConfig};
-use super::expert::{ExpertConfig, ExpertPolicy};
 use super::gait::{VelocityLimits, WalkVelocity};
-use super::observation::{Condition, Observation};
-use super::runner::EpisodeRun;
-use super::world::{ComeToMeWorld, WorldConfig};
+use super::observation::Observation;
 use ambit_fuzzy::{FuzzyEngine, FuzzyError};
 use ambit_learn::fql::{Fql, FqlConfig, FqlError, Transition};
 use ambit_learn::partition::{Firing, FuzzyPartition, InputTerms, PartitionError};
@@ -100,108 +95,6 @@ pub fn come_to_me_actions(limits: &VelocityLimits) -> Vec<f64> {
         0.0,
         -0.25 * w,
     ]
-}
-
-/// How q is initialised from demonstrations.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct DemoConfig {
-    /// Expert episodes per observation source (each is run once on the robot's own
-    /// camera and once on the external camera's context; both sets are applied).
-    pub episodes: u64,
-    /// q raised by at most this much per rule (the share of the demonstrated weight).
-    pub bonus: f64,
-    /// The demonstration episodes' task seed is the run seed plus this (so they are not
-    /// the training episodes).
-    pub seed_offset: u64,
-}
-
-impl Default for DemoConfig {
-    fn default() -> Self {
-        Self {
-            episodes: 10,
-            bonus: 1.0,
-            seed_offset: 1_000_003,
-        }
-    }
-}
-
-/// One demonstrated decision: the FIS input `[visibility, distance m, bearing rad]` and
-/// the expert's command `[vx m/s, vtheta rad/s]`.
-pub type Demonstration = ([f64; 3], [f64; 2]);
-
-/// Demonstration pairs `(input [vis, d, b], action [vx, vtheta])`: the expert walks
-/// `cfg.episodes` episodes on the no-context observation and as many on the context
-/// observation (different episodes of the demonstration task). The set is a function of
-/// the run seed alone, so both conditions get the very same demonstrations.
-pub fn expert_demonstrations(
-    task: &TaskConfig,
-    world: &WorldConfig,
-    seed: u64,
-    cfg: &DemoConfig,
-) -> Result<Vec<Demonstration>, LearnError> {
-    let demo_task = demonstration_task(task, world, seed, cfg)?;
-    let mut w = ComeToMeWorld::new(*world, &demo_task.episode(0)?)?;
-    let mut expert = ExpertPolicy::new(
-        ExpertConfig::default(),
-        w.limits(),
-        w.accel_limits(),
-        world.dt_s,
-    );
-    let mut pairs = Vec::new();
-    for (condition, index) in demonstration_episodes(cfg) {
-        w.reset(&demo_task.episode(index)?);
-        expert.reset();
-        let mut run = EpisodeRun::begin(&mut w, &demo_task, condition);
-        let mut obs = run.observation();
-        loop {
-            let a = expert.act(&obs);
-            pairs.push((observation_input(&obs), [a.vx, a.vtheta]));
-            let t = run.step(a);
-            obs = t.observation;
-            if t.outcome.is_some() {
-                break;
-            }
-        }
-    }
-    Ok(pairs)
-}
-
-/// The task the demonstrations are drawn from: `task` with the seed `seed +
-/// cfg.seed_offset` (so they are not the training episodes).
-pub(crate) fn demonstration_task(
-    task: &TaskConfig,
-    world: &WorldConfig,
-    seed: u64,
-    cfg: &DemoConfig,
-) -> Result<ComeToMeTask, LearnError> {
-    Ok(ComeToMeTask::new(
-        TaskConfig {
-            seed: seed.wrapping_add(cfg.seed_offset),
-            ..*task
-        },
-        world,
-    )?)
-}
-
-/// Which demonstration episode is walked on which observation: the first
-/// `cfg.episodes` of the demonstration task on the own camera, the next as many on the
-/// context.
-pub(crate) fn demonstration_episodes(cfg: &DemoConfig) -> impl Iterator<Item = (Condition, u64)> {
-    let n = cfg.episodes;
-    (0..n)
-        .map(|e| (Condition::NoContext, e))
-        .chain((0..n).map(move |e| (Condition::Context, n + e)))
-}
-
-/// Applies demonstrations to a learner (normalised per rule, see
-/// [`Fql::apply_vector_demonstrations`]).
-pub fn apply_demonstrations(
-    fql: &mut Fql,
-    pairs: &[Demonstration],
-    bonus: f64,
-) -> Result<usize, LearnError> {
-    Ok(fql.apply_vector_demonstrations(pairs.iter().map(|(x, a)| (&x[..], &a[..])), bonus)?)
 }
 
 /// The FIS + FQL pair: the engine turns an observation into rule strengths, FQL learns

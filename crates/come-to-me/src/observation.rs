@@ -2,8 +2,8 @@
 //! with a discrete visibility state. One struct for both conditions.
 
 use super::head_camera::Sighting;
-use super::kinect::KinectFrame;
 use ambit_geom::Pose2;
+use ambit_perception::kinect_planar::PlanarKinectFrame;
 use serde::{Deserialize, Serialize};
 
 /// Where the observation comes from.
@@ -246,7 +246,7 @@ impl ContextFusion {
     }
 
     /// Takes in one delivered frame.
-    pub fn ingest(&mut self, frame: &KinectFrame, fresh_s: f64) {
+    pub fn ingest(&mut self, frame: &PlanarKinectFrame, fresh_s: f64) {
         let odo = frame.odometry_at_capture;
         if let Some(fix) = frame.robot {
             let corrected = match self.map_t_odom {

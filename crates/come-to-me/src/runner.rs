@@ -1,12 +1,16 @@
-//! The headless episode runner: a policy drives the world until the task says stop.
+//! The episode runner: a policy drives a world until the [`Referee`] says stop.
 
+use super::body::Body;
 use super::episode::ComeToMeTask;
 use super::gait::WalkVelocity;
+use super::kinematic_body::KinematicBody;
 use super::observation::{Condition, Observation, Visibility};
 use super::outcome::EpisodeOutcome;
+use super::referee::Referee;
 use super::world::ComeToMeWorld;
 use ambit_geom::Pose2;
 use serde::{Deserialize, Serialize};
+use std::convert::Infallible;
 
 /// One step's result for a learner.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -19,40 +23,43 @@ pub struct Transition {
     pub outcome: Option<EpisodeOutcome>,
 }
 
-/// An episode in progress: owns nothing, borrows the world and the task. Use
-/// [`EpisodeRun::step`] for step-wise learners; [`run_episode`] for a whole episode.
-pub struct EpisodeRun<'a> {
-    world: &'a mut ComeToMeWorld,
-    task: &'a ComeToMeTask,
-    condition: Condition,
-    return_sum: f64,
-    outcome: Option<EpisodeOutcome>,
+/// An episode in progress: borrows the world (of any body), judges it with its own
+/// [`Referee`]. Use [`EpisodeRun::step`] (or [`EpisodeRun::try_step`] for a body that
+/// can fail) for step-wise learners; [`run_episode`] for a whole episode.
+pub struct EpisodeRun<'a, B: Body = KinematicBody> {
+    world: &'a mut ComeToMeWorld<B>,
+    referee: Referee,
 }
 
-impl<'a> EpisodeRun<'a> {
+impl<'a, B: Body<Error = Infallible>> EpisodeRun<'a, B> {
+    /// [`EpisodeRun::try_step`] for a body that cannot fail.
+    pub fn step(&mut self, cmd: B::Command) -> Transition {
+        let Ok(t) = self.try_step(cmd);
+        t
+    }
+}
+
+impl<'a, B: Body> EpisodeRun<'a, B> {
     /// Starts the episode the world was last reset to (see [`ComeToMeWorld::reset`]).
     /// The world must be at time 0.
     pub fn begin(
-        world: &'a mut ComeToMeWorld,
+        world: &'a mut ComeToMeWorld<B>,
         task: &'a ComeToMeTask,
         condition: Condition,
     ) -> Self {
         Self {
             world,
-            task,
-            condition,
-            return_sum: 0.0,
-            outcome: None,
+            referee: Referee::new(*task.config(), condition),
         }
     }
 
     /// The current observation in this run's condition.
     pub fn observation(&self) -> Observation {
-        self.world.observation(self.condition)
+        self.world.observation(self.referee.condition())
     }
 
     /// The world (read-only).
-    pub fn world(&self) -> &ComeToMeWorld {
+    pub fn world(&self) -> &ComeToMeWorld<B> {
         self.world
     }
 
@@ -64,81 +71,49 @@ impl<'a> EpisodeRun<'a> {
 
     /// The outcome, once the episode has ended.
     pub fn outcome(&self) -> Option<EpisodeOutcome> {
-        self.outcome
+        self.referee.outcome()
     }
 
     /// Applies `cmd` for one step. After the end it changes nothing and returns the
     /// outcome again with reward 0.
-    pub fn step(&mut self, cmd: WalkVelocity) -> Transition {
-        if let Some(o) = self.outcome {
-            return Transition {
-                observation: self.observation(),
-                reward: 0.0,
-                outcome: Some(o),
-            };
-        }
-        let cfg = self.task.config();
-        let prev: Pose2 = self.world.robot_pose();
-        self.world.step(cmd);
-        let now = self.world.robot_pose();
-        let human = self.world.human_position();
-        let mut reward = cfg
-            .reward
-            .step(&prev, &now, human, self.world.config().dt_s);
-        let t = self.world.time_s();
-        let spec = *self.world.episode();
-        let fallen = self.world.fallen();
-        let reached = !fallen && self.task.reached(self.world);
-        let (termination, end_reward) = self.task.referee(fallen, reached, t, spec.time_limit_s);
-        reward += end_reward;
-        self.return_sum += reward;
-        if let Some(termination) = termination {
-            let (d, b) = self.task.true_range_bearing(self.world);
-            let odo = self.world.odometry();
-            self.outcome = Some(EpisodeOutcome {
-                index: spec.index,
-                condition: self.condition,
-                moving_human: spec.moving_human(),
-                termination,
-                time_s: t,
-                optimal_s: spec.optimal_s,
-                time_limit_s: spec.time_limit_s,
-                return_sum: self.return_sum,
-                steps: self.world.steps(),
-                walked_m: self.world.walked_m(),
-                final_distance_m: d,
-                final_bearing_rad: b,
-                odometry_error_m: (now.x - odo.x).hypot(now.y - odo.y),
-            });
-        }
-        Transition {
+    pub fn try_step(&mut self, cmd: B::Command) -> Result<Transition, B::Error> {
+        let (reward, outcome) = self.referee.step(self.world, cmd)?;
+        Ok(Transition {
             observation: self.observation(),
             reward,
-            outcome: self.outcome,
-        }
+            outcome,
+        })
     }
 }
 
 /// Runs the episode the world was last reset to, with `policy` choosing a walk command
 /// from each observation (anything convertible into [`WalkVelocity`], e.g. an
 /// `ambit_schemas::WalkCommand`).
-pub fn run_episode<C: Into<WalkVelocity>>(
-    world: &mut ComeToMeWorld,
+pub fn run_episode<B, C>(
+    world: &mut ComeToMeWorld<B>,
     task: &ComeToMeTask,
     condition: Condition,
     policy: &mut impl FnMut(&Observation) -> C,
-) -> EpisodeOutcome {
+) -> EpisodeOutcome
+where
+    B: Body<Command = WalkVelocity, Error = Infallible>,
+    C: Into<WalkVelocity>,
+{
     run_episode_traced(world, task, condition, policy, None)
 }
 
 /// [`run_episode`], recording the top-down path into `trace` if given.
-pub fn run_episode_traced<C: Into<WalkVelocity>>(
-    world: &mut ComeToMeWorld,
+pub fn run_episode_traced<B, C>(
+    world: &mut ComeToMeWorld<B>,
     task: &ComeToMeTask,
     condition: Condition,
     policy: &mut impl FnMut(&Observation) -> C,
     mut trace: Option<&mut PathTrace>,
-) -> EpisodeOutcome {
+) -> EpisodeOutcome
+where
+    B: Body<Command = WalkVelocity, Error = Infallible>,
+    C: Into<WalkVelocity>,
+{
     if let Some(t) = trace.as_deref_mut() {
         t.begin(world);
     }
@@ -196,7 +171,7 @@ impl PathTrace {
     }
 
     /// Clears the trace and records the world's initial state.
-    pub fn begin(&mut self, world: &ComeToMeWorld) {
+    pub fn begin<B: Body>(&mut self, world: &ComeToMeWorld<B>) {
         self.samples.clear();
         self.dropped = 0;
         self.episode = world.episode().index;
@@ -204,7 +179,7 @@ impl PathTrace {
     }
 
     /// Records the world's current state if there is room.
-    pub fn record(&mut self, world: &ComeToMeWorld) {
+    pub fn record<B: Body>(&mut self, world: &ComeToMeWorld<B>) {
         if self.samples.len() == self.samples.capacity() {
             self.dropped += 1;
             return;

@@ -1,18 +1,24 @@
-//! The come-to-me world: body, human, head camera and external Kinect, stepped at a
-//! fixed dt, producing the learner's observation in both conditions.
+//! The come-to-me world: a [`Body`], the human, and the robot's [`Sensing`] (head
+//! camera, external Kinect), stepped at a fixed dt, producing the learner's observation
+//! in both conditions. One world for every body: [`ComeToMeWorld`] is the kinematic
+//! body's, `ComeToMeWorld<LeggedBody>` the LIPM walk's, `ComeToMeWorld<LegOdometryBody>`
+//! the bus's (the walk in another actor).
 
-use super::body::{BodyConfig, SimBody};
+use super::body::{Body, BodyConfig};
 use super::episode::EpisodeSpec;
 use super::error::{TaskError, check_range};
 use super::gait::{GaitLimits, VelocityLimits, WalkVelocity};
 use super::head_camera::{HeadCameraConfig, Sighting};
 use super::human::SimHuman;
-use super::kinect::{KinectConfig, SimKinect};
-use super::observation::{Condition, ContextFusion, Observation, OwnCameraTracker};
+use super::kinematic_body::KinematicBody;
+use super::observation::{Condition, Observation};
+use super::sensing::Sensing;
 use ambit_geom::Pose2;
+use ambit_perception::kinect_planar::PlanarKinectConfig;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
+use std::convert::Infallible;
 
 /// Everything about the world that stays fixed across episodes.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -26,8 +32,8 @@ pub struct WorldConfig {
     pub body: BodyConfig,
     /// The robot's head camera.
     pub head_camera: HeadCameraConfig,
-    /// The external Kinect.
-    pub kinect: KinectConfig,
+    /// The external Kinect (the planar model).
+    pub kinect: PlanarKinectConfig,
     /// How old the latest Kinect sighting of the human may be and still count as
     /// visible, s (0.25 s: latency plus a few lost frames).
     pub context_fresh_s: f64,
@@ -46,7 +52,7 @@ impl Default for WorldConfig {
             gait: GaitLimits::default(),
             body: BodyConfig::default(),
             head_camera: HeadCameraConfig::default(),
-            kinect: KinectConfig::default(),
+            kinect: PlanarKinectConfig::default(),
             context_fresh_s: 0.25,
             context_robot_gain: 0.2,
             context_human_gain: 0.5,
@@ -61,7 +67,7 @@ impl WorldConfig {
         self.gait.validate()?;
         self.body.validate()?;
         self.head_camera.validate()?;
-        self.kinect.validate()?;
+        self.kinect.validate().map_err(TaskError::Kinect)?;
         check_range("context_fresh_s", self.context_fresh_s, 0.0, 5.0, "s")?;
         check_range("context_robot_gain", self.context_robot_gain, 0.01, 1.0, "")?;
         check_range("context_human_gain", self.context_human_gain, 0.01, 1.0, "")
@@ -70,7 +76,7 @@ impl WorldConfig {
 
 /// Random stream ids: one stream per noise source, so that, e.g., the head camera's
 /// noise is the same whatever the Kinect does.
-/// The bus version's worlds use the same ids, so a seed slips and sees alike.
+/// Every body and sensor of every world uses these, so a seed slips and sees alike.
 pub(crate) const STREAM_BODY: u64 = 1;
 pub(crate) const STREAM_HEAD: u64 = 2;
 pub(crate) const STREAM_KINECT: u64 = 3;
@@ -82,135 +88,108 @@ pub(crate) fn stream(seed: u64, id: u64) -> ChaCha8Rng {
     r
 }
 
-/// The simulated world of one episode. Both conditions' sensors run on every step (the
-/// world is the same whichever the learner reads), so a seed gives the same world in
-/// both conditions, up to what the robot does.
+/// The simulated world of one episode, around a body `B` (by default the kinematic
+/// one). Both conditions' sensors run on every step (the world is the same whichever
+/// the learner reads), so a seed gives the same world in both conditions, up to what
+/// the robot does. The [`Referee`](super::referee::Referee) judges it.
 #[derive(Debug, Clone)]
-pub struct ComeToMeWorld {
+pub struct ComeToMeWorld<B: Body = KinematicBody> {
     config: WorldConfig,
     limits: VelocityLimits,
     spec: EpisodeSpec,
-    body: SimBody,
-    human: SimHuman,
+    body: B,
     human_now: [f64; 2],
-    kinect: SimKinect,
     rng_body: ChaCha8Rng,
-    rng_head: ChaCha8Rng,
-    rng_kinect: ChaCha8Rng,
-    own: OwnCameraTracker,
-    fusion: ContextFusion,
-    sighting: Option<Sighting>,
-    obs_context: Observation,
-    obs_own: Observation,
+    sensing: Sensing,
     time_s: f64,
     steps: u64,
     fell_at_s: Option<f64>,
 }
 
-impl ComeToMeWorld {
-    /// A world at the start of `episode`.
+impl ComeToMeWorld<KinematicBody> {
+    /// The kinematic body's world at the start of `episode`.
     pub fn new(config: WorldConfig, episode: &EpisodeSpec) -> Result<Self, TaskError> {
         config.validate()?;
         let limits = config.gait.velocity_limits();
-        let mut rng_body = stream(episode.seed, STREAM_BODY);
-        let body = SimBody::new(limits, config.body, episode.robot_start, &mut rng_body);
+        let mut rng = stream(episode.seed, STREAM_BODY);
+        let body = KinematicBody::new(limits, config.body, episode.robot_start, &mut rng);
+        Self::with_body(config, episode, body)
+    }
+
+    /// The low-passed velocity demand the kinematic body's fall predicate watches.
+    pub fn fall_demand(&self) -> f64 {
+        self.body.filtered_demand()
+    }
+}
+
+impl<B: Body<Error = Infallible>> ComeToMeWorld<B> {
+    /// [`ComeToMeWorld::try_step`] for a body that cannot fail.
+    pub fn step(&mut self, cmd: B::Command) {
+        let Ok(()) = self.try_step(cmd);
+    }
+}
+
+impl<B: Body> ComeToMeWorld<B> {
+    /// A world at the start of `episode` around `body` (reset to the episode's start).
+    pub fn with_body(
+        config: WorldConfig,
+        episode: &EpisodeSpec,
+        body: B,
+    ) -> Result<Self, TaskError> {
+        config.validate()?;
         let mut w = Self {
             config,
-            limits,
+            limits: config.gait.velocity_limits(),
             spec: *episode,
             body,
-            human: episode.human,
             human_now: episode.human.start,
-            kinect: SimKinect::new(config.kinect),
-            rng_body,
-            rng_head: stream(episode.seed, STREAM_HEAD),
-            rng_kinect: stream(episode.seed, STREAM_KINECT),
-            own: OwnCameraTracker::default(),
-            fusion: ContextFusion::new(config.context_robot_gain, config.context_human_gain),
-            sighting: None,
-            obs_context: Observation {
-                distance: 0.0,
-                bearing: 0.0,
-                visibility: super::Visibility::NeverSeen,
-                since_seen_s: 0.0,
-                time_s: 0.0,
-            },
-            obs_own: Observation {
-                distance: 0.0,
-                bearing: 0.0,
-                visibility: super::Visibility::NeverSeen,
-                since_seen_s: 0.0,
-                time_s: 0.0,
-            },
+            rng_body: stream(episode.seed, STREAM_BODY),
+            sensing: Sensing::new(&config, episode.seed),
             time_s: 0.0,
             steps: 0,
             fell_at_s: None,
         };
-        w.sense();
+        w.reset(episode);
         Ok(w)
     }
 
-    /// Restarts at `episode` (no allocation; the configuration is kept).
+    /// Restarts at `episode` (no allocation; the configuration is kept): the body
+    /// stands at the start pose with the episode's slip, the sensors forget.
     pub fn reset(&mut self, episode: &EpisodeSpec) {
         self.spec = *episode;
         self.rng_body = stream(episode.seed, STREAM_BODY);
-        self.rng_head = stream(episode.seed, STREAM_HEAD);
-        self.rng_kinect = stream(episode.seed, STREAM_KINECT);
-        self.body = SimBody::new(
-            self.limits,
-            self.config.body,
-            episode.robot_start,
-            &mut self.rng_body,
-        );
-        self.human = episode.human;
+        self.sensing.reset(episode.seed);
+        self.body.reset(episode.robot_start, &mut self.rng_body);
         self.human_now = episode.human.start;
-        self.kinect = SimKinect::new(self.config.kinect);
-        self.own.reset();
-        self.fusion.reset();
         self.time_s = 0.0;
         self.steps = 0;
         self.fell_at_s = None;
         self.sense();
     }
 
-    /// Advances the world by one `dt` under `cmd` (robot frame): body (clamped,
-    /// acceleration-limited, slipping, fall check), human, then the sensors at the new
-    /// time. No allocation.
-    pub fn step(&mut self, cmd: WalkVelocity) {
+    /// Advances the world by one `dt` under `cmd`: the body (for the kinematic one:
+    /// clamped, acceleration-limited, slipping, fall check), the human, then the
+    /// sensors at the new time. No allocation (unless the body allocates).
+    pub fn try_step(&mut self, cmd: B::Command) -> Result<(), B::Error> {
         let dt = self.config.dt_s;
-        if self.body.step(cmd, dt, &mut self.rng_body) {
+        if self.body.step(cmd, dt, &mut self.rng_body)? {
             self.fell_at_s = Some(self.time_s + dt);
         }
         self.steps += 1;
         self.time_s = self.steps as f64 * dt;
-        self.human_now = self.human.position_at(self.time_s);
+        self.human_now = self.spec.human.position_at(self.time_s);
         self.sense();
+        Ok(())
     }
 
     fn sense(&mut self) {
-        let truth = self.body.truth();
-        let odo = self.body.odometry();
-        let t = self.time_s;
-        self.sighting = self
-            .config
-            .head_camera
-            .measure(&truth, self.human_now, &mut self.rng_head);
-        self.obs_own = self.own.update(t, self.sighting, odo);
-        let fusion = &mut self.fusion;
-        let fresh = self.config.context_fresh_s;
-        self.kinect
-            .tick(t, truth, self.human_now, odo, &mut self.rng_kinect, |f| {
-                fusion.ingest(&f, fresh)
-            });
-        self.obs_context = self.fusion.observe(t, odo, self.config.context_fresh_s);
+        let (truth, odo) = (self.body.truth(), self.body.odometry());
+        self.sensing.sense(self.time_s, truth, odo, self.human_now);
     }
 
     /// The learner's observation in a condition.
     pub fn observation(&self, condition: Condition) -> Observation {
-        match condition {
-            Condition::Context => Observation::own_else_context(self.obs_own, self.obs_context),
-            Condition::NoContext => self.obs_own,
-        }
+        self.sensing.observation(condition)
     }
 
     /// The configuration.
@@ -221,13 +200,17 @@ impl ComeToMeWorld {
     pub fn episode(&self) -> &EpisodeSpec {
         &self.spec
     }
+    /// The body.
+    pub fn body(&self) -> &B {
+        &self.body
+    }
     /// Velocity limits from the gait.
     pub fn limits(&self) -> VelocityLimits {
         self.limits
     }
-    /// Acceleration limits `[x m/s^2, y m/s^2, theta rad/s^2]`.
+    /// Acceleration limits `[x m/s^2, y m/s^2, theta rad/s^2]` of the body config.
     pub fn accel_limits(&self) -> [f64; 3] {
-        self.body.accel_limits()
+        self.config.body.accel_limits(self.limits)
     }
     /// Episode time, s.
     pub fn time_s(&self) -> f64 {
@@ -260,19 +243,20 @@ impl ComeToMeWorld {
     }
     /// The human (start, walk).
     pub fn human(&self) -> &SimHuman {
-        &self.human
+        &self.spec.human
     }
     /// The head camera's sighting this step, if any.
     pub fn sighting(&self) -> Option<Sighting> {
-        self.sighting
+        self.sensing.sighting()
     }
     /// The fused robot map pose (context condition), if the Kinect has localised it.
     pub fn fused_robot_pose(&self) -> Option<Pose2> {
-        self.fusion.robot_pose(self.body.odometry())
+        self.sensing.fused_robot_pose(self.body.odometry())
     }
     /// Makes the robot fall now: the hook for an external fall detector (the bus
-    /// version's ZMP test from the walk engine). To rely on it alone, set
-    /// `body.fall_demand` to its maximum (10) so the built-in predicate never fires.
+    /// version's ZMP test from the walk engine). To rely on it alone with the
+    /// kinematic body, set `body.fall_demand` to its maximum (10) so the built-in
+    /// predicate never fires.
     pub fn fall(&mut self) {
         if !self.body.fallen() {
             self.body.fall();
@@ -287,12 +271,8 @@ impl ComeToMeWorld {
     pub fn fell_at_s(&self) -> Option<f64> {
         self.fell_at_s
     }
-    /// The low-passed velocity demand the fall predicate watches.
-    pub fn fall_demand(&self) -> f64 {
-        self.body.filtered_demand()
-    }
     /// Kinect frames captured and lost to dropouts so far.
     pub fn kinect_frames(&self) -> (u64, u64) {
-        (self.kinect.frames(), self.kinect.dropped_frames())
+        self.sensing.kinect_frames()
     }
 }

@@ -1,9 +1,8 @@
-//! Fusion: the robot and the human in one map frame.
+//! # ambit-fusion: the robot and the human in one map frame
 //!
-//! On the bus: [`actor`] (`fusion.pose`) and [`sim_robot_actor`] (`fusion.sim_robot`,
-//! a simulated NAO's truth and drifting odometry for graphs without the learner).
+//! No bus, no clock: the bus binding is `fusion.pose` in ambit-actors (and the come-to-me
+//! crate's `fusion.sim_robot`, a simulated robot for graphs without the learner).
 //!
-//! Pure science (no bus, no clock):
 //! - [`pose_fusion`]: [`pose_fusion::PoseFusion`], the EKF of the robot's `(x, y, yaw)`
 //!   from odometry (prediction) and the external Kinect's view of the robot (update,
 //!   Mahalanobis-gated).

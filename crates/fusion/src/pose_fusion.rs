@@ -162,6 +162,19 @@ pub struct FusionStats {
     pub landmark_rejected: u64,
 }
 
+impl std::ops::AddAssign for FusionStats {
+    /// Sums the counters of two filter lives (e.g. the episodes of a run).
+    fn add_assign(&mut self, o: Self) {
+        self.predictions += o.predictions;
+        self.accepted += o.accepted;
+        self.rejected += o.rejected;
+        self.reinitialised += o.reinitialised;
+        self.landmarks_mapped += o.landmarks_mapped;
+        self.landmark_updates += o.landmark_updates;
+        self.landmark_rejected += o.landmark_rejected;
+    }
+}
+
 /// The robot-pose EKF. Allocation-free after construction.
 #[derive(Debug, Clone)]
 pub struct PoseFusion {

@@ -1,4 +1,6 @@
-//! Fuzzy inference, compatible with fuzzylite 6 / pyfuzzylite 8 (same FLL, same results).
+//! # ambit-fuzzy: fuzzy inference compatible with fuzzylite (same FLL, same results)
+//!
+//! No bus, no clock: the bus binding is `fuzzy.engine` in ambit-actors.
 //!
 //! Where things are:
 //! - [`term`]: the 23 membership-function kinds (Triangle ... Function); [`function`]: the

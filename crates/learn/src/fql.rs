@@ -1,5 +1,5 @@
 //! Fuzzy Q-Learning with eligibility traces, FQL(lambda) (Glorennec & Jouffe 1997;
-//! Jouffe 1998), exactly as DESIGN.md writes it:
+//! Jouffe 1998), exactly as the papers write it:
 //!
 //! - `phi_i = alpha_i / sum(alpha)` from a [`FuzzyPartition`] (or any [`Firing`]);
 //! - per rule, pick `U_i` among its `m` candidate actions (epsilon-greedy, or Jouffe's

@@ -1,5 +1,7 @@
-//! Learning: tabular Q-learning and Fuzzy Q-Learning FQL(lambda), with the environments
-//! they are tested on. Everything here is pure (no bus, no clock).
+//! # ambit-learn: tabular Q-learning and Fuzzy Q-Learning FQL(lambda)
+//!
+//! With the environments they are tested on. No bus, no clock: the bus binding is
+//! `learning.fql` in ambit-actors.
 //!
 //! - [`env`]: the Gymnasium-style [`Environment`] trait, [`Space`], [`Step`].
 //! - [`six_rooms`], [`cartpole`], [`pendulum`]: the paper's toy problem, CartPole-v1 and

@@ -1,4 +1,4 @@
-//! Ready set-ups: FQL on CartPole-v1 (the one the targets are measured on).
+//! Ready set-ups: FQL on CartPole-v1 (the one FQL's learning targets are measured on).
 //!
 //! CartPole: a grid partition of `(x, x_dot, theta, theta_dot)`, two candidate actions
 //! per rule (push left / right, chosen by the weighted vote), optimistic initial q

@@ -1,4 +1,4 @@
-//! # lfd: learning-from-demonstration metrics (paper eq. 7-11, pure science)
+//! # ambit-lfd: learning-from-demonstration metrics (paper eq. 7-11, pure science)
 //!
 //! The five ways of scoring a robot's trajectories `X` against demonstrations `Y` that
 //! the paper takes from Billard et al.: end point, path, path features, reward and

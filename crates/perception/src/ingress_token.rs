@@ -1,4 +1,4 @@
-//! The ingress's optional shared token (issue 9, security): when one is configured, a
+//! The ingress's optional shared token (security): when one is configured, a
 //! client must present it in its WebSocket handshake, either as an
 //! `Authorization: Bearer <token>` header or, for browsers (whose WebSocket API cannot
 //! set headers), as a `token=<token>` query parameter of the URL

@@ -4,13 +4,13 @@
 
 use nalgebra::{Isometry3, Matrix3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
 use rand::Rng;
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 /// Where the camera is in the map: position and viewing direction.
 ///
 /// The Kinect's own frame has x to the camera's left, y up and z forward (along the
 /// optical axis); the map has x forward, y left, z up.
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CameraExtrinsics {
     /// Optical centre in the map, m.
@@ -51,7 +51,7 @@ pub enum Visibility {
 }
 
 /// Sensor limits and noise.
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct KinectLimits {
     /// Nearest depth seen, m.

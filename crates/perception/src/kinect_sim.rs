@@ -6,6 +6,7 @@
 use super::body_model::{PosedBody, pose_body};
 use super::human_motion::{Activity, HumanMotion, ScriptStep};
 use super::kinect_camera::{CameraExtrinsics, Capsule, KinectLimits, Visibility, gaussian};
+use ambit_geom::Pose2;
 use ambit_schemas::{
     Body, Frame, JOINT_COUNT, JointType as J, MAX_BODIES, Pose, Quat, Quatf, Skeleton,
     TrackingState, Vec3, Vec3f,
@@ -99,17 +100,6 @@ pub enum KinectSimError {
         /// What is allowed.
         hint: &'static str,
     },
-}
-
-/// The robot's ground pose in the map: x, y (m), yaw (rad).
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct PlanarPose {
-    /// x, m.
-    pub x: f64,
-    /// y, m.
-    pub y: f64,
-    /// Yaw, rad.
-    pub yaw: f64,
 }
 
 /// The simulated Kinect v2.
@@ -248,7 +238,7 @@ impl KinectSim {
     pub fn frame<R: Rng + ?Sized>(
         &mut self,
         dt: f64,
-        robot: Option<PlanarPose>,
+        robot: Option<Pose2>,
         rng: &mut R,
         out: &mut Skeleton,
     ) {
@@ -365,7 +355,7 @@ impl KinectSim {
     /// (and `out` untouched) when the robot is out of range or view.
     pub fn observe_robot<R: Rng + ?Sized>(
         &self,
-        robot: PlanarPose,
+        robot: Pose2,
         rng: &mut R,
         out: &mut Pose,
     ) -> bool {
@@ -376,7 +366,7 @@ impl KinectSim {
         }
         let p = cam.coords
             + Vector3::new(gaussian(rng), gaussian(rng), gaussian(rng)) * self.robot_sigma;
-        let yaw = robot.yaw + gaussian(rng) * self.robot_yaw_sigma;
+        let yaw = robot.theta + gaussian(rng) * self.robot_yaw_sigma;
         let q = self.camera_from_map.rotation
             * UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw);
         out.header.frame = Frame::Kinect as u32;
@@ -485,10 +475,10 @@ mod tests {
     fn the_robot_hides_legs_and_is_observed() {
         let mut k = sim(r#"[{"position":[3.0,0.0]}]"#);
         let mut s = Skeleton::default();
-        let robot = PlanarPose {
+        let robot = Pose2 {
             x: 1.5,
             y: 0.0,
-            yaw: 0.5,
+            theta: 0.5,
         };
         k.frame(0.0, Some(robot), &mut ChaCha8Rng::seed_from_u64(1), &mut s);
         // The line of sight to the ankles (0.07 m) crosses x = 1.5 m at 0.43 m high,
@@ -506,10 +496,10 @@ mod tests {
         );
         assert_eq!(ambit_schemas::Validate::validate(&p), Ok(()));
         assert!(!k.observe_robot(
-            PlanarPose {
+            Pose2 {
                 x: 0.2,
                 y: 0.0,
-                yaw: 0.0
+                theta: 0.0
             },
             &mut ChaCha8Rng::seed_from_u64(2),
             &mut p

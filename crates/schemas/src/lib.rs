@@ -3,7 +3,7 @@
 //! Every message that travels on Ambit's bus. Each type is `#[repr(C)]`, fixed-size,
 //! `ZeroCopySend` with a stable `#[type_name("ambit::X")]` (so Python, C and C++ iceoryx2
 //! clients can read it), leads with a [`Header`], and has a JSON form through serde.
-//! `Default` is the all-zero message. Layouts are pinned by `tests/schemas_layout.rs`;
+//! `Default` is the all-zero message. Layouts are pinned by `crates/schemas/tests/schemas/layout.rs`;
 //! the Python mirrors live in `examples/python/ambit_types.py`.
 //!
 //! Where things are:

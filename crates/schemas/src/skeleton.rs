@@ -225,7 +225,7 @@ impl Body {
 ///                         ambit_Body bodies[6]; };
 /// ```
 /// `header.frame` is normally [`crate::Frame::Kinect`]. Offsets are pinned in
-/// `tests/schemas_layout.rs`.
+/// `crates/schemas/tests/schemas/layout.rs`.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize, ZeroCopySend)]
 #[type_name("ambit::Skeleton")]

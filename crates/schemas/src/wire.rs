@@ -6,7 +6,7 @@
 //! integers, floats and arrays/structs of them, with every padding byte an explicit
 //! field (`reserved`), so a message has no uninitialised bytes and every bit pattern of
 //! `size_of::<T>()` bytes is a valid value. Enums and `bool` are stored as raw `u32`
-//! (e.g. `Joint::tracking`) for exactly this reason; `tests/schemas_layout.rs` pins the
+//! (e.g. `Joint::tracking`) for exactly this reason; `crates/schemas/tests/schemas/layout.rs` pins the
 //! layouts.
 
 use crate::Message;

@@ -20,7 +20,7 @@ use super::WalkError;
 use super::footstep::{Footstep, FootstepPlanner, VelocityCommand};
 use super::gait::{GaitConfig, GaitParams};
 use super::preview::{AxisState, PreviewConfig, PreviewController};
-use super::support::{Foot, Pose2, SupportPolygon, wrap_angle};
+use super::support::{Foot, Pose2, SupportPolygon, feet_midpoint, wrap_angle};
 use super::swing::{FootPose, SwingTrajectory};
 use super::timeline::{Feet, PhaseTiming, Scheduled, Segment};
 
@@ -376,14 +376,7 @@ impl WalkEngine {
 
     /// Walk frame (odometry) midway between the ground poses of the feet.
     pub fn body_pose(&self) -> Pose2 {
-        let l = &self.feet.left;
-        let r = &self.feet.right;
-        let dth = wrap_angle(l.theta - r.theta);
-        Pose2::new(
-            0.5 * (l.x + r.x),
-            0.5 * (l.y + r.y),
-            wrap_angle(r.theta + 0.5 * dth),
-        )
+        feet_midpoint(&self.feet.left, &self.feet.right)
     }
 
     /// Advance one control period with this command (clamped to the gait limits by the

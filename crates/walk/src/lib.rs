@@ -1,4 +1,4 @@
-//! # walk: 3D-LIPM / ZMP preview walk within NAO's gait limits (pure science)
+//! # ambit-walk: 3D-LIPM / ZMP preview walk within NAO's gait limits (pure science)
 //!
 //! A velocity command (vx, vy, vθ, step frequency) becomes footsteps clamped to the
 //! gait limits of the paper's Table I, a CoM trajectory from ZMP preview control on the

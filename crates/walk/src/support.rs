@@ -71,6 +71,17 @@ impl Pose2 {
     }
 }
 
+/// The walk frame midway between two foot poses: the mean position (m) and the
+/// heading half way from `r` to `l` along the shorter arc (rad).
+pub fn feet_midpoint(l: &Pose2, r: &Pose2) -> Pose2 {
+    let dth = wrap_angle(l.theta - r.theta);
+    Pose2::new(
+        0.5 * (l.x + r.x),
+        0.5 * (l.y + r.y),
+        wrap_angle(r.theta + 0.5 * dth),
+    )
+}
+
 /// Wrap an angle (rad) to (-pi, pi].
 pub fn wrap_angle(a: f64) -> f64 {
     let mut a = a % std::f64::consts::TAU;

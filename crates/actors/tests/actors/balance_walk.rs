@@ -2,11 +2,11 @@
 //! balance.sim_body` in process for a straight, a lateral and a turning walk, and safe
 //! mode (the balancer stops following targets and holds a double-support stance).
 //!
-//! Numbers from outside: NAO's sole box (DESIGN.md: x in [-0.047, 0.11] m, y in
+//! Numbers from outside: NAO's sole box (nao_description's URDF: x in [-0.047, 0.11] m, y in
 //! [-0.038, 0.050] m for the left foot) bounds the CoM margin through the balancer's
 //! support polygon; the walk command and the gait's step timing bound the distance.
 
-use ambit_balance::{BalanceStatus, FrameTarget, WalkRecording, WalkRunConfig};
+use ambit_balance::{BalanceRecording, BalanceStatus, FrameTarget, WalkRunConfig};
 use ambit_runtime::launcher::RunOptions;
 use ambit_runtime::{Actor, ActorError, ClockKind, Context, Ports, Pub, Registry, Sub};
 use ambit_schemas::{BalanceTarget, WalkCommand};
@@ -159,7 +159,7 @@ fn walk(vx: f64, vy: f64, vtheta: f64) -> [serde_json::Value; 3] {
 }
 
 const WALK_S: f64 = 3.0;
-/// NAO's largest step (DESIGN.md, Table I defaults): MaxStepX 0.04 m, MaxStepTheta 0.349
+/// NAO's largest step (the paper's Table I defaults): MaxStepX 0.04 m, MaxStepTheta 0.349
 /// rad. The walk moves the feet in steps and closes the stance after the stop, so the
 /// feet midpoint may differ from the continuous `v * t` by up to one such step.
 const MAX_STEP_M: f64 = 0.04;
@@ -285,15 +285,15 @@ fn drifted(d: &Isometry3<f64>, t: &FrameTarget) -> FrameTarget {
 
 #[test]
 fn walking_solves_are_kkt_optimal_and_blind_to_odometry_drift() {
-    let rec = WalkRecording::record(&WalkRunConfig {
+    let rec = BalanceRecording::walk(&WalkRunConfig {
         seconds: 2.0,
         ..WalkRunConfig::default()
     })
     .unwrap();
     // Odometry drift: the same plan in a frame 0.3 m / -0.2 m / 0.5 rad away.
     let d = Isometry3::new(Vector3::new(0.3, -0.2, 0.0), Vector3::new(0.0, 0.0, 0.5));
-    let mut plain = rec.new_balancer().unwrap();
-    let mut moved = rec.new_balancer().unwrap();
+    let mut plain = rec.new_qp().unwrap();
+    let mut moved = rec.new_qp().unwrap();
     let mut swing_steps = 0;
     for s in &rec.steps {
         let a = plain.solve(&s.base, &s.q, &s.target).unwrap().clone();

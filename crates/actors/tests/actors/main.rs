@@ -4,7 +4,6 @@ mod balance;
 mod balance_walk;
 mod fql;
 mod fuzzy;
-mod landmarks;
 mod manifest_fuzz;
 mod manifest_paths;
 mod perception;

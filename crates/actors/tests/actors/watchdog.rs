@@ -155,6 +155,7 @@ fn an_input_that_never_arrives_is_stale_too() {
 }
 
 #[test]
+#[ignore = "real clock: its ticks sleep past their deadlines; .ci/run runs it"]
 fn three_consecutive_deadline_misses_enter_safe_mode() {
     let _one_at_a_time = REAL_CLOCK.lock().unwrap_or_else(|p| p.into_inner());
     // 100 ms period, ticks 5, 6, 7 sleep 120 ms: each overruns its deadline by 20, 40,
@@ -173,6 +174,7 @@ fn three_consecutive_deadline_misses_enter_safe_mode() {
 }
 
 #[test]
+#[ignore = "real clock: its ticks sleep past their deadlines; .ci/run runs it"]
 fn two_misses_then_an_on_time_tick_do_not_trip_three() {
     let _one_at_a_time = REAL_CLOCK.lock().unwrap_or_else(|p| p.into_inner());
     // Ticks 5, 6 overrun (by 20 and 40 ms); tick 7 starts 40 ms late but within its

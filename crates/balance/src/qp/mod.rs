@@ -62,7 +62,7 @@ pub fn pose_error(current: &Isometry3<f64>, desired: &Isometry3<f64>) -> Vector6
 /// `Solver::timers`, `Timers::start_as_current`) makes every later timer its child, so
 /// the reset clears an empty root sibling and the live tree is built once. The price:
 /// clarabel's own `solve_time` is meaningless (so `time_limit` must stay infinite; the
-/// balancer times solves itself). tests/balance_alloc.rs pins the effect.
+/// balancer times solves itself). crates/balance/tests/alloc.rs pins the effect.
 pub fn park_timers(solver: &mut DefaultSolver<f64>) {
     if let Some(t) = solver.timers.as_mut() {
         t.start_as_current("ambit: parked (see BalanceQp)");

@@ -1,5 +1,5 @@
-//! The closed-loop hula-hoop (SE3 spline -> BalanceQp -> SimulatedBody at 50 Hz): every
-//! solve checked against KKT and the full-space constraints, and the issue's
+//! The closed-loop hula-hoop (SE3 spline -> BalanceQp -> IdealServoBody at 50 Hz): every
+//! solve checked against KKT and the full-space constraints, and the target's
 //! `results.balance` requirements asserted.
 
 use ambit_balance::{HulaRunConfig, run_hula_hoop};

@@ -1,5 +1,6 @@
 //! The integration tests of ambit-balance, one binary (one link step) for all.
 
+mod balancer;
 mod hula;
 mod model;
 mod qp;

@@ -6,7 +6,7 @@
 use ambit_balance::stance::{base_from_sole, nao_left_sole_world, nao_stand};
 use ambit_balance::{
     BASE_DOF, BalanceConfig, BalanceError, BalanceQp, BalanceStatus, BalanceTarget, FrameTarget,
-    FrameTaskConfig, Kinematics, RobotBody, RobotModel, SimulatedBody,
+    FrameTaskConfig, IdealServoBody, Kinematics, RobotBody, RobotModel,
 };
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector2, Vector3};
 
@@ -15,7 +15,7 @@ const TOL: f64 = 1e-6;
 struct Rig {
     model: RobotModel,
     kin: Kinematics,
-    body: SimulatedBody,
+    body: IdealServoBody,
     qp: BalanceQp,
     sole: usize,
 }
@@ -27,7 +27,7 @@ impl Rig {
         let sole = model.link_index("l_sole").unwrap();
         let base = base_from_sole(&model, &mut kin, &q0, sole, &nao_left_sole_world()).unwrap();
         let qp = BalanceQp::new(model.clone(), config, &base, &q0).unwrap();
-        let body = SimulatedBody::new(&model, &q0).unwrap();
+        let body = IdealServoBody::new(&model, &q0).unwrap();
         Self {
             model,
             kin,

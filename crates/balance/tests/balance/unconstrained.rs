@@ -5,8 +5,7 @@
 //! and both paths are taken where they should be.
 
 use ambit_balance::{
-    BalanceQp, BalanceStatus, HulaRecording, HulaRunConfig, RecordedStep, WalkRecording,
-    WalkRunConfig,
+    BalanceQp, BalanceRecording, BalanceStatus, HulaRunConfig, RecordedStep, WalkRunConfig,
 };
 use nalgebra::Vector3;
 
@@ -48,22 +47,18 @@ fn compare(steps: &[RecordedStep], mut fast: BalanceQp, mut exact: BalanceQp) ->
     out
 }
 
-fn walk_pair(rec: &WalkRecording) -> (BalanceQp, BalanceQp) {
+fn walk_pair(rec: &BalanceRecording) -> (BalanceQp, BalanceQp) {
     let mut exact = rec.clone();
     exact.config.unconstrained_first = false;
-    (rec.new_balancer().unwrap(), exact.new_balancer().unwrap())
+    (rec.new_qp().unwrap(), exact.new_qp().unwrap())
 }
 
 #[test]
 fn hula_hoop_is_solved_without_clarabel_and_identically() {
-    let rec = HulaRecording::record(&HulaRunConfig::default()).unwrap();
+    let rec = BalanceRecording::hula_hoop(&HulaRunConfig::default()).unwrap();
     let mut exact = rec.clone();
     exact.config.unconstrained_first = false;
-    let o = compare(
-        &rec.steps,
-        rec.new_balancer().unwrap(),
-        exact.new_balancer().unwrap(),
-    );
+    let o = compare(&rec.steps, rec.new_qp().unwrap(), exact.new_qp().unwrap());
     // Standing with a few mm torso motion: nothing binds.
     assert_eq!(o.unconstrained, o.steps);
     assert!(o.worst_diff < SAME, "{}", o.worst_diff);
@@ -71,7 +66,7 @@ fn hula_hoop_is_solved_without_clarabel_and_identically() {
 
 #[test]
 fn walking_takes_both_paths_and_they_agree() {
-    let rec = WalkRecording::record(&WalkRunConfig::default()).unwrap();
+    let rec = BalanceRecording::walk(&WalkRunConfig::default()).unwrap();
     let (fast, exact) = walk_pair(&rec);
     let o = compare(&rec.steps, fast, exact);
     assert!(o.worst_diff < SAME, "{}", o.worst_diff);

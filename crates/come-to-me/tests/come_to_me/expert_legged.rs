@@ -1,32 +1,16 @@
-//! The hand-written expert on the bus version's world: the LIPM walk (with the
-//! come-to-me manifests' one-step commit horizon) moves the robot, `LeggedWorld` slips it
-//! and referees, and the expert sees the human's true distance and bearing. This is what
+//! The hand-written expert on the legged body: the LIPM walk (with the come-to-me
+//! manifests' one-step commit horizon) moves the robot, its leg odometry slips it, the
+//! `Referee` judges, and the expert sees the human's true distance and bearing. This is what
 //! the walk itself costs against the reference ("optimal") time, with perception and
-//! learning taken out; tests/task_expert.rs is the same expert on the kinematic body.
+//! learning taken out; crates/come-to-me/tests/come_to_me/expert.rs is the same expert on the kinematic body.
 
 use ambit_come_to_me::{
     ComeToMeTask, ComeToMeWorld, Condition, CriterionTracker, EpisodeOutcome, ExpertConfig,
-    ExpertPolicy, LegOdometry, LeggedWorld, Observation, Pose2, TaskConfig, Visibility,
-    WalkVelocity, WorldConfig,
+    ExpertPolicy, LeggedBody, Observation, Referee, TaskConfig, Visibility, WorldConfig,
 };
-use ambit_walk::support::wrap_angle;
-use ambit_walk::{TimingConfig, VelocityCommand, WalkConfig, WalkEngine};
+use ambit_walk::{TimingConfig, WalkConfig};
 
 const EPISODES: u64 = 100;
-
-/// The walk's odometry sample as walk.lipm publishes it: the feet's midpoint, and the
-/// CoM velocity in the body frame (the referee's "stopped" test reads it).
-fn leg_odometry(engine: &WalkEngine, last: Option<Pose2>, dt: f64) -> LegOdometry {
-    let p = engine.body_pose(); // the walk's own Pose2
-    let pose = Pose2::new(p.x, p.y, p.theta);
-    let v = engine.state().com_velocity;
-    let (s, c) = pose.theta.sin_cos();
-    let yaw_rate = last.map_or(0.0, |l: Pose2| wrap_angle(pose.theta - l.theta) / dt);
-    LegOdometry {
-        pose,
-        velocity: WalkVelocity::new(c * v[0] + s * v[1], -s * v[0] + c * v[1], yaw_rate),
-    }
-}
 
 /// Seed 1's first `EPISODES` episodes; walk segments committed `horizon` ahead.
 fn run(horizon: Option<f64>, expert_config: ExpertConfig) -> CriterionTracker {
@@ -40,30 +24,24 @@ fn run(horizon: Option<f64>, expert_config: ExpertConfig) -> CriterionTracker {
     )
     .unwrap();
     let first = task.episode(0).unwrap();
-    // The kinematic world only for the gait's limits, which the expert respects.
-    let kinematic = ComeToMeWorld::new(wc, &first).unwrap();
-    let mut expert = ExpertPolicy::new(
-        expert_config,
-        kinematic.limits(),
-        kinematic.accel_limits(),
-        wc.dt_s,
-    );
-    let mut world = LeggedWorld::new(task.clone(), wc, Condition::Context, &first).unwrap();
-    let mut engine = WalkEngine::new(&WalkConfig {
+    let walk = WalkConfig {
         timing: TimingConfig {
             commit_horizon: horizon,
             ..TimingConfig::default()
         },
         ..WalkConfig::default()
-    })
-    .unwrap();
+    };
+    let body = LeggedBody::new(&walk, 1.0, wc.body.slip).unwrap();
+    let mut world = ComeToMeWorld::with_body(wc, &first, body).unwrap();
+    let mut expert =
+        ExpertPolicy::new(expert_config, world.limits(), world.accel_limits(), wc.dt_s);
+    let mut referee = Referee::new(*task.config(), Condition::Context);
     let mut tracker = CriterionTracker::new(20, 0.9, 50);
     for i in 0..EPISODES {
-        let spec = task.episode(i).unwrap();
-        world.reset(&spec);
+        // The walk stands where it is, as walk.lipm restarts.
+        world.reset(&task.episode(i).unwrap());
+        referee.reset();
         expert.reset();
-        engine.reset(engine.body_pose()); // standing where it is, as walk.lipm restarts
-        let mut last = None;
         let outcome: EpisodeOutcome = loop {
             let (d, b) = world.robot_pose().range_bearing(world.human_position());
             let cmd = expert.act(&Observation {
@@ -73,12 +51,7 @@ fn run(horizon: Option<f64>, expert_config: ExpertConfig) -> CriterionTracker {
                 since_seen_s: 0.0,
                 time_s: world.time_s(),
             });
-            let s = *engine
-                .tick(&VelocityCommand::new(cmd.vx, cmd.vy, cmd.vtheta))
-                .unwrap();
-            let leg = leg_odometry(&engine, last, wc.dt_s);
-            last = Some(leg.pose);
-            if let Some(o) = world.step(Some(leg), s.falling).outcome {
+            if let (_, Some(o)) = referee.step(&mut world, cmd).unwrap() {
                 break o;
             }
         };

@@ -1,4 +1,4 @@
-//! The come-to-me graph on the bus (issue 7), sim clock, in process: the two manifests
+//! The come-to-me graph on the bus, sim clock, in process: the two manifests
 //! parse and check; a short run of the real manifest ends itself after its episode
 //! budget with `results.come_to_me` in the agreed shape; a hand-written fuzzy
 //! controller (no learner: the world, not the learning, is under test) reaches the
@@ -70,7 +70,7 @@ fn both_manifests_parse_and_check() {
             "fusion.pose",
             "task.human_belief",
             "fuzzy.engine",
-            "learning.fql",
+            "task.fql",
             "walk.lipm",
             "balance.qp",
             "balance.sim_body",

@@ -5,6 +5,7 @@ mod expert;
 mod expert_legged;
 mod expert_manifests;
 mod graph;
+mod landmarks;
 mod learn;
 mod placement;
 mod props;

@@ -7,9 +7,10 @@
 //! both for whole episodes. The control case shows the check can fail: the planar
 //! model's plain 0.5 m near limit places episodes the camera cannot see.
 
-use ambit_come_to_me::world_actor::ComeToMeActorConfig;
+use ambit_come_to_me::actors::world_actor::ComeToMeActorConfig;
 use ambit_come_to_me::{ComeToMeTask, EpisodeSpec, TaskConfig};
-use ambit_perception::kinect_sim::{KinectSim, KinectSimConfig, PlanarPose};
+use ambit_geom::Pose2;
+use ambit_perception::kinect_sim::{KinectSim, KinectSimConfig};
 use ambit_runtime::Manifest;
 use ambit_schemas::{Pose, Skeleton};
 use rand::SeedableRng;
@@ -64,10 +65,10 @@ fn untracked(
     for i in 0..episodes {
         let spec: EpisodeSpec = generator.episode(i).unwrap();
         let r = spec.robot_start;
-        let robot = PlanarPose {
+        let robot = Pose2 {
             x: r.x,
             y: r.y,
-            yaw: r.theta,
+            theta: r.theta,
         };
         if !sim.observe_robot(robot, &mut rng, &mut pose) {
             missed.push((i, format!("robot at ({:.2}, {:.2})", r.x, r.y)));
@@ -110,7 +111,28 @@ fn every_placement_of_the_manifests_is_tracked_by_the_simulated_kinect() {
 #[test]
 fn a_planar_near_limit_alone_places_episodes_the_camera_cannot_see() {
     let (mut task, kinect) = configs(MANIFESTS[0].0, MANIFESTS[0].1);
-    task.world.kinect.min_depth_m = 0.5;
+    task.world.kinect.limits.near = 0.5;
     let missed = untracked(&task, &kinect, 1, 400);
     assert!(missed.len() >= 10, "{missed:?}");
+}
+
+#[test]
+fn the_worlds_planar_kinect_is_the_simulated_kinect_where_their_configs_overlap() {
+    for (name, text) in MANIFESTS {
+        let (task, sim) = configs(name, text);
+        let planar = task.world.kinect;
+        assert_eq!(planar.camera, sim.camera, "{name}: where the camera stands");
+        assert_eq!(planar.frame_rate_hz, sim.frame_rate_hz.unwrap(), "{name}");
+        assert_eq!(planar.latency_s, sim.latency_s, "{name}");
+        assert_eq!(planar.dropout_start_prob, sim.dropout_start_prob, "{name}");
+        assert_eq!(planar.dropout_end_prob, sim.dropout_end_prob, "{name}");
+        let (p, s) = (planar.limits, sim.limits);
+        assert_eq!(
+            (p.far, p.fov_h),
+            (s.far, s.fov_h),
+            "{name}: range and field of view"
+        );
+        // The planar near limit is deeper: the 3-D camera's vertical field of view.
+        assert!(p.near > s.near, "{name}");
+    }
 }

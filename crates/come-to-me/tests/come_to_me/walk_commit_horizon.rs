@@ -41,7 +41,7 @@ fn both_manifests_list_the_learners_actions() {
         include_str!("../../../../manifests/come-to-me.toml"),
         include_str!("../../../../manifests/come-to-me-no-context.toml"),
     ] {
-        let listed: Vec<[f64; 2]> = actor_config(text, "learning.fql")["actions"]
+        let listed: Vec<[f64; 2]> = actor_config(text, "task.fql")["actions"]
             .as_array()
             .unwrap()
             .iter()

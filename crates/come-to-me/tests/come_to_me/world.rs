@@ -2,13 +2,13 @@
 //! success edge cases, the reference time, determinism, reward, criterion.
 
 use ambit_come_to_me::head_camera::HeadCameraConfig;
-use ambit_come_to_me::kinect::KinectConfig;
 use ambit_come_to_me::{
     ComeToMeTask, ComeToMeWorld, Condition, EpisodeRun, EpisodeSpec, ExpertConfig, ExpertPolicy,
-    HumanWalk, PathTrace, Pose2, SimHuman, TaskConfig, Visibility, WalkVelocity, WorldConfig,
-    run_episode, run_episode_traced,
+    HumanWalk, PathTrace, Pose2, Referee, SimHuman, TaskConfig, Visibility, WalkVelocity,
+    WorldConfig, run_episode, run_episode_traced,
 };
 use ambit_geom::delay_line::DelayLine;
+use ambit_perception::kinect_planar::PlanarKinectConfig;
 use std::f64::consts::PI;
 
 /// A world without noise, slip, missed detections or dropouts.
@@ -23,10 +23,21 @@ fn quiet() -> WorldConfig {
     wc.head_camera.bearing_sd_rad = 0.0;
     wc.head_camera.range_sd_frac = 0.0;
     wc.head_camera.detection_prob = 1.0;
-    wc.kinect.position_sd_m = 0.0;
-    wc.kinect.robot_heading_sd_rad = 0.0;
+    wc.kinect.robot_sigma = 0.0;
+    wc.kinect.robot_yaw_sigma = 0.0;
+    wc.kinect.human_sigma = 0.0;
     wc.kinect.dropout_start_prob = 0.0;
     wc
+}
+
+/// The referee's success predicate on the world's true state.
+fn reached(task: &ComeToMeTask, w: &ComeToMeWorld) -> bool {
+    Referee::new(*task.config(), Condition::Context).reached(
+        &w.robot_pose(),
+        w.human_position(),
+        w.body_velocity(),
+        w.fallen(),
+    )
 }
 
 fn static_spec(task: &ComeToMeTask, robot: Pose2, human: [f64; 2]) -> EpisodeSpec {
@@ -79,7 +90,7 @@ fn head_camera_fov_hand_computed() {
 
 #[test]
 fn kinect_view_hand_computed() {
-    let k = KinectConfig::default(); // at the origin facing +x, 70 deg, 0.5-4.5 m
+    let k = PlanarKinectConfig::default(); // at the origin facing +x, 70 deg, 0.5-4.5 m
     let p = |d: f64, deg: f64| [d * deg.to_radians().cos(), d * deg.to_radians().sin()];
     assert!(k.in_view(p(2.0, 34.9)) && k.in_view(p(2.0, -34.9)));
     assert!(!k.in_view(p(2.0, 35.1)) && !k.in_view(p(2.0, -35.1)));
@@ -267,16 +278,16 @@ fn success_edge_cases_hand_computed() {
     let robot = at(2.0, 0.0, 0.0);
     let world =
         |human: [f64; 2]| ComeToMeWorld::new(wc, &static_spec(&task, robot, human)).unwrap();
-    assert!(task.reached(&world(polar(robot, 0.34, 0.0))));
-    assert!(!task.reached(&world(polar(robot, 0.36, 0.0))));
-    assert!(task.reached(&world(polar(robot, 0.30, 19.0))));
-    assert!(!task.reached(&world(polar(robot, 0.30, -21.0))));
+    assert!(reached(&task, &world(polar(robot, 0.34, 0.0))));
+    assert!(!reached(&task, &world(polar(robot, 0.36, 0.0))));
+    assert!(reached(&task, &world(polar(robot, 0.30, 19.0))));
+    assert!(!reached(&task, &world(polar(robot, 0.30, -21.0))));
     // Moving is not stopped: within reach but walking past.
     let mut w = world(polar(robot, 0.30, 0.0));
     for _ in 0..5 {
         w.step(WalkVelocity::new(0.0, 0.0, 0.4));
     }
-    assert!(w.body_velocity().vtheta > 0.05 && !task.reached(&w));
+    assert!(w.body_velocity().vtheta > 0.05 && !reached(&task, &w));
     // Fallen is not reached: run at the human, then reverse hard.
     let mut w = world(polar(robot, 0.30, 0.0));
     for _ in 0..30 {
@@ -288,7 +299,7 @@ fn success_edge_cases_hand_computed() {
         k += 1;
     }
     assert!(w.fallen());
-    assert!(!task.reached(&w));
+    assert!(!reached(&task, &w));
     // A stop policy next to the human succeeds on the first step; its time limit is
     // the 2 s slack (optimal 0).
     let mut w = world(polar(robot, 0.30, 0.0));

@@ -6,9 +6,10 @@
 
 use ambit_fusion::human_locator::HumanLocator;
 use ambit_fusion::pose_fusion::{OdometryNoise, PoseFusion, PoseFusionConfig, UpdateOutcome};
+use ambit_geom::Pose2;
 use ambit_perception::human_motion::wrap;
 use ambit_perception::kinect_camera::{CameraExtrinsics, gaussian};
-use ambit_perception::kinect_sim::{HumanConfig, KinectSim, KinectSimConfig, PlanarPose};
+use ambit_perception::kinect_sim::{HumanConfig, KinectSim, KinectSimConfig};
 use ambit_schemas::{HumanState, Odometry, Pose, Quat, Skeleton, Vec3};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -18,20 +19,20 @@ const RADIUS: f64 = 0.8;
 const SPEED: f64 = 0.1;
 
 /// The true robot pose at `t` s: counter-clockwise on the circle from (2.8, -0.8).
-fn truth(t: f64) -> PlanarPose {
+fn truth(t: f64) -> Pose2 {
     let phi = -core::f64::consts::FRAC_PI_2 + SPEED / RADIUS * t;
-    PlanarPose {
+    Pose2 {
         x: CENTRE[0] + RADIUS * phi.cos(),
         y: CENTRE[1] + RADIUS * phi.sin(),
-        yaw: wrap(phi + core::f64::consts::FRAC_PI_2),
+        theta: wrap(phi + core::f64::consts::FRAC_PI_2),
     }
 }
 
 /// `b` seen from `a`'s frame: (dx, dy, dyaw).
-fn relative(a: PlanarPose, b: PlanarPose) -> (f64, f64, f64) {
-    let (s, c) = a.yaw.sin_cos();
+fn relative(a: Pose2, b: Pose2) -> (f64, f64, f64) {
+    let (s, c) = a.theta.sin_cos();
     let (gx, gy) = (b.x - a.x, b.y - a.y);
-    (c * gx + s * gy, -s * gx + c * gy, wrap(b.yaw - a.yaw))
+    (c * gx + s * gy, -s * gx + c * gy, wrap(b.theta - a.theta))
 }
 
 struct Run {
@@ -70,7 +71,7 @@ fn walk(seed: u64, with_outliers: bool, with_human: bool) -> Run {
     let mut sim = KinectSim::new(&kinect).unwrap();
     let start = truth(0.0);
     let mut fusion = PoseFusion::new(&PoseFusionConfig {
-        initial: [start.x + 0.1, start.y - 0.1, start.yaw + 0.05],
+        initial: [start.x + 0.1, start.y - 0.1, start.theta + 0.05],
         initial_sigma: [0.3, 0.3, 0.2],
         odometry: OdometryNoise::default(),
         camera,
@@ -85,7 +86,7 @@ fn walk(seed: u64, with_outliers: bool, with_human: bool) -> Run {
     // 150 Hz base tick: odometry every 3rd (50 Hz), camera every 5th (30 Hz).
     let dt = 1.0 / 150.0;
     let steps = 60 * 150;
-    let mut odom = PlanarPose::default(); // the robot's own odometry frame starts at 0
+    let mut odom = Pose2::default(); // the robot's own odometry frame starts at 0
     let mut prev_truth = start;
     let (mut fused_se, mut odom_se, mut n) = (0.0, 0.0, 0usize);
     let (mut dist_err, mut dist_n) = (0.0, 0usize);
@@ -108,11 +109,11 @@ fn walk(seed: u64, with_outliers: bool, with_human: bool) -> Run {
                 1.05 * dy + st * gaussian(&mut rng),
             );
             let myaw = dyaw + 0.01 * 3.0 * dt + sr * gaussian(&mut rng);
-            let (s, c) = odom.yaw.sin_cos();
-            odom = PlanarPose {
+            let (s, c) = odom.theta.sin_cos();
+            odom = Pose2 {
                 x: odom.x + c * mx - s * my,
                 y: odom.y + s * mx + c * my,
-                yaw: wrap(odom.yaw + myaw),
+                theta: wrap(odom.theta + myaw),
             };
             fusion.predict_odometry(&odometry_msg(odom)).unwrap();
             prev_truth = now;
@@ -142,7 +143,7 @@ fn walk(seed: u64, with_outliers: bool, with_human: bool) -> Run {
         }
         if k % 3 == 0 && t > 1.0 {
             // Odometry alone, aligned with the true start (its best case).
-            let (s, c) = start.yaw.sin_cos();
+            let (s, c) = start.theta.sin_cos();
             let (ox, oy) = (
                 start.x + c * odom.x - s * odom.y,
                 start.y + s * odom.x + c * odom.y,
@@ -168,10 +169,10 @@ fn walk(seed: u64, with_outliers: bool, with_human: bool) -> Run {
     }
 }
 
-fn odometry_msg(p: PlanarPose) -> Odometry {
+fn odometry_msg(p: Pose2) -> Odometry {
     Odometry {
         position: Vec3::new(p.x, p.y, 0.33),
-        orientation: Quat::from_yaw(p.yaw),
+        orientation: Quat::from_yaw(p.theta),
         ..Default::default()
     }
 }

@@ -242,7 +242,7 @@ fn seeded_learning_is_bit_reproducible() {
 
 #[test]
 fn cartpole_is_solved_by_fql_for_seed_0() {
-    // The bound: solved (mean return >= 475 over 100 episodes) by episode 150,
+    // The target: solved (mean return >= 475 over 100 episodes) by episode 150,
     // and no 100-episode window below 475 in the 200 episodes after.
     let (_, rets) = cartpole_run(0, 350);
     let solved = episodes_to_solve(&rets[..150], SOLVE_WINDOW, CARTPOLE_SOLVED_RETURN);
@@ -300,7 +300,7 @@ fn pendulum_continuous_action_improves() {
 fn one_demonstration_makes_a_pessimistic_learner_solve_cartpole() {
     use ambit_learn::prior::DemoAction;
     use ambit_learn::recipes::cartpole_demonstrations;
-    // Without optimistic values (q0 = 0) greedy FQL never balances CartPole (the issue's
+    // Without optimistic values (q0 = 0) greedy FQL never balances CartPole (the target's
     // prototype found the same); one episode of a PD demonstrator (500 state-action
     // pairs, bonus 1) is enough prior knowledge.
     let config = FqlConfig {

@@ -1,8 +1,9 @@
 //! Ambit's JSON-LD context expands, under a standard processor (pyld), to W3C SOSA
 //! observations; and the Rust checker accepts what pyld expands.
 //!
-//! Needs `pyld` in `$AMBIT_PYTHON` (default `python3`): without it the pyld test prints
-//! SKIPPED with the pip line, unless `AMBIT_REQUIRE_PYTHON=1` (CI) makes it a failure.
+//! The pyld test needs `pyld` in `$AMBIT_PYTHON` (default `python3`): it is ignored in
+//! the default suite and run by `.ci/run` (`cargo test --workspace -- --ignored`, with its
+//! venv), and names the fix when the package is missing.
 
 use ambit_perception::context_doc::to_context_event;
 use ambit_schemas::{AMBIT_CONTEXT_IRI, AMBIT_JSONLD_CONTEXT, ContextEvent};
@@ -13,8 +14,32 @@ use std::process::{Command, Stdio};
 
 const SOSA: &str = "http://www.w3.org/ns/sosa/";
 
+/// The workspace root (the Python scripts are under `examples/python/`).
 fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))
+}
+
+/// Ambit's JSON-LD context on disk (the source of `AMBIT_JSONLD_CONTEXT`).
+fn context_file() -> PathBuf {
+    root().join("crates/schemas/context/ambit.jsonld")
+}
+
+/// `$AMBIT_PYTHON` (default `python3`), checked to import `package`; panics with the fix
+/// otherwise (nothing is installed behind your back). The same check as
+/// `ambit_testkit::python_with`, which this crate does not depend on.
+fn python_with(package: &str) -> PathBuf {
+    let py = PathBuf::from(std::env::var("AMBIT_PYTHON").unwrap_or_else(|_| "python3".into()));
+    let ok = Command::new(&py)
+        .args(["-c", &format!("import {package}")])
+        .output()
+        .is_ok_and(|o| o.status.success());
+    assert!(
+        ok,
+        "{} cannot import {package}: create a venv (python3 -m venv .venv && .venv/bin/pip install {package}) \
+         and set AMBIT_PYTHON=$PWD/.venv/bin/python, as .ci/run does",
+        py.display()
+    );
+    py
 }
 
 fn document() -> Value {
@@ -52,10 +77,8 @@ fn sosa_terms_of_the_context_are_real_sosa_terms() {
         "phenomenonTime",
     ];
     let ctx: Value = serde_json::from_str(AMBIT_JSONLD_CONTEXT).unwrap();
-    let on_disk: Value = serde_json::from_str(
-        &std::fs::read_to_string(root().join("schemas/context/ambit.jsonld")).unwrap(),
-    )
-    .unwrap();
+    let on_disk: Value =
+        serde_json::from_str(&std::fs::read_to_string(context_file()).unwrap()).unwrap();
     assert_eq!(ctx, on_disk);
     let terms = ctx["@context"].as_object().unwrap();
     assert_eq!(terms["sosa"], SOSA);
@@ -79,23 +102,9 @@ fn sosa_terms_of_the_context_are_real_sosa_terms() {
 }
 
 #[test]
+#[ignore = "needs Python with pyld: AMBIT_PYTHON; .ci/run runs it"]
 fn pyld_expands_a_context_document_to_a_sosa_observation() {
-    let py = std::env::var("AMBIT_PYTHON").unwrap_or_else(|_| "python3".into());
-    let have = Command::new(&py)
-        .args(["-c", "import pyld"])
-        .output()
-        .is_ok_and(|o| o.status.success());
-    if !have {
-        let msg = format!(
-            "pyld_expands...: SKIPPED: {py} has no pyld; install it with `{py} -m pip install pyld` or set AMBIT_PYTHON"
-        );
-        assert!(
-            std::env::var("AMBIT_REQUIRE_PYTHON").as_deref() != Ok("1"),
-            "{msg}"
-        );
-        eprintln!("{msg}");
-        return;
-    }
+    let py = python_with("pyld");
     let text = document().to_string();
     // Rust accepts it as a context event first.
     let mut ev = ContextEvent::default();
@@ -103,7 +112,7 @@ fn pyld_expands_a_context_document_to_a_sosa_observation() {
 
     let mut child = Command::new(&py)
         .arg(root().join("examples/python/ambit_jsonld_expand.py"))
-        .arg(root().join("schemas/context/ambit.jsonld"))
+        .arg(context_file())
         .stdin(Stdio::piped())
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())

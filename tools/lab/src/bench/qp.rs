@@ -1,23 +1,22 @@
-//! `ambit bench qp --json`: the balancer QP over a recorded hula-hoop trajectory, and
-//! the same measurement for a recorded walk in the same run.
+//! `ambit bench qp --json`: the balancer over a recorded hula-hoop trajectory, and the
+//! same measurement for a recorded walk in the same run.
 //!
-//! Records the closed-loop hula-hoop once (SE3 spline -> BalanceQp -> simulated body),
-//! then replays its 250 balancer inputs through fresh balancers, timing every
-//! `BalanceQp::solve` and counting heap allocations with the binary's counting global
-//! allocator (`stats_alloc`, installed in `main.rs`). Prints
+//! Records the closed-loop hula-hoop once as the bus graph runs it (hula targets ->
+//! `Balancer` -> ideal servo body), then replays its 250 periods through fresh balancers,
+//! timing every `Balancer::step` (what `balance.qp` runs each tick: goal, secant, base
+//! estimate, the QP solve, the commanded joints, statistics) and counting heap
+//! allocations with the binary's counting global allocator (`stats_alloc`, installed in
+//! `main.rs`). Prints
 //! `{"solves","solve_ns":{"p50","p99","max"},"allocations_per_solve", ...,
 //! "walking":{...the same fields...},"clarabel_every_step":{"standing","walking"},
 //! "speedup_p50":{"standing","walking"}}`. The walking case is 4 s of `walk.lipm` at
-//! 0.08 m/s (walk engine -> BalanceQp with the CoM task and swinging feet -> body). The
+//! 0.08 m/s (walk engine -> Balancer with the CoM task and swinging feet -> body). The
 //! baseline, measured in the same run on the same inputs, is the balancer with
 //! `unconstrained_first = false`: clarabel on every step.
 
 use std::time::Instant;
 
-use ambit_balance::{
-    BalanceError, BalanceQp, HulaRecording, HulaRunConfig, RecordedStep, SolveNs, WalkRecording,
-    WalkRunConfig,
-};
+use ambit_balance::{BalanceRecording, HulaRunConfig, SolveNs, WalkRunConfig};
 use anyhow::{Context, bail};
 use serde::Serialize;
 use stats_alloc::{INSTRUMENTED_SYSTEM, Region};
@@ -69,23 +68,24 @@ pub struct SpeedupPair {
 /// Timings of one recorded trajectory.
 #[derive(Debug, Serialize)]
 pub struct QpCase {
-    /// Timed solves (all replays).
+    /// Timed balancer steps (all replays).
     pub solves: u64,
-    /// Wall time per solve, ns.
+    /// Wall time per `Balancer::step`, ns.
     pub solve_ns: SolveNs,
     /// Per recorded step, the fastest of the replays: the solve's own cost with
     /// preemption by other processes filtered out (the machine is shared), ns.
     pub solve_ns_best_of_repeats: SolveNs,
-    /// Heap allocations per solve, excluding each replay's first solve.
+    /// Heap allocations per step, excluding each replay's first step.
     pub allocations_per_solve: f64,
-    /// Heap allocations of the first solve of a fresh balancer (setup that clarabel
-    /// defers to its first call), averaged over replays.
+    /// Heap allocations of the first step of a fresh balancer (its QP built beforehand by
+    /// `Balancer::start`; setup that clarabel defers to its first call), averaged over
+    /// replays.
     pub first_solve_allocations: f64,
     /// Reduced QP size: unknowns (after eliminating the 12 foot equalities).
     pub variables: usize,
     /// Reduced QP size: inequality rows (CoM edges + joint-limit slots).
     pub inequalities: usize,
-    /// Mean clarabel iterations per solve (steps on the unconstrained path count 0).
+    /// Mean clarabel iterations per step (steps on the unconstrained path count 0).
     pub mean_iterations: f64,
     /// Share of steps solved by the unconstrained minimiser (no row bound; clarabel not
     /// called).
@@ -108,21 +108,21 @@ pub fn measure(repeats: usize) -> anyhow::Result<BenchQpReport> {
         bail!("--repeats must be >= 1");
     }
     ensure_counting_allocator()?;
-    let hula =
-        HulaRecording::record(&HulaRunConfig::default()).context("recording the hula-hoop")?;
-    let walk = WalkRecording::record(&WalkRunConfig::default()).context("recording the walk")?;
+    let hula = BalanceRecording::hula_hoop(&HulaRunConfig::default())
+        .context("recording the hula-hoop")?;
+    let walk = BalanceRecording::walk(&WalkRunConfig::default()).context("recording the walk")?;
     let (mut hula_base, mut walk_base) = (hula.clone(), walk.clone());
     hula_base.config.unconstrained_first = false;
     walk_base.config.unconstrained_first = false;
-    let mut standing = Replays::new(hula.steps.len(), repeats);
-    let mut walking = Replays::new(walk.steps.len(), repeats);
-    let mut standing_base = Replays::new(hula.steps.len(), repeats);
-    let mut walking_base = Replays::new(walk.steps.len(), repeats);
+    let mut standing = Replays::new(hula.periods.len(), repeats);
+    let mut walking = Replays::new(walk.periods.len(), repeats);
+    let mut standing_base = Replays::new(hula.periods.len(), repeats);
+    let mut walking_base = Replays::new(walk.periods.len(), repeats);
     for _ in 0..repeats {
-        standing.replay(&hula.steps, || hula.new_balancer())?;
-        standing_base.replay(&hula.steps, || hula_base.new_balancer())?;
-        walking.replay(&walk.steps, || walk.new_balancer())?;
-        walking_base.replay(&walk.steps, || walk_base.new_balancer())?;
+        standing.replay(&hula)?;
+        standing_base.replay(&hula_base)?;
+        walking.replay(&walk)?;
+        walking_base.replay(&walk_base)?;
     }
     let (standing, walking) = (standing.report(repeats), walking.report(repeats));
     let base = CasePair {
@@ -169,20 +169,22 @@ impl Replays {
         }
     }
 
-    /// One replay through a fresh balancer.
-    fn replay(
-        &mut self,
-        steps: &[RecordedStep],
-        new_balancer: impl Fn() -> Result<BalanceQp, BalanceError>,
-    ) -> anyhow::Result<()> {
-        let mut qp = new_balancer().context("building the balancer")?;
-        self.size = qp.problem_size();
-        for (i, s) in steps.iter().enumerate() {
+    /// One replay of `rec`'s periods through a fresh balancer, its QP built on the first
+    /// posture outside the timed region.
+    fn replay(&mut self, rec: &BalanceRecording) -> anyhow::Result<()> {
+        let (first, dt) = (
+            rec.periods.first().context("empty recording")?,
+            rec.config.dt_s,
+        );
+        let mut balancer = rec.new_balancer().context("building the balancer")?;
+        balancer.start(&first.q, dt).context("building the QP")?;
+        for (i, p) in rec.periods.iter().enumerate() {
             let region = Region::new(&INSTRUMENTED_SYSTEM);
             let start = Instant::now();
-            let step = qp.solve(&s.base, &s.q, &s.target)?;
+            let out = balancer.step(&p.q, p.command(), dt)?;
             let ns = start.elapsed().as_nanos() as u64;
             let allocs = region.change().allocations;
+            let step = out.context("the balancer refused a recorded input")?.step;
             self.iterations += u64::from(step.iterations);
             self.unconstrained += u64::from(step.unconstrained);
             self.times.push(ns);
@@ -194,6 +196,7 @@ impl Replays {
                 self.later_solves += 1;
             }
         }
+        self.size = balancer.qp().map_or((0, 0), |qp| qp.problem_size());
         Ok(())
     }
 

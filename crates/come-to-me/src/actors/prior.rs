@@ -11,8 +11,10 @@ use ambit_learn::Fql;
 use ambit_walk::WalkConfig;
 use serde::Deserialize;
 
-use crate::learn_setup::{DemoConfig, apply_demonstrations, expert_demonstrations};
-use crate::legged_demo::{LeggedDemoConfig, legged_expert_demonstrations};
+use crate::demonstrations::{
+    DemoConfig, LeggedDemoConfig, apply_demonstrations, expert_demonstrations,
+    legged_expert_demonstrations,
+};
 use crate::{ExpertConfig, TaskConfig, WorldConfig};
 
 /// The come-to-me learner on the bus: `task.fql`.

@@ -1,7 +1,8 @@
 //! `task.come_to_me` ([`ComeToMeActor`]): the world and referee of the come-to-me graph.
 //!
-//! Each tick (50 Hz) it steps a [`LeggedWorld`] with the walk's leg odometry and fall
-//! signal, judges the episode with the headless task's predicate, and publishes:
+//! Each tick (50 Hz) it steps a [`ComeToMeWorld`] around a [`LegOdometryBody`] with the
+//! walk's leg odometry and fall signal, judges the step with the [`Referee`], and
+//! publishes:
 //! - `human_truth` (HumanState, map): the human where the task says (for kinect_sim);
 //! - `robot_truth` (Pose, map): the robot's true ground pose;
 //! - `head_camera` (HumanState, robot frame): the head camera's sighting, `visible` 0/1;
@@ -18,7 +19,7 @@
 //!
 //! The run ends (`request_stop`, one tick after the last episode's end) when the
 //! episode budget is spent or `stop_after_criterion` episodes after the criterion. `results.come_to_me` is in
-//! `COME_TO_ME.md` ([`super::world_actor_report`]).
+//! [`super::world_actor_report`].
 
 use std::time::Instant;
 
@@ -29,14 +30,15 @@ use ambit_schemas::{
 use rand::RngCore;
 use serde::Deserialize;
 
-use super::criterion::CriterionTracker;
-use super::episode::{ComeToMeTask, TaskConfig};
-use super::gait::WalkVelocity;
-use super::legged_world::{LegOdometry, LeggedWorld};
-use super::observation::Condition;
-use super::outcome::Termination;
-use super::world::WorldConfig;
 use super::world_actor_report::{PathRecorder, RunLog};
+use crate::criterion::CriterionTracker;
+use crate::episode::{ComeToMeTask, TaskConfig};
+use crate::gait::WalkVelocity;
+use crate::legged_body::{LegInput, LegOdometry, LegOdometryBody};
+use crate::observation::Condition;
+use crate::outcome::Termination;
+use crate::referee::Referee;
+use crate::world::{ComeToMeWorld, WorldConfig};
 use ambit_geom::Pose2;
 
 /// The criterion: success rate >= `threshold` over `window` consecutive episodes.
@@ -72,7 +74,7 @@ pub struct ComeToMeActorConfig {
     /// The condition the learner runs in (labels the outcomes): `"context"` or
     /// `"no_context"`; the belief actor's condition decides what the robot sees.
     pub condition: Condition,
-    /// Episode budget (the issue: 400).
+    /// Episode budget (the experiment: 400).
     pub episodes: u64,
     /// End the run this many episodes after the criterion is met; absent: spend the
     /// whole budget.
@@ -101,10 +103,18 @@ pub struct ComeToMeActorConfig {
     pub path_every_ticks: u32,
 }
 
+/// The run's episodes: the task, the world around the legs the walk reports, and its
+/// referee.
+struct Run {
+    task: ComeToMeTask,
+    world: ComeToMeWorld<LegOdometryBody>,
+    referee: Referee,
+}
+
 /// The `task.come_to_me` actor.
 pub struct ComeToMeActor {
     config: ComeToMeActorConfig,
-    world: Option<LeggedWorld>,
+    run: Option<Run>,
     tracker: CriterionTracker,
     log: RunLog,
     paths: PathRecorder,
@@ -127,21 +137,23 @@ pub struct ComeToMeActor {
 }
 
 impl ComeToMeActor {
-    fn make_world(c: &ComeToMeActorConfig, seed: u64) -> Result<LeggedWorld, ActorError> {
-        let cfg = |e: super::TaskError| ActorError::Config(format!("task.come_to_me: {e}"));
+    fn make_run(c: &ComeToMeActorConfig, seed: u64) -> Result<Run, ActorError> {
+        let cfg = |e: crate::TaskError| ActorError::Config(format!("task.come_to_me: {e}"));
         let task = ComeToMeTask::new(TaskConfig { seed, ..c.task }, &c.world).map_err(cfg)?;
         let first = task.episode(0).map_err(cfg)?;
-        LeggedWorld::new(task, c.world, c.condition, &first).map_err(cfg)
-    }
-
-    fn world(&mut self) -> &mut LeggedWorld {
-        self.world.as_mut().expect("built in start")
+        let body = LegOdometryBody::new(c.world.body.slip);
+        let world = ComeToMeWorld::with_body(c.world, &first, body).map_err(cfg)?;
+        Ok(Run {
+            referee: Referee::new(*task.config(), c.condition),
+            task,
+            world,
+        })
     }
 
     fn publish_episode(&mut self, phase: u32) -> Result<(), ActorError> {
-        let w = self.world.as_ref().expect("built in start");
-        let spec = *w.episode();
-        let outcome = w.outcome().filter(|_| phase == TaskEpisode::END);
+        let r = self.run.as_ref().expect("built in start");
+        let spec = *r.world.episode();
+        let outcome = r.referee.outcome().filter(|_| phase == TaskEpisode::END);
         let (budget, to_crit) = (
             self.config.episodes,
             self.tracker.episodes_to_criterion().unwrap_or(0),
@@ -173,7 +185,7 @@ impl ComeToMeActor {
     }
 
     fn publish_world(&mut self) -> Result<(), ActorError> {
-        let w = self.world.as_ref().expect("built in start");
+        let w = &self.run.as_ref().expect("built in start").world;
         let robot = w.robot_pose();
         let human = w.human_position();
         let (d, b) = robot.range_bearing(human);
@@ -242,7 +254,8 @@ impl Actor for ComeToMeActor {
     fn new(c: ComeToMeActorConfig, ports: &mut Ports) -> Result<Self, ActorError> {
         if c.episodes == 0 {
             return Err(ActorError::Config(
-                "task.come_to_me: episodes = 0; give the episode budget (the issue: 400)".into(),
+                "task.come_to_me: episodes = 0; give the episode budget (the experiment uses 400)"
+                    .into(),
             ));
         }
         if c.task.seed != 0 {
@@ -270,7 +283,7 @@ impl Actor for ComeToMeActor {
             ));
         }
         // Validates task and world (and that episode 0 can be placed).
-        Self::make_world(&c, 1)?;
+        Self::make_run(&c, 1)?;
         let mut human_truth = ports.publish("human_truth")?;
         human_truth.set_frame(Frame::Map);
         let mut robot_truth = ports.publish("robot_truth")?;
@@ -287,7 +300,7 @@ impl Actor for ComeToMeActor {
                 max_steps / c.path_every_ticks as usize + 2,
                 c.path_every_ticks,
             ),
-            world: None,
+            run: None,
             odometry: ports.subscribe("odometry")?,
             stability: ports.subscribe("stability")?,
             balance_stability: ports.subscribe("balance_stability")?,
@@ -321,13 +334,13 @@ impl Actor for ComeToMeActor {
             Some(s) => s,
             None => ctx.rng().next_u64(),
         };
-        self.world = Some(Self::make_world(&self.config, seed)?);
+        self.run = Some(Self::make_run(&self.config, seed)?);
         self.wall_start = Some(Instant::now());
         Ok(())
     }
 
     fn tick(&mut self, ctx: &mut Context) -> Result<(), ActorError> {
-        if self.world.is_none() {
+        if self.run.is_none() {
             // Dry runs skip `start`.
             self.start(ctx)?;
         }
@@ -351,24 +364,30 @@ impl Actor for ComeToMeActor {
         }
         if ctx.tick_index() == 0 {
             self.publish_episode(TaskEpisode::START)?;
-            let w = self.world.as_ref().expect("built");
-            self.paths.begin(w, belief_vis);
+            let r = self.run.as_ref().expect("built in start");
+            self.paths.begin(&r.world, belief_vis);
             return self.publish_world();
         }
-        let step = self.world().step(leg, fell);
-        let (episode, step_i) = (self.world().episode().index, self.step_in_episode);
+        let r = self.run.as_mut().expect("built in start");
+        let input = LegInput {
+            odometry: leg,
+            fell,
+        };
+        let Ok((reward, outcome)) = r.referee.step(&mut r.world, input);
+        let (episode, step_i) = (r.world.episode().index, self.step_in_episode);
         self.step_in_episode += 1;
-        let done = step.outcome.is_some();
+        let done = outcome.is_some();
         self.reward.publish_with(|m| {
             m.episode = episode;
             m.step = step_i;
-            m.reward = step.reward;
+            m.reward = reward;
             m.done = u32::from(done);
         })?;
-        let w = self.world.as_ref().expect("built");
-        self.log.sample(w, estimate);
-        self.paths.record(w, belief_vis);
-        if let Some(outcome) = step.outcome {
+        let r = self.run.as_ref().expect("built in start");
+        let radius = r.task.config().success_radius_m;
+        self.log.sample(&r.world, radius, estimate);
+        self.paths.record(&r.world, done, belief_vis);
+        if let Some(outcome) = outcome {
             let had = self.tracker.episodes_to_criterion().is_some();
             self.tracker.push(outcome);
             let met_now = !had && self.tracker.episodes_to_criterion().is_some();
@@ -384,16 +403,17 @@ impl Actor for ComeToMeActor {
                 self.done = true;
                 return Ok(());
             }
-            let next = self
-                .world()
-                .task()
+            let r = self.run.as_mut().expect("built in start");
+            let next = r
+                .task
                 .episode(outcome.index + 1)
                 .map_err(|e| ActorError::other(format!("task.come_to_me: {e}")))?;
-            self.world().reset(&next);
+            r.world.reset(&next);
+            r.referee.reset();
             self.step_in_episode = 0;
             self.publish_episode(TaskEpisode::START)?;
-            let w = self.world.as_ref().expect("built");
-            self.paths.begin(w, belief_vis);
+            let r = self.run.as_ref().expect("built in start");
+            self.paths.begin(&r.world, belief_vis);
         }
         self.publish_world()
     }

@@ -101,7 +101,7 @@ rate_hz = 50
 subscribe = {{ truth = "robot/truth", fused = "map/robot", odometry = "robot/odometry" }}
 "#
     );
-    let mut reg = ambit_actors::registry();
+    let mut reg = ambit_come_to_me::registry();
     reg.register::<Scorer>();
     ambit_testkit::run_manifest(
         "fusion_landmarks.toml",

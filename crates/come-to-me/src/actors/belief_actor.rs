@@ -8,7 +8,7 @@
 //!   0/1) and memory through `odometry` (Odometry) with [`OwnCameraTracker`].
 //!
 //! Publishes `belief` (HumanState, robot frame): `distance` m, `bearing` rad, `visible`
-//! = [`Visibility::index`](super::observation::Visibility::index) (0 visible, 1 never
+//! = [`Visibility::index`](crate::observation::Visibility::index) (0 visible, 1 never
 //! seen, 2 lost left, 3 lost right), and `position` the human in the robot frame. An `episode` START (TaskEpisode) forgets
 //! everything: episode time restarts at 0.
 
@@ -16,9 +16,9 @@ use ambit_runtime::{Actor, ActorError, Context, Ports, Pub, Sub};
 use ambit_schemas::{Frame, HumanState, Odometry, Pose, TaskEpisode, Vec3};
 use serde::Deserialize;
 
-use super::belief::ContextBelief;
-use super::head_camera::Sighting;
-use super::observation::{Condition, Observation, OwnCameraTracker};
+use crate::belief::ContextBelief;
+use crate::head_camera::Sighting;
+use crate::observation::{Condition, Observation, OwnCameraTracker};
 use ambit_geom::Pose2;
 
 fn default_fresh() -> f64 {

@@ -1,14 +1,15 @@
 //! What `task.come_to_me` remembers of a run and how it reports it:
 //! [`RunLog`] (the episode log, the localisation errors), [`PathRecorder`] (top-down
-//! paths of a few episodes) and [`results`] (`results.come_to_me`: the fields issue 7
+//! paths of a few episodes) and [`results`] (`results.come_to_me`: the fields the experiment
 //! names, the static/moving and final-window splits, the episode log, the paths).
 
 use serde_json::{Value, json};
 
-use super::criterion::CriterionTracker;
-use super::legged_world::LeggedWorld;
-use super::outcome::{EpisodeOutcome, Termination};
 use super::world_actor::ComeToMeActorConfig;
+use crate::body::Body;
+use crate::criterion::CriterionTracker;
+use crate::outcome::{EpisodeOutcome, Termination};
+use crate::world::ComeToMeWorld;
 
 /// Localisation errors are measured from this long after an episode's start, s (the
 /// external camera's first fixes after the robot was placed).
@@ -48,11 +49,16 @@ impl RunLog {
     }
 
     /// One step: the fused robot position `estimate` (map, m) if any, against the truth;
-    /// and the first time of the episode the robot is within the success radius.
-    pub fn sample(&mut self, w: &LeggedWorld, estimate: Option<(f64, f64)>) {
+    /// and the first time of the episode the robot is within `success_radius_m` (m).
+    pub fn sample<B: Body>(
+        &mut self,
+        w: &ComeToMeWorld<B>,
+        success_radius_m: f64,
+        estimate: Option<(f64, f64)>,
+    ) {
         if self.in_radius_s.is_none() {
             let (d, _) = w.robot_pose().range_bearing(w.human_position());
-            if d <= w.task().config().success_radius_m {
+            if d <= success_radius_m {
                 self.in_radius_s = Some(w.time_s());
             }
         }
@@ -121,7 +127,7 @@ impl PathRecorder {
         }
     }
 
-    fn push(&mut self, w: &LeggedWorld, visible: Option<u32>) {
+    fn push<B: Body>(&mut self, w: &ComeToMeWorld<B>, visible: Option<u32>) {
         if self.current.len() == self.current.capacity() {
             return; // never grows in the tick
         }
@@ -133,17 +139,17 @@ impl PathRecorder {
     }
 
     /// Starts the episode the world was reset to.
-    pub fn begin(&mut self, w: &LeggedWorld, visible: Option<u32>) {
+    pub fn begin<B: Body>(&mut self, w: &ComeToMeWorld<B>, visible: Option<u32>) {
         self.current.clear();
         self.tick = 0;
         self.current_episode = w.episode().index;
         self.push(w, visible);
     }
 
-    /// Records a step (every `every`-th, and always the last of an episode).
-    pub fn record(&mut self, w: &LeggedWorld, visible: Option<u32>) {
+    /// Records a step (every `every`-th, and always the last of an episode: `ended`).
+    pub fn record<B: Body>(&mut self, w: &ComeToMeWorld<B>, ended: bool, visible: Option<u32>) {
         self.tick += 1;
-        if self.tick.is_multiple_of(self.every) || w.outcome().is_some() {
+        if self.tick.is_multiple_of(self.every) || ended {
             self.push(w, visible);
         }
     }

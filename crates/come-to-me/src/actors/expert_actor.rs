@@ -12,9 +12,9 @@ use ambit_runtime::{Actor, ActorError, Context, Ports, Pub, Sub};
 use ambit_schemas::{HumanState, TaskEpisode, WalkCommand};
 use serde::Deserialize;
 
-use super::expert::{ExpertConfig, ExpertPolicy};
-use super::observation::{Observation, Visibility};
-use super::world::WorldConfig;
+use crate::expert::{ExpertConfig, ExpertPolicy};
+use crate::observation::{Observation, Visibility};
+use crate::world::WorldConfig;
 
 /// Config of `task.expert`.
 #[derive(Debug, Clone, Deserialize)]

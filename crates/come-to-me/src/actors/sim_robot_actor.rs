@@ -1,6 +1,6 @@
 //! `fusion.sim_robot` ([`SimRobotActor`]): a simulated NAO walking a fixed velocity
 //! command (a circle, a straight line) with the task family's body model
-//! ([`crate::body::SimBody`]: gait and acceleration limits, foot slip, drifting
+//! ([`crate::KinematicBody`]: gait and acceleration limits, foot slip, drifting
 //! odometry). It is the robot side of graphs that exercise perception and fusion
 //! without the learner, e.g. `manifests/context-demo.toml`.
 //!
@@ -11,8 +11,9 @@
 //! (LandmarkSightings, robot frame: what its own camera sees of them every
 //! `landmark_every` ticks, [`ambit_fusion::landmarks_camera`]) for `fusion.pose`'s EKF-SLAM.
 
-use crate::body::{BodyConfig, SimBody};
+use crate::body::{Body, BodyConfig};
 use crate::gait::{GaitLimits, WalkVelocity};
+use crate::kinematic_body::KinematicBody;
 use ambit_fusion::landmarks_camera::{LandmarkCameraConfig, MapLandmark};
 use ambit_geom::Pose2;
 use ambit_runtime::{Actor, ActorError, Context, Ports, Pub};
@@ -55,7 +56,7 @@ fn default_landmark_every() -> u32 {
 /// `fusion.sim_robot`: truth and drifting odometry of a walking NAO.
 pub struct SimRobotActor {
     config: SimRobotConfig,
-    body: Option<SimBody>,
+    body: Option<KinematicBody>,
     truth: Pub<Pose>,
     odometry: Pub<Odometry>,
     landmarks: Pub<LandmarkSightings>,
@@ -126,7 +127,7 @@ impl Actor for SimRobotActor {
             // Built on the first tick from the run's seed: the slip biases, then the
             // camera's own noise stream, so the walk is the same with or without
             // landmarks.
-            self.body = Some(SimBody::new(
+            self.body = Some(KinematicBody::new(
                 GaitLimits::default().velocity_limits(),
                 c.body,
                 Pose2::new(c.start[0], c.start[1], c.start[2]),
@@ -139,7 +140,7 @@ impl Actor for SimRobotActor {
         };
         let [vx, vy, vtheta] = c.velocity;
         let dt = ctx.period_s();
-        body.step(WalkVelocity { vx, vy, vtheta }, dt, ctx.rng());
+        let Ok(_fell) = body.step(WalkVelocity { vx, vy, vtheta }, dt, ctx.rng());
         self.steps += 1;
         let (truth, odom, v) = (body.truth(), body.odometry(), body.velocity());
         self.truth.publish_with(|m| {
