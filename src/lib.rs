@@ -1,7 +1,7 @@
 //! # ambit: the operational command line, as a library
 //!
 //! `ambit run | check | kinds | topics | echo | hz | top | graph | replay | mcap | fis |
-//! learn | experiment | bench bus | bench cycle`, one file each under [`cli`]. The binary
+//! learn | experiment | bench bus | bench cycle`, one module each under [`cli`]. The binary
 //! is [`main_with`]`(`[`registry`]`())`; a user's binary is the same CLI with their own
 //! actor kinds added to the registry (child processes included, since they are started
 //! from the same binary):

@@ -5,13 +5,12 @@
 //! (learning curves, top-down paths) to `--out`.
 //!
 //! The numbers are in [`super::experiment_summary`], the plots in [`super::plot`], the
-//! progress lines in [`super::progress`].
+//! progress lines in [`super::progress`]. The child processes are run by
+//! `experiment/runs.rs`; the plots are written and the table printed by
+//! `experiment/report.rs`.
 
-use std::collections::VecDeque;
-use std::io::{BufRead as _, BufReader};
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, ExitCode, Stdio};
-use std::sync::mpsc;
+use std::process::ExitCode;
 use std::time::Instant;
 
 use ambit_runtime::Manifest;
@@ -20,8 +19,13 @@ use clap::{Args, Subcommand, ValueEnum};
 use serde_json::{Value, json};
 
 use super::experiment_summary::{CONDITIONS, RunResult, summary_json};
-use super::plot::{learning_curves_svg, paths_svg};
-use super::progress::{Progress, ProgressLine, episode_topic};
+use super::progress::episode_topic;
+
+mod report;
+mod runs;
+
+use report::{print_table, write_plots};
+use runs::run_all;
 
 #[derive(Subcommand)]
 pub enum ExperimentCommand {
@@ -169,196 +173,10 @@ fn prepare_manifest(
     Ok((copy, Some(n)))
 }
 
-/// What a child's stderr reader reports.
-enum Event {
-    Progress(usize, ProgressLine),
-    /// The child's stderr closed; its last lines.
-    Closed(usize, VecDeque<String>),
-}
-
-/// Lines of a child's stderr kept for error messages.
-const TAIL: usize = 20;
-
 struct Job {
     condition: &'static str,
     seed: u64,
     report: PathBuf,
-}
-
-struct Running {
-    job: usize,
-    child: Child,
-    started: Instant,
-    last: Option<ProgressLine>,
-}
-
-fn spawn(
-    exe: &Path,
-    manifest: &Path,
-    job: &Job,
-    id: usize,
-    tx: &mpsc::Sender<Event>,
-) -> Result<Child> {
-    let mut child = Command::new(exe)
-        .arg("run")
-        .arg(manifest)
-        .arg("--seed")
-        .arg(job.seed.to_string())
-        .arg("--report")
-        .arg(&job.report)
-        // Plain text: the tail goes into error messages.
-        .env("NO_COLOR", "1")
-        .stdin(Stdio::null())
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .with_context(|| {
-            format!(
-                "condition {} seed {}: cannot start {}",
-                job.condition,
-                job.seed,
-                exe.display()
-            )
-        })?;
-    let stderr = child.stderr.take().expect("stderr is piped");
-    let tx = tx.clone();
-    std::thread::spawn(move || {
-        let mut tail = VecDeque::with_capacity(TAIL);
-        for line in BufReader::new(stderr).lines().map_while(Result::ok) {
-            if let Some(p) = ProgressLine::parse(&line) {
-                let _ = tx.send(Event::Progress(id, p));
-                continue;
-            }
-            if tail.len() == TAIL {
-                tail.pop_front();
-            }
-            tail.push_back(line);
-        }
-        let _ = tx.send(Event::Closed(id, tail));
-    });
-    Ok(child)
-}
-
-/// Runs every job, `jobs` at a time; the first failure stops the others and is returned.
-fn run_all(
-    exe: &Path,
-    manifests: &[(PathBuf, Option<u64>); 2],
-    jobs: &[Job],
-    at_once: usize,
-) -> Result<()> {
-    let (tx, rx) = mpsc::channel();
-    let mut progress = Progress::new();
-    let mut next = 0;
-    let mut running: Vec<Running> = Vec::new();
-    let mut done = 0;
-    let cond_index = |c: &str| CONDITIONS.iter().position(|x| *x == c).unwrap_or(0);
-    let result = (|| -> Result<()> {
-        while done < jobs.len() {
-            while running.len() < at_once && next < jobs.len() {
-                let m = &manifests[cond_index(jobs[next].condition)].0;
-                let child = spawn(exe, m, &jobs[next], next, &tx)?;
-                running.push(Running {
-                    job: next,
-                    child,
-                    started: Instant::now(),
-                    last: None,
-                });
-                next += 1;
-            }
-            match rx.recv().context("progress channel closed")? {
-                Event::Progress(id, p) => {
-                    let Some(r) = running.iter_mut().find(|r| r.job == id) else {
-                        continue;
-                    };
-                    let first_criterion =
-                        p.criterion_at.is_some() && r.last.is_none_or(|l| l.criterion_at.is_none());
-                    r.last = Some(p);
-                    let j = &jobs[id];
-                    let bar = running
-                        .iter()
-                        .filter_map(|r| {
-                            r.last.map(|p| {
-                                let j = &jobs[r.job];
-                                format!(
-                                    "{} s{} ep {} {:.0}%{}",
-                                    j.condition,
-                                    j.seed,
-                                    p.episode,
-                                    p.window_success * 100.0,
-                                    p.criterion_at
-                                        .map_or(String::new(), |c| format!(" crit@{c}"))
-                                )
-                            })
-                        })
-                        .collect::<Vec<_>>()
-                        .join(" | ");
-                    if progress.is_tty() {
-                        progress.draw_text(&format!("{done}/{} runs done | {bar}", jobs.len()), "");
-                    } else if p.episode % 50 == 0 || first_criterion {
-                        progress.draw_text(
-                            "",
-                            &format!("[{} seed {}] {}", j.condition, j.seed, p.plain()),
-                        );
-                    }
-                }
-                Event::Closed(id, tail) => {
-                    let k = running
-                        .iter()
-                        .position(|r| r.job == id)
-                        .expect("a closed job is running");
-                    let mut r = running.swap_remove(k);
-                    let status = r.child.wait()?;
-                    let j = &jobs[id];
-                    if !status.success() {
-                        bail!(
-                            "condition {} seed {}: `ambit run {}` failed ({status}); its stderr ends:\n{}",
-                            j.condition,
-                            j.seed,
-                            manifests[cond_index(j.condition)].0.display(),
-                            Vec::from(tail).join("\n")
-                        );
-                    }
-                    if !j.report.is_file() {
-                        bail!(
-                            "condition {} seed {}: the run wrote no report {}; its stderr ends:\n{}",
-                            j.condition,
-                            j.seed,
-                            j.report.display(),
-                            Vec::from(tail).join("\n")
-                        );
-                    }
-                    let what = format!("condition {} seed {}", j.condition, j.seed);
-                    if let Err(e) = RunResult::from_file(&j.report, j.seed, &what) {
-                        bail!(
-                            "{e:#}; the run's stderr ends:\n{}",
-                            Vec::from(tail).join("\n")
-                        );
-                    }
-                    done += 1;
-                    let line = format!(
-                        "[{} seed {}] done in {:.1} s{}",
-                        j.condition,
-                        j.seed,
-                        r.started.elapsed().as_secs_f64(),
-                        r.last.map_or(String::new(), |p| format!(": {}", p.plain()))
-                    );
-                    progress.finish();
-                    progress.draw_text("", &line);
-                    if progress.is_tty() {
-                        eprintln!("{line}");
-                    }
-                }
-            }
-        }
-        Ok(())
-    })();
-    progress.finish();
-    for mut r in running {
-        // Only our own children, by handle: the run is over for them.
-        let _ = r.child.kill();
-        let _ = r.child.wait();
-    }
-    result
 }
 
 /// Reads one run's report, naming the seed and condition (and the stderr-free cause) on error.
@@ -446,90 +264,4 @@ fn come_to_me(a: ComeToMeArgs) -> Result<ExitCode> {
         print_table(&summary);
     }
     Ok(ExitCode::SUCCESS)
-}
-
-/// Writes learning_curves.svg and paths_<condition>.svg (the lowest seed's recorded
-/// episodes); returns their paths.
-fn write_plots(out: &Path, runs: &[Vec<RunResult>]) -> Result<Vec<String>> {
-    let mut files = Vec::new();
-    let mut write = |name: String, svg: String| -> Result<()> {
-        let p = out.join(name);
-        std::fs::write(&p, svg).with_context(|| format!("cannot write {}", p.display()))?;
-        files.push(p.display().to_string());
-        Ok(())
-    };
-    let both: Vec<(&str, &[RunResult])> = CONDITIONS
-        .iter()
-        .zip(runs)
-        .map(|(c, r)| (*c, r.as_slice()))
-        .collect();
-    write(
-        "learning_curves.svg".into(),
-        learning_curves_svg(
-            &both,
-            "come to me: learning curves (thin: seeds, thick: median)",
-        ),
-    )?;
-    for (c, rs) in &both {
-        if let Some(r) = rs.iter().min_by_key(|r| r.seed) {
-            write(
-                format!("paths_{c}.svg"),
-                paths_svg(
-                    &r.paths,
-                    &format!(
-                        "come to me, {c}, seed {}: robot (solid) and human (dashed)",
-                        r.seed
-                    ),
-                ),
-            )?;
-        }
-    }
-    Ok(files)
-}
-
-fn print_table(s: &Value) {
-    let f = |v: &Value| match v {
-        Value::Null => "null".to_string(),
-        Value::Number(n) => n.as_f64().map_or(n.to_string(), |x| {
-            if x.fract() == 0.0 {
-                format!("{x:.0}")
-            } else {
-                format!("{x:.3}")
-            }
-        }),
-        other => other.to_string(),
-    };
-    println!(
-        "{:<12} {:>10} {:>12} {:>10} {:>12} {:>12} {:>8} {:>8}",
-        "condition",
-        "median",
-        "success-only",
-        "final rate",
-        "time/optimal",
-        "(final)",
-        "falls*",
-        "max |q|"
-    );
-    for c in CONDITIONS {
-        let x = &s["conditions"][c];
-        println!(
-            "{:<12} {:>10} {:>12} {:>10} {:>12} {:>12} {:>8} {:>8}",
-            c,
-            f(&x["median_episodes_to_criterion"]),
-            f(&x["median_episodes_to_criterion_success_only"]),
-            f(&x["final_success_rate"]),
-            f(&x["time_to_goal_over_optimal"]),
-            f(&x["final_time_to_goal_over_optimal"]),
-            f(&x["falls_after_criterion"]),
-            f(&x["max_abs_q"])
-        );
-    }
-    println!(
-        "ratio {} (success-only {}), budget {} episodes, wall {} s; * falls after the criterion, summed over seeds",
-        f(&s["ratio"]),
-        f(&s["ratio_success_only"]),
-        f(&s["episode_budget"]),
-        f(&s["wall_seconds"])
-    );
-    println!("plots and reports in {}", s["out"].as_str().unwrap_or(""));
 }

@@ -1,4 +1,5 @@
-//! Sub-commands of the `ambit` binary, one file each.
+//! Sub-commands of the `ambit` binary, one module each (`experiment` with its parts in
+//! `experiment/`).
 
 pub mod bench;
 pub mod bench_bus;

@@ -3,8 +3,9 @@
 //! No bus, no clock: the bus binding is `fuzzy.engine` in ambit-actors.
 //!
 //! Where things are:
-//! - [`term`]: the 23 membership-function kinds (Triangle ... Function); [`function`]: the
-//!   expression language of `Function` terms, hedges and norms.
+//! - [`term`]: the 23 membership-function kinds (Triangle ... Function), their degrees in
+//!   `term/membership.rs`; [`function`]: the expression language of `Function` terms,
+//!   hedges and norms (`function/parse.rs` compiles a formula, `function/eval.rs` runs it).
 //! - [`norm`] (t-norms, s-norms), [`hedge`], [`activation`], [`defuzzifier`]: operators.
 //! - [`variable`], [`rule`], [`engine_def`]: the description of an engine ([`EngineDef`]),
 //!   [`rule_parser`] reads rule text into it.

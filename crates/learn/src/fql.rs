@@ -13,12 +13,17 @@
 //!   `q += beta delta e`, touching only rules whose trace is nonzero.
 //!
 //! The hot path (`step`) allocates nothing: every buffer is sized at construction.
+//!
+//! Here: the learner, its set-up and read-outs; `fql/choose.rs`: the action choice
+//! (greedy, epsilon-greedy, directed); `fql/update.rs`: episodes, the TD update, traces.
 
-use rand::Rng;
 use thiserror::Error;
 
 pub use super::fql_config::{Exploration, FqlConfig, TraceKind};
 use super::partition::{Firing, FuzzyPartition, PartitionError};
+
+mod choose;
+mod update;
 
 /// Bad FQL set-up or use.
 #[derive(Debug, Error, PartialEq)]
@@ -314,45 +319,6 @@ impl Fql {
         Ok(self.value_of(&f))
     }
 
-    /// The greedy action at `x` (no exploration, no learning); for vector actions the
-    /// first dimension, see [`Self::greedy_vector`].
-    pub fn greedy_action(&self, x: &[f64]) -> Result<FqlAction, FqlError> {
-        let mut f = self.partition.firing_buffer();
-        self.partition.fire(x, &mut f)?;
-        let mut out = vec![0.0; self.dims];
-        Ok(self.greedy_firing(&f, &mut out))
-    }
-
-    /// The greedy global action of a firing, written into `out` (one value per
-    /// dimension, `out.len() >= n_dims`); returns its first dimension and vote.
-    /// Allocates the vote buffer (not for a hot path).
-    pub fn greedy_firing(&self, firing: &Firing, out: &mut [f64]) -> FqlAction {
-        let mut votes = vec![0.0; self.m];
-        let dims = self.dims;
-        out[..dims].fill(0.0);
-        for (i, p) in firing.iter() {
-            let j = self.row_argmax(i);
-            let a = &self.actions[(i * self.m + j) * dims..(i * self.m + j + 1) * dims];
-            for (o, v) in out.iter_mut().zip(a) {
-                *o += p * v;
-            }
-            votes[j] += p;
-        }
-        FqlAction {
-            value: out[0],
-            index: argmax(&votes),
-        }
-    }
-
-    /// The greedy global action at `x`, one value per dimension.
-    pub fn greedy_vector(&self, x: &[f64]) -> Result<Vec<f64>, FqlError> {
-        let mut f = self.partition.firing_buffer();
-        self.partition.fire(x, &mut f)?;
-        let mut out = vec![0.0; self.dims];
-        self.greedy_firing(&f, &mut out);
-        Ok(out)
-    }
-
     #[inline]
     fn row_max(&self, i: usize) -> f64 {
         self.q[i * self.m..(i + 1) * self.m]
@@ -364,204 +330,6 @@ impl Fql {
     #[inline]
     fn row_argmax(&self, i: usize) -> usize {
         argmax(&self.q[i * self.m..(i + 1) * self.m])
-    }
-
-    /// Start an episode at `x`: clear traces, choose and return the first action.
-    pub fn begin(&mut self, x: &[f64], rng: &mut impl Rng) -> Result<FqlAction, FqlError> {
-        self.partition.fire(x, &mut self.next)?;
-        self.begin_prepared(rng)
-    }
-
-    /// [`Self::begin`] from a firing computed elsewhere (e.g. the fuzzy engine).
-    pub fn begin_firing(
-        &mut self,
-        firing: &Firing,
-        rng: &mut impl Rng,
-    ) -> Result<FqlAction, FqlError> {
-        self.load_next(firing)?;
-        self.begin_prepared(rng)
-    }
-
-    fn begin_prepared(&mut self, rng: &mut impl Rng) -> Result<FqlAction, FqlError> {
-        for &i in &self.active {
-            self.e[i * self.m..(i + 1) * self.m].fill(0.0);
-            self.in_active[i] = false;
-        }
-        self.active.clear();
-        std::mem::swap(&mut self.cur, &mut self.next);
-        self.in_episode = true;
-        Ok(self.choose(rng))
-    }
-
-    /// Learn from `(r, x')` and, unless the episode ended, choose the next action at `x'`.
-    pub fn step(
-        &mut self,
-        reward: f64,
-        x_next: &[f64],
-        end: Transition,
-        rng: &mut impl Rng,
-    ) -> Result<FqlStep, FqlError> {
-        if !self.in_episode {
-            return Err(FqlError::NoEpisode);
-        }
-        self.partition.fire(x_next, &mut self.next)?;
-        Ok(self.step_prepared(reward, end, rng))
-    }
-
-    /// [`Self::step`] from a firing computed elsewhere.
-    pub fn step_firing(
-        &mut self,
-        reward: f64,
-        firing: &Firing,
-        end: Transition,
-        rng: &mut impl Rng,
-    ) -> Result<FqlStep, FqlError> {
-        if !self.in_episode {
-            return Err(FqlError::NoEpisode);
-        }
-        self.load_next(firing)?;
-        Ok(self.step_prepared(reward, end, rng))
-    }
-
-    fn load_next(&mut self, firing: &Firing) -> Result<(), FqlError> {
-        if firing.n_rules() != self.n_rules {
-            return Err(FqlError::Index(format!(
-                "firing is over {} rules, the learner has {}",
-                firing.n_rules(),
-                self.n_rules
-            )));
-        }
-        self.next.copy_from(firing);
-        Ok(())
-    }
-
-    fn step_prepared(&mut self, reward: f64, end: Transition, rng: &mut impl Rng) -> FqlStep {
-        let v_next = if end == Transition::Terminated {
-            0.0
-        } else {
-            self.value_of(&self.next)
-        };
-        let delta = reward + self.config.gamma * v_next - self.q_sa;
-        let bd = self.config.beta * delta;
-        let m = self.m;
-        for &i in &self.active {
-            let (q, e) = (&mut self.q[i * m..(i + 1) * m], &self.e[i * m..(i + 1) * m]);
-            for (qv, ev) in q.iter_mut().zip(e) {
-                *qv += bd * ev;
-            }
-        }
-        if end != Transition::Continue {
-            self.in_episode = false;
-            return FqlStep {
-                delta,
-                action: None,
-            };
-        }
-        std::mem::swap(&mut self.cur, &mut self.next);
-        FqlStep {
-            delta,
-            action: Some(self.choose(rng)),
-        }
-    }
-
-    /// Per-rule choice on `cur`, global action, Q(x,a), then the trace update.
-    fn choose(&mut self, rng: &mut impl Rng) -> FqlAction {
-        let m = self.m;
-        let dims = self.dims;
-        self.chosen.clear();
-        self.votes.fill(0.0);
-        self.global.fill(0.0);
-        let mut q_sa = 0.0;
-        for (i, p) in self.cur.iter() {
-            let row = &self.q[i * m..(i + 1) * m];
-            let j = match self.config.exploration {
-                Exploration::EpsilonGreedy { .. } => {
-                    if self.epsilon > 0.0 && rng.random::<f64>() < self.epsilon {
-                        rng.random_range(0..m)
-                    } else {
-                        argmax(row)
-                    }
-                }
-                Exploration::Directed { theta, noise } => {
-                    let visits = &self.visits[i * m..(i + 1) * m];
-                    let mut best = (0, f64::NEG_INFINITY);
-                    for (j, (&qv, &n)) in row.iter().zip(visits).enumerate() {
-                        let u = if noise > 0.0 {
-                            noise * rng.random::<f64>()
-                        } else {
-                            0.0
-                        };
-                        let score = qv + theta / n.exp() + u;
-                        if score > best.1 {
-                            best = (j, score);
-                        }
-                    }
-                    best.0
-                }
-            };
-            self.chosen.push(j);
-            self.visits[i * m + j] += 1.0;
-            let a = &self.actions[(i * m + j) * dims..(i * m + j + 1) * dims];
-            for (g, v) in self.global.iter_mut().zip(a) {
-                *g += p * v;
-            }
-            q_sa += p * row[j];
-            self.votes[j] += p;
-        }
-        self.q_sa = q_sa;
-        self.update_traces();
-        FqlAction {
-            value: self.global[0],
-            index: argmax(&self.votes),
-        }
-    }
-
-    fn update_traces(&mut self) {
-        let m = self.m;
-        let decay = self.config.gamma * self.config.lambda;
-        let cutoff = self.config.trace_cutoff;
-        let mut k = 0;
-        while k < self.active.len() {
-            let i = self.active[k];
-            let row = &mut self.e[i * m..(i + 1) * m];
-            let mut peak: f64 = 0.0;
-            for ev in row.iter_mut() {
-                *ev *= decay;
-                peak = peak.max(ev.abs());
-            }
-            if peak < cutoff {
-                row.fill(0.0);
-                self.in_active[i] = false;
-                self.active.swap_remove(k);
-            } else {
-                k += 1;
-            }
-        }
-        for (k, (i, p)) in self.cur.iter().enumerate() {
-            let j = self.chosen[k];
-            let row = &mut self.e[i * m..(i + 1) * m];
-            match self.config.trace {
-                TraceKind::Accumulating => row[j] += p,
-                TraceKind::Replacing => {
-                    let keep = row[j].max(p);
-                    row.fill(0.0);
-                    row[j] = keep;
-                }
-            }
-            if !self.in_active[i] {
-                self.in_active[i] = true;
-                self.active.push(i);
-            }
-        }
-    }
-
-    /// Close an episode: count it and decay epsilon (epsilon-greedy only).
-    pub fn end_episode(&mut self) {
-        self.episodes += 1;
-        self.in_episode = false;
-        if let Exploration::EpsilonGreedy { decay, min, .. } = self.config.exploration {
-            self.epsilon = (self.epsilon * decay).max(min);
-        }
     }
 }
 

@@ -10,8 +10,9 @@
 //! - [`partition`]: [`FuzzyPartition`] and [`Firing`], FQL's own strong fuzzy partition
 //!   (the fuzzy engine can feed a [`Firing`] instead).
 //! - [`fql`]: [`Fql`], FQL(lambda) with epsilon-greedy or directed exploration and
-//!   accumulating or replacing traces ([`fql_config`]: its hyper-parameters); [`prior`]:
-//!   expert rules and demonstrations.
+//!   accumulating or replacing traces ([`fql_config`]: its hyper-parameters; `fql/choose.rs`:
+//!   the action choice; `fql/update.rs`: the learning step); [`prior`]: expert rules and
+//!   demonstrations.
 //! - [`trainer`]: episode loops, seeding, the solve criterion; [`recipes`]: tuned set-ups
 //!   (CartPole-v1 by FQL).
 //! - [`persist`]: versioned, checksummed, atomically written checkpoints;

@@ -9,7 +9,8 @@
 //! - [`kinect_camera`]: extrinsics, range / field of view, occlusion, noise.
 //! - [`kinect_json`]: the usual Kinect JSON shape, strictly parsed and written
 //!   (`kinect_json_de`: the allocation-free serde visitors behind the parser).
-//! - [`kinect_sim`]: [`kinect_sim::KinectSim`], the simulated sensor writing `Skeleton`s.
+//! - [`kinect_sim`]: [`kinect_sim::KinectSim`], the simulated sensor writing `Skeleton`s
+//!   (its tests in `kinect_sim/tests.rs`).
 //! - [`kinect_planar`]: [`kinect_planar::PlanarKinect`], the same sensor on the ground
 //!   plane (robot pose and human position, latency, dropouts), for the come-to-me world;
 //!   its config shares [`kinect_camera`]'s extrinsics and limits.

@@ -8,17 +8,20 @@
 //! - [`bus`]: iceoryx2 services `ambit/<domain>/<topic>`, typed [`Pub`]/[`Sub`] ports.
 //! - [`registry`]: actor kinds by name.
 //! - [`manifest`]: TOML parsing and `ambit check` diagnostics (file:line:column + hint).
-//! - [`scheduler`]: the release table and the run loop (real or sim clock).
+//! - [`scheduler`]: the release table and the run loop (real or sim clock); the loop is
+//!   `scheduler/run_loop.rs`.
 //! - [`launcher`]: process groups as child processes, shared start time, merged report.
 //! - [`children`]: spawning, watching and restarting child processes.
 //! - [`metrics`]: histograms, counters and the JSON run report.
 //! - [`live_metrics`]: the once-a-second `_metrics/<process>` topic `ambit top` reads.
-//! - [`recorder`]: MCAP recording through lock-free per-port queues and a writer thread.
+//! - [`recorder`]: MCAP recording through lock-free per-port queues and a writer thread
+//!   (`recorder/write.rs`: the MCAP sink and that thread; `recorder/read.rs`: reading back).
 //! - [`supervisor`]: restart with backoff, give-up and deadline-miss policies.
 //! - [`watchdog`]: safe mode on consecutive deadline misses or stale inputs.
 //! - [`tick_panics`]: a tick's panic is logged in one line (no backtrace on the
 //!   scheduler thread).
-//! - [`replay`]: republishing MCAP recordings (`core.replay`, `--replay F --replace A`).
+//! - [`replay`]: republishing MCAP recordings (`core.replay` in `replay/replay_actor.rs`,
+//!   `--replay F --replace A` in `replay/replace.rs`).
 //! - [`clock`], [`signals`]: CLOCK_MONOTONIC, absolute sleeps, RT knobs, SIGINT/SIGTERM.
 
 pub mod actor;

@@ -1,0 +1,309 @@
+//! The measurements: ping-pong over Zenoh and over the local bus, and Zenoh's throughput.
+
+use std::cell::Cell;
+use std::collections::BTreeMap;
+use std::io::BufRead;
+use std::process::{Child, Command, Stdio};
+use std::rc::Rc;
+use std::time::{Duration, Instant};
+
+use ambit_bridge::{BridgeMode, ZenohRouter};
+use ambit_runtime::metrics::ns_histogram;
+use ambit_runtime::{Bus, Overflow, Ports, TopicLimits, clock};
+use ambit_schemas::{Blob, Blob256, Message};
+use anyhow::{Context as _, Result, anyhow, bail};
+use serde_json::json;
+
+use super::{PeerMode, ZenohEnds, free_port, link_config};
+
+fn spawn(
+    args: &[String],
+) -> Result<(
+    Child,
+    std::io::Lines<std::io::BufReader<std::process::ChildStdout>>,
+)> {
+    let exe = std::env::current_exe().context("cannot find the ambit binary")?;
+    let mut child = Command::new(exe)
+        .args(args)
+        .stdout(Stdio::piped())
+        .stdin(Stdio::null())
+        .spawn()?;
+    let out = child
+        .stdout
+        .take()
+        .ok_or_else(|| anyhow!("peer has no stdout"))?;
+    let mut lines = std::io::BufReader::new(out).lines();
+    match lines.next() {
+        Some(Ok(l)) if l == "ready" => Ok((child, lines)),
+        other => {
+            let _ = child.kill();
+            bail!("bench peer did not start: {other:?}")
+        }
+    }
+}
+
+fn spawn_zenoh_peer(
+    mode: PeerMode,
+    payload: usize,
+    domain: &str,
+    endpoint: &str,
+    messages: u64,
+    client: bool,
+) -> Result<(
+    Child,
+    std::io::Lines<std::io::BufReader<std::process::ChildStdout>>,
+)> {
+    let mode = if mode == PeerMode::Echo {
+        "echo"
+    } else {
+        "sink"
+    };
+    let mut args: Vec<String> = [
+        "bench",
+        "bridge-peer",
+        "--connect",
+        endpoint,
+        "--domain",
+        domain,
+        "--payload",
+        &payload.to_string(),
+        "--mode",
+        mode,
+        "--messages",
+        &messages.to_string(),
+    ]
+    .map(String::from)
+    .to_vec();
+    if client {
+        args.push("--client".into());
+    }
+    spawn(&args)
+}
+
+/// Waits for `v` to come back; `resend` is called every 100 ms (used while the peers'
+/// declarations propagate). Returns false on timeout.
+fn wait_for(
+    mut recv: impl FnMut() -> Result<Option<u64>>,
+    v: u64,
+    timeout: Duration,
+    mut resend: impl FnMut() -> Result<()>,
+) -> Result<bool> {
+    let start = Instant::now();
+    let mut last = Instant::now();
+    loop {
+        if recv()? == Some(v) {
+            return Ok(true);
+        }
+        if start.elapsed() > timeout {
+            return Ok(false);
+        }
+        if last.elapsed() > Duration::from_millis(100) {
+            resend()?;
+            last = Instant::now();
+        }
+        std::hint::spin_loop();
+    }
+}
+
+/// How the two bench ends meet over Zenoh.
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub(super) enum Topology {
+    /// This end listens, the peer connects to it.
+    Peers,
+    /// Both ends are clients of a router in this process (the `zenoh` crate's own).
+    ClientsOfRouter,
+}
+
+pub(super) fn zenoh_ping_pong<T: Message + Blob>(
+    payload: usize,
+    round_trips: u64,
+    topology: Topology,
+) -> Result<(u64, u64)> {
+    let domain = ambit_runtime::launcher::fresh_domain();
+    let endpoint = format!("tcp/127.0.0.1:{}", free_port()?);
+    let client = topology == Topology::ClientsOfRouter;
+    let router = if client {
+        Some(ZenohRouter::start(std::slice::from_ref(&endpoint))?)
+    } else {
+        None
+    };
+    let cfg = if client {
+        link_config::<T>(
+            BridgeMode::Client,
+            &domain,
+            None,
+            Some(&endpoint),
+            "ping",
+            "pong",
+        )
+    } else {
+        link_config::<T>(
+            BridgeMode::Peer,
+            &domain,
+            Some(&endpoint),
+            None,
+            "ping",
+            "pong",
+        )
+    };
+    let mut ends = ZenohEnds::<T>::open(&cfg)?;
+    let (mut child, _lines) = spawn_zenoh_peer(
+        PeerMode::Echo,
+        payload,
+        &domain,
+        &endpoint,
+        round_trips,
+        client,
+    )?;
+    // First contact: resend until the peer's subscriber is known here.
+    let ends_cell = std::cell::RefCell::new(&mut ends);
+    let ok = wait_for(
+        || ends_cell.borrow_mut().recv(),
+        1,
+        Duration::from_secs(10),
+        || ends_cell.borrow_mut().send(1, payload),
+    )?;
+    if !ok {
+        let _ = child.kill();
+        bail!("the Zenoh bench peer never answered on {endpoint}");
+    }
+    while ends.recv()?.is_some() {}
+    let mut hist = ns_histogram();
+    let warm = round_trips / 10;
+    for i in 2..=round_trips + warm + 1 {
+        let t0 = clock::mono_ns();
+        ends.send(i, payload)?;
+        let deadline = Instant::now() + Duration::from_secs(2);
+        loop {
+            match ends.recv()? {
+                Some(v) if v == i => break,
+                Some(_) => {}
+                None if Instant::now() > deadline => {
+                    let _ = child.kill();
+                    bail!("no pong for ping {i} within 2 s (zenoh, {payload} B)");
+                }
+                None => std::hint::spin_loop(),
+            }
+        }
+        if i > warm + 1 {
+            let _ = hist.record(((clock::mono_ns() - t0) / 2).max(1));
+        }
+    }
+    ends.send(u64::MAX, payload)?;
+    let _ = child.wait();
+    ends.link.close();
+    if let Some(r) = router {
+        r.close();
+    }
+    Ok((hist.value_at_quantile(0.5), hist.value_at_quantile(0.99)))
+}
+
+/// `ambit bench bus-peer`'s limits for ping-pong (it must see the same service config).
+fn bus_limits() -> TopicLimits {
+    TopicLimits {
+        buffer: 4,
+        history: 0,
+        overflow: Overflow::DropOldest,
+        ..TopicLimits::default()
+    }
+}
+
+pub(super) fn local_ping_pong<T: Message + Blob>(
+    payload: usize,
+    round_trips: u64,
+) -> Result<(u64, u64)> {
+    let domain = ambit_runtime::launcher::fresh_domain();
+    let args = [
+        "bench",
+        "bus-peer",
+        "--path",
+        "ambit",
+        "--mode",
+        "echo",
+        "--payload",
+        &payload.to_string(),
+        "--domain",
+        &domain,
+        "--messages",
+        &round_trips.to_string(),
+    ];
+    let (mut child, _lines) = spawn(&args.map(String::from))?;
+    let bus = Bus::new(&domain, "bridge-bench").map_err(|e| anyhow!(e))?;
+    let (pm, sm) = (BTreeMap::new(), BTreeMap::new());
+    let lim = |_: &str| bus_limits();
+    let mut ports = Ports::standalone(Some(&bus), &pm, &sm, &lim, Rc::new(Cell::new(0)));
+    let mut tx = ports.publish::<T>("ping")?;
+    let mut rx = ports.subscribe::<T>("pong")?;
+    let mut send =
+        |v: u64| tx.publish_with(|m| m.fill(payload)[..8].copy_from_slice(&v.to_le_bytes()));
+    std::thread::sleep(Duration::from_millis(50)); // both sides connect
+    let mut hist = ns_histogram();
+    let warm = round_trips / 10;
+    for i in 1..=round_trips + warm {
+        let t0 = clock::mono_ns();
+        send(i)?;
+        let deadline = Instant::now() + Duration::from_secs(2);
+        loop {
+            let mut got = false;
+            rx.drain(|m| got |= m.bytes()[..8] == i.to_le_bytes())?;
+            if got {
+                break;
+            }
+            if Instant::now() > deadline {
+                let _ = child.kill();
+                bail!("no pong for ping {i} within 2 s (local bus, {payload} B)");
+            }
+            std::hint::spin_loop();
+        }
+        if i > warm {
+            let _ = hist.record(((clock::mono_ns() - t0) / 2).max(1));
+        }
+    }
+    send(u64::MAX)?;
+    let _ = child.wait();
+    Ok((hist.value_at_quantile(0.5), hist.value_at_quantile(0.99)))
+}
+
+pub(super) fn zenoh_throughput(messages: u64) -> Result<serde_json::Value> {
+    let domain = ambit_runtime::launcher::fresh_domain();
+    let endpoint = format!("tcp/127.0.0.1:{}", free_port()?);
+    let mut ends = ZenohEnds::<Blob256>::open(&link_config::<Blob256>(
+        BridgeMode::Peer,
+        &domain,
+        Some(&endpoint),
+        None,
+        "stream",
+        "unused",
+    ))?;
+    let (mut child, mut lines) =
+        spawn_zenoh_peer(PeerMode::Sink, 256, &domain, &endpoint, messages, false)?;
+    // The sink answers its first sample on `unused` once it is connected.
+    let ends_cell = std::cell::RefCell::new(&mut ends);
+    if !wait_for(
+        || ends_cell.borrow_mut().recv(),
+        0,
+        Duration::from_secs(10),
+        || ends_cell.borrow_mut().send(0, 256),
+    )? {
+        let _ = child.kill();
+        bail!("the Zenoh sink never answered on {endpoint}");
+    }
+    let t0 = Instant::now();
+    for i in 1..=messages {
+        ends.send(i, 256)?;
+    }
+    let send_s = t0.elapsed().as_secs_f64();
+    ends.send(u64::MAX, 256)?;
+    let line = lines
+        .next()
+        .ok_or_else(|| anyhow!("sink printed no result"))??;
+    let _ = child.wait();
+    ends.link.close();
+    let v: serde_json::Value = serde_json::from_str(&line)?;
+    Ok(json!({
+        "sent": messages,
+        "send_msgs_per_s": messages as f64 / send_s.max(1e-9),
+        "received": v["received"],
+        "msgs_per_s": v["msgs_per_s"],
+    }))
+}
