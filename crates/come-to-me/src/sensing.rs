@@ -25,6 +25,8 @@ pub struct Sensing {
     sighting: Option<Sighting>,
     obs_own: Observation,
     obs_context: Observation,
+    /// Whether the Kinect and its fusion run (off where the graph has its own).
+    context: bool,
 }
 
 impl Sensing {
@@ -41,7 +43,18 @@ impl Sensing {
             sighting: None,
             obs_own: Observation::never_seen(0.0),
             obs_context: Observation::never_seen(0.0),
+            context: true,
         }
+    }
+
+    /// The head camera alone: the Kinect and the context fusion stop running, and the
+    /// context observation stays "never seen". For the bus, where `perception.kinect_sim`
+    /// and `fusion.pose` are the context and the world only referees and reports the
+    /// head camera's sightings; the Kinect has its own noise stream, so nothing else
+    /// changes.
+    pub fn own_camera_only(&mut self) {
+        self.context = false;
+        self.obs_context = Observation::never_seen(0.0);
     }
 
     /// Forgets everything and restarts the noise streams of `seed` (episode start).
@@ -60,6 +73,9 @@ impl Sensing {
     pub fn sense(&mut self, t_s: f64, truth: Pose2, odometry: Pose2, human: [f64; 2]) {
         self.sighting = self.head_camera.measure(&truth, human, &mut self.rng_head);
         self.obs_own = self.own.update(t_s, self.sighting, odometry);
+        if !self.context {
+            return;
+        }
         let fusion = &mut self.fusion;
         let fresh = self.fresh_s;
         self.kinect

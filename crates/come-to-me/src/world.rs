@@ -182,6 +182,13 @@ impl<B: Body> ComeToMeWorld<B> {
         Ok(())
     }
 
+    /// The head camera alone ([`Sensing::own_camera_only`]): for a world whose context
+    /// comes from elsewhere (the bus graph's Kinect and fusion actors).
+    pub fn own_camera_only(mut self) -> Self {
+        self.sensing.own_camera_only();
+        self
+    }
+
     fn sense(&mut self) {
         let (truth, odo) = (self.body.truth(), self.body.odometry());
         self.sensing.sense(self.time_s, truth, odo, self.human_now);

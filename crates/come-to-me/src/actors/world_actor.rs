@@ -142,7 +142,11 @@ impl ComeToMeActor {
         let task = ComeToMeTask::new(TaskConfig { seed, ..c.task }, &c.world).map_err(cfg)?;
         let first = task.episode(0).map_err(cfg)?;
         let body = LegOdometryBody::new(c.world.body.slip);
-        let world = ComeToMeWorld::with_body(c.world, &first, body).map_err(cfg)?;
+        // The graph's perception.kinect_sim and fusion.pose are the context: the world
+        // only referees and reports the head camera.
+        let world = ComeToMeWorld::with_body(c.world, &first, body)
+            .map_err(cfg)?
+            .own_camera_only();
         Ok(Run {
             referee: Referee::new(*task.config(), c.condition),
             task,
