@@ -24,24 +24,6 @@ fn context_file() -> PathBuf {
     root().join("crates/schemas/context/ambit.jsonld")
 }
 
-/// `$AMBIT_PYTHON` (default `python3`), checked to import `package`; panics with the fix
-/// otherwise (nothing is installed behind your back). The same check as
-/// `ambit_testkit::python_with`, which this crate does not depend on.
-fn python_with(package: &str) -> PathBuf {
-    let py = PathBuf::from(std::env::var("AMBIT_PYTHON").unwrap_or_else(|_| "python3".into()));
-    let ok = Command::new(&py)
-        .args(["-c", &format!("import {package}")])
-        .output()
-        .is_ok_and(|o| o.status.success());
-    assert!(
-        ok,
-        "{} cannot import {package}: create a venv (python3 -m venv .venv && .venv/bin/pip install {package}) \
-         and set AMBIT_PYTHON=$PWD/.venv/bin/python, as .ci/run does",
-        py.display()
-    );
-    py
-}
-
 fn document() -> Value {
     json!({
         "@context": AMBIT_CONTEXT_IRI,
@@ -104,7 +86,7 @@ fn sosa_terms_of_the_context_are_real_sosa_terms() {
 #[test]
 #[ignore = "needs Python with pyld: AMBIT_PYTHON; .ci/run runs it"]
 fn pyld_expands_a_context_document_to_a_sosa_observation() {
-    let py = python_with("pyld");
+    let py = ambit_testkit::python_with(&["pyld"]);
     let text = document().to_string();
     // Rust accepts it as a context event first.
     let mut ev = ContextEvent::default();
