@@ -6,7 +6,6 @@ use std::cell::Cell;
 use std::collections::BTreeMap;
 use std::rc::Rc;
 
-use ambit_runtime::bus::service_name;
 use ambit_runtime::{Bus, Ports, TopicLimits};
 use ambit_schemas::{Blob, Blob1K, Blob4K, Blob64, Message};
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
@@ -31,20 +30,9 @@ fn hop<T: Message + Blob>(c: &mut Criterion, label: &str) {
     });
 
     let node = NodeBuilder::new().create::<ipc::Service>().unwrap();
-    let name = ServiceName::new(&service_name(&domain, "raw")).unwrap();
-    let l = TopicLimits::default();
-    let service = node
-        .service_builder(&name)
-        .publish_subscribe::<T>()
-        .max_publishers(l.max_publishers)
-        .max_subscribers(l.max_subscribers)
-        .max_nodes(l.max_nodes)
-        .subscriber_max_buffer_size(l.buffer)
-        .history_size(l.history)
-        .subscriber_max_borrowed_samples(2)
-        .enable_safe_overflow(true)
-        .open_or_create()
-        .unwrap();
+    let service =
+        ambit_runtime::bus::open_service::<T>(&node, &domain, "raw", &TopicLimits::default())
+            .unwrap();
     let rp = service
         .publisher_builder()
         .max_loaned_samples(2)

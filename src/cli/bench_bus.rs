@@ -8,7 +8,6 @@ use std::process::{Command, ExitCode, Stdio};
 use std::rc::Rc;
 use std::time::{Duration, Instant};
 
-use ambit_runtime::bus::service_name;
 use ambit_runtime::metrics::ns_histogram;
 use ambit_runtime::{Bus, Overflow, Ports, TopicLimits, clock};
 use ambit_schemas::{Blob, Blob1K, Blob4K, Blob64, Blob256, Message};
@@ -85,18 +84,7 @@ fn raw<T: Message>(domain: &str, tx: &str, rx: &str, block: bool) -> Result<Raw<
         .map_err(|e| anyhow!("{e:?}"))?;
     let l = limits(block);
     let open = |topic: &str| {
-        let name = ServiceName::new(&service_name(domain, topic)).map_err(|e| anyhow!("{e:?}"))?;
-        node.service_builder(&name)
-            .publish_subscribe::<T>()
-            .max_publishers(l.max_publishers)
-            .max_subscribers(l.max_subscribers)
-            .max_nodes(l.max_nodes)
-            .subscriber_max_buffer_size(l.buffer)
-            .history_size(l.history)
-            .subscriber_max_borrowed_samples(2)
-            .enable_safe_overflow(!block)
-            .open_or_create()
-            .map_err(|e| anyhow!("{e:?}"))
+        ambit_runtime::bus::open_service::<T>(&node, domain, topic, &l).map_err(|e| anyhow!(e))
     };
     let strategy = if block {
         BackpressureStrategy::RetryUntilDelivered
@@ -229,6 +217,37 @@ fn wait_ready(
     }
 }
 
+/// Half round-trip latency (ns) of `round_trips` pings between `ends`:
+/// `send(ends, i)` sends ping `i`, `pong(ends, i)` polls for its answer. Pings start at `first`; the first `round_trips / 10`
+/// are a warm-up and not counted. Returns (p50, p99); fails if a ping has no answer
+/// within 2 s, naming `what` was measured.
+pub fn ping_pong_latency<E>(
+    ends: &mut E,
+    first: u64,
+    round_trips: u64,
+    what: &str,
+    mut send: impl FnMut(&mut E, u64) -> Result<()>,
+    mut pong: impl FnMut(&mut E, u64) -> Result<bool>,
+) -> Result<(u64, u64)> {
+    let mut hist = ns_histogram();
+    let warm = round_trips / 10;
+    for i in first..first + round_trips + warm {
+        let t0 = clock::mono_ns();
+        send(ends, i)?;
+        let deadline = Instant::now() + Duration::from_secs(2);
+        while !pong(ends, i)? {
+            if Instant::now() > deadline {
+                bail!("no pong for ping {i} within 2 s ({what})");
+            }
+            std::hint::spin_loop();
+        }
+        if i >= first + warm {
+            let _ = hist.record(((clock::mono_ns() - t0) / 2).max(1));
+        }
+    }
+    Ok((hist.value_at_quantile(0.5), hist.value_at_quantile(0.99)))
+}
+
 fn ping_pong<T: Message + Blob>(
     path: Path,
     payload: usize,
@@ -239,31 +258,26 @@ fn ping_pong<T: Message + Blob>(
     let _lines = wait_ready(&mut child)?;
     let mut ends = Ends::<T>::new(path, &domain, "pinger", "ping", "pong", false)?;
     std::thread::sleep(Duration::from_millis(50)); // let both sides connect
-    let mut hist = ns_histogram();
-    let warm = round_trips / 10;
     let (mut last_seq, mut gaps) = (0, 0);
-    for i in 1..=round_trips + warm {
-        let t0 = clock::mono_ns();
-        ends.send(i, payload)?;
-        let deadline = Instant::now() + Duration::from_secs(2);
-        loop {
-            let (n, v) = ends.recv(&mut last_seq, &mut gaps)?;
-            if n > 0 && v == i {
-                break;
-            }
-            if Instant::now() > deadline {
-                let _ = child.kill();
-                bail!("no pong for ping {i} within 2 s ({path:?}, {payload} B)");
-            }
-            std::hint::spin_loop();
-        }
-        if i > warm {
-            let _ = hist.record(((clock::mono_ns() - t0) / 2).max(1));
-        }
+    let what = format!("{path:?}, {payload} B");
+    let latency = ping_pong_latency(
+        &mut ends,
+        1,
+        round_trips,
+        &what,
+        |e, i| e.send(i, payload),
+        |e, i| {
+            let (n, v) = e.recv(&mut last_seq, &mut gaps)?;
+            Ok(n > 0 && v == i)
+        },
+    );
+    if latency.is_err() {
+        let _ = child.kill();
     }
+    let latency = latency?;
     ends.send(u64::MAX, payload)?; // tells the peer to stop
     let _ = child.wait();
-    Ok((hist.value_at_quantile(0.5), hist.value_at_quantile(0.99)))
+    Ok(latency)
 }
 
 fn throughput<T: Message + Blob>(path: Path, messages: u64) -> Result<(f64, u64)> {

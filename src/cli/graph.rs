@@ -7,6 +7,7 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+use ambit_runtime::manifest::ActorSpec;
 use ambit_runtime::{CheckedManifest, Direction};
 use anyhow::Result;
 use clap::{Args, ValueEnum};
@@ -78,20 +79,29 @@ fn ident(s: &str) -> String {
         .collect()
 }
 
+/// Each process of the manifest that runs actors, with its actors' indices and
+/// declarations.
+fn processes(c: &CheckedManifest) -> Vec<(String, Vec<(usize, &ActorSpec)>)> {
+    let m = &c.manifest;
+    m.processes()
+        .into_iter()
+        .map(|p| {
+            let members: Vec<_> = m
+                .actors
+                .iter()
+                .enumerate()
+                .filter(|(_, a)| a.process == p)
+                .collect();
+            (p, members)
+        })
+        .filter(|(_, members)| !members.is_empty())
+        .collect()
+}
+
 /// The graph as Graphviz DOT.
 pub fn dot(c: &CheckedManifest) -> String {
-    let m = &c.manifest;
     let mut s = String::from("digraph ambit {\n  rankdir=LR;\n  node [shape=box];\n");
-    for p in m.processes() {
-        let members: Vec<_> = m
-            .actors
-            .iter()
-            .enumerate()
-            .filter(|(_, a)| a.process == p)
-            .collect();
-        if members.is_empty() {
-            continue;
-        }
+    for (p, members) in processes(c) {
         let _ = writeln!(
             s,
             "  subgraph cluster_{} {{\n    label=\"process {p}\";",
@@ -125,18 +135,8 @@ pub fn dot(c: &CheckedManifest) -> String {
 
 /// The graph as a Mermaid flowchart.
 pub fn mermaid(c: &CheckedManifest) -> String {
-    let m = &c.manifest;
     let mut s = String::from("flowchart LR\n");
-    for p in m.processes() {
-        let members: Vec<_> = m
-            .actors
-            .iter()
-            .enumerate()
-            .filter(|(_, a)| a.process == p)
-            .collect();
-        if members.is_empty() {
-            continue;
-        }
+    for (p, members) in processes(c) {
         let _ = writeln!(s, "  subgraph {}[\"process {p}\"]", ident(&p));
         for (i, a) in members {
             let _ = writeln!(

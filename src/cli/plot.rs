@@ -1,6 +1,5 @@
-//! SVG plots of the come-to-me experiment, written by hand like
-//! `ambit_learn::curve` (deterministic text a test can check, no plotting
-//! dependency tree for two charts):
+//! SVG plots of the come-to-me experiment, on the chart frame of
+//! `ambit_learn::svg_chart` (deterministic text a test can check):
 //!
 //! - [`learning_curves_svg`]: success rate over a 20-episode window vs episode, per
 //!   seed (thin) and the median over seeds (thick), both conditions, criterion line.
@@ -9,6 +8,7 @@
 use std::fmt::Write as _;
 
 use ambit_learn::curve::moving_mean;
+use ambit_learn::svg_chart::{SvgChart, polyline_points as points, xml_escape};
 
 use super::experiment_summary::{EpisodePath, RunResult};
 
@@ -55,36 +55,17 @@ pub fn median_curve(curves: &[Vec<f64>]) -> Vec<f64> {
 /// One seed's window success rates per episode.
 type SeedCurve = (u64, Vec<f64>);
 
-const W: f64 = 720.0;
-const H: f64 = 400.0;
+/// The canvas and plot area of both plots.
+const CHART: SvgChart = SvgChart {
+    width: 720.0,
+    height: 400.0,
+    area: (60.0, 34.0, 450.0, 310.0),
+};
 /// Plot area: left, top, width, height (px).
-const AREA: (f64, f64, f64, f64) = (60.0, 34.0, 450.0, 310.0);
+const AREA: (f64, f64, f64, f64) = CHART.area;
 
 fn header(s: &mut String, title: &str) {
-    let _ = writeln!(
-        s,
-        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{W}" height="{H}" viewBox="0 0 {W} {H}" font-family="sans-serif" font-size="11">"#
-    );
-    let _ = writeln!(s, r#"<rect width="{W}" height="{H}" fill="white"/>"#);
-    let _ = writeln!(
-        s,
-        r#"<text x="{}" y="20" text-anchor="middle" font-size="13">{}</text>"#,
-        AREA.0 + AREA.2 / 2.0,
-        xml_escape(title)
-    );
-    let (l, t, w, h) = AREA;
-    let _ = writeln!(
-        s,
-        r#"<rect x="{l}" y="{t}" width="{w}" height="{h}" fill="none" stroke="black"/>"#
-    );
-}
-
-fn points(xy: impl Iterator<Item = (f64, f64)>) -> String {
-    let mut s = String::new();
-    for (k, (x, y)) in xy.enumerate() {
-        let _ = write!(s, "{}{x:.1},{y:.1}", if k == 0 { "" } else { " " });
-    }
-    s
+    CHART.begin(s, title, AREA.0 + AREA.2 / 2.0, 20.0);
 }
 
 fn legend(s: &mut String, row: usize, colour: &str, dash: &str, label: &str) {
@@ -120,38 +101,19 @@ pub fn learning_curves_svg(runs: &[(&str, &[RunResult])], title: &str) -> String
         .max(2);
     let (l, t, w, h) = AREA;
     let n = (longest - 1) as f64;
-    let px = |k: usize| l + w * k as f64 / n;
+    let px = |k: usize| CHART.episode_x(k, n);
     let py = |v: f64| t + h * (1.0 - v);
     let mut s = String::new();
     header(&mut s, title);
-    for k in 0..=5 {
+    CHART.episode_ticks(&mut s, 5, n, |k| {
         let v = k as f64 / 5.0;
-        let _ = writeln!(
-            s,
-            r#"<text x="{}" y="{:.1}" text-anchor="end">{:.0}%</text>"#,
-            l - 4.0,
-            py(v) + 4.0,
-            v * 100.0
-        );
-        let e = (n * k as f64 / 5.0).round() as usize;
-        let _ = writeln!(
-            s,
-            r#"<text x="{:.1}" y="{}" text-anchor="middle">{}</text>"#,
-            px(e),
-            t + h + 14.0,
-            e + 1
-        );
-    }
-    let _ = writeln!(
-        s,
-        r#"<text x="{}" y="{}" text-anchor="middle">episode</text>"#,
-        l + w / 2.0,
-        t + h + 32.0
-    );
-    let _ = writeln!(
-        s,
-        r#"<text x="14" y="{0}" text-anchor="middle" transform="rotate(-90 14 {0})">success rate over the last {WINDOW} episodes</text>"#,
-        t + h / 2.0
+        (py(v), format!("{:.0}%", v * 100.0))
+    });
+    CHART.axis_labels(
+        &mut s,
+        "episode",
+        32.0,
+        &format!("success rate over the last {WINDOW} episodes"),
     );
     let _ = writeln!(
         s,
@@ -256,17 +218,7 @@ pub fn paths_svg(paths: &[EpisodePath], title: &str) -> String {
         );
         g += 1.0;
     }
-    let _ = writeln!(
-        s,
-        r#"<text x="{}" y="{}" text-anchor="middle">x (m, map)</text>"#,
-        l + w / 2.0,
-        t + h + 32.0
-    );
-    let _ = writeln!(
-        s,
-        r#"<text x="14" y="{0}" text-anchor="middle" transform="rotate(-90 14 {0})">y (m, map)</text>"#,
-        t + h / 2.0
-    );
+    CHART.axis_labels(&mut s, "x (m, map)", 32.0, "y (m, map)");
     for (k, p) in paths.iter().enumerate() {
         let c = PALETTE[k % PALETTE.len()];
         let e = p.episode;
@@ -324,10 +276,4 @@ pub fn paths_svg(paths: &[EpisodePath], title: &str) -> String {
     );
     s.push_str("</svg>\n");
     s
-}
-
-fn xml_escape(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
 }

@@ -1,15 +1,14 @@
 //! Learning curves: a per-episode CSV (`episode,return,length,epsilon,mean_abs_delta`)
 //! and an SVG plot of the returns with their moving mean.
 //!
-//! The SVG is written by hand (one polyline per series, axes, ticks, labels): that is
-//! under 100 lines, deterministic text a test can check, and spares the workspace the
-//! plotters dependency tree for one chart.
+//! The SVG is drawn on [`crate::svg_chart::SvgChart`]'s frame.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use thiserror::Error;
 
+use super::svg_chart::{SvgChart, polyline_points};
 use super::trainer::EpisodeStats;
 
 /// A curve could not be written.
@@ -51,8 +50,12 @@ pub fn moving_mean(values: &[f64], window: usize) -> Vec<f64> {
     out
 }
 
-/// Plot area in SVG pixels: left, top, width, height.
-const PLOT: (f64, f64, f64, f64) = (60.0, 30.0, 560.0, 300.0);
+/// The learning curve's canvas and plot area.
+const CHART: SvgChart = SvgChart {
+    width: 640.0,
+    height: 380.0,
+    area: (60.0, 30.0, 560.0, 300.0),
+};
 
 /// The SVG text: returns (grey), their `window`-episode mean (blue) and, if given, a
 /// dashed `threshold` line (red).
@@ -64,7 +67,7 @@ pub fn curve_svg(
 ) -> String {
     let rets: Vec<f64> = stats.iter().map(|e| e.ret).collect();
     let mean = moving_mean(&rets, window);
-    let (l, t, w, h) = PLOT;
+    let (l, t, w, h) = CHART.area;
     let mut lo = rets
         .iter()
         .copied()
@@ -82,65 +85,21 @@ pub fn curve_svg(
         (lo, hi) = (lo - 1.0, hi + 1.0);
     }
     let n = rets.len().max(2) as f64 - 1.0;
-    let px = |k: usize| l + w * k as f64 / n;
     let py = |v: f64| t + h * (hi - v) / (hi - lo);
-    let line = |vals: &[f64]| -> String {
-        let mut s = String::new();
-        for (k, v) in vals.iter().enumerate() {
-            let _ = write!(
-                s,
-                "{}{:.1},{:.1}",
-                if k == 0 { "" } else { " " },
-                px(k),
-                py(*v)
-            );
-        }
-        s
+    let line = |vals: &[f64]| {
+        polyline_points(
+            vals.iter()
+                .enumerate()
+                .map(|(k, v)| (CHART.episode_x(k, n), py(*v))),
+        )
     };
     let mut s = String::new();
-    let _ = writeln!(
-        s,
-        r#"<svg xmlns="http://www.w3.org/2000/svg" width="640" height="380" viewBox="0 0 640 380" font-family="sans-serif" font-size="11">"#
-    );
-    let _ = writeln!(s, r#"<rect width="640" height="380" fill="white"/>"#);
-    let _ = writeln!(
-        s,
-        r#"<text x="320" y="18" text-anchor="middle" font-size="13">{}</text>"#,
-        xml_escape(title)
-    );
-    let _ = writeln!(
-        s,
-        r#"<rect x="{l}" y="{t}" width="{w}" height="{h}" fill="none" stroke="black"/>"#
-    );
-    for k in 0..=4 {
+    CHART.begin(&mut s, title, CHART.width / 2.0, 18.0);
+    CHART.episode_ticks(&mut s, 4, n, |k| {
         let v = lo + (hi - lo) * k as f64 / 4.0;
-        let _ = writeln!(
-            s,
-            r#"<text x="{}" y="{:.1}" text-anchor="end">{v:.0}</text>"#,
-            l - 4.0,
-            py(v) + 4.0
-        );
-        let e = (n * k as f64 / 4.0).round() as usize;
-        let _ = writeln!(
-            s,
-            r#"<text x="{:.1}" y="{}" text-anchor="middle">{}</text>"#,
-            px(e),
-            t + h + 14.0,
-            e + 1
-        );
-    }
-    let _ = writeln!(
-        s,
-        r#"<text x="{}" y="{}" text-anchor="middle">episode</text>"#,
-        l + w / 2.0,
-        t + h + 30.0
-    );
-    let _ = writeln!(
-        s,
-        r#"<text x="14" y="{}" text-anchor="middle" transform="rotate(-90 14 {})">return</text>"#,
-        t + h / 2.0,
-        t + h / 2.0
-    );
+        (py(v), format!("{v:.0}"))
+    });
+    CHART.axis_labels(&mut s, "episode", 30.0, "return");
     if let Some(th) = threshold {
         let _ = writeln!(
             s,
@@ -167,12 +126,6 @@ pub fn curve_svg(
     );
     s.push_str("</svg>\n");
     s
-}
-
-fn xml_escape(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
 }
 
 /// Write `<dir>/<stem>.csv` and `<dir>/<stem>.svg` (creating `dir`); returns both paths.

@@ -17,7 +17,8 @@
 //!   (CartPole-v1 by FQL).
 //! - [`persist`]: versioned, checksummed, atomically written checkpoints;
 //!   [`checkpointing`]: periodic checkpoints off the tick thread (`checkpoint_every`).
-//! - [`curve`]: learning-curve CSV and SVG.
+//! - [`curve`]: learning-curve CSV and SVG; [`svg_chart`]: the frame of an SVG chart per
+//!   episode (canvas, ticks, axis labels), shared with the CLI's experiment plots.
 
 pub mod cartpole;
 pub mod checkpointing;
@@ -32,6 +33,7 @@ pub mod prior;
 pub mod q_learning;
 pub mod recipes;
 pub mod six_rooms;
+pub mod svg_chart;
 pub mod trainer;
 
 pub use cartpole::CartPole;

@@ -46,19 +46,11 @@ impl CartPoleGrid {
 
 /// The FQL configuration used on CartPole-v1.
 pub fn cartpole_config() -> FqlConfig {
-    let gamma = 0.99;
+    let d = FqlConfig::default();
+    // Optimistic start: the largest discounted return of an endless episode.
     FqlConfig {
-        gamma,
-        beta: 0.1,
-        lambda: 0.9,
-        trace: TraceKind::Accumulating,
-        exploration: Exploration::EpsilonGreedy {
-            epsilon: 0.0,
-            decay: 1.0,
-            min: 0.0,
-        },
-        initial_q: 1.0 / (1.0 - gamma),
-        trace_cutoff: 1e-6,
+        initial_q: 1.0 / (1.0 - d.gamma),
+        ..d
     }
 }
 

@@ -131,14 +131,7 @@ pub fn path_matching_dtw(
     demos: &[Trajectory],
     band: Option<usize>,
 ) -> Result<f64, LfdError> {
-    if robot.len() != demos.len() || robot.is_empty() {
-        return Err(LfdError::CountMismatch {
-            robot: robot.len(),
-            demos: demos.len(),
-        });
-    }
-    let mut sum = 0.0;
-    for (x, y) in robot.iter().zip(demos) {
+    crate::matching::negative_pair_sum(robot, demos, |x, y| {
         if x.dim() != y.dim() {
             return Err(LfdError::DimensionMismatch {
                 what: "paired trajectory",
@@ -146,9 +139,8 @@ pub fn path_matching_dtw(
                 got: x.dim(),
             });
         }
-        sum += dtw(x.points(), y.points(), x.dim(), band)?.cost;
-    }
-    Ok(-sum)
+        Ok(dtw(x.points(), y.points(), x.dim(), band)?.cost)
+    })
 }
 
 #[cfg(test)]

@@ -93,6 +93,16 @@ pub fn path_matching(
     demos: &[Trajectory],
     how: Resampling,
 ) -> Result<f64, LfdError> {
+    negative_pair_sum(robot, demos, |x, y| path_sse(x, y, how))
+}
+
+/// `-sum(cost(robot n, demonstration n))` over the paired trajectories: the paper's
+/// matching score for any per-pair cost. Fails if the counts differ or are zero.
+pub(crate) fn negative_pair_sum(
+    robot: &[Trajectory],
+    demos: &[Trajectory],
+    mut cost: impl FnMut(&Trajectory, &Trajectory) -> Result<f64, LfdError>,
+) -> Result<f64, LfdError> {
     if robot.len() != demos.len() || robot.is_empty() {
         return Err(LfdError::CountMismatch {
             robot: robot.len(),
@@ -101,7 +111,7 @@ pub fn path_matching(
     }
     let mut sum = 0.0;
     for (x, y) in robot.iter().zip(demos) {
-        sum += path_sse(x, y, how)?;
+        sum += cost(x, y)?;
     }
     Ok(-sum)
 }

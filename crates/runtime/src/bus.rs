@@ -103,31 +103,8 @@ impl Bus {
         &self,
         topic: &str,
         limits: &TopicLimits,
-    ) -> Result<
-        iceoryx2::service::port_factory::publish_subscribe::PortFactory<ipc::Service, T, ()>,
-        String,
-    > {
-        let full = service_name(&self.domain, topic);
-        let name = ServiceName::new(&full).map_err(|e| format!("invalid topic name: {e:?}"))?;
-        self.node
-            .service_builder(&name)
-            .publish_subscribe::<T>()
-            .max_publishers(limits.max_publishers)
-            .max_subscribers(limits.max_subscribers)
-            .max_nodes(limits.max_nodes)
-            .subscriber_max_buffer_size(limits.buffer)
-            .history_size(limits.history)
-            .subscriber_max_borrowed_samples(2)
-            .enable_safe_overflow(limits.overflow == Overflow::DropOldest)
-            .open_or_create()
-            .map_err(|e| match format!("{e:?}").as_str() {
-                s if s.contains("IncompatibleTypes") => format!(
-                    "`{full}` already exists with another payload type than {} \
-                     (hint: every publisher and subscriber of a topic must use one type)",
-                    T::TYPE_NAME
-                ),
-                s => format!("cannot open `{full}`: {s} (hint: all processes of a run must use the same [[topic]] limits)"),
-            })
+    ) -> Result<ServiceFactory<T>, String> {
+        open_service::<T>(&self.node, &self.domain, topic, limits)
     }
 
     /// A typed publisher on `topic`.
@@ -173,6 +150,41 @@ impl Bus {
             .map_err(|e| format!("cannot create subscriber on `{topic}`: {e:?} (hint: raise max_subscribers in [[topic]])"))?;
         Ok(Sub::live(subscriber, counters))
     }
+}
+
+/// The iceoryx2 factory of a publish-subscribe service carrying `T`.
+pub type ServiceFactory<T> =
+    iceoryx2::service::port_factory::publish_subscribe::PortFactory<ipc::Service, T, ()>;
+
+/// Opens (or creates) the iceoryx2 service behind `topic` of the run `domain` with
+/// `limits`: what Ambit's ports open, and what the benches' raw-iceoryx2 baselines open,
+/// so that both sides of a comparison use one service configuration.
+pub fn open_service<T: Message>(
+    node: &Node<ipc::Service>,
+    domain: &str,
+    topic: &str,
+    limits: &TopicLimits,
+) -> Result<ServiceFactory<T>, String> {
+    let full = service_name(domain, topic);
+    let name = ServiceName::new(&full).map_err(|e| format!("invalid topic name: {e:?}"))?;
+    node.service_builder(&name)
+        .publish_subscribe::<T>()
+        .max_publishers(limits.max_publishers)
+        .max_subscribers(limits.max_subscribers)
+        .max_nodes(limits.max_nodes)
+        .subscriber_max_buffer_size(limits.buffer)
+        .history_size(limits.history)
+        .subscriber_max_borrowed_samples(2)
+        .enable_safe_overflow(limits.overflow == Overflow::DropOldest)
+        .open_or_create()
+        .map_err(|e| match format!("{e:?}").as_str() {
+            s if s.contains("IncompatibleTypes") => format!(
+                "`{full}` already exists with another payload type than {} \
+                 (hint: every publisher and subscriber of a topic must use one type)",
+                T::TYPE_NAME
+            ),
+            s => format!("cannot open `{full}`: {s} (hint: all processes of a run must use the same [[topic]] limits)"),
+        })
 }
 
 /// A typed publisher port. `publish*` stamps the header's `seq` (per port, from 1) and

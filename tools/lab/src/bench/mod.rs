@@ -31,6 +31,10 @@ pub enum BenchCommand {
     #[cfg(feature = "zenoh")]
     #[command(name = "bridge-peer", hide = true)]
     BridgePeer(bridge::BridgePeerArgs),
+    /// Internal: the local-bus peer of `bench bridge` (the same peer as `ambit bench bus`'s).
+    #[cfg(feature = "zenoh")]
+    #[command(name = "bus-peer", hide = true)]
+    BusPeer(ambit::cli::bench_bus::PeerArgs),
 }
 
 pub fn run(b: BenchCommand) -> Result<ExitCode> {
@@ -43,5 +47,7 @@ pub fn run(b: BenchCommand) -> Result<ExitCode> {
         BenchCommand::Bridge(a) => bridge::run(a),
         #[cfg(feature = "zenoh")]
         BenchCommand::BridgePeer(a) => bridge::peer(a),
+        #[cfg(feature = "zenoh")]
+        BenchCommand::BusPeer(a) => ambit::cli::bench_bus::peer(a),
     }
 }

@@ -7,9 +7,9 @@ use std::process::{Child, Command, Stdio};
 use std::rc::Rc;
 use std::time::{Duration, Instant};
 
+use ambit::cli::bench_bus::ping_pong_latency;
 use ambit_bridge::{BridgeMode, ZenohRouter};
-use ambit_runtime::metrics::ns_histogram;
-use ambit_runtime::{Bus, Overflow, Ports, TopicLimits, clock};
+use ambit_runtime::{Bus, Overflow, Ports, TopicLimits};
 use ambit_schemas::{Blob, Blob256, Message};
 use anyhow::{Context as _, Result, anyhow, bail};
 use serde_json::json;
@@ -168,34 +168,34 @@ pub(super) fn zenoh_ping_pong<T: Message + Blob>(
         bail!("the Zenoh bench peer never answered on {endpoint}");
     }
     while ends.recv()?.is_some() {}
-    let mut hist = ns_histogram();
-    let warm = round_trips / 10;
-    for i in 2..=round_trips + warm + 1 {
-        let t0 = clock::mono_ns();
-        ends.send(i, payload)?;
-        let deadline = Instant::now() + Duration::from_secs(2);
-        loop {
-            match ends.recv()? {
-                Some(v) if v == i => break,
-                Some(_) => {}
-                None if Instant::now() > deadline => {
-                    let _ = child.kill();
-                    bail!("no pong for ping {i} within 2 s (zenoh, {payload} B)");
+    let what = format!("zenoh, {payload} B");
+    let latency = ping_pong_latency(
+        &mut ends,
+        2,
+        round_trips,
+        &what,
+        |e, i| e.send(i, payload),
+        |e, i| {
+            // Stale pongs of earlier pings are skipped.
+            while let Some(v) = e.recv()? {
+                if v == i {
+                    return Ok(true);
                 }
-                None => std::hint::spin_loop(),
             }
-        }
-        if i > warm + 1 {
-            let _ = hist.record(((clock::mono_ns() - t0) / 2).max(1));
-        }
+            Ok(false)
+        },
+    );
+    if latency.is_err() {
+        let _ = child.kill();
     }
+    let latency = latency?;
     ends.send(u64::MAX, payload)?;
     let _ = child.wait();
     ends.link.close();
     if let Some(r) = router {
         r.close();
     }
-    Ok((hist.value_at_quantile(0.5), hist.value_at_quantile(0.99)))
+    Ok(latency)
 }
 
 /// `ambit bench bus-peer`'s limits for ping-pong (it must see the same service config).
@@ -232,36 +232,31 @@ pub(super) fn local_ping_pong<T: Message + Blob>(
     let (pm, sm) = (BTreeMap::new(), BTreeMap::new());
     let lim = |_: &str| bus_limits();
     let mut ports = Ports::standalone(Some(&bus), &pm, &sm, &lim, Rc::new(Cell::new(0)));
-    let mut tx = ports.publish::<T>("ping")?;
-    let mut rx = ports.subscribe::<T>("pong")?;
-    let mut send =
-        |v: u64| tx.publish_with(|m| m.fill(payload)[..8].copy_from_slice(&v.to_le_bytes()));
+    let mut ends = (ports.publish::<T>("ping")?, ports.subscribe::<T>("pong")?);
+    let send = |tx: &mut ambit_runtime::Pub<T>, v: u64| {
+        tx.publish_with(|m| m.fill(payload)[..8].copy_from_slice(&v.to_le_bytes()))
+    };
     std::thread::sleep(Duration::from_millis(50)); // both sides connect
-    let mut hist = ns_histogram();
-    let warm = round_trips / 10;
-    for i in 1..=round_trips + warm {
-        let t0 = clock::mono_ns();
-        send(i)?;
-        let deadline = Instant::now() + Duration::from_secs(2);
-        loop {
+    let what = format!("local bus, {payload} B");
+    let latency = ping_pong_latency(
+        &mut ends,
+        1,
+        round_trips,
+        &what,
+        |(tx, _), i| Ok(send(tx, i)?),
+        |(_, rx), i| {
             let mut got = false;
             rx.drain(|m| got |= m.bytes()[..8] == i.to_le_bytes())?;
-            if got {
-                break;
-            }
-            if Instant::now() > deadline {
-                let _ = child.kill();
-                bail!("no pong for ping {i} within 2 s (local bus, {payload} B)");
-            }
-            std::hint::spin_loop();
-        }
-        if i > warm {
-            let _ = hist.record(((clock::mono_ns() - t0) / 2).max(1));
-        }
+            Ok(got)
+        },
+    );
+    if latency.is_err() {
+        let _ = child.kill();
     }
-    send(u64::MAX)?;
+    let latency = latency?;
+    send(&mut ends.0, u64::MAX)?;
     let _ = child.wait();
-    Ok((hist.value_at_quantile(0.5), hist.value_at_quantile(0.99)))
+    Ok(latency)
 }
 
 pub(super) fn zenoh_throughput(messages: u64) -> Result<serde_json::Value> {
