@@ -1,14 +1,23 @@
 //! One fusion update: an odometry prediction plus a camera observation of the robot
 //! (Kinect frame -> map, gated EKF update), and locating the human in a skeleton; and
 //! the perception steps that feed it (a simulated Kinect frame, parsing and writing
-//! one Kinect JSON frame, the ingress's per-message cost without the socket).
+//! one Kinect JSON frame, the ingress's per-message cost without the socket). The
+//! fusion steps include the actor's checked conversion of the bus messages, as
+//! `fusion.pose` runs them.
 
+use ambit_actors::convert::{
+    bodies_from_skeleton, observation_from_pose, pose_from_observation, pose2_from_odometry,
+    skeleton_from_bodies,
+};
+use ambit_fusion::human_estimate::HumanEstimate;
 use ambit_fusion::human_locator::HumanLocator;
 use ambit_fusion::pose_fusion::{PoseFusion, PoseFusionConfig};
 use ambit_geom::Pose2;
+use ambit_perception::body_frame::BodyFrame;
 use ambit_perception::kinect_camera::CameraExtrinsics;
 use ambit_perception::kinect_sim::{HumanConfig, KinectSim, KinectSimConfig};
-use ambit_schemas::{HumanState, Odometry, Pose, Quat, Skeleton, Vec3};
+use ambit_perception::robot_observation::RobotObservation;
+use ambit_schemas::{Odometry, Pose, Quat, Skeleton, Vec3};
 use criterion::{Criterion, criterion_group, criterion_main};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -51,8 +60,10 @@ fn bench(c: &mut Criterion) {
     };
     let obs: Vec<Pose> = (0..64)
         .map(|_| {
+            let mut o = RobotObservation::default();
+            assert!(sim.observe_robot(truth, &mut rng, &mut o));
             let mut p = Pose::default();
-            assert!(sim.observe_robot(truth, &mut rng, &mut p));
+            pose_from_observation(&o, &mut p);
             p
         })
         .collect();
@@ -67,22 +78,29 @@ fn bench(c: &mut Criterion) {
             i += 1;
             // Stand still in the odometry frame but jitter, so prediction does work.
             odom.position = Vec3::new(1e-4 * (i % 7) as f64, 0.0, 0.33);
-            f.predict_odometry(black_box(&odom)).unwrap();
-            black_box(f.update_camera(black_box(&obs[i % obs.len()])).unwrap())
+            f.predict_odometry(pose2_from_odometry(black_box(&odom)).unwrap())
+                .unwrap();
+            let o = observation_from_pose(black_box(&obs[i % obs.len()])).unwrap();
+            black_box(f.update_camera(&o).unwrap())
         })
     });
 
     let mut sim = sim;
+    let mut frame = BodyFrame::default();
+    sim.frame(1.0 / 30.0, Some(truth), &mut rng, &mut frame);
     let mut skeleton = Skeleton::default();
-    sim.frame(1.0 / 30.0, Some(truth), &mut rng, &mut skeleton);
+    skeleton_from_bodies(&frame, &mut skeleton);
     let mut locator = HumanLocator::new(camera.map_from_camera(), 0.01, 3.0);
-    let mut human = HumanState::default();
+    let mut human = HumanEstimate::default();
     let robot = f.state();
     c.bench_function("fusion/locate_human", |b| {
-        b.iter(|| black_box(locator.locate(black_box(&skeleton), &robot, &mut human)))
+        b.iter(|| {
+            bodies_from_skeleton(black_box(&skeleton), &mut frame);
+            black_box(locator.locate(&frame, &robot, &mut human))
+        })
     });
     c.bench_function("perception/kinect_sim_frame", |b| {
-        b.iter(|| sim.frame(1.0 / 30.0, Some(truth), &mut rng, black_box(&mut skeleton)))
+        b.iter(|| sim.frame(1.0 / 30.0, Some(truth), &mut rng, black_box(&mut frame)))
     });
 }
 
@@ -110,14 +128,14 @@ fn bench_json(c: &mut Criterion) {
         dropout_end_prob: 1.0,
     })
     .unwrap();
-    let mut skeleton = Skeleton::default();
+    let mut skeleton = BodyFrame::default();
     sim.frame(0.0, None, &mut ChaCha8Rng::seed_from_u64(2), &mut skeleton);
     let mut text = String::new();
     write_kinect_frame(&skeleton, &mut text);
     c.bench_function("perception/write_kinect_frame", |b| {
         b.iter(|| write_kinect_frame(black_box(&skeleton), &mut text))
     });
-    let mut out = Skeleton::default();
+    let mut out = BodyFrame::default();
     c.bench_function("perception/parse_kinect_frame", |b| {
         b.iter(|| parse_kinect_frame(black_box(&text), &mut out).unwrap())
     });

@@ -67,11 +67,13 @@ fn seed(target: &str, name: &str) -> Vec<u8> {
 
 #[test]
 fn ingress_seeds_are_accepted_or_refused_as_written() {
-    use ambit_perception::context_doc::to_context_event;
+    use ambit_perception::body_frame::BodyFrame;
+    use ambit_perception::context_doc::to_context_document;
+    use ambit_perception::context_document::ContextDocument;
     use ambit_perception::kinect_json::parse_kinect_frame;
     let frame = |name: &str| {
         let text = String::from_utf8(seed("ingress_json", name)).unwrap();
-        parse_kinect_frame(&text, &mut ambit_schemas::Skeleton::default()).map(|_| ())
+        parse_kinect_frame(&text, &mut BodyFrame::default()).map(|_| ())
     };
     assert_eq!(frame("kinect-frame.json"), Ok(()));
     assert_eq!(frame("kinect-frame-stamp.json"), Ok(()));
@@ -85,7 +87,7 @@ fn ingress_seeds_are_accepted_or_refused_as_written() {
     }
     let doc = |name: &str| {
         let text = String::from_utf8(seed("ingress_json", name)).unwrap();
-        to_context_event(&text, &mut ambit_schemas::ContextEvent::default()).is_ok()
+        to_context_document(&text, &mut ContextDocument::default()).is_ok()
     };
     assert!(doc("context-observation.json"));
     assert!(!doc("context-observation-bad-time.json"));

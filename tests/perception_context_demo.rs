@@ -4,9 +4,10 @@
 //! (presenting the token the test adds) streams Kinect frames into the bus; the
 //! robot's camera sights the demo's markers, which fusion maps.
 
+use ambit_perception::body_frame::BodyFrame;
+use ambit_perception::joint_type::TrackingState;
 use ambit_perception::kinect_json::write_kinect_frame;
 use ambit_runtime::launcher::RunOptions;
-use ambit_schemas::{Skeleton, TrackingState, Vec3f};
 use std::time::{Duration, Instant};
 use tungstenite::Message;
 use tungstenite::client::IntoClientRequest;
@@ -14,15 +15,16 @@ use tungstenite::client::IntoClientRequest;
 const TOKEN: &str = "demo-token-7f3a";
 
 fn frame(i: u64) -> String {
-    let mut s = Skeleton {
+    let mut s = BodyFrame {
         body_count: 1,
+        stamp_ns: 1 + i,
         ..Default::default()
     };
-    s.header.stamp_ns = 1 + i;
-    s.bodies[0].tracked = 1;
+    s.bodies[0].tracked = true;
     for (j, joint) in s.bodies[0].joints.iter_mut().enumerate() {
-        joint.position = Vec3f::new(0.01 * j as f32, 0.0, 2.5);
-        joint.tracking = TrackingState::Tracked as u32;
+        joint.position.x = 0.01 * j as f32;
+        joint.position.z = 2.5;
+        joint.tracking = TrackingState::Tracked;
     }
     let mut out = String::new();
     write_kinect_frame(&s, &mut out);

@@ -60,13 +60,13 @@ fn python_producer_feeds_the_ingress() {
     let (mut skeletons, mut contexts) = (0, 0);
     while let Some(m) = server.pop() {
         match m {
-            Ingested::Skeleton(s) => {
+            Ingested::Bodies(s) => {
                 assert_eq!(s.bodies[0].tracking_id, 72_057_594_037_927_936);
                 assert!((s.bodies[0].joints[3].position.y - 0.84).abs() < 1e-6);
                 skeletons += 1;
             }
             Ingested::Context(c) => {
-                assert!(c.document().unwrap().contains("python-producer"));
+                assert!(c.as_str().contains("python-producer"));
                 contexts += 1;
             }
         }
@@ -129,7 +129,7 @@ fn python_producer_needs_the_token() {
         String::from_utf8_lossy(&out.stderr)
     );
     let mut n = 0;
-    while let Some(Ingested::Skeleton(_)) = server.pop() {
+    while let Some(Ingested::Bodies(_)) = server.pop() {
         n += 1;
     }
     assert_eq!(n, 5);

@@ -10,8 +10,11 @@ use std::cell::Cell;
 use std::collections::BTreeMap;
 use std::rc::Rc;
 
+use ambit_actors::convert::{context_event_from_document, skeleton_from_bodies};
 use ambit_fuzzy::{FuzzyEngine, from_toml, parse_fll};
-use ambit_perception::context_doc::to_context_event;
+use ambit_perception::body_frame::BodyFrame;
+use ambit_perception::context_doc::to_context_document;
+use ambit_perception::context_document::ContextDocument;
 use ambit_perception::kinect_json::parse_kinect_frame;
 use ambit_runtime::{Manifest, Ports, TopicLimits};
 use ambit_schemas::{ContextEvent, Skeleton, Validate};
@@ -53,17 +56,26 @@ pub fn fll(data: &[u8]) {
 }
 
 /// The WebSocket ingress decoders (Kinect JSON frames, JSON-LD context documents):
-/// whatever they accept passes validation (no NaN, infinity or out-of-range value).
+/// whatever they accept, turned into its bus message, passes validation (no NaN,
+/// infinity or out-of-range value).
 pub fn ingress_json(data: &[u8]) {
     let Ok(text) = std::str::from_utf8(data) else {
         return;
     };
-    let mut skeleton = Skeleton::default();
-    if parse_kinect_frame(text, &mut skeleton).is_ok() {
+    let mut bodies = BodyFrame::default();
+    if parse_kinect_frame(text, &mut bodies).is_ok() {
+        let mut skeleton = Skeleton::default();
+        skeleton_from_bodies(&bodies, &mut skeleton);
         assert_eq!(skeleton.validate(), Ok(()), "accepted frame: {text}");
     }
-    let mut event = ContextEvent::default();
-    if to_context_event(text, &mut event).is_ok() {
+    let mut document = ContextDocument::default();
+    if to_context_document(text, &mut document).is_ok() {
+        let mut event = ContextEvent::default();
+        assert_eq!(
+            context_event_from_document(&document, &mut event),
+            Ok(()),
+            "accepted document: {text}"
+        );
         assert_eq!(event.validate(), Ok(()), "accepted document: {text}");
     }
 }

@@ -15,10 +15,13 @@
 //! - [`perception`]: `perception.kinect_sim`, `perception.replay`,
 //!   `perception.context_ingress` ([`ambit_perception`]).
 //! - [`pose_fusion`]: `fusion.pose` ([`ambit_fusion::pose_fusion::PoseFusion`]).
+//! - [`convert`]: wire messages to and from perception's and fusion's own values (those
+//!   crates never see the wire types), exact both ways.
 //!
 //! [`registry`] holds every kind of this crate; applications add their own.
 
 pub mod balancer;
+pub mod convert;
 pub mod core;
 pub mod fql;
 pub mod fuzzy;

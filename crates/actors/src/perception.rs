@@ -11,12 +11,18 @@
 //!   publishes `skeleton` and `context` (ContextEvent); forwards `human` (HumanState)
 //!   and `robot` (Pose) as JSON to WebSocket subscribers of those topics. Its report
 //!   has `results.ingress`.
+//!
+//! Perception produces its own values (`BodyFrame`, `RobotObservation`,
+//! `ContextDocument`); [`super::convert`] turns them into these messages.
 
+use super::convert::{context_event_from_document, pose_from_observation, skeleton_from_bodies};
 use ambit_geom::Pose2;
 use ambit_geom::delay_line::DelayLine;
+use ambit_perception::body_frame::BodyFrame;
 use ambit_perception::ingress::{Ingested, IngressConfig, IngressServer, IngressStats};
 use ambit_perception::kinect_json::parse_kinect_frame;
 use ambit_perception::kinect_sim::{KinectSim, KinectSimConfig};
+use ambit_perception::robot_observation::RobotObservation;
 use ambit_runtime::{Actor, ActorError, Context, Ports, Pub, Sub};
 use ambit_schemas::{ContextEvent, Frame, HumanState, Pose, Skeleton, TaskEpisode};
 use rand::Rng;
@@ -41,8 +47,9 @@ pub struct KinectSimActor {
     robot_truth: Sub<Pose>,
     human_truth: Sub<HumanState>,
     episode: Sub<TaskEpisode>,
-    frame: Box<Skeleton>,
-    observed: Pose,
+    frame: Box<BodyFrame>,
+    observed: RobotObservation,
+    skeleton_out: Box<Skeleton>,
     line: Box<DelayLine<Captured, 16>>,
     frame_rate_hz: Option<f64>,
     dropout: [f64; 2],
@@ -73,7 +80,8 @@ impl Actor for KinectSimActor {
             human_truth: ports.subscribe("human_truth")?,
             episode: ports.subscribe("episode")?,
             frame: Box::default(),
-            observed: Pose::default(),
+            observed: RobotObservation::default(),
+            skeleton_out: Box::default(),
             line: Box::new(DelayLine::new(config.latency_s)),
             frame_rate_hz: config.frame_rate_hz,
             dropout: [config.dropout_start_prob, config.dropout_end_prob],
@@ -163,15 +171,15 @@ impl KinectSimActor {
         }
         if self.dropped {
             self.dropped_frames += 1;
-            let (header, count) = (self.frame.header, self.frame.body_count);
-            *self.frame = Skeleton {
-                header,
-                body_count: count,
-                ..Skeleton::default()
-            };
+            self.frame.clear_bodies();
         }
-        let pose = (seen && !self.dropped).then_some(self.observed);
-        self.line.push(now_s, (*self.frame, pose));
+        let pose = (seen && !self.dropped).then(|| {
+            let mut p = Pose::default();
+            pose_from_observation(&self.observed, &mut p);
+            p
+        });
+        skeleton_from_bodies(&self.frame, &mut self.skeleton_out);
+        self.line.push(now_s, (*self.skeleton_out, pose));
     }
 }
 
@@ -209,9 +217,11 @@ impl ReplayActor {
             .enumerate()
             .filter(|(_, l)| !l.trim().is_empty())
         {
-            let mut s = Skeleton::default();
-            let info = parse_kinect_frame(line, &mut s)
+            let mut bodies = BodyFrame::default();
+            let info = parse_kinect_frame(line, &mut bodies)
                 .map_err(|e| ActorError::Input(format!("{file}:{}:{e}", i + 1)))?;
+            let mut s = Skeleton::default();
+            skeleton_from_bodies(&bodies, &mut s);
             let stamp = info.stamp_ns.ok_or_else(|| {
                 ActorError::Input(format!("{file}:{}: no stamp_ns or timestamp: a replay needs each frame's recorded time", i + 1))
             })?;
@@ -301,6 +311,8 @@ pub struct ContextIngressActor {
     context: Pub<ContextEvent>,
     human: Sub<HumanState>,
     robot: Sub<Pose>,
+    skeleton_out: Box<Skeleton>,
+    event_out: Box<ContextEvent>,
 }
 
 impl Actor for ContextIngressActor {
@@ -327,6 +339,8 @@ impl Actor for ContextIngressActor {
             context: ports.publish("context")?,
             human: ports.subscribe("human")?,
             robot: ports.subscribe("robot")?,
+            skeleton_out: Box::default(),
+            event_out: Box::default(),
         })
     }
 
@@ -343,8 +357,16 @@ impl Actor for ContextIngressActor {
         for _ in 0..self.config.publish_per_tick {
             let Some(m) = server.pop() else { break };
             match m {
-                Ingested::Skeleton(s) => self.skeleton.publish(&s)?,
-                Ingested::Context(c) => self.context.publish(&c)?,
+                Ingested::Bodies(b) => {
+                    skeleton_from_bodies(&b, &mut self.skeleton_out);
+                    self.skeleton.publish(&self.skeleton_out)?;
+                }
+                Ingested::Context(d) => {
+                    // The ingress refused documents over the capacity both share.
+                    if context_event_from_document(&d, &mut self.event_out).is_ok() {
+                        self.context.publish(&self.event_out)?;
+                    }
+                }
             }
         }
         // JSON only for topics someone asked for over the socket.

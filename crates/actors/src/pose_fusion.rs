@@ -8,11 +8,17 @@
 //! the current filter life.
 //!
 //! Inputs that fail validation are refused, counted in `results.fusion.bad_inputs`
-//! and logged once each kind; they never reach the filter.
+//! and logged once each kind; they never reach the filter. Messages become fusion's
+//! own inputs, and its estimates messages, through [`super::convert`].
 
+use super::convert::{
+    bodies_from_skeleton, human_state_from_estimate, observation_from_pose,
+    observation_from_sighting, pose2_from_odometry, write_map_pose,
+};
+use ambit_fusion::human_estimate::HumanEstimate;
 use ambit_fusion::human_locator::HumanLocator;
-use ambit_fusion::landmarks::LandmarkObservation;
 use ambit_fusion::pose_fusion::{FusionStats, PoseFusion, PoseFusionConfig};
+use ambit_perception::body_frame::BodyFrame;
 use ambit_runtime::{Actor, ActorError, Context, Ports, Pub, Sub};
 use ambit_schemas::{
     Frame, HumanState, LandmarkSightings, Odometry, Pose, Skeleton, TaskEpisode, Validate,
@@ -55,7 +61,8 @@ pub struct PoseFusionActor {
     landmarks: Sub<LandmarkSightings>,
     robot: Pub<Pose>,
     human: Pub<HumanState>,
-    human_state: HumanState,
+    human_estimate: HumanEstimate,
+    bodies: Box<BodyFrame>,
     bad_odometry: u64,
     bad_observations: u64,
     bad_landmarks: u64,
@@ -92,7 +99,8 @@ impl Actor for PoseFusionActor {
             landmarks: ports.subscribe("landmarks")?,
             robot,
             human,
-            human_state: HumanState::default(),
+            human_estimate: HumanEstimate::default(),
+            bodies: Box::default(),
             bad_odometry: 0,
             bad_observations: 0,
             bad_landmarks: 0,
@@ -112,12 +120,15 @@ impl Actor for PoseFusionActor {
                 c.joint_sigma,
                 c.inferred_factor,
             );
-            self.human_state = HumanState::default();
+            self.human_estimate = HumanEstimate::default();
             self.restarts += 1;
         }
         let (filter, bad) = (&mut self.filter, &mut self.bad_odometry);
         self.odometry.drain(|o| {
-            if let Err(e) = filter.predict_odometry(o) {
+            let predicted = pose2_from_odometry(o)
+                .map_err(|e| e.to_string())
+                .and_then(|p| filter.predict_odometry(p).map_err(|e| e.to_string()));
+            if let Err(e) = predicted {
                 if *bad == 0 {
                     tracing::warn!("fusion.pose: refusing odometry: {e}");
                 }
@@ -126,7 +137,10 @@ impl Actor for PoseFusionActor {
         })?;
         let bad = &mut self.bad_observations;
         self.robot_observed.drain(|p| {
-            if let Err(e) = filter.update_camera(p) {
+            let fused = observation_from_pose(p)
+                .map_err(|e| e.to_string())
+                .and_then(|o| filter.update_camera(&o).map_err(|e| e.to_string()));
+            if let Err(e) = fused {
                 if *bad == 0 {
                     tracing::warn!("fusion.pose: refusing a camera observation: {e}");
                 }
@@ -137,15 +151,8 @@ impl Actor for PoseFusionActor {
         self.landmarks.drain(|m| {
             let refused = m.validate().map_err(|e| e.to_string()).and_then(|()| {
                 m.active().iter().try_for_each(|s| {
-                    let o = LandmarkObservation {
-                        id: s.id,
-                        range: s.range,
-                        bearing: s.bearing,
-                        range_sigma: s.range_sigma,
-                        bearing_sigma: s.bearing_sigma,
-                    };
                     filter
-                        .update_landmark(&o)
+                        .update_landmark(&observation_from_sighting(s))
                         .map(drop)
                         .map_err(|e| e.to_string())
                 })
@@ -159,11 +166,14 @@ impl Actor for PoseFusionActor {
         })?;
         let x = self.filter.state();
         if let Some(s) = self.skeleton.latest()? {
-            self.locator.locate(s, &x, &mut self.human_state);
+            bodies_from_skeleton(s, &mut self.bodies);
+            self.locator
+                .locate(&self.bodies, &x, &mut self.human_estimate);
         }
         let filter = &self.filter;
-        self.robot.publish_with(|m| filter.write_pose(m))?;
-        self.human.publish(&self.human_state)
+        self.robot.publish_with(|m| write_map_pose(filter, m))?;
+        let h = &self.human_estimate;
+        self.human.publish_with(|m| human_state_from_estimate(h, m))
     }
 
     fn results(&self) -> Option<serde_json::Value> {

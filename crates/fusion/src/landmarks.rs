@@ -5,7 +5,7 @@
 //! it walks out of the external Kinect's view.
 
 use super::pose_fusion::{FusionError, MAX_LANDMARKS, PoseFusion, STATE};
-use ambit_perception::human_motion::wrap;
+use ambit_geom::wrap_angle;
 use nalgebra::{Matrix2, SMatrix, Vector2};
 
 /// 99.9 % quantile of chi-square with 2 degrees of freedom.
@@ -93,9 +93,9 @@ impl PoseFusion {
         let (dx, dy) = (self.x[j] - x, self.x[j + 1] - y);
         let q = dx * dx + dy * dy;
         let rr = q.sqrt();
-        let predicted = Vector2::new(rr, wrap(dy.atan2(dx) - th));
+        let predicted = Vector2::new(rr, wrap_angle(dy.atan2(dx) - th));
         let mut nu = Vector2::new(o.range, o.bearing) - predicted;
-        nu.y = wrap(nu.y);
+        nu.y = wrap_angle(nu.y);
         let mut h = SMatrix::<f64, 2, STATE>::zeros();
         h[(0, 0)] = -dx / rr;
         h[(0, 1)] = -dy / rr;
@@ -115,7 +115,7 @@ impl PoseFusion {
         }
         let k: SMatrix<f64, STATE, 2> = self.p * h.transpose() * s_inv;
         self.x += k * nu;
-        self.x[2] = wrap(self.x[2]);
+        self.x[2] = wrap_angle(self.x[2]);
         self.correct(&k, &s);
         self.stats.landmark_updates += 1;
         Ok(LandmarkOutcome::Updated { nis })

@@ -3,9 +3,9 @@
 //! and their range and bearing with Gaussian noise. The simulated side of
 //! [`super::landmarks`] (`fusion.sim_robot` publishes its sightings).
 
+use super::landmarks::LandmarkObservation;
 use ambit_geom::Pose2;
 use ambit_geom::noise::normal;
-use ambit_schemas::{LandmarkSighting, LandmarkSightings};
 use rand_chacha::ChaCha8Rng;
 use serde::Deserialize;
 
@@ -69,34 +69,28 @@ impl LandmarkCameraConfig {
         Ok(())
     }
 
-    /// Writes into `out` (cleared first) the landmarks seen from `truth`, in map order,
-    /// at most [`ambit_schemas::MAX_SIGHTINGS`]. Allocation-free.
-    pub fn sight(
-        &self,
+    /// The landmarks seen from `truth`, in map order, lazily: each one's noise is drawn
+    /// from `rng` only when the iterator reaches it, so a consumer that stops early (a
+    /// full message) leaves the stream where it stopped. Allocation-free.
+    pub fn sight<'a>(
+        &'a self,
         truth: Pose2,
-        landmarks: &[MapLandmark],
-        rng: &mut ChaCha8Rng,
-        out: &mut LandmarkSightings,
-    ) {
-        out.count = 0;
-        out.sightings = Default::default();
-        for l in landmarks {
+        landmarks: &'a [MapLandmark],
+        rng: &'a mut ChaCha8Rng,
+    ) -> impl Iterator<Item = LandmarkObservation> + 'a {
+        landmarks.iter().filter_map(move |l| {
             let (range, bearing) = truth.range_bearing(l.position);
             if range > self.max_range_m || range <= 0.0 || bearing.abs() > 0.5 * self.hfov_rad {
-                continue;
+                return None;
             }
-            let s = LandmarkSighting {
+            Some(LandmarkObservation {
                 id: l.id,
-                reserved: 0,
                 range: (range + normal(rng, self.range_sigma)).max(1e-3),
                 bearing: ambit_geom::wrap_angle(bearing + normal(rng, self.bearing_sigma)),
                 range_sigma: self.range_sigma,
                 bearing_sigma: self.bearing_sigma,
-            };
-            if !out.push(s) {
-                break;
-            }
-        }
+            })
+        })
     }
 }
 
@@ -135,11 +129,8 @@ mod tests {
             }, // behind
         ];
         let mut rng = ChaCha8Rng::seed_from_u64(1);
-        let mut out = LandmarkSightings::default();
-        cam.sight(Pose2::new(0.0, 0.0, 0.0), &map, &mut rng, &mut out);
-        let seen: Vec<(u32, f64, f64)> = out
-            .active()
-            .iter()
+        let seen: Vec<(u32, f64, f64)> = cam
+            .sight(Pose2::new(0.0, 0.0, 0.0), &map, &mut rng)
             .map(|s| (s.id, s.range, s.bearing))
             .collect();
         assert_eq!(seen.len(), 2, "{seen:?}");
@@ -149,16 +140,14 @@ mod tests {
         assert!((seen[1].1 - 1.25f64.sqrt()).abs() < 1e-6);
         assert!((seen[1].2 - (-0.5f64).atan2(1.0)).abs() < 1e-6);
         // From (1, 0) facing +y only landmark 2 is in view, straight ahead at 1 m.
-        cam.sight(
-            Pose2::new(1.0, 0.0, core::f64::consts::FRAC_PI_2),
-            &map,
-            &mut rng,
-            &mut out,
-        );
-        assert_eq!(
-            out.active().iter().map(|s| s.id).collect::<Vec<_>>(),
-            vec![2]
-        );
-        assert!((out.active()[0].range - 1.0).abs() < 1e-6);
+        let seen: Vec<LandmarkObservation> = cam
+            .sight(
+                Pose2::new(1.0, 0.0, core::f64::consts::FRAC_PI_2),
+                &map,
+                &mut rng,
+            )
+            .collect();
+        assert_eq!(seen.iter().map(|s| s.id).collect::<Vec<_>>(), vec![2]);
+        assert!((seen[0].range - 1.0).abs() < 1e-6);
     }
 }

@@ -12,10 +12,10 @@
 //! counted; after `reinit_after` consecutive rejections the filter restarts from the
 //! observation (the robot was carried, or the start pose was wrong).
 
-use ambit_perception::human_motion::wrap;
+use ambit_geom::{Frame3, Pose2, quat_yaw, wrap_angle};
 use ambit_perception::kinect_camera::CameraExtrinsics;
-use ambit_schemas::{Frame, Odometry, Pose, Quat, Validate, ValidationError, Vec3};
-use nalgebra::{Isometry3, Matrix3, Point3, SMatrix, SVector, UnitQuaternion, Vector3};
+use ambit_perception::robot_observation::RobotObservation;
+use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 use serde::Deserialize;
 
 /// 99.9 % quantile of chi-square with 3 degrees of freedom.
@@ -117,23 +117,13 @@ pub enum UpdateOutcome {
 /// Why an input was refused.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum FusionError {
-    /// A message failed validation.
-    #[error("{what}: {source}")]
-    Invalid {
+    /// An input holds a NaN or an infinity.
+    #[error("{what}: {field} is not finite (send finite numbers)")]
+    NonFinite {
         /// Which input.
         what: &'static str,
-        /// The field that failed.
-        source: ValidationError,
-    },
-    /// The message is in another frame than the input expects.
-    #[error("{what}: header.frame is {got}, expected {want:?}")]
-    WrongFrame {
-        /// Which input.
-        what: &'static str,
-        /// Frame found.
-        got: u32,
-        /// Frame expected.
-        want: Frame,
+        /// Which of its fields.
+        field: &'static str,
     },
     /// A landmark observation was refused.
     #[error("{0}")]
@@ -187,7 +177,7 @@ pub struct PoseFusion {
     /// Slots in use.
     pub(super) landmarks: usize,
     pub(super) noise: OdometryNoise,
-    map_from_camera: Isometry3<f64>,
+    map_from_camera: Frame3,
     camera_sigma: [f64; 2],
     gate: f64,
     reinit_after: u32,
@@ -238,23 +228,32 @@ impl PoseFusion {
     }
 
     /// The camera's pose in the map.
-    pub fn map_from_camera(&self) -> &Isometry3<f64> {
+    pub fn map_from_camera(&self) -> &Frame3 {
         &self.map_from_camera
     }
 
-    /// Dead reckoning: the increment between this odometry message and the previous one
-    /// (the first message only sets the reference).
-    pub fn predict_odometry(&mut self, odom: &Odometry) -> Result<(), FusionError> {
-        odom.validate().map_err(|source| FusionError::Invalid {
-            what: "odometry",
-            source,
-        })?;
-        let now = Vector3::new(odom.position.x, odom.position.y, odom.orientation.yaw());
+    /// Dead reckoning: the increment between this odometry reading (the robot's ground
+    /// pose in the odometry frame: m, m, rad) and the previous one (the first reading
+    /// only sets the reference).
+    pub fn predict_odometry(&mut self, odom: Pose2) -> Result<(), FusionError> {
+        for (field, v) in [("x", odom.x), ("y", odom.y), ("theta", odom.theta)] {
+            if !v.is_finite() {
+                return Err(FusionError::NonFinite {
+                    what: "odometry",
+                    field,
+                });
+            }
+        }
+        let now = Vector3::new(odom.x, odom.y, odom.theta);
         if let Some(prev) = self.last_odom {
             let (s, c) = prev.z.sin_cos();
             let (gx, gy) = (now.x - prev.x, now.y - prev.y);
             // Into the previous robot frame.
-            self.predict(c * gx + s * gy, -s * gx + c * gy, wrap(now.z - prev.z));
+            self.predict(
+                c * gx + s * gy,
+                -s * gx + c * gy,
+                wrap_angle(now.z - prev.z),
+            );
         }
         self.last_odom = Some(now);
         Ok(())
@@ -282,7 +281,7 @@ impl PoseFusion {
         let q_local = Matrix3::from_diagonal(&Vector3::new(st * st, st * st, sr * sr));
         self.x[0] += c * dx - s * dy;
         self.x[1] += s * dx + c * dy;
-        self.x[2] = wrap(self.x[2] + dyaw);
+        self.x[2] = wrap_angle(self.x[2] + dyaw);
         // Only the robot rows move: P_rr = F P_rr F^T + G Q G^T, P_rl = F P_rl.
         let prr = f * self.p.fixed_view::<3, 3>(0, 0) * f.transpose() + g * q_local * g.transpose();
         self.p.fixed_view_mut::<3, 3>(0, 0).copy_from(&prr);
@@ -296,33 +295,31 @@ impl PoseFusion {
         self.stats.predictions += 1;
     }
 
-    /// The external camera's observation of the robot (a Kinect-frame [`Pose`] with
-    /// covariance), moved into the map and fused.
-    pub fn update_camera(&mut self, obs: &Pose) -> Result<UpdateOutcome, FusionError> {
-        obs.validate().map_err(|source| FusionError::Invalid {
-            what: "camera observation",
-            source,
-        })?;
-        if obs.header.frame != Frame::Kinect as u32 {
-            return Err(FusionError::WrongFrame {
+    /// The external camera's observation of the robot (Kinect frame, with covariance),
+    /// moved into the map and fused.
+    pub fn update_camera(&mut self, obs: &RobotObservation) -> Result<UpdateOutcome, FusionError> {
+        let finite = [
+            ("position", obs.position.is_finite()),
+            ("orientation", obs.orientation.is_finite()),
+            ("covariance", obs.covariance.iter().all(|c| c.is_finite())),
+        ];
+        if let Some((field, _)) = finite.into_iter().find(|(_, ok)| !ok) {
+            return Err(FusionError::NonFinite {
                 what: "camera observation",
-                got: obs.header.frame,
-                want: Frame::Kinect,
+                field,
             });
         }
         let (z, r) = self.camera_to_map(obs);
         self.update_map_pose(z, r)
     }
 
-    /// A Kinect-frame pose as a map-frame `(x, y, yaw)` and its covariance.
-    pub fn camera_to_map(&self, obs: &Pose) -> (Vector3<f64>, Matrix3<f64>) {
+    /// A Kinect-frame observation as a map-frame `(x, y, yaw)` and its covariance.
+    pub fn camera_to_map(&self, obs: &RobotObservation) -> (Vector3<f64>, Matrix3<f64>) {
         let t = &self.map_from_camera;
-        let p = t * Point3::new(obs.position.x, obs.position.y, obs.position.z);
-        let o = obs.orientation;
-        let q = t.rotation
-            * UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(o.w, o.x, o.y, o.z));
-        let yaw = Quat::new(q.i, q.j, q.k, q.w).yaw();
-        let rot = t.rotation.to_rotation_matrix();
+        let p = t.transform_point(obs.position);
+        let yaw = quat_yaw(t.rotation * obs.orientation);
+        let m = t.rotation_matrix();
+        let rot = Matrix3::from_fn(|i, j| m.col(j)[i]);
         let block = |r0: usize| Matrix3::from_fn(|i, j| obs.cov(r0 + i, r0 + j));
         let pos = rot * block(0) * rot.transpose();
         let ang = rot * block(3) * rot.transpose();
@@ -344,7 +341,7 @@ impl PoseFusion {
         r: Matrix3<f64>,
     ) -> Result<UpdateOutcome, FusionError> {
         let mut nu = z - self.state();
-        nu.z = wrap(nu.z);
+        nu.z = wrap_angle(nu.z);
         let s = self.covariance() + r;
         let s_inv = s.try_inverse().ok_or(FusionError::Singular)?;
         let nis = (nu.transpose() * s_inv * nu)[(0, 0)];
@@ -368,7 +365,7 @@ impl PoseFusion {
         // H = [I3 0]: K = P H^T S^-1 = P[:, 0..3] S^-1.
         let k: SMatrix<f64, STATE, 3> = self.p.fixed_columns::<3>(0) * s_inv;
         self.x += k * nu;
-        self.x[2] = wrap(self.x[2]);
+        self.x[2] = wrap_angle(self.x[2]);
         self.correct(&k, &s);
         self.stats.accepted += 1;
         Ok(UpdateOutcome::Accepted { nis })
@@ -384,25 +381,6 @@ impl PoseFusion {
     ) {
         self.p -= k * s * k.transpose();
         self.p = (self.p + self.p.transpose()) * 0.5;
-    }
-
-    /// Writes the estimate as a map-frame [`Pose`] (z = 0; covariance over x, y, yaw,
-    /// with tiny variances on the unobserved z, roll, pitch). Header seq/stamp are the
-    /// caller's.
-    pub fn write_pose(&self, out: &mut Pose) {
-        out.header.frame = Frame::Map as u32;
-        out.position = Vec3::new(self.x[0], self.x[1], 0.0);
-        out.orientation = Quat::from_yaw(self.x[2]);
-        out.covariance = [0.0; 36];
-        let idx = [0usize, 1, 5];
-        for (a, &i) in idx.iter().enumerate() {
-            for (b, &j) in idx.iter().enumerate() {
-                out.covariance[i * 6 + j] = self.p[(a, b)];
-            }
-        }
-        for i in [2usize, 3, 4] {
-            out.covariance[i * 6 + i] = 1e-9;
-        }
     }
 }
 

@@ -1,5 +1,6 @@
 //! Unit tests of [`super`] (hand-computed cases).
 use super::*;
+use ambit_geom::glam::{DQuat, DVec3};
 use core::f64::consts::FRAC_PI_2;
 
 fn config() -> PoseFusionConfig {
@@ -148,13 +149,11 @@ fn camera_observation_in_the_map() {
     // a robot with yaw 0.3 in the map has orientation R_cam^-1 * Rz(0.3) in Kinect.
     let f = PoseFusion::new(&config());
     let cam_from_map = f.map_from_camera().inverse();
-    let q = cam_from_map.rotation * UnitQuaternion::from_axis_angle(&Vector3::z_axis(), 0.3);
-    let mut obs = Pose {
-        position: Vec3::new(0.5, -0.67, 2.0),
-        orientation: Quat::new(q.i, q.j, q.k, q.w),
+    let mut obs = RobotObservation {
+        position: DVec3::new(0.5, -0.67, 2.0),
+        orientation: cam_from_map.rotation * DQuat::from_rotation_z(0.3),
         ..Default::default()
     };
-    obs.header.frame = Frame::Kinect as u32;
     for i in 0..3 {
         obs.covariance[i * 6 + i] = 1e-4;
     }
@@ -166,19 +165,23 @@ fn camera_observation_in_the_map() {
         close(r[(0, 0)], 1e-4) && close(r[(1, 1)], 1e-4) && close(r[(2, 2)], 4e-4),
         "{r}"
     );
-    let mut bad = obs;
-    bad.header.frame = Frame::Map as u32;
     let mut f = f;
-    assert!(matches!(
-        f.update_camera(&bad),
-        Err(FusionError::WrongFrame { .. })
-    ));
-    bad.header.frame = Frame::Kinect as u32;
+    let mut bad = obs;
     bad.position.x = f64::NAN;
     assert_eq!(
         f.update_camera(&bad).unwrap_err().to_string(),
-        "camera observation: position.x is NaN: send a finite number"
+        "camera observation: position is not finite (send finite numbers)"
     );
+    let mut bad = obs;
+    bad.covariance[7] = f64::INFINITY;
+    assert!(matches!(
+        f.update_camera(&bad),
+        Err(FusionError::NonFinite {
+            field: "covariance",
+            ..
+        })
+    ));
+    assert_eq!(f.stats().accepted, 0);
 }
 
 #[test]
@@ -186,36 +189,26 @@ fn odometry_increments_are_taken_in_the_robot_frame() {
     let mut c = config();
     c.initial = [0.0; 3];
     let mut f = PoseFusion::new(&c);
-    let odom = |x: f64, y: f64, yaw: f64| Odometry {
-        position: Vec3::new(x, y, 0.3),
-        orientation: Quat::from_yaw(yaw),
-        ..Default::default()
-    };
+    let odom = |x: f64, y: f64, theta: f64| Pose2 { x, y, theta };
     // The odometry frame is rotated 90 deg from the map: moving along odom +y is
     // moving forward for a robot whose odom yaw is pi/2; in the map (yaw 0) that
     // is +x.
-    f.predict_odometry(&odom(5.0, 5.0, FRAC_PI_2)).unwrap();
+    f.predict_odometry(odom(5.0, 5.0, FRAC_PI_2)).unwrap();
     assert_eq!(
         f.state(),
         Vector3::zeros(),
         "the first message is the reference"
     );
-    f.predict_odometry(&odom(5.0, 5.2, FRAC_PI_2 + 0.1))
-        .unwrap();
+    f.predict_odometry(odom(5.0, 5.2, FRAC_PI_2 + 0.1)).unwrap();
     let x = f.state();
     assert!(
         close(x.x, 0.2) && x.y.abs() < 1e-12 && close(x.z, 0.1),
         "{x}"
     );
-}
-
-#[test]
-fn writes_a_valid_map_pose() {
-    let f = PoseFusion::new(&config());
-    let mut p = Pose::default();
-    f.write_pose(&mut p);
-    assert_eq!(p.header.frame, Frame::Map as u32);
-    assert!(close(p.orientation.yaw(), FRAC_PI_2));
-    assert!(close(p.cov(0, 0), 0.01) && close(p.cov(5, 5), 0.03));
-    assert_eq!(p.validate(), Ok(()));
+    assert_eq!(
+        f.predict_odometry(odom(f64::NAN, 0.0, 0.0))
+            .unwrap_err()
+            .to_string(),
+        "odometry: x is not finite (send finite numbers)"
+    );
 }

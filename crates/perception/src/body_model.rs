@@ -2,9 +2,9 @@
 //! (Drillis & Contini's anthropometric ratios, as tabulated by Winter) and forward
 //! kinematics from a few posture angles to Kinect v2's 25 joints.
 
-use ambit_schemas::JOINT_COUNT;
-use ambit_schemas::JointType as J;
-use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
+use super::joint_type::{JOINT_COUNT, JointType as J};
+use ambit_geom::Frame3;
+use ambit_geom::glam::{DQuat, DVec3};
 
 /// Segment lengths and offsets of one person, m.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -121,10 +121,11 @@ pub struct BodyPose {
 /// toward the person's front; leaf joints have none).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PosedBody {
-    /// Joint positions, [`ambit_schemas::JointType`] order.
-    pub positions: [Vector3<f64>; JOINT_COUNT],
-    /// Joint orientations; `None` for the leaf joints (Head, hand tips, thumbs, feet).
-    pub orientations: [Option<UnitQuaternion<f64>>; JOINT_COUNT],
+    /// Joint positions, [`J`] (`JointType`) order, m.
+    pub positions: [DVec3; JOINT_COUNT],
+    /// Joint orientations (unit quaternions, joint axes in the map); `None` for the leaf
+    /// joints (Head, hand tips, thumbs, feet).
+    pub orientations: [Option<DQuat>; JOINT_COUNT],
 }
 
 /// The child whose direction gives a joint's bone axis (Kinect's hierarchy).
@@ -153,14 +154,11 @@ const fn child(j: usize) -> Option<usize> {
     Some(c as usize)
 }
 
-fn rot_x(a: f64) -> Rotation3<f64> {
-    Rotation3::from_axis_angle(&Vector3::x_axis(), a)
+fn rot_x(a: f64) -> DQuat {
+    Frame3::rotation_x(a).rotation
 }
-fn rot_y(a: f64) -> Rotation3<f64> {
-    Rotation3::from_axis_angle(&Vector3::y_axis(), a)
-}
-fn rot_z(a: f64) -> Rotation3<f64> {
-    Rotation3::from_axis_angle(&Vector3::z_axis(), a)
+fn rot_y(a: f64) -> DQuat {
+    Frame3::rotation_y(a).rotation
 }
 
 /// Forward kinematics: the posture's 25 joints in the map frame.
@@ -168,18 +166,17 @@ fn rot_z(a: f64) -> Rotation3<f64> {
 /// The pelvis height follows from the legs, so that the lower ankle stays at ankle
 /// height (feet on the ground while walking or crouching).
 pub fn pose_body(p: &BodyProportions, pose: &BodyPose) -> PosedBody {
-    let down = Vector3::new(0.0, 0.0, -1.0);
-    let mut local = [Vector3::zeros(); JOINT_COUNT];
-    let set =
-        |local: &mut [Vector3<f64>; JOINT_COUNT], j: J, v: Vector3<f64>| local[j as usize] = v;
+    let down = DVec3::new(0.0, 0.0, -1.0);
+    let mut local = [DVec3::ZERO; JOINT_COUNT];
+    let set = |local: &mut [DVec3; JOINT_COUNT], j: J, v: DVec3| local[j as usize] = v;
 
     // Legs first, relative to a pelvis at the origin, to find the pelvis height.
-    let pelvis_xy = Vector3::new(pose.pelvis_shift[0], pose.pelvis_shift[1], 0.0);
+    let pelvis_xy = DVec3::new(pose.pelvis_shift[0], pose.pelvis_shift[1], 0.0);
     let mut leg = |side: f64, l: &LegPose, hip_j: J, knee_j: J, ankle_j: J, foot_j: J| {
-        let hip = pelvis_xy + Vector3::new(0.0, side * p.half_hip_width, -0.02 * p.height);
+        let hip = pelvis_xy + DVec3::new(0.0, side * p.half_hip_width, -0.02 * p.height);
         let knee = hip + rot_y(-l.hip) * down * p.thigh;
         let ankle = knee + rot_y(-(l.hip - l.knee)) * down * p.shank;
-        let foot = ankle + Vector3::new(p.foot, 0.0, -0.5 * p.ankle_height);
+        let foot = ankle + DVec3::new(p.foot, 0.0, -0.5 * p.ankle_height);
         set(&mut local, hip_j, hip);
         set(&mut local, knee_j, knee);
         set(&mut local, ankle_j, ankle);
@@ -204,7 +201,7 @@ pub fn pose_body(p: &BodyProportions, pose: &BodyPose) -> PosedBody {
     let lowest_ankle = local[J::AnkleLeft as usize]
         .z
         .min(local[J::AnkleRight as usize].z);
-    let lift = Vector3::new(0.0, 0.0, p.ankle_height - lowest_ankle);
+    let lift = DVec3::new(0.0, 0.0, p.ankle_height - lowest_ankle);
     for j in [
         J::HipLeft,
         J::KneeLeft,
@@ -221,7 +218,7 @@ pub fn pose_body(p: &BodyProportions, pose: &BodyPose) -> PosedBody {
 
     // Torso, leaning about the pelvis.
     let torso = rot_x(-pose.torso_roll) * rot_y(pose.torso_pitch);
-    let up = Vector3::new(0.0, 0.0, 1.0);
+    let up = DVec3::new(0.0, 0.0, 1.0);
     let spine_mid = base + torso * up * p.lower_spine;
     let spine_shoulder = base + torso * up * p.torso();
     let neck = spine_shoulder + torso * up * p.neck;
@@ -235,7 +232,7 @@ pub fn pose_body(p: &BodyProportions, pose: &BodyPose) -> PosedBody {
     // Arms, in the torso frame.
     let mut arm = |side: f64, a: &ArmPose, js: [J; 6]| {
         let shoulder = spine_shoulder
-            + torso * Vector3::new(0.0, side * p.half_shoulder_width, -0.01 * p.height);
+            + torso * DVec3::new(0.0, side * p.half_shoulder_width, -0.01 * p.height);
         let out = rot_x(side * a.abduction);
         let upper = torso * out * rot_y(-a.flexion) * down;
         let fore = torso * out * rot_y(-(a.flexion + a.elbow)) * down;
@@ -244,9 +241,9 @@ pub fn pose_body(p: &BodyProportions, pose: &BodyPose) -> PosedBody {
         let hand = wrist + fore * p.palm;
         let tip = wrist + fore * p.hand;
         // Palm faces the body's midline, so the thumb points forward of the hand.
-        let thumb_dir = torso * out * rot_y(-(a.flexion + a.elbow)) * Vector3::x();
-        let thumb = hand + thumb_dir * (0.025 * p.height)
-            - side * (torso * Vector3::y()) * (0.01 * p.height);
+        let thumb_dir = torso * out * rot_y(-(a.flexion + a.elbow)) * DVec3::X;
+        let thumb =
+            hand + thumb_dir * (0.025 * p.height) - side * (torso * DVec3::Y) * (0.01 * p.height);
         for (j, v) in js
             .into_iter()
             .zip([shoulder, elbow, wrist, hand, tip, thumb])
@@ -280,26 +277,25 @@ pub fn pose_body(p: &BodyProportions, pose: &BodyPose) -> PosedBody {
     );
 
     // Into the map frame.
-    let heading = rot_z(pose.heading);
-    let origin = Vector3::new(pose.position[0], pose.position[1], 0.0);
-    let positions = local.map(|v| origin + heading * v);
-    let front = heading * torso * Vector3::x();
+    let map_from_person = Frame3::new(
+        Frame3::rotation_z(pose.heading).rotation,
+        DVec3::new(pose.position[0], pose.position[1], 0.0),
+    );
+    let positions = local.map(|v| map_from_person.transform_point(v));
+    let front = map_from_person.rotation * torso * DVec3::X;
     let mut orientations = [None; JOINT_COUNT];
     for (j, o) in orientations.iter_mut().enumerate() {
         if let Some(c) = child(j) {
             let y = (positions[c] - positions[j]).normalize();
-            let z = front - y * front.dot(&y);
+            let z = front - y * front.dot(y);
             // A bone pointing straight ahead (arm raised) has no well-defined front: use up.
-            let z = if z.norm() > 1e-6 {
+            let z = if z.length() > 1e-6 {
                 z.normalize()
             } else {
-                (Vector3::z() - y * y.z).normalize()
+                (DVec3::Z - y * y.z).normalize()
             };
-            let x = y.cross(&z);
-            let m = Matrix3::from_columns(&[x, y, z]);
-            *o = Some(UnitQuaternion::from_rotation_matrix(
-                &Rotation3::from_matrix_unchecked(m),
-            ));
+            let x = y.cross(z);
+            *o = Some(Frame3::from_axes(x, y, z, positions[j]).rotation);
         }
     }
     PosedBody {
@@ -347,7 +343,7 @@ mod tests {
         assert!(b.positions[J::ShoulderLeft as usize].y > 0.2);
         assert!(b.positions[J::HipRight as usize].y < 0.0);
         // Bone lengths are the segment lengths.
-        let d = |a: J, c: J| (b.positions[a as usize] - b.positions[c as usize]).norm();
+        let d = |a: J, c: J| (b.positions[a as usize] - b.positions[c as usize]).length();
         assert!((d(J::ShoulderLeft, J::ElbowLeft) - 0.186 * 1.75).abs() < 1e-9);
         assert!((d(J::KneeRight, J::AnkleRight) - 0.246 * 1.75).abs() < 1e-9);
     }
@@ -357,8 +353,8 @@ mod tests {
         let b = standing();
         let q = b.orientations[J::SpineBase as usize].unwrap();
         // The spine points up: the joint's y axis is map +z; its z axis (front) map +x.
-        assert!((q * Vector3::y() - Vector3::z()).norm() < 1e-9);
-        assert!((q * Vector3::z() - Vector3::x()).norm() < 1e-9);
+        assert!((q * DVec3::Y - DVec3::Z).length() < 1e-9);
+        assert!((q * DVec3::Z - DVec3::X).length() < 1e-9);
         assert!(b.orientations[J::Head as usize].is_none());
         assert!(b.orientations[J::ThumbRight as usize].is_none());
     }
@@ -375,8 +371,8 @@ mod tests {
         let b = pose_body(&p, &pose);
         for j in 0..JOINT_COUNT {
             let v = a.positions[j];
-            let expect = Vector3::new(2.0 - v.y, -1.0 + v.x, v.z);
-            assert!((b.positions[j] - expect).norm() < 1e-12, "joint {j}");
+            let expect = DVec3::new(2.0 - v.y, -1.0 + v.x, v.z);
+            assert!((b.positions[j] - expect).length() < 1e-12, "joint {j}");
         }
     }
 

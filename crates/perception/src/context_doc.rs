@@ -1,6 +1,5 @@
 //! JSON-LD context documents: SOSA observations in Ambit's `@context`
-//! ([`ambit_schemas::AMBIT_CONTEXT_IRI`]), checked and turned into a
-//! [`ContextEvent`].
+//! ([`AMBIT_CONTEXT_IRI`]), checked and held as a [`ContextDocument`].
 //!
 //! A document is one JSON object with `"@context"` naming Ambit's context (the IRI, an
 //! array holding it, or an inline context that maps `sosa` to the SOSA namespace), a
@@ -8,7 +7,7 @@
 //! do), and the SOSA core of an observation: `madeBySensor`, `observedProperty`,
 //! `hasResult` or `hasSimpleResult`, and `resultTime` as an `xsd:dateTime`.
 
-use ambit_schemas::{AMBIT_CONTEXT_IRI, CONTEXT_CAPACITY, ContextEvent, Frame, Header};
+use super::context_document::{AMBIT_CONTEXT_IRI, CONTEXT_CAPACITY, ContextDocument};
 use serde_json::{Map, Value};
 
 /// The SOSA namespace.
@@ -27,7 +26,7 @@ pub enum ContextDocError {
         /// The parser's message.
         message: String,
     },
-    /// More bytes than a [`ContextEvent`] holds.
+    /// More bytes than a [`ContextDocument`] holds.
     #[error(
         "document is {0} bytes, a ContextEvent holds at most 4096: split it or send typed messages"
     )]
@@ -66,9 +65,8 @@ pub fn is_context_document(v: &Map<String, Value>) -> bool {
     v.contains_key("@context")
 }
 
-/// Checks `text` and writes it, unchanged, into `out` (header `frame` = None; `seq`
-/// and `stamp_ns` left for the caller).
-pub fn to_context_event(text: &str, out: &mut ContextEvent) -> Result<(), ContextDocError> {
+/// Checks `text` and writes it, unchanged, into `out` (`stamp_ns` left for the caller).
+pub fn to_context_document(text: &str, out: &mut ContextDocument) -> Result<(), ContextDocError> {
     if text.len() > CONTEXT_CAPACITY {
         return Err(ContextDocError::TooLarge(text.len()));
     }
@@ -84,13 +82,11 @@ pub fn to_context_event(text: &str, out: &mut ContextEvent) -> Result<(), Contex
         return Err(invalid("(document)", "a JSON-LD document is a JSON object"));
     };
     check_document(&doc)?;
-    let header = Header {
-        frame: Frame::None as u32,
-        ..out.header
-    };
-    out.header = header;
-    out.set_document(text)
-        .map_err(|_| ContextDocError::TooLarge(text.len()))
+    if out.set(text) {
+        Ok(())
+    } else {
+        Err(ContextDocError::TooLarge(text.len()))
+    }
 }
 
 /// Checks an already parsed document (see the module docs for the rules).
@@ -246,15 +242,14 @@ mod tests {
 
     #[test]
     fn accepts_a_sosa_observation() {
-        let mut e = ContextEvent::default();
-        to_context_event(&observation(), &mut e).unwrap();
-        assert_eq!(e.document().unwrap(), observation());
-        assert_eq!(ambit_schemas::Validate::validate(&e), Ok(()));
+        let mut e = ContextDocument::default();
+        to_context_document(&observation(), &mut e).unwrap();
+        assert_eq!(e.as_str(), observation());
     }
 
     #[test]
     fn refuses_with_the_key_named() {
-        let mut e = ContextEvent::default();
+        let mut e = ContextDocument::default();
         let cases = [
             (
                 observation().replace(AMBIT_CONTEXT_IRI, "https://schema.org"),
@@ -290,10 +285,10 @@ mod tests {
             (r#"{"type":"Observation"}"#.to_string(), "@context: missing"),
         ];
         for (doc, want) in cases {
-            let err = to_context_event(&doc, &mut e).unwrap_err().to_string();
+            let err = to_context_document(&doc, &mut e).unwrap_err().to_string();
             assert!(err.starts_with(want), "{doc}\n  -> {err}\n  wanted {want}");
         }
-        let err = to_context_event("{\"@context\":", &mut e).unwrap_err();
+        let err = to_context_document("{\"@context\":", &mut e).unwrap_err();
         assert_eq!(
             (err.reason(), err.to_string().starts_with("1:12: EOF")),
             ("syntax", true),
@@ -301,7 +296,7 @@ mod tests {
         );
         let big = format!(r#"{{"pad":"{}"}}"#, "x".repeat(5000));
         assert_eq!(
-            to_context_event(&big, &mut e).unwrap_err().reason(),
+            to_context_document(&big, &mut e).unwrap_err().reason(),
             "oversize"
         );
     }

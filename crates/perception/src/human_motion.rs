@@ -3,6 +3,7 @@
 //! model stepped at the sensor rate.
 
 use super::body_model::{ArmPose, BodyPose, BodyProportions, LegPose};
+use ambit_geom::wrap_angle;
 use core::f64::consts::{PI, TAU};
 use serde::Deserialize;
 
@@ -123,7 +124,7 @@ impl HumanMotion {
     /// ground truth says they are; the activity carries on.
     pub fn place(&mut self, position: [f64; 2], heading: f64) {
         self.position = position;
-        self.heading = wrap(heading);
+        self.heading = wrap_angle(heading);
     }
 
     /// Ground position, m.
@@ -206,8 +207,8 @@ impl HumanMotion {
             self.gait_phase = 0.0;
             return;
         }
-        let err = wrap(dy.atan2(dx) - self.heading);
-        self.heading = wrap(self.heading + err.clamp(-TURN_RATE * dt, TURN_RATE * dt));
+        let err = wrap_angle(dy.atan2(dx) - self.heading);
+        self.heading = wrap_angle(self.heading + err.clamp(-TURN_RATE * dt, TURN_RATE * dt));
         let v = if err.abs() < 0.5 {
             speed.min(dist / dt)
         } else {
@@ -237,17 +238,11 @@ impl HumanMotion {
     }
 }
 
-/// `a` wrapped into (-pi, pi].
-pub fn wrap(a: f64) -> f64 {
-    let w = (a + PI).rem_euclid(TAU) - PI;
-    if w <= -PI { w + TAU } else { w }
-}
-
 #[cfg(test)]
 mod tests {
     use super::super::body_model::pose_body;
     use super::*;
-    use ambit_schemas::JointType as J;
+    use crate::joint_type::JointType as J;
 
     #[test]
     fn walks_to_the_target_at_its_speed_and_stops() {
@@ -308,7 +303,7 @@ mod tests {
         );
         // Curled: the hand comes back toward the shoulder.
         let shoulder = curled.positions[J::ShoulderRight as usize];
-        assert!((hand(&curled) - shoulder).norm() < (hand(&open) - shoulder).norm() - 0.1);
+        assert!((hand(&curled) - shoulder).length() < (hand(&open) - shoulder).length() - 0.1);
         assert!(hand(&curled).x < hand(&open).x);
     }
 
@@ -358,12 +353,5 @@ mod tests {
             h.step(0.05);
         }
         assert!((h.position()[0] - 1.0).abs() < ARRIVED);
-    }
-
-    #[test]
-    fn wrap_is_into_minus_pi_pi() {
-        assert!((wrap(3.0 * PI) - PI).abs() < 1e-12);
-        assert!((wrap(-PI) - PI).abs() < 1e-12);
-        assert!((wrap(0.5 - TAU) - 0.5).abs() < 1e-12);
     }
 }

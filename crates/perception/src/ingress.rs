@@ -1,11 +1,12 @@
 //! The context-aware middleware's intermediary (paper, Fig. 10) as a plain server type:
 //! a WebSocket server (RFC 6455, tungstenite) on 127.0.0.1 that accepts Kinect frames
 //! in the usual JSON shape and JSON-LD context documents, turns valid ones into typed
-//! messages (`Skeleton`, `ContextEvent`) on a bounded lock-free queue for the bus side
-//! to drain, and answers everything else with an error frame naming the problem.
+//! values ([`BodyFrame`], [`ContextDocument`]) on a bounded lock-free queue for the bus
+//! side to drain (the bus binding turns them into its messages), and answers everything
+//! else with an error frame naming the problem.
 //!
 //! Protocol (text frames, one JSON document each):
-//! - a Kinect frame `{"bodies": [...]}` -> `Ingested::Skeleton`;
+//! - a Kinect frame `{"bodies": [...]}` -> `Ingested::Bodies`;
 //! - a context document `{"@context": ..., "type": "Observation", ...}` ->
 //!   `Ingested::Context`;
 //! - `{"subscribe": "topic"}` -> the client receives, as text frames, the JSON that
@@ -24,9 +25,10 @@
 //! a client must present it in its handshake or is closed with code 1008 and counted
 //! as `unauthorized` before anything of it is read (see [`super::ingress_token`]).
 
+use super::body_frame::BodyFrame;
+use super::context_document::ContextDocument;
 use super::ingress_client::{serve_client, thread_cpu_ns};
 use super::throttle::{Rate, TokenBucket};
-use ambit_schemas::{ContextEvent, Skeleton};
 use crossbeam_queue::ArrayQueue;
 use serde::Deserialize;
 use std::io::ErrorKind;
@@ -117,10 +119,10 @@ impl IngressConfig {
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[allow(clippy::large_enum_variant)] // both variants are ~4-5 KiB
 pub enum Ingested {
-    /// A Kinect frame (header `stamp_ns` = the frame's, if it carried one).
-    Skeleton(Skeleton),
-    /// A context document.
-    Context(ContextEvent),
+    /// A Kinect frame (`stamp_ns` the frame's, if it carried one, else its arrival).
+    Bodies(BodyFrame),
+    /// A context document (`stamp_ns` its arrival).
+    Context(ContextDocument),
 }
 
 /// Why the server could not start.

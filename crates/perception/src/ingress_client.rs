@@ -3,11 +3,12 @@
 //! JSON or JSON-LD parser, subscriptions, and error frames for everything refused
 //! (protocol in [`super::ingress`]).
 
-use super::context_doc::to_context_event;
+use super::body_frame::BodyFrame;
+use super::context_doc::to_context_document;
+use super::context_document::ContextDocument;
 use super::ingress::{Ingested, MAX_FRAME, REASONS, Shared, UNAUTHORIZED};
 use super::ingress_token::{TokenCheck, check_token, presented_token};
 use super::kinect_json::parse_kinect_frame;
-use ambit_schemas::{ContextEvent, Skeleton};
 use crossbeam_queue::ArrayQueue;
 use serde::Deserialize;
 use std::io::ErrorKind;
@@ -77,8 +78,8 @@ pub(super) fn serve_client(stream: TcpStream, shared: &Shared) {
         return;
     }
     let mut outbox: Option<Arc<ArrayQueue<String>>> = None;
-    let mut skeleton = Skeleton::default();
-    let mut event = ContextEvent::default();
+    let mut bodies = BodyFrame::default();
+    let mut document = ContextDocument::default();
     while !shared.stop.load(Ordering::Relaxed) {
         if let Some(o) = &outbox {
             while let Some(json) = o.pop() {
@@ -100,8 +101,8 @@ pub(super) fn serve_client(stream: TcpStream, shared: &Shared) {
             WsMessage::Text(text) => handle_text(
                 text.as_str(),
                 shared,
-                &mut skeleton,
-                &mut event,
+                &mut bodies,
+                &mut document,
                 &mut outbox,
             ),
             WsMessage::Binary(_) => Some(refuse(
@@ -174,8 +175,8 @@ fn subscribe(text: &str, shared: &Shared, outbox: &mut Option<Arc<ArrayQueue<Str
 fn handle_text(
     text: &str,
     shared: &Shared,
-    skeleton: &mut Skeleton,
-    event: &mut ContextEvent,
+    bodies: &mut BodyFrame,
+    document: &mut ContextDocument,
     outbox: &mut Option<Arc<ArrayQueue<String>>>,
 ) -> Option<String> {
     if text.len() > MAX_FRAME {
@@ -188,20 +189,20 @@ fn handle_text(
     // Cheap routing by the keys present (one scan for a Kinect frame's hot path), then
     // a strict parse by the right parser.
     let ingested = if text.contains("\"@context\"") {
-        match to_context_event(text, event) {
+        match to_context_document(text, document) {
             Ok(()) => {
-                event.header.stamp_ns = shared.epoch.elapsed().as_nanos() as u64;
-                Ingested::Context(*event)
+                document.stamp_ns = shared.epoch.elapsed().as_nanos() as u64;
+                Ingested::Context(*document)
             }
             Err(e) => return Some(refuse(shared, reason_index(e.reason()), &e.to_string())),
         }
     } else if text.contains("\"bodies\"") {
-        match parse_kinect_frame(text, skeleton) {
+        match parse_kinect_frame(text, bodies) {
             Ok(info) => {
-                skeleton.header.stamp_ns = info
+                bodies.stamp_ns = info
                     .stamp_ns
                     .unwrap_or_else(|| shared.epoch.elapsed().as_nanos() as u64);
-                Ingested::Skeleton(*skeleton)
+                Ingested::Bodies(*bodies)
             }
             Err(e) => return Some(refuse(shared, reason_index(e.reason()), &e.to_string())),
         }

@@ -2,7 +2,8 @@
 //! can see (0.5-4.5 m depth, 70 x 60 deg field of view), what hides what (capsule
 //! occluders along the line of sight), and its measurement noise.
 
-use nalgebra::{Isometry3, Matrix3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
+use ambit_geom::Frame3;
+use ambit_geom::glam::DVec3;
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
@@ -25,17 +26,14 @@ pub struct CameraExtrinsics {
 
 impl CameraExtrinsics {
     /// The rigid transform taking Kinect-frame points into the map frame.
-    pub fn map_from_camera(&self) -> Isometry3<f64> {
-        // Kinect axes (x left, y up, z forward) as columns in a forward-left-up body.
-        let kinect_to_body = Matrix3::new(0.0, 0.0, 1.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0);
-        let body = Rotation3::from_axis_angle(&Vector3::z_axis(), self.yaw)
-            * Rotation3::from_axis_angle(&Vector3::y_axis(), self.pitch);
-        let r = body * Rotation3::from_matrix_unchecked(kinect_to_body);
-        let [x, y, z] = self.position;
-        Isometry3::from_parts(
-            Translation3::new(x, y, z),
-            UnitQuaternion::from_rotation_matrix(&r),
-        )
+    pub fn map_from_camera(&self) -> Frame3 {
+        // Kinect axes (x left, y up, z forward) in a forward-left-up body frame.
+        let body_from_kinect = Frame3::from_axes(DVec3::Y, DVec3::Z, DVec3::X, DVec3::ZERO);
+        let map_from_body = Frame3::new(
+            Frame3::from_yaw_pitch_roll(self.yaw, self.pitch, 0.0).rotation,
+            DVec3::from_array(self.position),
+        );
+        map_from_body.compose(&body_from_kinect)
     }
 }
 
@@ -83,7 +81,7 @@ impl Default for KinectLimits {
 
 impl KinectLimits {
     /// Whether a Kinect-frame point (x left, y up, z forward) is seen.
-    pub fn classify(&self, p: &Vector3<f64>) -> Visibility {
+    pub fn classify(&self, p: DVec3) -> Visibility {
         if p.z < self.near || p.z > self.far {
             return Visibility::OutOfRange;
         }
@@ -97,44 +95,39 @@ impl KinectLimits {
 /// A body part that hides what is behind it: a segment with a radius, m.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Capsule {
-    /// One end of the axis.
-    pub a: Point3<f64>,
-    /// The other end.
-    pub b: Point3<f64>,
+    /// One end of the axis, m.
+    pub a: DVec3,
+    /// The other end, m.
+    pub b: DVec3,
     /// Radius, m.
     pub radius: f64,
 }
 
 impl Capsule {
     /// Whether the capsule cuts the segment `from` -> `to` (the line of sight).
-    pub fn blocks(&self, from: &Point3<f64>, to: &Point3<f64>) -> bool {
-        segment_distance(from, to, &self.a, &self.b) < self.radius
+    pub fn blocks(&self, from: DVec3, to: DVec3) -> bool {
+        segment_distance(from, to, self.a, self.b) < self.radius
     }
 }
 
 /// Shortest distance between segments `p1 p2` and `q1 q2` (Ericson, Real-Time
 /// Collision Detection, 5.1.9), m.
-pub fn segment_distance(
-    p1: &Point3<f64>,
-    p2: &Point3<f64>,
-    q1: &Point3<f64>,
-    q2: &Point3<f64>,
-) -> f64 {
+pub fn segment_distance(p1: DVec3, p2: DVec3, q1: DVec3, q2: DVec3) -> f64 {
     let d1 = p2 - p1;
     let d2 = q2 - q1;
     let r = p1 - q1;
-    let (a, e, f) = (d1.dot(&d1), d2.dot(&d2), d2.dot(&r));
+    let (a, e, f) = (d1.dot(d1), d2.dot(d2), d2.dot(r));
     let eps = 1e-12;
     let (s, t) = if a <= eps && e <= eps {
         (0.0, 0.0)
     } else if a <= eps {
         (0.0, (f / e).clamp(0.0, 1.0))
     } else {
-        let c = d1.dot(&r);
+        let c = d1.dot(r);
         if e <= eps {
             ((-c / a).clamp(0.0, 1.0), 0.0)
         } else {
-            let b = d1.dot(&d2);
+            let b = d1.dot(d2);
             let denom = a * e - b * b;
             let mut s = if denom > eps {
                 ((b * f - c * e) / denom).clamp(0.0, 1.0)
@@ -152,7 +145,7 @@ pub fn segment_distance(
             (s, t)
         }
     };
-    ((p1 + d1 * s) - (q1 + d2 * t)).norm()
+    ((p1 + d1 * s) - (q1 + d2 * t)).length()
 }
 
 /// One standard-normal sample (Box-Muller; rand 0.9 ships no normal distribution and
@@ -177,10 +170,19 @@ mod tests {
         }
         .map_from_camera();
         // 2 m ahead of the camera (Kinect z) is map (2, 0, 1).
-        assert!((cam * Point3::new(0.0, 0.0, 2.0) - Point3::new(2.0, 0.0, 1.0)).norm() < 1e-12);
+        assert!(
+            (cam.transform_point(DVec3::new(0.0, 0.0, 2.0)) - DVec3::new(2.0, 0.0, 1.0)).length()
+                < 1e-12
+        );
         // Kinect x is the camera's left = map +y; Kinect y is up = map +z.
-        assert!((cam * Point3::new(1.0, 0.0, 0.0) - Point3::new(0.0, 1.0, 1.0)).norm() < 1e-12);
-        assert!((cam * Point3::new(0.0, 1.0, 0.0) - Point3::new(0.0, 0.0, 2.0)).norm() < 1e-12);
+        assert!(
+            (cam.transform_point(DVec3::new(1.0, 0.0, 0.0)) - DVec3::new(0.0, 1.0, 1.0)).length()
+                < 1e-12
+        );
+        assert!(
+            (cam.transform_point(DVec3::new(0.0, 1.0, 0.0)) - DVec3::new(0.0, 0.0, 2.0)).length()
+                < 1e-12
+        );
         // Turned to look along map +y and tilted down 30 deg: the axis hits the floor at
         // 1 / tan(30 deg) = 1.7321 m along +y.
         let cam = CameraExtrinsics {
@@ -189,9 +191,9 @@ mod tests {
             pitch: 30f64.to_radians(),
         }
         .map_from_camera();
-        let on_floor = cam * Point3::new(0.0, 0.0, 2.0);
+        let on_floor = cam.transform_point(DVec3::new(0.0, 0.0, 2.0));
         assert!(
-            (on_floor - Point3::new(0.0, 3f64.sqrt(), 0.0)).norm() < 1e-12,
+            (on_floor - DVec3::new(0.0, 3f64.sqrt(), 0.0)).length() < 1e-12,
             "{on_floor}"
         );
     }
@@ -200,77 +202,58 @@ mod tests {
     fn range_and_field_of_view() {
         let l = KinectLimits::default();
         assert_eq!(
-            l.classify(&Vector3::new(0.0, 0.0, 0.4)),
+            l.classify(DVec3::new(0.0, 0.0, 0.4)),
             Visibility::OutOfRange
         );
         assert_eq!(
-            l.classify(&Vector3::new(0.0, 0.0, 4.6)),
+            l.classify(DVec3::new(0.0, 0.0, 4.6)),
             Visibility::OutOfRange
         );
-        assert_eq!(l.classify(&Vector3::new(0.0, 0.0, 2.0)), Visibility::InView);
+        assert_eq!(l.classify(DVec3::new(0.0, 0.0, 2.0)), Visibility::InView);
         // 35 deg is the horizontal edge: tan(34 deg) * 2 inside, tan(36 deg) * 2 outside.
         assert_eq!(
-            l.classify(&Vector3::new(2.0 * 34f64.to_radians().tan(), 0.0, 2.0)),
+            l.classify(DVec3::new(2.0 * 34f64.to_radians().tan(), 0.0, 2.0)),
             Visibility::InView
         );
         assert_eq!(
-            l.classify(&Vector3::new(-2.0 * 36f64.to_radians().tan(), 0.0, 2.0)),
+            l.classify(DVec3::new(-2.0 * 36f64.to_radians().tan(), 0.0, 2.0)),
             Visibility::OutOfView
         );
         assert_eq!(
-            l.classify(&Vector3::new(0.0, 2.0 * 31f64.to_radians().tan(), 2.0)),
+            l.classify(DVec3::new(0.0, 2.0 * 31f64.to_radians().tan(), 2.0)),
             Visibility::OutOfView
         );
         assert_eq!(
-            l.classify(&Vector3::new(0.0, 2.0 * 29f64.to_radians().tan(), 2.0)),
+            l.classify(DVec3::new(0.0, 2.0 * 29f64.to_radians().tan(), 2.0)),
             Visibility::InView
         );
     }
 
     #[test]
     fn segment_distance_hand_cases() {
-        let p = |x, y, z| Point3::new(x, y, z);
+        let p = DVec3::new;
         // Crossing skew lines 1 m apart.
         assert!(
-            (segment_distance(
-                &p(-1., 0., 0.),
-                &p(1., 0., 0.),
-                &p(0., -1., 1.),
-                &p(0., 1., 1.)
-            ) - 1.0)
+            (segment_distance(p(-1., 0., 0.), p(1., 0., 0.), p(0., -1., 1.), p(0., 1., 1.)) - 1.0)
                 .abs()
                 < 1e-12
         );
         // Parallel, offset 0.5, overlapping.
         assert!(
-            (segment_distance(
-                &p(0., 0., 0.),
-                &p(2., 0., 0.),
-                &p(1., 0.5, 0.),
-                &p(3., 0.5, 0.)
-            ) - 0.5)
+            (segment_distance(p(0., 0., 0.), p(2., 0., 0.), p(1., 0.5, 0.), p(3., 0.5, 0.)) - 0.5)
                 .abs()
                 < 1e-12
         );
         // End to end: (1,0,0) to (2,1,0) = sqrt 2.
         assert!(
-            (segment_distance(
-                &p(0., 0., 0.),
-                &p(1., 0., 0.),
-                &p(2., 1., 0.),
-                &p(3., 1., 0.)
-            ) - 2f64.sqrt())
+            (segment_distance(p(0., 0., 0.), p(1., 0., 0.), p(2., 1., 0.), p(3., 1., 0.))
+                - 2f64.sqrt())
             .abs()
                 < 1e-12
         );
         // Degenerate: point to segment.
         assert!(
-            (segment_distance(
-                &p(0., 3., 0.),
-                &p(0., 3., 0.),
-                &p(-1., 0., 0.),
-                &p(1., 0., 0.)
-            ) - 3.0)
+            (segment_distance(p(0., 3., 0.), p(0., 3., 0.), p(-1., 0., 0.), p(1., 0., 0.)) - 3.0)
                 .abs()
                 < 1e-12
         );

@@ -1,4 +1,4 @@
-//! The usual Kinect v2 JSON shape, parsed strictly into a [`Skeleton`] and written
+//! The usual Kinect v2 JSON shape, parsed strictly into a [`BodyFrame`] and written
 //! back:
 //!
 //! ```json
@@ -22,8 +22,8 @@
 //! JavaScript; Python's `NaN` literal is a syntax error), coordinates beyond 10 m, and
 //! orientation components beyond 1.
 
+use super::body_frame::BodyFrame;
 use super::kinect_json_de::parse_into;
-use ambit_schemas::{Frame, Skeleton};
 use core::fmt::Write as _;
 
 /// Largest |coordinate| accepted, m (Kinect v2 sees at most 4.5 m away).
@@ -86,28 +86,24 @@ pub(super) fn invalid(path: impl Into<String>, problem: impl Into<String>) -> Ki
     }
 }
 
-/// Parses one Kinect JSON frame into `out` (its header's `frame` set to Kinect; `seq`
-/// and `stamp_ns` left for the caller). On error `out` is left zeroed-but-valid.
+/// Parses one Kinect JSON frame into `out` (its `stamp_ns` left for the caller: the
+/// frame's own is in the returned info). On error `out` is left empty but valid.
 ///
 /// Allocation-free on success: the JSON is walked once by seeded visitors that write
 /// each joint straight into its slot of `out` (no intermediate `Vec`s), so the
 /// ingress's per-frame cost is the number parsing itself.
 pub fn parse_kinect_frame(
     text: &str,
-    out: &mut Skeleton,
+    out: &mut BodyFrame,
 ) -> Result<KinectFrameInfo, KinectJsonError> {
-    let header = out.header;
-    *out = Skeleton {
-        header,
-        ..Skeleton::default()
+    let empty = BodyFrame {
+        stamp_ns: out.stamp_ns,
+        ..BodyFrame::default()
     };
-    out.header.frame = Frame::Kinect as u32;
+    *out = empty;
     let result = parse_into(text, out);
     if result.is_err() {
-        *out = Skeleton {
-            header: out.header,
-            ..Skeleton::default()
-        };
+        *out = empty;
     }
     result
 }
@@ -121,12 +117,12 @@ pub(super) fn strip_position(msg: &str) -> String {
 }
 
 /// Writes `s` in the Kinect JSON shape (all `body_count` bodies, 25 joints each, with
-/// `trackingState` as a number and `stamp_ns` from the header) into `out`, which is
-/// cleared first. The parser reads it back to the identical `Skeleton`.
-pub fn write_kinect_frame(s: &Skeleton, out: &mut String) {
+/// `trackingState` as a number and `stamp_ns`) into `out`, which is cleared first. The
+/// parser reads it back to the identical `BodyFrame`.
+pub fn write_kinect_frame(s: &BodyFrame, out: &mut String) {
     out.clear();
     // Writing to a String cannot fail.
-    let _ = write!(out, "{{\"stamp_ns\":{},\"bodies\":[", s.header.stamp_ns);
+    let _ = write!(out, "{{\"stamp_ns\":{},\"bodies\":[", s.stamp_ns);
     for (b, body) in s.bodies().iter().enumerate() {
         if b > 0 {
             out.push(',');
@@ -134,8 +130,7 @@ pub fn write_kinect_frame(s: &Skeleton, out: &mut String) {
         let _ = write!(
             out,
             "{{\"trackingId\":{},\"tracked\":{},\"joints\":[",
-            body.tracking_id,
-            body.is_tracked()
+            body.tracking_id, body.tracked
         );
         for (j, joint) in body.joints.iter().enumerate() {
             if j > 0 {
@@ -145,7 +140,7 @@ pub fn write_kinect_frame(s: &Skeleton, out: &mut String) {
             let _ = write!(
                 out,
                 "{{\"cameraX\":{},\"cameraY\":{},\"cameraZ\":{},\"orientationX\":{},\"orientationY\":{},\"orientationZ\":{},\"orientationW\":{},\"trackingState\":{}}}",
-                p.x, p.y, p.z, q.x, q.y, q.z, q.w, joint.tracking
+                p.x, p.y, p.z, q.x, q.y, q.z, q.w, joint.tracking as u32
             );
         }
         out.push_str("]}");

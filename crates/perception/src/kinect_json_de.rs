@@ -1,6 +1,6 @@
 //! The serde plumbing behind [`super::kinect_json::parse_kinect_frame`]: seeded
 //! visitors that walk a Kinect JSON frame once and write every joint straight into its
-//! slot of a [`Skeleton`], so a valid frame costs no allocation.
+//! slot of a [`BodyFrame`], so a valid frame costs no allocation.
 //!
 //! Syntax and type errors come from serde_json (with line and column); content errors
 //! (a null coordinate, 24 joints, ...) are kept aside while the walk continues, so a
@@ -9,13 +9,12 @@
 //! more than 6 bodies, then a bad `timestamp`, then per body its joint count, then its
 //! joints.
 
+use super::body_frame::{BodyFrame, MAX_BODIES, TrackedBody, TrackedJoint};
+use super::joint_type::{JOINT_COUNT, JointType, KINECT_JOINT_NAMES, TrackingState};
 use super::kinect_json::{
     KinectFrameInfo, KinectJsonError, MAX_COORDINATE, invalid, strip_position,
 };
-use ambit_schemas::{
-    Body, JOINT_COUNT, Joint, JointType, KINECT_JOINT_NAMES, MAX_BODIES, Quatf, Skeleton,
-    TrackingState, Vec3f,
-};
+use ambit_geom::glam::{Quat, Vec3};
 use core::fmt;
 use serde::Deserialize;
 use serde::de::{self, DeserializeSeed, Deserializer, IgnoredAny, MapAccess, SeqAccess, Visitor};
@@ -23,7 +22,7 @@ use serde::de::{self, DeserializeSeed, Deserializer, IgnoredAny, MapAccess, SeqA
 /// Walks `text` into `out` (already zeroed by the caller).
 pub(super) fn parse_into(
     text: &str,
-    out: &mut Skeleton,
+    out: &mut BodyFrame,
 ) -> Result<KinectFrameInfo, KinectJsonError> {
     let mut content = None;
     let mut de = serde_json::Deserializer::from_str(text);
@@ -62,7 +61,7 @@ enum FrameKey {
 }
 
 struct FrameSeed<'a> {
-    out: &'a mut Skeleton,
+    out: &'a mut BodyFrame,
     content: &'a mut Option<KinectJsonError>,
 }
 
@@ -132,14 +131,14 @@ impl<'de> Visitor<'de> for FrameSeed<'_> {
         if let Some(e) = body_error {
             keep(self.content, e);
         }
-        self.out.body_count = n.min(MAX_BODIES) as u32;
+        self.out.body_count = n.min(MAX_BODIES);
         Ok(KinectFrameInfo { stamp_ns })
     }
 }
 
 /// The `bodies` array; returns how many it held (also past 6) and its first error.
 struct BodiesSeed<'a> {
-    out: &'a mut Skeleton,
+    out: &'a mut BodyFrame,
     content: &'a mut Option<KinectJsonError>,
 }
 
@@ -159,7 +158,7 @@ impl<'de> Visitor<'de> for BodiesSeed<'_> {
         let mut n = 0;
         // Bodies past the sixth are walked (for syntax) into a scratch slot, unreported:
         // the body count error wins.
-        let mut scratch = None::<Box<Body>>;
+        let mut scratch = None::<Box<TrackedBody>>;
         loop {
             let slot = match self.out.bodies.get_mut(n) {
                 Some(s) => s,
@@ -221,7 +220,7 @@ impl<'de> Deserialize<'de> for TrackingId {
 
 struct BodySeed<'a> {
     index: usize,
-    slot: &'a mut Body,
+    slot: &'a mut TrackedBody,
     content: &'a mut Option<KinectJsonError>,
 }
 
@@ -268,7 +267,7 @@ impl<'de> Visitor<'de> for BodySeed<'_> {
         }
         let joints = joints.flatten();
         let is_tracked = tracked.flatten().unwrap_or(joints.is_some());
-        self.slot.tracked = u32::from(is_tracked);
+        self.slot.tracked = is_tracked;
         self.slot.tracking_id = tracking_id.and_then(|t| t.0).unwrap_or(0);
         match joints {
             None if is_tracked => keep(
@@ -298,7 +297,7 @@ impl<'de> Visitor<'de> for BodySeed<'_> {
 /// `joints` (null means absent): returns how many it held and the first joint error.
 struct JointsSeed<'a> {
     body: usize,
-    joints: &'a mut [Joint; JOINT_COUNT],
+    joints: &'a mut [TrackedJoint; JOINT_COUNT],
 }
 
 impl<'de> DeserializeSeed<'de> for JointsSeed<'_> {
@@ -413,7 +412,7 @@ const ORIENTATION_KEYS: [&str; 4] = [
 ];
 
 /// The content rules of one joint at `bodies[b].joints[j]`.
-fn check_joint(joint: &JointJson, b: usize, j: usize) -> Result<Joint, KinectJsonError> {
+fn check_joint(joint: &JointJson, b: usize, j: usize) -> Result<TrackedJoint, KinectJsonError> {
     let at = |key: &str| format!("bodies[{b}].joints[{j}] ({}).{key}", KINECT_JOINT_NAMES[j]);
     if let Some(t) = joint.joint_type
         && t.index() != j
@@ -441,7 +440,7 @@ fn check_joint(joint: &JointJson, b: usize, j: usize) -> Result<Joint, KinectJso
         }
         Ok(v as f32)
     };
-    let position = Vec3f::new(
+    let position = Vec3::new(
         coord(joint.camera_x, "cameraX")?,
         coord(joint.camera_y, "cameraY")?,
         coord(joint.camera_z, "cameraZ")?,
@@ -453,7 +452,7 @@ fn check_joint(joint: &JointJson, b: usize, j: usize) -> Result<Joint, KinectJso
         joint.orientation_w,
     ];
     let orientation = match o.iter().filter(|c| c.is_some()).count() {
-        0 => Quatf::default(),
+        0 => TrackedJoint::NO_ORIENTATION,
         4 => {
             let mut q = [0f32; 4];
             for (k, (c, key)) in o.iter().zip(ORIENTATION_KEYS).enumerate() {
@@ -466,7 +465,7 @@ fn check_joint(joint: &JointJson, b: usize, j: usize) -> Result<Joint, KinectJso
                 }
                 q[k] = v as f32;
             }
-            Quatf::new(q[0], q[1], q[2], q[3])
+            Quat::from_xyzw(q[0], q[1], q[2], q[3])
         }
         _ => {
             let key = ORIENTATION_KEYS[o.iter().position(Option::is_none).unwrap_or(0)];
@@ -476,9 +475,9 @@ fn check_joint(joint: &JointJson, b: usize, j: usize) -> Result<Joint, KinectJso
             ));
         }
     };
-    Ok(Joint {
+    Ok(TrackedJoint {
         position,
         orientation,
-        tracking: joint.tracking_state.unwrap_or(TrackingState::Tracked) as u32,
+        tracking: joint.tracking_state.unwrap_or(TrackingState::Tracked),
     })
 }

@@ -1,6 +1,8 @@
 //! Unit tests of [`super`] (hand-computed cases).
 use super::*;
-use ambit_schemas::{Quatf, TrackingState, Vec3f};
+use crate::body_frame::{BodyFrame, TrackedJoint};
+use crate::joint_type::TrackingState;
+use ambit_geom::glam::{Quat, Vec3};
 
 fn joint(x: f64, extra: &str) -> String {
     format!(
@@ -19,8 +21,8 @@ fn good() -> Vec<String> {
     (0..25).map(|j| joint(0.01 * j as f64, "")).collect()
 }
 
-fn parse(text: &str) -> Result<Skeleton, KinectJsonError> {
-    let mut s = Skeleton::default();
+fn parse(text: &str) -> Result<BodyFrame, KinectJsonError> {
+    let mut s = BodyFrame::default();
     parse_kinect_frame(text, &mut s).map(|_| s)
 }
 
@@ -29,17 +31,13 @@ fn parses_the_usual_shape() {
     let s = parse(&frame_with(&good())).unwrap();
     assert_eq!(s.body_count, 1);
     assert_eq!(s.bodies[0].tracking_id, 72_057_594_037_927_937);
-    assert!(s.bodies[0].is_tracked());
-    assert_eq!(s.bodies[0].joints[24].position, Vec3f::new(0.24, 0.5, 2.0));
+    assert!(s.bodies[0].tracked);
+    assert_eq!(s.bodies[0].joints[24].position, Vec3::new(0.24, 0.5, 2.0));
     assert_eq!(
         s.bodies[0].joints[3].orientation,
-        Quatf::new(0.0, 0.0, 0.0, 1.0)
+        Quat::from_xyzw(0.0, 0.0, 0.0, 1.0)
     );
-    assert_eq!(
-        s.bodies[0].joints[3].tracking_state(),
-        Some(TrackingState::Tracked)
-    );
-    assert_eq!(s.header.frame, Frame::Kinect as u32);
+    assert_eq!(s.bodies[0].joints[3].tracking, TrackingState::Tracked);
 }
 
 #[test]
@@ -54,22 +52,22 @@ fn round_trips_through_the_writer() {
         r#"{{"timestamp":1.5,"bodies":[{{"trackingId":5,"tracked":true,"joints":[{}]}},{{"trackingId":0,"isTracked":false}}]}}"#,
         j.join(",")
     );
-    let mut s = Skeleton::default();
+    let mut s = BodyFrame::default();
     let info = parse_kinect_frame(&text, &mut s).unwrap();
     assert_eq!(info.stamp_ns, Some(1_500_000_000));
     assert_eq!(s.body_count, 2);
-    assert!(!s.bodies[1].is_tracked());
+    assert!(!s.bodies[1].tracked);
+    assert_eq!(s.bodies[0].joints[4].tracking, TrackingState::Inferred);
     assert_eq!(
-        s.bodies[0].joints[4].tracking_state(),
-        Some(TrackingState::Inferred)
+        s.bodies[0].joints[7].orientation,
+        TrackedJoint::NO_ORIENTATION
     );
-    assert_eq!(s.bodies[0].joints[7].orientation, Quatf::default());
-    s.header.stamp_ns = 1_500_000_000;
+    s.stamp_ns = 1_500_000_000;
     let mut out = String::new();
     write_kinect_frame(&s, &mut out);
-    let mut back = Skeleton::default();
+    let mut back = BodyFrame::default();
     let info = parse_kinect_frame(&out, &mut back).unwrap();
-    back.header.stamp_ns = info.stamp_ns.unwrap();
+    back.stamp_ns = info.stamp_ns.unwrap();
     assert_eq!(back, s);
 }
 
@@ -176,7 +174,7 @@ fn errors_name_the_place() {
 
 #[test]
 fn a_failed_parse_leaves_an_empty_frame() {
-    let mut s = Skeleton {
+    let mut s = BodyFrame {
         body_count: 3,
         ..Default::default()
     };

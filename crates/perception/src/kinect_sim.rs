@@ -1,17 +1,16 @@
 //! A simulated Kinect v2: demonstrators posed by [`HumanMotion`], seen through a
 //! [`KinectLimits`]-bounded camera at [`CameraExtrinsics`], with occlusion, tracking
-//! states and Gaussian noise, written into a [`Skeleton`]; and the robot's pose as the
-//! same camera sees it.
+//! states and Gaussian noise, written into a [`BodyFrame`]; and the robot's pose as the
+//! same camera sees it ([`RobotObservation`]).
 
+use super::body_frame::{BodyFrame, MAX_BODIES, TrackedBody};
 use super::body_model::{PosedBody, pose_body};
 use super::human_motion::{Activity, HumanMotion, ScriptStep};
+use super::joint_type::{JOINT_COUNT, JointType as J, TrackingState};
 use super::kinect_camera::{CameraExtrinsics, Capsule, KinectLimits, Visibility, gaussian};
-use ambit_geom::Pose2;
-use ambit_schemas::{
-    Body, Frame, JOINT_COUNT, JointType as J, MAX_BODIES, Pose, Quat, Quatf, Skeleton,
-    TrackingState, Vec3, Vec3f,
-};
-use nalgebra::{Isometry3, Point3, UnitQuaternion, Vector3};
+use super::robot_observation::RobotObservation;
+use ambit_geom::glam::{DQuat, DVec3, Quat, Vec3};
+use ambit_geom::{Frame3, Pose2};
 use rand::Rng;
 use serde::Deserialize;
 
@@ -105,8 +104,8 @@ pub enum KinectSimError {
 /// The simulated Kinect v2.
 pub struct KinectSim {
     limits: KinectLimits,
-    camera_from_map: Isometry3<f64>,
-    camera_origin: Point3<f64>,
+    camera_from_map: Frame3,
+    camera_origin: DVec3,
     humans: Vec<HumanMotion>,
     posed: Vec<PosedBody>,
     occluders: Vec<(usize, Capsule)>,
@@ -195,7 +194,7 @@ impl KinectSim {
         Ok(Self {
             limits: c.limits,
             camera_from_map: map_from_camera.inverse(),
-            camera_origin: Point3::from(map_from_camera.translation.vector),
+            camera_origin: map_from_camera.translation,
             occluders: Vec::with_capacity(humans.len() * 10 + 1),
             humans,
             posed,
@@ -228,19 +227,19 @@ impl KinectSim {
     }
 
     /// The rigid transform from map to Kinect frame.
-    pub fn camera_from_map(&self) -> &Isometry3<f64> {
+    pub fn camera_from_map(&self) -> &Frame3 {
         &self.camera_from_map
     }
 
     /// Advances the demonstrators by `dt` s and writes the frame the Kinect sees into
-    /// `out` (header seq/stamp left to the caller). `robot` adds NAO as an occluder.
+    /// `out` (its `stamp_ns` left to the caller). `robot` adds NAO as an occluder.
     /// Allocates nothing.
     pub fn frame<R: Rng + ?Sized>(
         &mut self,
         dt: f64,
         robot: Option<Pose2>,
         rng: &mut R,
-        out: &mut Skeleton,
+        out: &mut BodyFrame,
     ) {
         for (h, posed) in self.humans.iter_mut().zip(self.posed.iter_mut()) {
             let pose = h.step(dt);
@@ -249,7 +248,7 @@ impl KinectSim {
         self.occluders.clear();
         for (i, b) in self.posed.iter().enumerate() {
             let s = 0.5 + 0.5 * self.humans[i].proportions.height / 1.75;
-            let p = |j: J| Point3::from(b.positions[j as usize]);
+            let p = |j: J| b.positions[j as usize];
             for (a, c, r) in [
                 (J::SpineBase, J::SpineShoulder, 0.12),
                 (J::Neck, J::Head, 0.09),
@@ -274,44 +273,50 @@ impl KinectSim {
         }
         if let Some(r) = robot {
             let capsule = Capsule {
-                a: Point3::new(r.x, r.y, 0.05),
-                b: Point3::new(r.x, r.y, 0.50),
+                a: DVec3::new(r.x, r.y, 0.05),
+                b: DVec3::new(r.x, r.y, 0.50),
                 radius: 0.12,
             };
             self.occluders.push((usize::MAX, capsule));
         }
 
-        *out = Skeleton {
-            header: out.header,
-            ..Skeleton::default()
+        *out = BodyFrame {
+            stamp_ns: out.stamp_ns,
+            ..BodyFrame::default()
         };
-        out.header.frame = Frame::Kinect as u32;
-        out.body_count = self.humans.len() as u32;
+        out.body_count = self.humans.len();
         for (i, b) in self.posed.iter().enumerate() {
             self.see_body(i, b, rng, &mut out.bodies[i]);
         }
     }
 
-    fn see_body<R: Rng + ?Sized>(&self, i: usize, b: &PosedBody, rng: &mut R, out: &mut Body) {
+    fn see_body<R: Rng + ?Sized>(
+        &self,
+        i: usize,
+        b: &PosedBody,
+        rng: &mut R,
+        out: &mut TrackedBody,
+    ) {
         let in_view = |j: J| {
-            self.limits
-                .classify(&(self.camera_from_map * Point3::from(b.positions[j as usize])).coords)
-                == Visibility::InView
+            self.limits.classify(
+                self.camera_from_map
+                    .transform_point(b.positions[j as usize]),
+            ) == Visibility::InView
         };
         if !(in_view(J::SpineBase) && in_view(J::SpineShoulder)) {
             return; // not tracked: id 0, every joint NotTracked at the origin
         }
         out.tracking_id = FIRST_TRACKING_ID + i as u64;
-        out.tracked = 1;
+        out.tracked = true;
         let rot = self.camera_from_map.rotation;
         for j in 0..JOINT_COUNT {
-            let world = Point3::from(b.positions[j]);
-            let cam = self.camera_from_map * world;
+            let world = b.positions[j];
+            let cam = self.camera_from_map.transform_point(world);
             let joint = &mut out.joints[j];
-            if self.limits.classify(&cam.coords) != Visibility::InView {
+            if self.limits.classify(cam) != Visibility::InView {
                 continue; // NotTracked, zero position
             }
-            let occluded = self.occluded(i, &world);
+            let occluded = self.occluded(i, world);
             let (state, sigma) = if occluded {
                 (
                     TrackingState::Inferred,
@@ -320,21 +325,20 @@ impl KinectSim {
             } else {
                 (TrackingState::Tracked, self.limits.joint_sigma)
             };
-            let noisy =
-                cam.coords + Vector3::new(gaussian(rng), gaussian(rng), gaussian(rng)) * sigma;
-            joint.position = Vec3f::new(noisy.x as f32, noisy.y as f32, noisy.z as f32);
-            joint.tracking = state as u32;
+            let noisy = cam + DVec3::new(gaussian(rng), gaussian(rng), gaussian(rng)) * sigma;
+            joint.position = Vec3::new(noisy.x as f32, noisy.y as f32, noisy.z as f32);
+            joint.tracking = state;
             if let Some(q) = b.orientations[j] {
                 let q = rot * q;
-                joint.orientation = Quatf::new(q.i as f32, q.j as f32, q.k as f32, q.w as f32);
+                joint.orientation = Quat::from_xyzw(q.x as f32, q.y as f32, q.z as f32, q.w as f32);
             }
         }
     }
 
     /// Whether something stands between the camera and a joint of body `owner`.
-    fn occluded(&self, owner: usize, joint: &Point3<f64>) -> bool {
+    fn occluded(&self, owner: usize, joint: DVec3) -> bool {
         let ray = joint - self.camera_origin;
-        let len = ray.norm();
+        let len = ray.length();
         if len < 0.1 {
             return false;
         }
@@ -344,41 +348,36 @@ impl KinectSim {
             // A joint on or inside one of its own body's capsules is that capsule's
             // surface, not behind it.
             let own_part = *who == owner
-                && super::kinect_camera::segment_distance(joint, joint, &c.a, &c.b)
-                    < c.radius + 0.02;
-            !own_part && c.blocks(&self.camera_origin, &end)
+                && super::kinect_camera::segment_distance(joint, joint, c.a, c.b) < c.radius + 0.02;
+            !own_part && c.blocks(self.camera_origin, end)
         })
     }
 
     /// The robot's torso pose as the camera sees it, with noise, in the Kinect frame,
-    /// into `out` (covariance filled, header seq/stamp left to the caller). `false`
-    /// (and `out` untouched) when the robot is out of range or view.
+    /// into `out` (covariance filled). `false` (and `out` untouched) when the robot is
+    /// out of range or view.
     pub fn observe_robot<R: Rng + ?Sized>(
         &self,
         robot: Pose2,
         rng: &mut R,
-        out: &mut Pose,
+        out: &mut RobotObservation,
     ) -> bool {
-        let torso = Point3::new(robot.x, robot.y, ROBOT_TORSO_HEIGHT);
-        let cam = self.camera_from_map * torso;
-        if self.limits.classify(&cam.coords) != Visibility::InView {
+        let torso = DVec3::new(robot.x, robot.y, ROBOT_TORSO_HEIGHT);
+        let cam = self.camera_from_map.transform_point(torso);
+        if self.limits.classify(cam) != Visibility::InView {
             return false;
         }
-        let p = cam.coords
-            + Vector3::new(gaussian(rng), gaussian(rng), gaussian(rng)) * self.robot_sigma;
+        let p = cam + DVec3::new(gaussian(rng), gaussian(rng), gaussian(rng)) * self.robot_sigma;
         let yaw = robot.theta + gaussian(rng) * self.robot_yaw_sigma;
-        let q = self.camera_from_map.rotation
-            * UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw);
-        out.header.frame = Frame::Kinect as u32;
-        out.position = Vec3::new(p.x, p.y, p.z);
-        out.orientation = Quat::new(q.i, q.j, q.k, q.w);
+        out.position = p;
+        out.orientation = self.camera_from_map.rotation * DQuat::from_rotation_z(yaw);
         out.covariance = [0.0; 36];
         let s2 = self.robot_sigma * self.robot_sigma;
         for i in 0..3 {
             out.covariance[i * 6 + i] = s2;
         }
         // Yaw noise is about map +z, which in the Kinect frame is this axis.
-        let a = self.camera_from_map.rotation * Vector3::z();
+        let a = self.camera_from_map.transform_vector(DVec3::Z);
         let y2 = self.robot_yaw_sigma * self.robot_yaw_sigma;
         for r in 0..3 {
             for c in 0..3 {

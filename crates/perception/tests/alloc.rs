@@ -4,8 +4,10 @@
 //! scalar values are skipped for free; a nested unknown value (an object or array)
 //! costs serde_json one allocation for its skip stack.
 
+use ambit_geom::glam::Vec3;
+use ambit_perception::body_frame::BodyFrame;
+use ambit_perception::joint_type::TrackingState;
 use ambit_perception::kinect_json::{parse_kinect_frame, write_kinect_frame};
-use ambit_schemas::{Frame, Skeleton, TrackingState, Vec3f};
 use stats_alloc::{INSTRUMENTED_SYSTEM, StatsAlloc};
 use std::alloc::System;
 
@@ -18,19 +20,19 @@ fn allocations() -> usize {
 }
 
 fn main() {
-    let mut s = Skeleton {
+    let mut s = BodyFrame {
         body_count: 2,
+        stamp_ns: 123_456_789,
         ..Default::default()
     };
     for (b, body) in s.bodies[..2].iter_mut().enumerate() {
-        body.tracked = 1;
+        body.tracked = true;
         body.tracking_id = 72_057_594_037_927_936 + b as u64;
         for (j, joint) in body.joints.iter_mut().enumerate() {
-            joint.position = Vec3f::new(0.01 * j as f32 - 0.1, 0.05 * j as f32 - 0.6, 2.5);
-            joint.tracking = TrackingState::Inferred as u32;
+            joint.position = Vec3::new(0.01 * j as f32 - 0.1, 0.05 * j as f32 - 0.6, 2.5);
+            joint.tracking = TrackingState::Inferred;
         }
     }
-    s.header.stamp_ns = 123_456_789;
     let mut text = String::new();
     write_kinect_frame(&s, &mut text);
     // A decimal-string id (what JavaScript producers send) and keys to ignore.
@@ -39,7 +41,7 @@ fn main() {
         "\"trackingId\":\"72057594037927936\",\"extra\":\"x\"",
         1,
     );
-    let mut out = Box::<Skeleton>::default();
+    let mut out = Box::<BodyFrame>::default();
     parse_kinect_frame(&text, &mut out).unwrap(); // warm-up
     let before = allocations();
     for _ in 0..100 {
@@ -48,8 +50,7 @@ fn main() {
     }
     let n = allocations() - before;
     assert_eq!(n, 0, "{n} allocations in 100 parses");
-    // The parser sets the Kinect frame id; stamps are the caller's.
-    s.header.frame = Frame::Kinect as u32;
-    out.header.stamp_ns = s.header.stamp_ns;
+    // Stamps are the caller's.
+    out.stamp_ns = s.stamp_ns;
     assert!(*out == s, "the frame is not parsed back to the one written");
 }

@@ -2,6 +2,7 @@
 
 mod balance;
 mod balance_walk;
+mod convert;
 mod fql;
 mod fuzzy;
 mod manifest_fuzz;

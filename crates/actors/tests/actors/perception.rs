@@ -1,10 +1,12 @@
 //! `perception.replay` (sim clock) and `perception.context_ingress` (real clock, real
 //! socket) on the bus, each read back by a test subscriber.
 
+use ambit_perception::body_frame::BodyFrame;
+use ambit_perception::joint_type::TrackingState;
 use ambit_perception::kinect_json::write_kinect_frame;
 use ambit_runtime::launcher::{self, RunOptions};
 use ambit_runtime::{Actor, ActorError, Context, Manifest, Ports, Registry, RunReport, Sub};
-use ambit_schemas::{ContextEvent, Skeleton, TrackingState, Vec3f};
+use ambit_schemas::{ContextEvent, Skeleton};
 use serde::Deserialize;
 use std::time::{Duration, Instant};
 
@@ -56,15 +58,16 @@ impl Actor for Sink {
 }
 
 fn frame(i: u32, stamp_ns: u64) -> String {
-    let mut s = Skeleton {
+    let mut s = BodyFrame {
         body_count: 1,
+        stamp_ns,
         ..Default::default()
     };
-    s.header.stamp_ns = stamp_ns;
-    s.bodies[0].tracked = 1;
+    s.bodies[0].tracked = true;
     for j in s.bodies[0].joints.iter_mut() {
-        j.position = Vec3f::new(i as f32 * 0.125, 0.0, 2.0);
-        j.tracking = TrackingState::Tracked as u32;
+        j.position.x = i as f32 * 0.125;
+        j.position.z = 2.0;
+        j.tracking = TrackingState::Tracked;
     }
     let mut out = String::new();
     write_kinect_frame(&s, &mut out);

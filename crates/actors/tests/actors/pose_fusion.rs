@@ -2,7 +2,7 @@
 //! in front of the simulated Kinect with drifting odometry; the fused `map/robot` must
 //! track the truth within centimetres and `map/human` must locate the demonstrator.
 
-use ambit_perception::human_motion::wrap;
+use ambit_geom::wrap_angle;
 use ambit_runtime::launcher::RunOptions;
 use ambit_runtime::{Actor, ActorError, Context, Ports, Pub, Registry, RunReport, Sub};
 use ambit_schemas::{HumanState, Odometry, Pose, Quat, Vec3};
@@ -33,7 +33,7 @@ fn truth_at(t: f64) -> [f64; 3] {
     [
         2.8 + 0.8 * phi.cos(),
         0.8 * phi.sin(),
-        wrap(phi + core::f64::consts::FRAC_PI_2),
+        wrap_angle(phi + core::f64::consts::FRAC_PI_2),
     ]
 }
 
@@ -62,12 +62,12 @@ impl Actor for RobotCircle {
         let (s, c) = self.prev[2].sin_cos();
         let (gx, gy) = (now[0] - self.prev[0], now[1] - self.prev[1]);
         let (dx, dy) = (1.05 * (c * gx + s * gy), 1.05 * (-s * gx + c * gy));
-        let dyaw = wrap(now[2] - self.prev[2]) + 0.01 * ctx.period_s();
+        let dyaw = wrap_angle(now[2] - self.prev[2]) + 0.01 * ctx.period_s();
         let (s, c) = self.odom[2].sin_cos();
         self.odom = [
             self.odom[0] + c * dx - s * dy,
             self.odom[1] + s * dx + c * dy,
-            wrap(self.odom[2] + dyaw),
+            wrap_angle(self.odom[2] + dyaw),
         ];
         self.prev = now;
         let odom = self.odom;

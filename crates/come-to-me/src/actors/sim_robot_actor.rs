@@ -14,6 +14,7 @@
 use crate::body::{Body, BodyConfig};
 use crate::gait::{GaitLimits, WalkVelocity};
 use crate::kinematic_body::KinematicBody;
+use ambit_actors::convert::sighting_from_observation;
 use ambit_fusion::landmarks_camera::{LandmarkCameraConfig, MapLandmark};
 use ambit_geom::Pose2;
 use ambit_runtime::{Actor, ActorError, Context, Ports, Pub};
@@ -156,12 +157,12 @@ impl Actor for SimRobotActor {
         let c = &self.config;
         // The first tick sights, then every `landmark_every`-th.
         if !c.landmarks.is_empty() && (self.steps - 1).is_multiple_of(u64::from(c.landmark_every)) {
-            c.camera.sight(
-                truth,
-                &c.landmarks,
-                &mut self.camera_rng,
-                &mut self.sightings,
-            );
+            self.sightings = LandmarkSightings::default();
+            for o in c.camera.sight(truth, &c.landmarks, &mut self.camera_rng) {
+                if !self.sightings.push(sighting_from_observation(&o)) {
+                    break;
+                }
+            }
             let s = &self.sightings;
             self.landmarks.publish_with(|m| *m = *s)?;
             self.sightings_published += 1;

@@ -10,9 +10,10 @@
 use ambit_come_to_me::actors::world_actor::ComeToMeActorConfig;
 use ambit_come_to_me::{ComeToMeTask, EpisodeSpec, TaskConfig};
 use ambit_geom::Pose2;
+use ambit_perception::body_frame::BodyFrame;
 use ambit_perception::kinect_sim::{KinectSim, KinectSimConfig};
+use ambit_perception::robot_observation::RobotObservation;
 use ambit_runtime::Manifest;
-use ambit_schemas::{Pose, Skeleton};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
@@ -60,7 +61,7 @@ fn untracked(
     let generator = ComeToMeTask::new(TaskConfig { seed, ..task.task }, &task.world).unwrap();
     let mut sim = KinectSim::new(kinect).unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let (mut pose, mut skeleton) = (Pose::default(), Skeleton::default());
+    let (mut pose, mut skeleton) = (RobotObservation::default(), BodyFrame::default());
     let mut missed = Vec::new();
     for i in 0..episodes {
         let spec: EpisodeSpec = generator.episode(i).unwrap();
@@ -84,7 +85,7 @@ fn untracked(
             let heading = (r.y - p[1]).atan2(r.x - p[0]);
             assert!(sim.place_human(0, p, heading));
             sim.frame(0.0, None, &mut rng, &mut skeleton);
-            if skeleton.bodies[0].tracked != 1 {
+            if !skeleton.bodies[0].tracked {
                 missed.push((i, format!("human at ({:.2}, {:.2})", p[0], p[1])));
             }
         }

@@ -3,7 +3,7 @@
 //! chi-square band (Bar-Shalom, Li & Kirubarajan, 5.4).
 
 use ambit_fusion::pose_fusion::{OdometryNoise, PoseFusion, PoseFusionConfig, UpdateOutcome};
-use ambit_perception::human_motion::wrap;
+use ambit_geom::wrap_angle;
 use ambit_perception::kinect_camera::{CameraExtrinsics, gaussian};
 use nalgebra::{Matrix3, Vector3};
 use rand::SeedableRng;
@@ -63,7 +63,7 @@ fn average_nees_stays_in_the_chi_square_band() {
             truth = Vector3::new(
                 truth.x + c * tx - s * ty,
                 truth.y + s * tx + c * ty,
-                wrap(truth.z + tyaw),
+                wrap_angle(truth.z + tyaw),
             );
             f.predict(dx, dy, dyaw);
             if k % 3 == 0 {
@@ -78,7 +78,7 @@ fn average_nees_stays_in_the_chi_square_band() {
                 }
             }
             let mut e = truth - f.state();
-            e.z = wrap(e.z);
+            e.z = wrap_angle(e.z);
             *slot +=
                 (e.transpose() * f.covariance().try_inverse().unwrap() * e)[(0, 0)] / RUNS as f64;
         }

@@ -4,7 +4,7 @@
 
 use ambit_fusion::landmarks::LandmarkObservation;
 use ambit_fusion::pose_fusion::{OdometryNoise, PoseFusion, PoseFusionConfig};
-use ambit_perception::human_motion::wrap;
+use ambit_geom::wrap_angle;
 use ambit_perception::kinect_camera::{CameraExtrinsics, gaussian};
 use nalgebra::{Matrix3, Vector3};
 use rand::SeedableRng;
@@ -22,7 +22,7 @@ fn truth(t: f64) -> [f64; 3] {
     [
         2.8 + 0.8 * phi.cos(),
         0.8 * phi.sin(),
-        wrap(phi + core::f64::consts::FRAC_PI_2),
+        wrap_angle(phi + core::f64::consts::FRAC_PI_2),
     ]
 }
 
@@ -66,7 +66,7 @@ fn mapped_landmarks_keep_the_robot_localised_out_of_the_kinects_view() {
         let (s, c) = prev[2].sin_cos();
         let (gx, gy) = (now[0] - prev[0], now[1] - prev[1]);
         let (dx, dy) = (c * gx + s * gy, -s * gx + c * gy);
-        let dyaw = wrap(now[2] - prev[2]);
+        let dyaw = wrap_angle(now[2] - prev[2]);
         // The filter's own noise model per step, plus the unmodelled scale and bias.
         let nm = OdometryNoise::default();
         let d = dx.hypot(dy);
@@ -94,7 +94,7 @@ fn mapped_landmarks_keep_the_robot_localised_out_of_the_kinects_view() {
             // The robot's camera at 10 Hz: landmarks within 3 m and +-30 deg.
             for (id, lx, ly) in LANDMARKS {
                 let (ddx, ddy) = (lx - now[0], ly - now[1]);
-                let (range, bearing) = (ddx.hypot(ddy), wrap(ddy.atan2(ddx) - now[2]));
+                let (range, bearing) = (ddx.hypot(ddy), wrap_angle(ddy.atan2(ddx) - now[2]));
                 if range < 3.0 && bearing.abs() < 30f64.to_radians() {
                     let o = LandmarkObservation {
                         id,

@@ -4,13 +4,15 @@
 //! stay within 3 cm RMSE while odometry alone drifts at least 10x more, and the
 //! human's distance from the robot must be right to a few centimetres.
 
+use ambit_fusion::human_estimate::HumanEstimate;
 use ambit_fusion::human_locator::HumanLocator;
 use ambit_fusion::pose_fusion::{OdometryNoise, PoseFusion, PoseFusionConfig, UpdateOutcome};
 use ambit_geom::Pose2;
-use ambit_perception::human_motion::wrap;
+use ambit_geom::wrap_angle;
+use ambit_perception::body_frame::BodyFrame;
 use ambit_perception::kinect_camera::{CameraExtrinsics, gaussian};
 use ambit_perception::kinect_sim::{HumanConfig, KinectSim, KinectSimConfig};
-use ambit_schemas::{HumanState, Odometry, Pose, Quat, Skeleton, Vec3};
+use ambit_perception::robot_observation::RobotObservation;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
@@ -24,7 +26,7 @@ fn truth(t: f64) -> Pose2 {
     Pose2 {
         x: CENTRE[0] + RADIUS * phi.cos(),
         y: CENTRE[1] + RADIUS * phi.sin(),
-        theta: wrap(phi + core::f64::consts::FRAC_PI_2),
+        theta: wrap_angle(phi + core::f64::consts::FRAC_PI_2),
     }
 }
 
@@ -32,7 +34,11 @@ fn truth(t: f64) -> Pose2 {
 fn relative(a: Pose2, b: Pose2) -> (f64, f64, f64) {
     let (s, c) = a.theta.sin_cos();
     let (gx, gy) = (b.x - a.x, b.y - a.y);
-    (c * gx + s * gy, -s * gx + c * gy, wrap(b.theta - a.theta))
+    (
+        c * gx + s * gy,
+        -s * gx + c * gy,
+        wrap_angle(b.theta - a.theta),
+    )
 }
 
 struct Run {
@@ -90,11 +96,11 @@ fn walk(seed: u64, with_outliers: bool, with_human: bool) -> Run {
     let mut prev_truth = start;
     let (mut fused_se, mut odom_se, mut n) = (0.0, 0.0, 0usize);
     let (mut dist_err, mut dist_n) = (0.0, 0usize);
-    let mut skeleton = Skeleton::default();
-    let mut human = HumanState::default();
+    let mut skeleton = BodyFrame::default();
+    let mut human = HumanEstimate::default();
     let mut odom_final = 0.0;
     let (mut outliers, mut outliers_rejected) = (0, 0);
-    fusion.predict_odometry(&odometry_msg(odom)).unwrap();
+    fusion.predict_odometry(odom).unwrap();
     for k in 1..=steps {
         let t = k as f64 * dt;
         let now = truth(t);
@@ -113,13 +119,13 @@ fn walk(seed: u64, with_outliers: bool, with_human: bool) -> Run {
             odom = Pose2 {
                 x: odom.x + c * mx - s * my,
                 y: odom.y + s * mx + c * my,
-                theta: wrap(odom.theta + myaw),
+                theta: wrap_angle(odom.theta + myaw),
             };
-            fusion.predict_odometry(&odometry_msg(odom)).unwrap();
+            fusion.predict_odometry(odom).unwrap();
             prev_truth = now;
         }
         if k % 5 == 0 {
-            let mut obs = Pose::default();
+            let mut obs = RobotObservation::default();
             if sim.observe_robot(now, &mut rng, &mut obs) {
                 let outlier = with_outliers && k % 500 == 0;
                 if outlier {
@@ -166,14 +172,6 @@ fn walk(seed: u64, with_outliers: bool, with_human: bool) -> Run {
         rejected: st.rejected,
         outliers,
         outliers_rejected,
-    }
-}
-
-fn odometry_msg(p: Pose2) -> Odometry {
-    Odometry {
-        position: Vec3::new(p.x, p.y, 0.33),
-        orientation: Quat::from_yaw(p.theta),
-        ..Default::default()
     }
 }
 

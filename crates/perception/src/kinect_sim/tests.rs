@@ -12,18 +12,18 @@ fn sim(humans: &str) -> KinectSim {
     KinectSim::new(&c).unwrap()
 }
 
-fn state(s: &Skeleton, b: usize, j: J) -> TrackingState {
-    s.bodies[b].joints[j as usize].tracking_state().unwrap()
+fn state(s: &BodyFrame, b: usize, j: J) -> TrackingState {
+    s.bodies[b].joints[j as usize].tracking
 }
 
 #[test]
 fn a_person_facing_the_camera_is_tracked_in_the_kinect_frame() {
     // 2.5 m in front of a level camera at 0.8 m, facing it (heading pi).
     let mut k = sim(r#"[{"position":[2.5,0.3],"heading":3.14159265358979}]"#);
-    let mut s = Skeleton::default();
+    let mut s = BodyFrame::default();
     k.frame(1.0 / 30.0, None, &mut ChaCha8Rng::seed_from_u64(1), &mut s);
     assert_eq!(s.body_count, 1);
-    assert!(s.bodies[0].is_tracked());
+    assert!(s.bodies[0].tracked);
     let base = s.bodies[0].joints[J::SpineBase as usize];
     // Kinect frame: z = depth 2.5, x = left 0.3, y = 0.9625 - 0.8 up.
     assert!(
@@ -36,7 +36,11 @@ fn a_person_facing_the_camera_is_tracked_in_the_kinect_frame() {
     assert_eq!(state(&s, 0, J::Head), TrackingState::Tracked);
     // Feet at 0.03 m: 0.77 m below over 2.5 m = 17 deg: in view too.
     assert_eq!(state(&s, 0, J::FootLeft), TrackingState::Tracked);
-    assert_eq!(ambit_schemas::Validate::validate(&s), Ok(()));
+    assert!(s.bodies().iter().all(|b| {
+        b.joints
+            .iter()
+            .all(|j| j.position.is_finite() && j.orientation.is_finite())
+    }));
 }
 
 #[test]
@@ -44,24 +48,21 @@ fn out_of_range_and_out_of_view_are_not_tracked() {
     let mut k = sim(
         r#"[{"position":[5.0,0.0]},{"position":[1.0,1.5]},{"position":[1.2,0.0],"heading":3.14159}]"#,
     );
-    let mut s = Skeleton::default();
+    let mut s = BodyFrame::default();
     k.frame(0.0, None, &mut ChaCha8Rng::seed_from_u64(1), &mut s);
     assert_eq!(s.body_count, 3);
-    assert!(!s.bodies[0].is_tracked(), "5 m is beyond 4.5 m");
+    assert!(!s.bodies[0].tracked, "5 m is beyond 4.5 m");
     assert!(
-        !s.bodies[1].is_tracked(),
+        !s.bodies[1].tracked,
         "atan(1.5/1.0) = 56 deg is outside +-35 deg"
     );
     // At 1.2 m the SpineShoulder (0.67 m above the camera) is at 29 deg, seen, but
     // the head (0.84 m above) is at atan(0.84/1.2) = 35 deg > 30 deg: NotTracked,
     // and the feet (0.77 m below, nearer) too.
-    assert!(s.bodies[2].is_tracked());
+    assert!(s.bodies[2].tracked);
     assert_eq!(state(&s, 2, J::Head), TrackingState::NotTracked);
     assert_eq!(state(&s, 2, J::FootRight), TrackingState::NotTracked);
-    assert_eq!(
-        s.bodies[2].joints[J::Head as usize].position,
-        Vec3f::default()
-    );
+    assert_eq!(s.bodies[2].joints[J::Head as usize].position, Vec3::ZERO);
 }
 
 #[test]
@@ -72,7 +73,7 @@ fn a_person_behind_another_is_inferred() {
     // above the child.
     let mut k =
         sim(r#"[{"position":[2.0,0.0],"height":1.1},{"position":[3.5,0.0],"height":1.95}]"#);
-    let mut s = Skeleton::default();
+    let mut s = BodyFrame::default();
     k.frame(0.0, None, &mut ChaCha8Rng::seed_from_u64(1), &mut s);
     assert_eq!(state(&s, 0, J::SpineMid), TrackingState::Tracked);
     assert_eq!(state(&s, 1, J::SpineMid), TrackingState::Inferred);
@@ -82,7 +83,7 @@ fn a_person_behind_another_is_inferred() {
 #[test]
 fn the_robot_hides_legs_and_is_observed() {
     let mut k = sim(r#"[{"position":[3.0,0.0]}]"#);
-    let mut s = Skeleton::default();
+    let mut s = BodyFrame::default();
     let robot = Pose2 {
         x: 1.5,
         y: 0.0,
@@ -95,14 +96,20 @@ fn the_robot_hides_legs_and_is_observed() {
     assert_eq!(state(&s, 0, J::KneeLeft), TrackingState::Tracked);
     assert_eq!(state(&s, 0, J::Head), TrackingState::Tracked);
 
-    let mut p = Pose::default();
+    let mut p = RobotObservation::default();
     assert!(k.observe_robot(robot, &mut ChaCha8Rng::seed_from_u64(2), &mut p));
     // Noise free would be Kinect (0, 0.33 - 0.8, 1.5); sigma 1 cm.
     assert!(
         (p.position.z - 1.5).abs() < 0.05 && (p.position.y + 0.47).abs() < 0.05,
         "{p:?}"
     );
-    assert_eq!(ambit_schemas::Validate::validate(&p), Ok(()));
+    assert!((p.orientation.length() - 1.0).abs() < 1e-12);
+    assert!(p.covariance.iter().all(|c| c.is_finite()));
+    // Yaw noise lies about the map's vertical: the camera frame's y for a level camera.
+    assert!(
+        (p.cov(4, 4) - 0.02f64.powi(2) - 1e-8).abs() < 1e-12,
+        "{p:?}"
+    );
     assert!(!k.observe_robot(
         Pose2 {
             x: 0.2,
@@ -122,7 +129,7 @@ fn noise_has_the_configured_sigma() {
     .unwrap();
     let mut k = KinectSim::new(&c).unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(3);
-    let mut s = Skeleton::default();
+    let mut s = BodyFrame::default();
     let (mut sum, mut sum2, n) = (0.0, 0.0, 2000);
     for _ in 0..n {
         k.frame(0.0, None, &mut rng, &mut s);

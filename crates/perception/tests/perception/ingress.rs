@@ -3,10 +3,13 @@
 //! is counted, the throttle holds, producers reconnect, one bad client does not
 //! disturb another, and a configured token keeps out clients without it.
 
+use ambit_geom::glam::{Quat, Vec3};
+use ambit_perception::body_frame::BodyFrame;
+use ambit_perception::context_document::AMBIT_CONTEXT_IRI;
 use ambit_perception::ingress::{Ingested, IngressConfig, IngressServer};
+use ambit_perception::joint_type::{JointType, TrackingState};
 use ambit_perception::kinect_json::write_kinect_frame;
 use ambit_perception::throttle::Rate;
-use ambit_schemas::{AMBIT_CONTEXT_IRI, JointType, Quatf, Skeleton, TrackingState, Vec3f};
 use serde_json::Value;
 use std::net::TcpStream;
 use std::time::{Duration, Instant};
@@ -35,17 +38,17 @@ fn connect(s: &IngressServer) -> Client {
 }
 
 fn frame(seq: u64) -> String {
-    let mut s = Skeleton {
+    let mut s = BodyFrame {
         body_count: 1,
+        stamp_ns: 1_000 + seq,
         ..Default::default()
     };
-    s.header.stamp_ns = 1_000 + seq;
-    s.bodies[0].tracked = 1;
+    s.bodies[0].tracked = true;
     s.bodies[0].tracking_id = 77;
     for (j, joint) in s.bodies[0].joints.iter_mut().enumerate() {
-        joint.position = Vec3f::new(0.01 * j as f32, seq as f32 * 0.001, 2.0);
-        joint.orientation = Quatf::new(0.0, 0.0, 0.0, 1.0);
-        joint.tracking = TrackingState::Tracked as u32;
+        joint.position = Vec3::new(0.01 * j as f32, seq as f32 * 0.001, 2.0);
+        joint.orientation = Quat::from_xyzw(0.0, 0.0, 0.0, 1.0);
+        joint.tracking = TrackingState::Tracked;
     }
     let mut out = String::new();
     write_kinect_frame(&s, &mut out);
@@ -87,19 +90,19 @@ fn valid_frames_and_documents_become_typed_messages() {
     send(&mut ws, doc.clone());
     let got = pop_n(&s, 2);
     assert_eq!(got.len(), 2);
-    let Ingested::Skeleton(sk) = got[0] else {
+    let Ingested::Bodies(sk) = got[0] else {
         panic!("{:?}", got[0])
     };
-    assert_eq!(sk.header.stamp_ns, 1_005);
+    assert_eq!(sk.stamp_ns, 1_005);
     assert_eq!(sk.bodies[0].tracking_id, 77);
     assert_eq!(
         sk.bodies[0].joint(JointType::ThumbRight).position,
-        Vec3f::new(0.24, 5.0f32 * 0.001, 2.0)
+        Vec3::new(0.24, 5.0f32 * 0.001, 2.0)
     );
     let Ingested::Context(ev) = got[1] else {
         panic!()
     };
-    assert_eq!(ev.document().unwrap(), doc);
+    assert_eq!(ev.as_str(), doc);
     assert_eq!(
         (
             s.stats().accepted,
@@ -230,7 +233,7 @@ fn producers_reconnect_and_bad_clients_do_not_disturb_others() {
     let stamps: Vec<u64> = got
         .iter()
         .map(|m| match m {
-            Ingested::Skeleton(k) => k.header.stamp_ns,
+            Ingested::Bodies(k) => k.stamp_ns,
             Ingested::Context(_) => 0,
         })
         .collect();

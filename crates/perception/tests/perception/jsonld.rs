@@ -5,8 +5,8 @@
 //! the default suite and run by `.ci/run` (`cargo test --workspace -- --ignored`, with its
 //! venv), and names the fix when the package is missing.
 
-use ambit_perception::context_doc::to_context_event;
-use ambit_schemas::{AMBIT_CONTEXT_IRI, AMBIT_JSONLD_CONTEXT, ContextEvent};
+use ambit_perception::context_doc::to_context_document;
+use ambit_perception::context_document::{AMBIT_CONTEXT_IRI, ContextDocument};
 use serde_json::{Value, json};
 use std::io::Write;
 use std::path::PathBuf;
@@ -19,7 +19,7 @@ fn root() -> PathBuf {
     PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))
 }
 
-/// Ambit's JSON-LD context on disk (the source of `AMBIT_JSONLD_CONTEXT`).
+/// Ambit's JSON-LD context on disk (what the schemas crate embeds and serves).
 fn context_file() -> PathBuf {
     root().join("crates/schemas/context/ambit.jsonld")
 }
@@ -58,10 +58,8 @@ fn sosa_terms_of_the_context_are_real_sosa_terms() {
         "resultTime",
         "phenomenonTime",
     ];
-    let ctx: Value = serde_json::from_str(AMBIT_JSONLD_CONTEXT).unwrap();
-    let on_disk: Value =
+    let ctx: Value =
         serde_json::from_str(&std::fs::read_to_string(context_file()).unwrap()).unwrap();
-    assert_eq!(ctx, on_disk);
     let terms = ctx["@context"].as_object().unwrap();
     assert_eq!(terms["sosa"], SOSA);
     let mut seen = 0;
@@ -88,9 +86,9 @@ fn sosa_terms_of_the_context_are_real_sosa_terms() {
 fn pyld_expands_a_context_document_to_a_sosa_observation() {
     let py = ambit_testkit::python_with(&["pyld"]);
     let text = document().to_string();
-    // Rust accepts it as a context event first.
-    let mut ev = ContextEvent::default();
-    to_context_event(&text, &mut ev).expect("a valid SOSA observation");
+    // Rust accepts it as a context document first.
+    let mut ev = ContextDocument::default();
+    to_context_document(&text, &mut ev).expect("a valid SOSA observation");
 
     let mut child = Command::new(&py)
         .arg(root().join("examples/python/ambit_jsonld_expand.py"))
@@ -104,7 +102,7 @@ fn pyld_expands_a_context_document_to_a_sosa_observation() {
         .stdin
         .take()
         .unwrap()
-        .write_all(ev.document().unwrap().as_bytes())
+        .write_all(ev.as_str().as_bytes())
         .unwrap();
     let out = child.wait_with_output().unwrap();
     assert!(

@@ -20,13 +20,16 @@
 //! The bus side waits in [`IngressServer::pop_wait`] (spin briefly, then park until
 //! a push) rather than polling, so it leaves the two cores to the producer and server.
 
+use ambit_actors::convert::skeleton_from_bodies;
+use ambit_perception::body_frame::BodyFrame;
 use ambit_perception::ingress::{Ingested, IngressConfig, IngressServer};
+use ambit_perception::joint_type::TrackingState;
 use ambit_perception::kinect_json::write_kinect_frame;
 use ambit_perception::throttle::Rate;
 use ambit_runtime::Bus;
 use ambit_runtime::bus::TopicLimits;
 use ambit_runtime::metrics::TopicCounters;
-use ambit_schemas::{Skeleton, TrackingState, Vec3f};
+use ambit_schemas::Skeleton;
 use std::cell::Cell;
 use std::rc::Rc;
 use std::time::{Duration, Instant};
@@ -113,19 +116,17 @@ fn frame_text(buf: &mut String, template: &(String, usize), sent_ns: u64) {
     buf.replace_range(template.1..template.1 + STAMP_DIGITS, &digits);
 }
 
-fn template() -> Skeleton {
-    let mut s = Skeleton {
+fn template() -> BodyFrame {
+    let mut s = BodyFrame {
         body_count: 1,
         ..Default::default()
     };
-    s.bodies[0].tracked = 1;
+    s.bodies[0].tracked = true;
     for (j, joint) in s.bodies[0].joints.iter_mut().enumerate() {
-        joint.position = Vec3f::new(
-            0.01 * j as f32 - 0.12,
-            0.05 * j as f32 - 0.6,
-            2.5 + 0.001 * j as f32,
-        );
-        joint.tracking = TrackingState::Tracked as u32;
+        joint.position.x = 0.01 * j as f32 - 0.12;
+        joint.position.y = 0.05 * j as f32 - 0.6;
+        joint.position.z = 2.5 + 0.001 * j as f32;
+        joint.tracking = TrackingState::Tracked;
     }
     s
 }
@@ -189,6 +190,7 @@ pub fn run_ingress_bench(c: &IngressBenchConfig) -> Result<IngressBenchReport, S
         bus.publisher::<Skeleton>("ingress/skeleton", &limits, clock.clone(), counters.clone())?;
     let mut sub = bus.subscriber::<Skeleton>("ingress/skeleton", &limits, counters.clone())?;
     let epoch = Instant::now();
+    let mut s = Box::<Skeleton>::default();
 
     // Pops, publishes and receives until `n` frames reached the subscriber.
     let mut pump = |server: &IngressServer,
@@ -202,10 +204,12 @@ pub fn run_ingress_bench(c: &IngressBenchConfig) -> Result<IngressBenchReport, S
             if now >= deadline {
                 break;
             }
-            let Some(Ingested::Skeleton(s)) = server.pop_wait(deadline - now) else {
+            let Some(Ingested::Bodies(b)) = server.pop_wait(deadline - now) else {
                 continue;
             };
             clock.set(epoch.elapsed().as_nanos() as u64);
+            // What `perception.context_ingress` does: convert at the boundary, publish.
+            skeleton_from_bodies(&b, &mut s);
             publ.publish(&s).map_err(|e| e.to_string())?;
             sub.drain(|m| {
                 latencies.push(
