@@ -16,8 +16,7 @@ use ambit_schemas::{
 };
 
 use ambit_walk::{
-    Pose2, SupportPhase, VelocityCommand, WalkConfig, WalkEngine, support::feet_midpoint,
-    support::wrap_angle,
+    SupportPhase, VelocityCommand, WalkConfig, WalkEngine, WalkOdometry, support::feet_midpoint,
 };
 
 /// Config of `walk.lipm`: the engine's settings, plus how old a command may get.
@@ -47,10 +46,8 @@ pub struct WalkActor {
     odometry: Pub<Odometry>,
     stability: Pub<Stability>,
     engine: WalkEngine,
-    /// Published odometry = `odom_correction ⊕ engine walk frame` (changes on a reset
-    /// so that the odometry never jumps).
-    odom_correction: Pose2,
-    last_odom: Option<Pose2>,
+    /// Leg odometry, carried on across resets.
+    odometry_frame: WalkOdometry,
     step_frequency: Option<f64>,
     resets: u64,
     current: VelocityCommand,
@@ -101,9 +98,8 @@ impl Actor for WalkActor {
             odometry,
             stability: ports.publish("stability")?,
             engine,
-            odom_correction: Pose2::default(),
+            odometry_frame: WalkOdometry::new(),
             step_frequency: c.step_frequency,
-            last_odom: None,
             resets: 0,
             current: VelocityCommand::default(),
             last_command_ns: None,
@@ -183,7 +179,11 @@ impl Actor for WalkActor {
             m.outside = u32::from(outside);
             m.source = Stability::ZMP;
         })?;
-        let (feet_mid, com_velocity) = (feet_midpoint(&s.left.pose, &s.right.pose), s.com_velocity);
+        let odom = self.odometry_frame.update(
+            &feet_midpoint(&s.left.pose, &s.right.pose),
+            s.com_velocity,
+            ctx.period_s(),
+        );
         let quat = |q: [f64; 4]| Quat {
             x: q[0],
             y: q[1],
@@ -225,7 +225,13 @@ impl Actor for WalkActor {
             ..Default::default()
         };
         self.target.publish(&msg)?;
-        self.publish_odometry(feet_mid, com_velocity, ctx.period_s())
+        self.odometry.publish_with(|m| {
+            m.position = Vec3::new(odom.pose.x, odom.pose.y, 0.0);
+            m.orientation = Quat::from_yaw(odom.pose.theta);
+            m.linear_velocity = Vec3::new(odom.velocity[0], odom.velocity[1], 0.0);
+            m.angular_velocity = Vec3::new(0.0, 0.0, odom.yaw_rate);
+            m.covariance = [0.0; 36];
+        })
     }
 
     fn results(&self) -> Option<serde_json::Value> {
@@ -241,40 +247,13 @@ impl Actor for WalkActor {
 impl WalkActor {
     /// Standing at rest where the robot is, the odometry frame carrying on.
     fn restart(&mut self) {
-        let before = self.last_odom.unwrap_or_default();
         let body = self.engine.body_pose();
         self.engine.reset(body);
         let s = self.engine.state();
-        let after = feet_midpoint(&s.left.pose, &s.right.pose);
-        self.odom_correction = before.compose(&after.relative(&Pose2::default()));
+        self.odometry_frame
+            .rebase(&feet_midpoint(&s.left.pose, &s.right.pose));
         self.current = VelocityCommand::default();
         self.last_command_ns = None;
         self.resets += 1;
-    }
-
-    fn publish_odometry(
-        &mut self,
-        feet_mid: Pose2,
-        com_velocity: [f64; 3],
-        dt: f64,
-    ) -> Result<(), ActorError> {
-        let pose = self.odom_correction.compose(&feet_mid);
-        let yaw_rate = self
-            .last_odom
-            .map_or(0.0, |p| wrap_angle(pose.theta - p.theta) / dt);
-        self.last_odom = Some(pose);
-        // The CoM velocity in the engine frame, into the torso (walk) frame.
-        let (s, c) = feet_mid.theta.sin_cos();
-        let (vx, vy) = (
-            c * com_velocity[0] + s * com_velocity[1],
-            -s * com_velocity[0] + c * com_velocity[1],
-        );
-        self.odometry.publish_with(|m| {
-            m.position = Vec3::new(pose.x, pose.y, 0.0);
-            m.orientation = Quat::from_yaw(pose.theta);
-            m.linear_velocity = Vec3::new(vx, vy, 0.0);
-            m.angular_velocity = Vec3::new(0.0, 0.0, yaw_rate);
-            m.covariance = [0.0; 36];
-        })
     }
 }

@@ -6,8 +6,7 @@
 
 use super::body::{Body, SlipConfig, SlipModel};
 use super::gait::WalkVelocity;
-use ambit_geom::Pose2;
-use ambit_walk::support::wrap_angle;
+use ambit_geom::{Pose2, wrap_angle};
 use ambit_walk::{VelocityCommand, WalkConfig, WalkEngine, WalkError};
 use rand_chacha::ChaCha8Rng;
 use std::convert::Infallible;
@@ -170,8 +169,7 @@ impl LeggedBody {
     /// The walk's odometry sample as walk.lipm publishes it: its pose, and the CoM
     /// velocity in the body frame (the referee's "stopped" test reads it).
     fn leg_odometry(&self, dt_s: f64) -> LegOdometry {
-        let p = self.engine.body_pose();
-        let pose = Pose2::new(p.x, p.y, p.theta);
+        let pose = self.engine.body_pose();
         let v = self.engine.state().com_velocity;
         let (s, c) = pose.theta.sin_cos();
         let yaw_rate = self

@@ -1,6 +1,7 @@
 //! # ambit-geom: the shared geometry vocabulary (no bus, no clock)
 //!
-//! - [`pose2`]: [`Pose2`], a pose on the ground plane (m, rad), and [`wrap_angle`].
+//! - [`pose2`]: [`Pose2`], a pose on the ground plane (m, rad): robot, human, foot and
+//!   walk frames alike; [`wrap_angle`], the one wrap to (-pi, pi] (exact in range).
 //! - [`noise`]: seeded normal and uniform samples (Box-Muller on a ChaCha8 stream).
 //! - [`delay_line`]: [`DelayLine`], a fixed-capacity line that releases samples after a
 //!   latency (s), for sensors such as the Kinect's 50 ms.

@@ -3,14 +3,22 @@
 use serde::{Deserialize, Serialize};
 use std::f64::consts::{PI, TAU};
 
-/// Wraps an angle to (-pi, pi], rad.
+/// Wraps an angle to (-pi, pi], rad. An angle already in range comes back bit-exact
+/// (`%` is exact, and the shifts by 2pi are exact where they apply); NaN stays NaN.
 pub fn wrap_angle(a: f64) -> f64 {
-    let w = a.rem_euclid(TAU); // [0, 2pi)
-    if w > PI { w - TAU } else { w }
+    let a = a % TAU; // (-2pi, 2pi), sign of `a`
+    if a > PI {
+        a - TAU
+    } else if a <= -PI {
+        a + TAU
+    } else {
+        a
+    }
 }
 
 /// A pose on the ground plane: position `x`, `y` in m and heading `theta` in rad about
-/// +z from the frame's +x (counter-clockwise positive).
+/// +z from the frame's +x (counter-clockwise positive): a robot or a human in the world,
+/// a foot's ankle frame projected on the sole plane, a walk frame.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct Pose2 {
     /// Position along the frame's x, m.
@@ -22,13 +30,19 @@ pub struct Pose2 {
 }
 
 impl Pose2 {
-    /// A pose; `theta` is wrapped to (-pi, pi].
+    /// A pose; `theta` is wrapped to (-pi, pi] (an in-range `theta` is kept bit-exact).
     pub fn new(x: f64, y: f64, theta: f64) -> Self {
         Self {
             x,
             y,
             theta: wrap_angle(theta),
         }
+    }
+
+    /// A pose taken as given, `theta` not wrapped (for constants; an in-range `theta`
+    /// gives the same pose as [`Pose2::new`]).
+    pub const fn from_parts(x: f64, y: f64, theta: f64) -> Self {
+        Self { x, y, theta }
     }
 
     /// `self ⊕ delta`: applies a displacement expressed in this pose's own frame.
@@ -118,9 +132,53 @@ mod tests {
     #[test]
     fn wrap_angle_maps_into_half_open_interval() {
         assert!((wrap_angle(3.0 * PI) - PI).abs() < 1e-12);
-        assert!((wrap_angle(-PI) - PI).abs() < 1e-12);
-        assert!((wrap_angle(-0.5) + 0.5).abs() < 1e-12);
+        assert!((wrap_angle(-3.0 * PI) - PI).abs() < 1e-12);
         assert!((wrap_angle(TAU + 0.25) - 0.25).abs() < 1e-12);
+        assert!((wrap_angle(-TAU - 0.25) + 0.25).abs() < 1e-12);
+        // Large multiples: within the rounding of the multiple itself.
+        assert!((wrap_angle(1000.0 * TAU + 1.0) - 1.0).abs() < 1e-9);
+        assert!((wrap_angle(-1000.0 * TAU - 1.0) + 1.0).abs() < 1e-9);
+        for k in -50..=50 {
+            let w = wrap_angle(k as f64 * 0.77 * TAU);
+            assert!(w > -PI && w <= PI, "{k}: {w}");
+        }
+    }
+
+    #[test]
+    fn wrap_angle_keeps_in_range_angles_bit_exact() {
+        assert_eq!(wrap_angle(-PI), PI);
+        assert_eq!(wrap_angle(PI), PI);
+        assert_eq!(wrap_angle(0.0).to_bits(), 0.0f64.to_bits());
+        assert_eq!(wrap_angle(-0.0).to_bits(), (-0.0f64).to_bits());
+        // Negative in-range angles too (a wrap through [0, 2pi) would round them).
+        for a in [-0.5, -1e-300, -PI + 1e-15, -2.0, 1.0, PI - 1e-5] {
+            assert_eq!(wrap_angle(a).to_bits(), a.to_bits(), "{a}");
+        }
+    }
+
+    #[test]
+    fn wrap_angle_keeps_nan() {
+        assert!(wrap_angle(f64::NAN).is_nan());
+        assert!(wrap_angle(f64::INFINITY).is_nan());
+    }
+
+    #[test]
+    fn wrap_angle_is_identity_across_the_range() {
+        let n = 100_000;
+        for i in 0..=n {
+            let a = -PI + TAU * i as f64 / n as f64;
+            let want = if a <= -PI { PI } else { a.min(PI) };
+            if a <= PI {
+                assert_eq!(wrap_angle(a).to_bits(), want.to_bits(), "{a}");
+            }
+        }
+        // The neighbours of the seam.
+        let above = f64::from_bits((-PI).to_bits() - 1); // -pi + ulp
+        assert_eq!(wrap_angle(above), above);
+        let below = f64::from_bits(PI.to_bits() - 1);
+        assert_eq!(wrap_angle(below), below);
+        let past = f64::from_bits(PI.to_bits() + 1);
+        assert!(wrap_angle(past) < 0.0 && wrap_angle(past) > -PI);
     }
 
     #[test]

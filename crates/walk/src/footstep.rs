@@ -11,7 +11,8 @@
 
 use super::WalkError;
 use super::gait::GaitParams;
-use super::support::{Foot, Pose2};
+use super::support::Foot;
+use ambit_geom::Pose2;
 
 /// Omnidirectional walk command.
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
@@ -189,7 +190,7 @@ impl FootstepPlanner {
     /// Whether `foot` at `pose` is parallel to `other` at nominal separation
     /// (within 1e-9), i.e. the robot can stop without another step.
     pub fn is_closed(&self, foot: Foot, pose: &Pose2, other: &Pose2) -> bool {
-        let r = other.relative(pose);
+        let r = other.between(pose);
         r.x.abs() < 1e-9
             && (foot.sign() * r.y - self.gait.foot_separation()).abs() < 1e-9
             && r.theta.abs() < 1e-9

@@ -9,26 +9,32 @@
 //! - [`gait`]: [`GaitParams`] (Table I, range-checked setters) and its serde form.
 //! - [`footstep`]: [`VelocityCommand`], [`Footstep`], [`FootstepPlanner`].
 //! - [`preview`]: [`PreviewController`] (DARE by iteration, preview gains).
-//! - [`support`]: [`Pose2`], [`Foot`], NAO's sole box, [`SupportPolygon`], the fall
-//!   predicate [`zmp_outside`].
+//! - [`support`]: [`Foot`], NAO's sole box, [`SupportPolygon`], the fall predicate
+//!   [`zmp_outside`]; poses are [`ambit_geom::Pose2`].
 //! - [`swing`]: [`SwingTrajectory`] and [`FootPose`].
+//! - [`odometry`]: [`WalkOdometry`], leg odometry that carries on across engine resets.
 //! - `timeline`: the stand / step / settle segments and their ZMP reference.
-//! - [`engine`]: [`WalkEngine`] (per-tick CoM, ZMP, feet, support phase, torso pose).
+//! - [`engine`]: [`WalkEngine`], one tick per period; [`walk_state`]: what a tick
+//!   produces, [`WalkState`] (CoM, ZMP, feet, [`SupportPhase`], [`TorsoPose`]).
 
 pub mod engine;
 pub mod footstep;
 pub mod gait;
+pub mod odometry;
 pub mod preview;
 pub mod support;
 pub mod swing;
 mod timeline;
+pub mod walk_state;
 
-pub use engine::{SupportPhase, TimingConfig, TorsoPose, WalkConfig, WalkEngine, WalkState};
+pub use engine::{TimingConfig, WalkConfig, WalkEngine};
 pub use footstep::{Footstep, FootstepPlanner, VelocityCommand};
 pub use gait::{GaitConfig, GaitParams};
+pub use odometry::{OdometrySample, WalkOdometry};
 pub use preview::{AxisState, PreviewConfig, PreviewController};
-pub use support::{Foot, Pose2, SupportPolygon, zmp_outside};
+pub use support::{Foot, SupportPolygon, zmp_outside};
 pub use swing::{FootPose, SwingTrajectory};
+pub use walk_state::{SupportPhase, TorsoPose, WalkState};
 
 /// Errors of the walk family; each names the offending setting and the fix.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -1,6 +1,8 @@
 //! Planar foot poses, NAO's sole box and the support polygon (convex hull of the soles
 //! in contact), with the fall predicate "ZMP outside the support polygon".
 
+use ambit_geom::{Pose2, wrap_angle};
+
 /// Which foot.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize)]
 pub enum Foot {
@@ -27,50 +29,6 @@ impl Foot {
     }
 }
 
-/// A pose on the ground plane: position (m) and yaw (rad) of a foot's ankle frame
-/// projected on the sole plane, or of a walk frame.
-#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
-pub struct Pose2 {
-    /// x (m), forward.
-    pub x: f64,
-    /// y (m), left.
-    pub y: f64,
-    /// Yaw around z (rad).
-    pub theta: f64,
-}
-
-impl Pose2 {
-    /// A pose from x, y (m) and yaw (rad).
-    pub const fn new(x: f64, y: f64, theta: f64) -> Self {
-        Self { x, y, theta }
-    }
-    /// `self ⊕ d`: apply `d`, expressed in this pose's frame.
-    pub fn compose(&self, d: &Pose2) -> Pose2 {
-        let (s, c) = self.theta.sin_cos();
-        Pose2 {
-            x: self.x + c * d.x - s * d.y,
-            y: self.y + s * d.x + c * d.y,
-            theta: wrap_angle(self.theta + d.theta),
-        }
-    }
-    /// `self⁻¹ ⊕ other`: `other` expressed in this pose's frame.
-    pub fn relative(&self, other: &Pose2) -> Pose2 {
-        let (s, c) = self.theta.sin_cos();
-        let dx = other.x - self.x;
-        let dy = other.y - self.y;
-        Pose2 {
-            x: c * dx + s * dy,
-            y: -s * dx + c * dy,
-            theta: wrap_angle(other.theta - self.theta),
-        }
-    }
-    /// A point (m) given in this pose's frame, expressed in the world frame.
-    pub fn transform_point(&self, p: [f64; 2]) -> [f64; 2] {
-        let (s, c) = self.theta.sin_cos();
-        [self.x + c * p[0] - s * p[1], self.y + s * p[0] + c * p[1]]
-    }
-}
-
 /// The walk frame midway between two foot poses: the mean position (m) and the
 /// heading half way from `r` to `l` along the shorter arc (rad).
 pub fn feet_midpoint(l: &Pose2, r: &Pose2) -> Pose2 {
@@ -80,17 +38,6 @@ pub fn feet_midpoint(l: &Pose2, r: &Pose2) -> Pose2 {
         0.5 * (l.y + r.y),
         wrap_angle(r.theta + 0.5 * dth),
     )
-}
-
-/// Wrap an angle (rad) to (-pi, pi].
-pub fn wrap_angle(a: f64) -> f64 {
-    let mut a = a % std::f64::consts::TAU;
-    if a > std::f64::consts::PI {
-        a -= std::f64::consts::TAU;
-    } else if a <= -std::f64::consts::PI {
-        a += std::f64::consts::TAU;
-    }
-    a
 }
 
 /// NAO H25 sole box of the LEFT foot in its ankle frame (m): x in [-0.047, 0.11],
@@ -106,10 +53,10 @@ pub fn sole_corners(foot: Foot, pose: &Pose2) -> [[f64; 2]; 4] {
         Foot::Right => (-SOLE_Y_LEFT[1], -SOLE_Y_LEFT[0]),
     };
     [
-        pose.transform_point([SOLE_X[0], y0]),
-        pose.transform_point([SOLE_X[1], y0]),
-        pose.transform_point([SOLE_X[1], y1]),
-        pose.transform_point([SOLE_X[0], y1]),
+        pose.to_parent([SOLE_X[0], y0]),
+        pose.to_parent([SOLE_X[1], y0]),
+        pose.to_parent([SOLE_X[1], y1]),
+        pose.to_parent([SOLE_X[0], y1]),
     ]
 }
 
@@ -238,12 +185,11 @@ mod tests {
     }
 
     #[test]
-    fn pose_relative_inverts_compose() {
-        let a = Pose2::new(0.3, -0.2, 0.7);
-        let d = Pose2::new(0.04, 0.1, -0.2);
-        let b = a.compose(&d);
-        let r = a.relative(&b);
-        assert!((r.x - d.x).abs() < 1e-12 && (r.y - d.y).abs() < 1e-12);
-        assert!((r.theta - d.theta).abs() < 1e-12);
+    fn feet_midpoint_heads_along_the_shorter_arc() {
+        let l = Pose2::new(0.0, 0.05, 3.0);
+        let r = Pose2::new(0.0, -0.05, -3.0);
+        let m = feet_midpoint(&l, &r);
+        assert!(m.x.abs() < 1e-12 && m.y.abs() < 1e-12);
+        assert!((m.theta.abs() - std::f64::consts::PI).abs() < 1e-12);
     }
 }

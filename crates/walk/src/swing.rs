@@ -5,7 +5,8 @@
 //! follows `z(τ) = 64 h τ³ (1 - τ)³`, which peaks at `h` at mid-swing and has zero
 //! velocity and acceleration at lift-off and touch-down.
 
-use super::support::{Foot, Pose2, sole_centre, wrap_angle};
+use super::support::{Foot, sole_centre};
+use ambit_geom::{Pose2, wrap_angle};
 
 /// A foot pose in 3D: ground pose plus height of the sole above the ground (m).
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
@@ -20,7 +21,7 @@ impl FootPose {
     /// Sole-centre position `[x, y, z]` (m) of this foot (the point schemas'
     /// `FootState.position` names): the ankle pose moved to NAO's sole-box centre.
     pub fn sole_centre_position(&self, foot: Foot) -> [f64; 3] {
-        let p = self.pose.transform_point(sole_centre(foot));
+        let p = self.pose.to_parent(sole_centre(foot));
         [p[0], p[1], self.z]
     }
 

@@ -4,7 +4,8 @@
 //! seen it: a new command only shapes segments that start beyond the window.
 
 use super::footstep::{Footstep, FootstepPlanner, VelocityCommand};
-use super::support::{Foot, Pose2, sole_centre};
+use super::support::{Foot, sole_centre};
+use ambit_geom::Pose2;
 
 /// Durations of the phases that do not come from the step period.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -47,7 +48,7 @@ impl Feet {
 
 /// Sole centre of a foot in the world frame (m).
 pub(crate) fn centre(foot: Foot, pose: &Pose2) -> [f64; 2] {
-    pose.transform_point(sole_centre(foot))
+    pose.to_parent(sole_centre(foot))
 }
 
 /// One segment of the timeline.

@@ -2,8 +2,9 @@
 //! lateral, turning and random walks; steps respect the gait limits; swing feet reach
 //! StepHeight; the robot stops; the fall predicate fires when balance is lost.
 
+use ambit_geom::Pose2;
 use ambit_walk::{
-    Foot, GaitParams, Pose2, SupportPhase, SupportPolygon, VelocityCommand, WalkConfig, WalkEngine,
+    Foot, GaitParams, SupportPhase, SupportPolygon, VelocityCommand, WalkConfig, WalkEngine,
     WalkState,
 };
 use rand::{Rng, SeedableRng};
@@ -15,7 +16,7 @@ use rand_chacha::ChaCha8Rng;
 fn check_zmp(s: &WalkState) -> f64 {
     let p = Pose2::new(s.zmp[0], s.zmp[1], 0.0);
     let box_margin = |foot: Foot, pose: &Pose2| {
-        let r = pose.relative(&p);
+        let r = pose.between(&p);
         let (y0, y1) = match foot {
             Foot::Left => (-0.038, 0.050),
             Foot::Right => (-0.050, 0.038),
@@ -85,7 +86,7 @@ fn repeat(cmd: VelocityCommand, ticks: usize) -> impl Iterator<Item = VelocityCo
 
 fn check_landings(run: &Run, gait: &GaitParams) {
     for (foot, landing, support) in &run.landings {
-        let rel = support.relative(landing);
+        let rel = support.between(landing);
         let lat = foot.sign() * rel.y;
         assert!(rel.x <= gait.max_step_x() + 1e-9 && rel.x >= gait.min_step_x() - 1e-9);
         assert!(lat <= gait.max_step_y() + 1e-9 && lat >= gait.min_foot_separation() - 1e-9);
@@ -127,7 +128,7 @@ fn lateral_walks_keep_zmp_inside_and_lead_with_the_outer_foot() {
         // Leading steps open to MaxStepY at most, trailing steps close to FootSeparation.
         let wide = run.landings.iter().filter(|(f, ..)| *f == lead);
         for (f, l, s) in wide {
-            let lat = f.sign() * s.relative(l).y;
+            let lat = f.sign() * s.between(l).y;
             assert!(lat > 0.1 + 1e-6 && lat <= 0.14 + 1e-9, "{lat}");
         }
         // Lateral speed: 0.04 m per two steps (0.84 s) at the limit = 0.0476 m/s.
@@ -161,7 +162,7 @@ fn turning_walks_keep_zmp_inside() {
         let turned: f64 = run
             .landings
             .iter()
-            .map(|(_, l, s)| s.relative(l).theta)
+            .map(|(_, l, s)| s.between(l).theta)
             .sum();
         let per_cycle = (2.0 * cmd.vtheta.abs() * 0.42).min(0.349);
         let cycles = run.landings.len() as f64 / 2.0;
@@ -255,10 +256,10 @@ fn stops_and_settles_over_the_middle_of_the_feet() {
     assert!(run.min_margin > 0.02);
     assert!(e.is_standing());
     let s = e.state();
-    let rel = s.right.pose.relative(&s.left.pose);
+    let rel = s.right.pose.between(&s.left.pose);
     assert!(rel.x.abs() < 1e-9 && (rel.y - 0.1).abs() < 1e-9 && rel.theta.abs() < 1e-9);
-    let mid = s.left.pose.transform_point([0.0315, 0.006]);
-    let mid_r = s.right.pose.transform_point([0.0315, -0.006]);
+    let mid = s.left.pose.to_parent([0.0315, 0.006]);
+    let mid_r = s.right.pose.to_parent([0.0315, -0.006]);
     let centre = [(mid[0] + mid_r[0]) / 2.0, (mid[1] + mid_r[1]) / 2.0];
     assert!((s.com[0] - centre[0]).abs() < 1e-3 && (s.com[1] - centre[1]).abs() < 1e-3);
     assert!(s.com_velocity[0].abs() < 1e-3 && s.com_velocity[1].abs() < 1e-3);
@@ -385,7 +386,7 @@ fn extreme_gait_settings_stay_balanced() {
     assert!(run.min_margin > 0.01, "min margin {}", run.min_margin);
     check_landings(&run, e.gait());
     // The limits are reached: some step at 0.08 m forward, some at 0.524 rad.
-    let rel: Vec<Pose2> = run.landings.iter().map(|(_, l, s)| s.relative(l)).collect();
+    let rel: Vec<Pose2> = run.landings.iter().map(|(_, l, s)| s.between(l)).collect();
     assert!(rel.iter().any(|r| (r.x - 0.08).abs() < 1e-9));
     assert!(rel.iter().any(|r| (r.theta.abs() - 0.524).abs() < 1e-9));
 }

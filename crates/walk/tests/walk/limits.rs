@@ -1,7 +1,8 @@
 //! Gait parameters (paper Table I) and the footstep planner's limits.
 
+use ambit_geom::Pose2;
 use ambit_walk::gait::{MAX_STEP_THETA, MAX_STEP_X, MAX_STEP_Y, STEP_HEIGHT};
-use ambit_walk::{Foot, FootstepPlanner, GaitConfig, GaitParams, Pose2, VelocityCommand};
+use ambit_walk::{Foot, FootstepPlanner, GaitConfig, GaitParams, VelocityCommand};
 use proptest::prelude::*;
 
 fn standing() -> (Pose2, Pose2) {
@@ -108,7 +109,7 @@ fn turning_in_place_turns_about_the_body_centre() {
     let (nl, nr) = (steps[0].pose, steps[1].pose);
     assert!(((nl.x + nr.x) / 2.0).abs() < 1e-12 && ((nl.y + nr.y) / 2.0).abs() < 1e-12);
     // Feet parallel at FootSeparation after the pair.
-    let rel = nl.relative(&nr);
+    let rel = nl.between(&nr);
     assert!((rel.y + 0.1).abs() < 1e-12 && rel.x.abs() < 1e-12);
 }
 
@@ -161,7 +162,7 @@ proptest! {
             let step = p.next_step(swing, &support, &cmd);
             prop_assert_eq!(step.foot, swing);
             // Recompute the relative pose from the world poses, independently.
-            let rel = support.relative(&step.pose);
+            let rel = support.between(&step.pose);
             let lat = swing.sign() * rel.y;
             prop_assert!(rel.x <= gait.max_step_x() + 1e-9 && rel.x >= -0.04 - 1e-9, "x {}", rel.x);
             prop_assert!(lat <= gait.max_step_y() + 1e-9, "y {}", lat);
