@@ -13,6 +13,7 @@ use ambit_schemas::{
 };
 use serde::Deserialize;
 
+use crate::plan_target::from_wire;
 use ambit_balance::joint_map::JointMap;
 use ambit_balance::{BalanceCommand, BalanceConfig, BalanceError, Balancer, RobotModel};
 
@@ -96,12 +97,17 @@ impl Actor for BalanceActor {
         self.map.slots_to_dofs(&state.position, &mut self.q);
         // The target port is read only when the balancer will use what it reads: not in
         // safe mode, not on a posture it refuses (a new target then waits for the next tick).
-        let command = if ctx.safe_mode() {
-            BalanceCommand::SafeStance
-        } else if Balancer::accepts_posture(&self.q) {
-            BalanceCommand::Follow(self.target_in.latest()?)
+        let reads = !ctx.safe_mode() && Balancer::accepts_posture(&self.q);
+        let arrived = if reads {
+            self.target_in.latest()?.map(from_wire)
         } else {
-            BalanceCommand::Follow(None)
+            None
+        };
+        let command = match &arrived {
+            _ if ctx.safe_mode() => BalanceCommand::SafeStance,
+            None => BalanceCommand::Follow(None),
+            Some(Some(plan)) => BalanceCommand::Follow(Some(plan)),
+            Some(None) => BalanceCommand::Unreadable,
         };
         let Some(out) = self
             .balancer

@@ -8,6 +8,7 @@ use ambit_schemas::{BalanceTarget as TargetMsg, Frame, JointState};
 use nalgebra::Isometry3;
 use serde::Deserialize;
 
+use crate::plan_target::to_wire;
 use ambit_balance::joint_map::JointMap;
 use ambit_balance::kinematics::Kinematics;
 use ambit_balance::{HulaHoop, HulaTargets, RobotModel};
@@ -93,7 +94,7 @@ impl Actor for HulaHoopActor {
         let targets = self.targets.as_ref().expect("started above");
         let t = ctx.now_ns().saturating_sub(self.t0_ns) as f64 * 1e-9;
         self.target_out
-            .publish(&targets.target_at(t + ctx.period_s()))?;
+            .publish(&to_wire(&targets.target_at(t + ctx.period_s())))?;
         if self.config.stop_when_done
             && t + ctx.period_s() >= targets.duration() + self.config.settle_s
         {

@@ -11,7 +11,8 @@
 //! - [`walk`]: `walk.lipm` ([`ambit_walk::WalkEngine`]).
 //! - [`balancer`]: `balance.qp` ([`ambit_balance::Balancer`]); [`hula_hoop`]:
 //!   `balance.hula_hoop` ([`ambit_balance::HulaTargets`]); [`sim_body`]: `balance.sim_body`
-//!   ([`ambit_balance::IdealServoBody`]).
+//!   ([`ambit_balance::IdealServoBody`]); [`plan_target`]: the balancer's
+//!   [`ambit_balance::PlanTarget`] <-> the bus's `BalanceTarget`.
 //! - [`perception`]: `perception.kinect_sim`, `perception.replay`,
 //!   `perception.context_ingress` ([`ambit_perception`]).
 //! - [`pose_fusion`]: `fusion.pose` ([`ambit_fusion::pose_fusion::PoseFusion`]).
@@ -24,6 +25,7 @@ pub mod fql;
 pub mod fuzzy;
 pub mod hula_hoop;
 pub mod perception;
+pub mod plan_target;
 pub mod pose_fusion;
 pub mod sim_body;
 pub mod walk;

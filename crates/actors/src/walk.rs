@@ -12,12 +12,12 @@
 
 use ambit_runtime::{Actor, ActorError, Context, Ports, Pub, Sub};
 use ambit_schemas::{
-    BalanceTarget, FootState, Frame, Odometry, Quat, Stability, TaskEpisode, Vec3, WalkCommand,
+    BalanceTarget, Frame, Odometry, Quat, Stability, TaskEpisode, Vec3, WalkCommand,
 };
 
-use ambit_walk::{
-    SupportPhase, VelocityCommand, WalkConfig, WalkEngine, WalkOdometry, support::feet_midpoint,
-};
+use crate::plan_target::to_wire;
+use ambit_balance::walk_target;
+use ambit_walk::{VelocityCommand, WalkConfig, WalkEngine, WalkOdometry, support::feet_midpoint};
 
 /// Config of `walk.lipm`: the engine's settings, plus how old a command may get.
 #[derive(Debug, Clone, PartialEq, serde::Deserialize, Default)]
@@ -184,46 +184,7 @@ impl Actor for WalkActor {
             s.com_velocity,
             ctx.period_s(),
         );
-        let quat = |q: [f64; 4]| Quat {
-            x: q[0],
-            y: q[1],
-            z: q[2],
-            w: q[3],
-        };
-        let foot = |f: &ambit_walk::FootPose, which: ambit_walk::Foot, contact: bool| {
-            let p = f.sole_centre_position(which);
-            FootState {
-                position: Vec3 {
-                    x: p[0],
-                    y: p[1],
-                    z: p[2],
-                },
-                orientation: quat(f.orientation_quat()),
-                contact: contact as u32,
-                reserved: 0,
-            }
-        };
-        let (left_down, right_down) = match s.phase {
-            SupportPhase::Double => (true, true),
-            SupportPhase::Left => (true, false),
-            SupportPhase::Right => (false, true),
-        };
-        let msg = BalanceTarget {
-            torso_position: Vec3 {
-                x: s.torso.position[0],
-                y: s.torso.position[1],
-                z: s.torso.position[2],
-            },
-            torso_orientation: quat(s.torso.orientation_quat()),
-            com: Vec3 {
-                x: s.com[0],
-                y: s.com[1],
-                z: s.com[2],
-            },
-            left_foot: foot(&s.left, ambit_walk::Foot::Left, left_down),
-            right_foot: foot(&s.right, ambit_walk::Foot::Right, right_down),
-            ..Default::default()
-        };
+        let msg = to_wire(&walk_target(s));
         self.target.publish(&msg)?;
         self.odometry.publish_with(|m| {
             m.position = Vec3::new(odom.pose.x, odom.pose.y, 0.0);

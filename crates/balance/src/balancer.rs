@@ -13,16 +13,17 @@
 
 use std::time::Instant;
 
-use ambit_schemas::BalanceTarget as TargetMsg;
+use ambit_walk::Foot;
 use nalgebra::{Isometry3, Vector2};
 
 use super::config::BalanceConfig;
 use super::error::BalanceError;
-use super::goal::{Goal, MsgFoot};
+use super::goal::{Goal, plan_foot_of_frame};
 use super::kinematics::Kinematics;
 use super::layout::QpLayout;
 use super::lfd_report::TorsoPaths;
 use super::model::RobotModel;
+use super::plan_target::PlanTarget;
 use super::qp::{BalanceQp, pose_error};
 use super::stance::base_in_robot_frame;
 use super::target::{BalanceStep, BalanceTarget, FootTarget, FrameTarget};
@@ -33,11 +34,15 @@ pub use stats::{BalanceStats, BalanceSummary, FeetMidpoint, MAX_TIMED};
 /// What the balancer follows this period.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum BalanceCommand<'a> {
-    /// Follow the planner: its new target if one arrived this period (a `BalanceTarget`
-    /// message in the planner's odom frame: torso, CoM and feet with contact flags, each
-    /// to reach by the end of the period; feet at their sole-box centres), else the goal
-    /// of the last one. Before any target it holds the posture where it stands.
-    Follow(Option<&'a TargetMsg>),
+    /// Follow the planner: its new target if one arrived this period (a [`PlanTarget`]
+    /// in the planner's odom frame: torso, CoM and feet with contact flags, each to reach
+    /// by the end of the period; feet at their sole-box centres), else the goal of the
+    /// last one. Before any target it holds the posture where it stands.
+    Follow(Option<&'a PlanTarget>),
+    /// A target arrived that the caller could not read into a [`PlanTarget`] (e.g. a
+    /// contact code other than swing or stance): refused and counted in
+    /// `refused_inputs` as an unreadable target is, and the goal of the last one stands.
+    Unreadable,
     /// Safe mode: hold a double-support stance (every sole on the ground below where it
     /// is, the CoM over their centre; built when safe mode is entered). No target is read.
     SafeStance,
@@ -76,8 +81,8 @@ pub struct Balancer {
     kin: Kinematics,
     lsole: usize,
     rsole: usize,
-    /// Message foot read by each configured contact.
-    feet: Vec<MsgFoot>,
+    /// Plan foot read by each configured contact.
+    feet: Vec<Foot>,
     /// Built on the first posture.
     qp: Option<BalanceQp>,
     /// Base pose estimated this period (balancer world).
@@ -104,7 +109,7 @@ pub struct Balancer {
 impl Balancer {
     /// A balancer for `model` (it needs `l_sole` and `r_sole` links) with `config` (whose
     /// `dt_s` is replaced by the period of the first step). Refuses an invalid config, a
-    /// contact other than `l_sole` / `r_sole` (the feet of `BalanceTarget`) and an
+    /// contact other than `l_sole` / `r_sole` (the feet of [`PlanTarget`]) and an
     /// excluded joint or task frame the model does not have. The QP itself is built on
     /// the first posture ([`Balancer::start`]).
     pub fn new(model: RobotModel, config: BalanceConfig) -> Result<Self, BalanceError> {
@@ -115,10 +120,10 @@ impl Balancer {
             .contacts
             .iter()
             .map(|k| {
-                MsgFoot::for_frame(&k.frame).ok_or_else(|| {
+                plan_foot_of_frame(&k.frame).ok_or_else(|| {
                     BalanceError::Config(format!(
-                        "contacts: frame `{}` has no foot in BalanceTarget; the balancer \
-                         reads left_foot for `l_sole` and right_foot for `r_sole`",
+                        "contacts: frame `{}` has no foot in the plan's target; the \
+                         balancer reads left_foot for `l_sole` and right_foot for `r_sole`",
                         k.frame
                     ))
                 })
@@ -289,7 +294,8 @@ impl Balancer {
     fn update_target(&mut self, command: BalanceCommand<'_>, dt: f64) {
         let qp = self.qp.as_ref().expect("built by start");
         let with_com = self.config.com_weight > 0.0;
-        let msg = match command {
+        // What arrived this period: `Some(None)` a target that cannot be followed.
+        let arrived = match command {
             BalanceCommand::SafeStance => {
                 self.stats.safe_mode_ticks += 1;
                 if self.safe.is_none() {
@@ -304,15 +310,17 @@ impl Balancer {
                 Goal::secant(&safe, &safe, dt, with_com, &mut self.target);
                 return;
             }
-            BalanceCommand::Follow(msg) => msg,
+            BalanceCommand::Follow(plan) => {
+                plan.map(|m| Goal::from_plan(m, &self.config.contacts, &self.feet))
+            }
+            BalanceCommand::Unreadable => Some(None),
         };
         self.safe = None;
-        let fresh = msg.and_then(|m| {
-            let g = Goal::from_msg(m, &self.config.contacts, &self.feet);
-            if g.is_none() {
+        let fresh = arrived.and_then(|goal| {
+            if goal.is_none() {
                 self.stats.refused_inputs += 1;
             }
-            g
+            goal
         });
         match fresh.or(self.due) {
             Some(goal) => {

@@ -1,32 +1,23 @@
-//! `Goal`: one `BalanceTarget` message read into the balancer's terms (sole frames, not
-//! sole-box centres), the secant target between two goals, and the safe-mode stance.
+//! `Goal`: one [`PlanTarget`] read into the balancer's terms (sole frames, not sole-box
+//! centres), the secant target between two goals, and the safe-mode stance.
 
-use ambit_schemas::{BalanceTarget as TargetMsg, FootState};
+use ambit_walk::Foot;
 use nalgebra::{Isometry3, Point3, Quaternion, Translation3, UnitQuaternion, Vector2, Vector3};
 
 use super::config::ContactConfig;
 use super::kinematics::Kinematics;
+use super::plan_target::PlanTarget;
 use super::qp::pose_error;
 use super::support::{MAX_CONTACTS, SoleRect, SupportPolygon};
 use super::target::{BalanceTarget, ComTarget, FootTarget, FrameTarget};
 
-/// Which message foot a configured contact reads.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum MsgFoot {
-    /// `left_foot` (contact frame `l_sole`).
-    Left,
-    /// `right_foot` (contact frame `r_sole`).
-    Right,
-}
-
-impl MsgFoot {
-    /// The message foot for a contact frame name, if the message has one.
-    pub fn for_frame(frame: &str) -> Option<Self> {
-        match frame {
-            "l_sole" => Some(MsgFoot::Left),
-            "r_sole" => Some(MsgFoot::Right),
-            _ => None,
-        }
+/// The foot of a [`PlanTarget`] that a contact frame reads (`l_sole` the left, `r_sole`
+/// the right), `None` for any other frame.
+pub fn plan_foot_of_frame(frame: &str) -> Option<Foot> {
+    match frame {
+        "l_sole" => Some(Foot::Left),
+        "r_sole" => Some(Foot::Right),
+        _ => None,
     }
 }
 
@@ -43,16 +34,15 @@ pub struct Goal {
     pub contact: [bool; MAX_CONTACTS],
 }
 
-fn iso(p: &ambit_schemas::Vec3, q: &ambit_schemas::Quat) -> Option<Isometry3<f64>> {
-    let quat = Quaternion::new(q.w, q.x, q.y, q.z);
-    let ok = [p.x, p.y, p.z, q.w, q.x, q.y, q.z]
+fn iso(p: &Vector3<f64>, q: &Quaternion<f64>) -> Option<Isometry3<f64>> {
+    let ok = [p.x, p.y, p.z, q.w, q.i, q.j, q.k]
         .iter()
         .all(|v| v.is_finite())
-        && (quat.norm() - 1.0).abs() < 1e-3;
+        && (q.norm() - 1.0).abs() < 1e-3;
     ok.then(|| {
         Isometry3::from_parts(
             Translation3::new(p.x, p.y, p.z),
-            UnitQuaternion::from_quaternion(quat),
+            UnitQuaternion::from_quaternion(*q),
         )
     })
 }
@@ -67,12 +57,12 @@ fn centre(rect: &SoleRect) -> Vector3<f64> {
 }
 
 impl Goal {
-    /// Reads a message: `FootState.position` is the sole-box centre, moved here to the
-    /// sole frame with each contact's rectangle. `None` for a non-finite or non-unit field,
-    /// a contact flag other than 0/1, or no foot in contact.
-    pub fn from_msg(m: &TargetMsg, contacts: &[ContactConfig], feet: &[MsgFoot]) -> Option<Self> {
+    /// Reads a plan: a foot's `position` is its sole-box centre, moved here to the sole
+    /// frame with each contact's rectangle; `feet` is the plan's foot each contact reads.
+    /// `None` for a non-finite or non-unit field, or no foot in contact.
+    pub fn from_plan(m: &PlanTarget, contacts: &[ContactConfig], feet: &[Foot]) -> Option<Self> {
         let torso = iso(&m.torso_position, &m.torso_orientation)?;
-        let com = Vector3::new(m.com.x, m.com.y, m.com.z);
+        let com = m.com;
         if !com.iter().all(|v| v.is_finite()) {
             return None;
         }
@@ -82,17 +72,11 @@ impl Goal {
             feet: [Isometry3::identity(); MAX_CONTACTS],
             contact: [false; MAX_CONTACTS],
         };
-        for (ci, (c, which)) in contacts.iter().zip(feet).enumerate() {
-            let f: &FootState = match which {
-                MsgFoot::Left => &m.left_foot,
-                MsgFoot::Right => &m.right_foot,
-            };
-            if f.contact > 1 {
-                return None;
-            }
+        for (ci, (c, &which)) in contacts.iter().zip(feet).enumerate() {
+            let f = m.foot(which);
             let centre_pose = iso(&f.position, &f.orientation)?;
             goal.feet[ci] = centre_pose * Translation3::from(-centre(&c.rect()));
-            goal.contact[ci] = f.in_contact();
+            goal.contact[ci] = f.contact;
         }
         goal.contact[..contacts.len()]
             .iter()
@@ -183,35 +167,43 @@ impl Goal {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use ambit_schemas::{Quat, Vec3};
+    use crate::plan_target::PlanFoot;
 
     #[test]
     fn sole_centre_moves_to_the_sole_frame() {
         let contacts = crate::BalanceConfig::default().contacts;
         let yaw = UnitQuaternion::from_euler_angles(0.0, 0.0, std::f64::consts::FRAC_PI_2);
-        let q = Quat {
-            x: yaw.i,
-            y: yaw.j,
-            z: yaw.k,
-            w: yaw.w,
+        let level = Quaternion::identity();
+        let foot = |position, orientation, contact| PlanFoot {
+            position,
+            orientation,
+            contact,
         };
-        let mut m = TargetMsg::default();
-        m.torso_orientation.w = 1.0;
         // Left sole centre (0.0315, 0.006) in its frame; turned by 90 deg it is at
         // (-0.006, 0.0315) from the sole frame.
-        m.left_foot.position = Vec3 {
-            x: 1.0 - 0.006,
-            y: 2.0 + 0.0315,
-            z: 0.0,
+        let mut m = PlanTarget {
+            torso_position: Vector3::zeros(),
+            torso_orientation: level,
+            com: Vector3::zeros(),
+            left_foot: foot(
+                Vector3::new(1.0 - 0.006, 2.0 + 0.0315, 0.0),
+                *yaw.quaternion(),
+                true,
+            ),
+            right_foot: foot(Vector3::zeros(), level, false),
         };
-        m.left_foot.orientation = q;
-        m.left_foot.contact = 1;
-        m.right_foot.orientation.w = 1.0;
-        let g = Goal::from_msg(&m, &contacts, &[MsgFoot::Left, MsgFoot::Right]).unwrap();
+        let sides = [Foot::Left, Foot::Right];
+        let g = Goal::from_plan(&m, &contacts, &sides).unwrap();
         assert!((g.feet[0].translation.vector - Vector3::new(1.0, 2.0, 0.0)).norm() < 1e-12);
         assert_eq!(g.contact[..2], [true, false]);
-        m.left_foot.contact = 0;
-        assert!(Goal::from_msg(&m, &contacts, &[MsgFoot::Left, MsgFoot::Right]).is_none());
+        m.left_foot.contact = false;
+        assert!(Goal::from_plan(&m, &contacts, &sides).is_none());
+        m.left_foot.contact = true;
+        m.torso_orientation = Quaternion::new(0.5, 0.0, 0.0, 0.0);
+        assert!(
+            Goal::from_plan(&m, &contacts, &sides).is_none(),
+            "not a unit quaternion"
+        );
     }
 
     #[test]

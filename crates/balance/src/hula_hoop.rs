@@ -6,13 +6,13 @@
 //! `move_s`. Offsets are world-axis (robot frame) translations and rotations applied to
 //! the start pose.
 
-use ambit_schemas::{BalanceTarget as TargetMsg, FootState, Quat, Vec3};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3, Vector6};
 use serde::Deserialize;
 
 use super::error::BalanceError;
 use super::kinematics::Kinematics;
 use super::model::RobotModel;
+use super::plan_target::{PlanFoot, PlanTarget};
 use super::se3::{Se3Spline, SpeedLimits};
 use super::stance::base_in_robot_frame;
 use super::support::SoleRect;
@@ -94,7 +94,7 @@ impl HulaHoop {
     }
 }
 
-/// The hula-hoop as a `BalanceTarget` stream (what `balance.hula_hoop` publishes): the
+/// The hula-hoop as a [`PlanTarget`] stream (what `balance.hula_hoop` publishes): the
 /// torso on the motion's spline from where it stood at the start, both feet down where
 /// they stood, in the robot frame of the start stance (odom).
 #[derive(Debug, Clone)]
@@ -130,50 +130,29 @@ impl HulaTargets {
 
     /// The target asking for the torso pose of the path `t_s` s after the start (the
     /// start pose before, the end pose after); feet at their sole-box centres, in contact.
-    pub fn target_at(&self, t_s: f64) -> TargetMsg {
+    pub fn target_at(&self, t_s: f64) -> PlanTarget {
         let (pose, _) = self.spline.sample(t_s);
-        let (p, r) = (pose.translation.vector, pose.rotation);
-        TargetMsg {
-            torso_position: Vec3 {
-                x: p.x,
-                y: p.y,
-                z: p.z,
-            },
-            torso_orientation: Quat {
-                x: r.i,
-                y: r.j,
-                z: r.k,
-                w: r.w,
-            },
+        PlanTarget {
+            torso_position: pose.translation.vector,
+            torso_orientation: *pose.rotation.quaternion(),
+            com: Vector3::zeros(),
             left_foot: sole_centre(&self.feet[0], &SoleRect::NAO_LEFT),
             right_foot: sole_centre(&self.feet[1], &SoleRect::NAO_RIGHT),
-            ..TargetMsg::default()
         }
     }
 }
 
-/// The schema's foot: the sole-box centre of `rect` at sole pose `p`, in contact.
-fn sole_centre(p: &Isometry3<f64>, rect: &SoleRect) -> FootState {
+/// The plan's foot: the sole-box centre of `rect` at sole pose `p`, in contact.
+fn sole_centre(p: &Isometry3<f64>, rect: &SoleRect) -> PlanFoot {
     let centre = Translation3::new(
         0.5 * (rect.x_min + rect.x_max),
         0.5 * (rect.y_min + rect.y_max),
         0.0,
     );
     let c = p * centre;
-    let (t, r) = (c.translation.vector, c.rotation);
-    FootState {
-        position: Vec3 {
-            x: t.x,
-            y: t.y,
-            z: t.z,
-        },
-        orientation: Quat {
-            x: r.i,
-            y: r.j,
-            z: r.k,
-            w: r.w,
-        },
-        contact: 1,
-        reserved: 0,
+    PlanFoot {
+        position: c.translation.vector,
+        orientation: *c.rotation.quaternion(),
+        contact: true,
     }
 }

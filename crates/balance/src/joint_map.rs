@@ -1,6 +1,6 @@
-//! `JointMap`: model dofs <-> the 26 NAO joint slots of `JointState` / `JointTargets`.
+//! `JointMap`: model dofs <-> the 26 NAO joint slots (the robot's joint arrays).
 
-use ambit_schemas::{NAO_JOINT_COUNT, NAO_JOINTS, nao_joint_index};
+use super::nao_joints::{NAO_JOINT_COUNT, NAO_JOINTS, nao_joint_index};
 
 use super::error::BalanceError;
 use super::model::RobotModel;
@@ -20,7 +20,7 @@ impl JointMap {
             dof_slot.push(nao_joint_index(&d.name).ok_or_else(|| {
                 BalanceError::Config(format!(
                     "joint `{}` is not a NAO joint slot (hint: the balance actors speak NAO's \
-                     JointState; use a NAO URDF)",
+                     joint slots; use a NAO URDF)",
                     d.name
                 ))
             })?);
@@ -37,7 +37,7 @@ impl JointMap {
         Ok(Self { slot_dof, dof_slot })
     }
 
-    /// Copies slot values (e.g. `JointState::position`) into one value per dof.
+    /// Copies slot values (e.g. measured joint positions) into one value per dof.
     pub fn slots_to_dofs(&self, slots: &[f64; NAO_JOINT_COUNT], dofs: &mut [f64]) {
         for (d, &slot) in self.dof_slot.iter().enumerate() {
             dofs[d] = slots[slot];

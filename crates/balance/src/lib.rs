@@ -12,7 +12,10 @@
 //! - [`layout`]: [`QpLayout`], the fixed index structure of the reduced QP.
 //! - [`qp`]: [`BalanceQp`], the whole-body QP on clarabel (eq. 12 of the paper); its
 //!   `contacts` part follows the support phase (stance/swing soles, CoM target, frames).
-//! - [`target`]: [`BalanceTarget`] in, [`BalanceStep`] + [`BalanceStatus`] out.
+//! - [`plan_target`]: [`PlanTarget`], what a planner (walk, hula-hoop) asks for in its
+//!   frame; the balancer reads it as a [`goal::Goal`].
+//! - [`target`]: [`BalanceTarget`] (the QP's target) in, [`BalanceStep`] +
+//!   [`BalanceStatus`] out.
 //! - [`balancer`]: [`Balancer`], the controller `balance.qp` runs each period (goal,
 //!   secant and safe-mode targets around the QP, the commanded joints, the run's
 //!   [`BalanceStats`] and [`BalanceSummary`]).
@@ -20,15 +23,16 @@
 //! - [`lfd_report`]: [`lfd_report::TorsoPaths`], the LfD metrics of a tracked torso path.
 //! - [`se3`]: [`Se3Spline`], SE(3) spline through via points within speed limits.
 //! - [`hula_hoop`]: [`HulaHoop`], the checkpoints and path of NAO's hula-hoop motion;
-//!   [`HulaTargets`], that path as the `BalanceTarget` stream of `balance.hula_hoop`.
+//!   [`HulaTargets`], that path as the [`PlanTarget`] stream of `balance.hula_hoop`.
 //! - [`body`]: [`IdealServoBody`] and the [`RobotBody`] interface a robot bridge implements.
 //! - [`hula_run`]: [`run_hula_hoop`], the closed loop (spline -> QP -> body) and its metrics.
 //! - [`recording`]: [`BalanceRecording`], the balancer's closed loop (target source ->
 //!   [`Balancer`] -> body) without the bus, every input recorded for `ambit-lab bench
-//!   qp`, `benches/qp.rs` and the allocation test; [`walk_run`] (walk engine targets)
-//!   and [`hula_run`] (hula-hoop targets) are its two sources.
-//! - [`goal`]: [`goal::Goal`], a `BalanceTarget` message in sole frames, the secant
-//!   target between two of them, the safe-mode stance.
+//!   qp`, `benches/qp.rs` and the allocation test; [`walk_run`] (walk engine targets,
+//!   [`walk_target`]) and [`hula_run`] (hula-hoop targets) are its two sources.
+//! - [`goal`]: [`goal::Goal`], a [`PlanTarget`] in sole frames, the secant target
+//!   between two of them, the safe-mode stance.
+//! - [`nao_joints`]: [`NAO_JOINTS`], NAO's 26 joint slots the model's joints fill.
 //! - [`joint_map`]: [`JointMap`], model dofs <-> NAO's 26 joint slots.
 //! - [`stance`]: NAO's stand posture, base pose from a sole on the ground or in the
 //!   robot frame of a stance.
@@ -47,7 +51,9 @@ pub mod kkt;
 pub mod layout;
 pub mod lfd_report;
 pub mod model;
+pub mod nao_joints;
 pub mod nullspace;
+pub mod plan_target;
 pub mod qp;
 pub mod recording;
 pub mod se3;
@@ -70,10 +76,12 @@ pub use qp::{BalanceQp, StepCheck, park_timers, pose_error};
 pub use recording::{BalanceRecording, RecordedPeriod, RecordedStep};
 pub use se3::{Se3Spline, SpeedLimits, right_jacobian};
 pub use target::{BalanceStatus, BalanceStep, BalanceTarget, ComTarget, FootTarget, FrameTarget};
-pub use walk_run::WalkRunConfig;
+pub use walk_run::{WalkRunConfig, walk_target};
 
 pub use error::BalanceError;
 pub use kinematics::{BASE_DOF, Kinematics};
 pub use model::{Dof, Link, LinkJoint, NAO_H25_V50_URDF, RobotModel};
+pub use nao_joints::{NAO_JOINT_COUNT, NAO_JOINTS, NaoJointSlot, nao_joint_index};
 pub use nullspace::NullSpace;
+pub use plan_target::{PlanFoot, PlanTarget};
 pub use support::{SoleRect, SupportPolygon};

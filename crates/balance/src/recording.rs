@@ -4,7 +4,6 @@
 //! and the allocation test replay what `balance.qp` runs. The sources are the walk
 //! ([`BalanceRecording::walk`]) and the hula-hoop ([`BalanceRecording::hula_hoop`]).
 
-use ambit_schemas::BalanceTarget as TargetMsg;
 use nalgebra::Isometry3;
 
 use super::balancer::{BalanceCommand, Balancer};
@@ -13,6 +12,7 @@ use super::config::BalanceConfig;
 use super::error::BalanceError;
 use super::kinematics::Kinematics;
 use super::model::RobotModel;
+use super::plan_target::PlanTarget;
 use super::qp::BalanceQp;
 use super::stance::{base_in_robot_frame, nao_stand};
 use super::target::BalanceTarget;
@@ -22,8 +22,8 @@ use super::target::BalanceTarget;
 pub struct RecordedPeriod {
     /// Measured joint positions, rad, one per model dof.
     pub q: Vec<f64>,
-    /// The target message that arrived this period.
-    pub target: Option<TargetMsg>,
+    /// The planner's target that arrived this period.
+    pub target: Option<PlanTarget>,
 }
 
 impl RecordedPeriod {
@@ -69,7 +69,7 @@ impl BalanceRecording {
     pub fn closed_loop(
         config: BalanceConfig,
         periods: usize,
-        mut target: impl FnMut(usize) -> Result<TargetMsg, BalanceError>,
+        mut target: impl FnMut(usize) -> Result<PlanTarget, BalanceError>,
     ) -> Result<Self, BalanceError> {
         let dt = config.dt_s;
         let model = RobotModel::nao_h25()?;

@@ -2,21 +2,20 @@
 //! [`IdealServoBody`]) as a [`BalanceRecording`] ([`BalanceRecording::walk`]), so `ambit-lab
 //! bench qp` can replay a walk beside the hula-hoop and tests can count its allocations.
 //!
-//! The engine's state becomes a schema `BalanceTarget` exactly as `walk.lipm` publishes it
-//! (feet at their sole-box centres, odom frame), which the [`Balancer`] reads as
-//! `balance.qp` hands it over.
+//! The engine's state becomes a [`PlanTarget`] ([`walk_target`]) exactly as `walk.lipm`
+//! publishes it (feet at their sole-box centres, odom frame), which the [`Balancer`]
+//! reads as `balance.qp` hands it over.
 //!
 //! [`Balancer`]: super::balancer::Balancer
 //! [`IdealServoBody`]: super::body::IdealServoBody
 
-use ambit_schemas::{BalanceTarget as TargetMsg, FootState, Quat, Vec3};
+use nalgebra::{Quaternion, Vector3};
 
 use super::config::BalanceConfig;
 use super::error::BalanceError;
+use super::plan_target::{PlanFoot, PlanTarget};
 use super::recording::BalanceRecording;
-use ambit_walk::{
-    Foot, FootPose, SupportPhase, VelocityCommand, WalkConfig, WalkEngine, WalkState,
-};
+use ambit_walk::{Foot, FootPose, VelocityCommand, WalkConfig, WalkEngine, WalkState};
 
 /// What to walk.
 #[derive(Debug, Clone)]
@@ -45,54 +44,28 @@ impl Default for WalkRunConfig {
     }
 }
 
-fn foot_msg(f: &FootPose, which: Foot, contact: bool) -> FootState {
-    let p = f.sole_centre_position(which);
-    let q = f.orientation_quat();
-    FootState {
-        position: Vec3 {
-            x: p[0],
-            y: p[1],
-            z: p[2],
-        },
-        orientation: Quat {
-            x: q[0],
-            y: q[1],
-            z: q[2],
-            w: q[3],
-        },
-        contact: u32::from(contact),
-        reserved: 0,
+/// A walk quaternion `[x, y, z, w]`.
+fn quaternion(q: [f64; 4]) -> Quaternion<f64> {
+    Quaternion::new(q[3], q[0], q[1], q[2])
+}
+
+fn plan_foot(f: &FootPose, which: Foot, contact: bool) -> PlanFoot {
+    PlanFoot {
+        position: Vector3::from(f.sole_centre_position(which)),
+        orientation: quaternion(f.orientation_quat()),
+        contact,
     }
 }
 
-/// The message `walk.lipm` publishes for engine state `s`.
-pub fn walk_state_msg(s: &WalkState) -> TargetMsg {
-    let (left_down, right_down) = match s.phase {
-        SupportPhase::Double => (true, true),
-        SupportPhase::Left => (true, false),
-        SupportPhase::Right => (false, true),
-    };
-    let q = s.torso.orientation_quat();
-    TargetMsg {
-        torso_position: Vec3 {
-            x: s.torso.position[0],
-            y: s.torso.position[1],
-            z: s.torso.position[2],
-        },
-        torso_orientation: Quat {
-            x: q[0],
-            y: q[1],
-            z: q[2],
-            w: q[3],
-        },
-        com: Vec3 {
-            x: s.com[0],
-            y: s.com[1],
-            z: s.com[2],
-        },
-        left_foot: foot_msg(&s.left, Foot::Left, left_down),
-        right_foot: foot_msg(&s.right, Foot::Right, right_down),
-        ..Default::default()
+/// The target `walk.lipm` publishes for engine state `s`: torso, CoM, both feet at their
+/// sole-box centres, the feet of the support phase in contact.
+pub fn walk_target(s: &WalkState) -> PlanTarget {
+    PlanTarget {
+        torso_position: Vector3::from(s.torso.position),
+        torso_orientation: quaternion(s.torso.orientation_quat()),
+        com: Vector3::from(s.com),
+        left_foot: plan_foot(&s.left, Foot::Left, s.in_contact(Foot::Left)),
+        right_foot: plan_foot(&s.right, Foot::Right, s.in_contact(Foot::Right)),
     }
 }
 
@@ -106,7 +79,7 @@ impl BalanceRecording {
         config.dt_s = dt;
         let n = (cfg.seconds / dt).round() as usize;
         BalanceRecording::closed_loop(config, n, |_| {
-            Ok(walk_state_msg(engine.tick(&cfg.command).map_err(walk_err)?))
+            Ok(walk_target(engine.tick(&cfg.command).map_err(walk_err)?))
         })
     }
 }

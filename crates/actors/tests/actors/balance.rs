@@ -149,7 +149,8 @@ fn hula_hoop_manifest_meets_the_balance_requirements() {
 #[serde(deny_unknown_fields)]
 struct Nothing {}
 
-/// Publishes a torso target with a NaN every 5th tick, a valid hold pose otherwise.
+/// Publishes a bad target every 5th tick (in turn a torso NaN and a left-foot contact
+/// code 2, neither swing nor stance), a valid hold pose otherwise.
 struct PoisonTargets {
     out: Pub<BalanceTarget>,
 }
@@ -163,9 +164,10 @@ impl Actor for PoisonTargets {
         })
     }
     fn tick(&mut self, ctx: &mut Context) -> Result<(), ActorError> {
-        let poison = ctx.tick_index() % 5 == 4;
+        let k = ctx.tick_index() % 10;
+        let (nan, bad_code) = (k == 4, k == 9);
         self.out.publish_with(|m| {
-            m.torso_position.x = if poison { f64::NAN } else { 0.0 };
+            m.torso_position.x = if nan { f64::NAN } else { 0.0 };
             m.torso_position.z = 0.31;
             m.torso_orientation.w = 1.0;
             // Both feet down where NAO's stance has them (sole-box centres).
@@ -175,12 +177,15 @@ impl Actor for PoisonTargets {
                 f.orientation.w = 1.0;
                 f.contact = 1;
             }
+            if bad_code {
+                m.left_foot.contact = 2;
+            }
         })
     }
 }
 
 #[test]
-fn non_finite_targets_are_refused_and_counted() {
+fn non_finite_and_unreadable_targets_are_refused_and_counted() {
     let mut reg = ambit_actors::registry();
     reg.register::<PoisonTargets>();
     let text = "[runtime]\ncycle = \"20ms\"\nclock = \"sim\"\nduration = \"1s\"\n\

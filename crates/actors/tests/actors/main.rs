@@ -13,3 +13,4 @@ mod supervision;
 mod threads;
 mod walk;
 mod watchdog;
+mod wire_tables;
