@@ -11,3 +11,4 @@ mod placement;
 mod props;
 mod walk_commit_horizon;
 mod world;
+mod world_sensing;
