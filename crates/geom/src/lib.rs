@@ -1,6 +1,7 @@
 //! # ambit-geom: the shared geometry vocabulary (no bus, no clock)
 //!
-//! - [`pose2`]: [`Pose2`], a pose on the ground plane (m, rad), and [`wrap_angle`].
+//! - [`pose2`]: [`Pose2`], a pose on the ground plane (m, rad): robot, human, foot and
+//!   walk frames alike; [`wrap_angle`], the one wrap to (-pi, pi] (exact in range).
 //! - [`frame3`]: [`Frame3`], a rigid 3-D frame (`parent_from_child`: a unit `DQuat` and
 //!   a `DVec3` translation, m) on glam's `f64` types: axis and yaw-pitch-roll rotations,
 //!   compose, inverse, points and vectors. glam is re-exported as [`glam`], so that users

@@ -14,3 +14,4 @@ mod supervision;
 mod threads;
 mod walk;
 mod watchdog;
+mod wire_tables;
