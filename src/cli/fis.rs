@@ -2,11 +2,13 @@
 //!
 //! - `ambit fis eval ENGINE.fll --fld DATA.fld`: FLD out (header, inputs and outputs,
 //!   9 decimals, `nan` where no rule fired); `--input NAME=VALUE ... [--explain]` for one
-//!   point; `--firing-threshold 0` fires any positive degree, as pyfuzzylite does.
+//!   point. Rules fire on any positive degree, as in pyfuzzylite 8 (the reference for
+//!   results); `--firing-threshold 1e-6` drops small degrees as fuzzylite 6 C++ does.
 //! - `ambit fis bench ENGINE.fll --fld DATA.fld [--runs N] --json`: best-run ns per
 //!   evaluation of Ambit and of `fuzzylite benchmark` (same file and data, same run),
 //!   plus fuzzylite on the file with the integration resolution written out (fuzzylite 6
-//!   integrates at 100 midpoints by default, pyfuzzylite and Ambit at 1000).
+//!   integrates at 100 midpoints by default, pyfuzzylite and Ambit at 1000). Ambit fires
+//!   rules as fuzzylite 6 does here (degree > 1e-6), so both sides do the same work.
 //! - `ambit fis convert IN --to fll|toml`.
 
 use std::fmt::Write as _;
@@ -40,7 +42,7 @@ pub enum FisCommand {
         /// With --input: also print rule degrees and activated output terms (as # lines).
         #[arg(long, requires = "input")]
         explain: bool,
-        /// Degree a rule must exceed to fire (fuzzylite C++: 1e-6; pyfuzzylite: 0).
+        /// Degree a rule must exceed to fire (pyfuzzylite 8: 0, the default; fuzzylite 6 C++: 1e-6).
         #[arg(long, default_value_t = ambit_fuzzy::FIRING_THRESHOLD)]
         firing_threshold: f64,
     },
@@ -330,6 +332,8 @@ struct BenchReport {
     fuzzylite_same_resolution_ns_per_eval: Option<f64>,
     speedup_same_resolution: Option<f64>,
     fuzzylite_note: Option<String>,
+    /// The rule Ambit fired by here, and why.
+    firing_rule: &'static str,
 }
 
 /// ns per evaluation of `fuzzylite benchmark ENGINE DATA RUNS` (mean(t) / evaluations).
@@ -383,6 +387,8 @@ fn bench(path: &Path, fld: &Path, runs: usize, _json: bool) -> anyhow::Result<()
         bail!("--runs must be at least 1");
     }
     let mut engine = load_engine(path)?;
+    // like for like with the fuzzylite 6 binary, which drops degrees <= 1e-6
+    engine.set_firing_threshold(ambit_fuzzy::FUZZYLITE6_FIRING_THRESHOLD);
     let n = engine.n_inputs();
     if n == 0 {
         bail!("engine has no inputs");
@@ -471,6 +477,8 @@ fn bench(path: &Path, fld: &Path, runs: usize, _json: bool) -> anyhow::Result<()
         fuzzylite_same_resolution_ns_per_eval: same,
         speedup_same_resolution: same.map(|f| f / ambit),
         fuzzylite_note: note,
+        firing_rule: "degree > 1e-6 (fuzzylite 6), as the fuzzylite binary timed beside it; \
+                      `ambit fis eval` fires on degree > 0 (pyfuzzylite 8)",
     };
     println!("{}", serde_json::to_string_pretty(&report)?);
     Ok(())

@@ -158,12 +158,15 @@ impl Defuzzifier {
     }
 }
 
-/// `(sum x y, sum y)` with eight independent accumulators, so the loop vectorises and
-/// the rounding resembles numpy's pairwise sum more than a single running sum does.
-#[inline]
-fn weighted_sums(x: &[f64], y: &[f64]) -> (f64, f64) {
-    let mut sxy = [0.0f64; 8];
-    let mut sy = [0.0f64; 8];
+/// Eight-lane accumulators of `(sum x y, sum y)`: independent lanes let the loop
+/// vectorise and make the rounding resemble numpy's pairwise sum more than a single
+/// running sum does. The one implementation of the Centroid sums, also used by the
+/// engine's fused fast path.
+pub(crate) type Lanes = [f64; 8];
+
+/// Add `sum x y` and `sum y` over `x`, `y` (same length) into the lanes.
+#[inline(always)]
+pub(crate) fn accumulate_sums(x: &[f64], y: &[f64], sxy: &mut Lanes, sy: &mut Lanes) {
     let xc = x.chunks_exact(8);
     let yc = y.chunks_exact(8);
     let (xr, yr) = (xc.remainder(), yc.remainder());
@@ -177,8 +180,20 @@ fn weighted_sums(x: &[f64], y: &[f64]) -> (f64, f64) {
         sxy[k] += xi * yi;
         sy[k] += yi;
     }
-    let fold = |a: [f64; 8]| ((a[0] + a[1]) + (a[2] + a[3])) + ((a[4] + a[5]) + (a[6] + a[7]));
-    (fold(sxy), fold(sy))
+}
+
+/// The total of the lanes, summed pairwise.
+#[inline(always)]
+pub(crate) fn fold_lanes(a: Lanes) -> f64 {
+    ((a[0] + a[1]) + (a[2] + a[3])) + ((a[4] + a[5]) + (a[6] + a[7]))
+}
+
+/// `(sum x y, sum y)` over `x`, `y` (same length).
+#[inline]
+fn weighted_sums(x: &[f64], y: &[f64]) -> (f64, f64) {
+    let (mut sxy, mut sy) = ([0.0; 8], [0.0; 8]);
+    accumulate_sums(x, y, &mut sxy, &mut sy);
+    (fold_lanes(sxy), fold_lanes(sy))
 }
 
 /// Largest value (NaN if any value is NaN), vectorisable.

@@ -2,7 +2,7 @@
 //!
 //! One evaluation (`process`) does what fuzzylite's `Engine.process` does: clear the
 //! outputs' fuzzy sets, activate each enabled rule block in order (a rule fires when its
-//! degree exceeds the firing threshold, 1e-6 as in fuzzylite's C++ `Op::isGt`), then
+//! degree exceeds the firing threshold: above 0 by default, as in pyfuzzylite 8), then
 //! defuzzify each output in order (no rule fired -> lock-previous, then the default,
 //! NaN unless set; lock-range clamps). Output values written by earlier outputs are
 //! visible to later `Function` terms of the same evaluation, as in fuzzylite.
@@ -20,8 +20,13 @@ use super::hedge::Hedge;
 use super::norm::{SNorm, TNorm};
 use super::rule::{Antecedent, VariableRef};
 
-/// Degree above which a rule fires (fuzzylite's `macheps`).
-pub const FIRING_THRESHOLD: f64 = 1e-6;
+/// Degree above which a rule fires by default: any positive degree, as pyfuzzylite 8
+/// (`triggered = activation_degree > 0`), the reference for results.
+pub const FIRING_THRESHOLD: f64 = 0.0;
+
+/// Degree above which the fuzzylite 6 C++ engine fires a rule (its `Op::isGt` with
+/// `macheps` 1e-6); only for like-for-like comparisons with that binary.
+pub const FUZZYLITE6_FIRING_THRESHOLD: f64 = 1e-6;
 
 /// Most midpoint samples precomputed per output (terms x resolution), 8 MiB of f64.
 pub(super) const MAX_TABLE: usize = 1 << 20;
@@ -120,6 +125,16 @@ fn hedge_chain(hedges: &[Hedge], mut x: f64) -> f64 {
     x
 }
 
+/// Two degrees of one term combined by the output's aggregation (summed without one),
+/// as fuzzylite groups an output's activated terms.
+#[inline]
+pub(super) fn aggregate(prev: f64, degree: f64, aggregation: Option<&SNorm>) -> f64 {
+    activated_degree(match aggregation {
+        Some(s) => s.compute(prev, degree),
+        None => prev + degree,
+    })
+}
+
 /// Grouped degree of `term` in an output's fuzzy set: aggregation (or sum) over its entries.
 pub(super) fn grouped(
     activated: &[ActivatedTerm],
@@ -130,10 +145,7 @@ pub(super) fn grouped(
     for a in activated.iter().filter(|a| a.term == term) {
         acc = Some(match acc {
             None => a.degree,
-            Some(prev) => activated_degree(match aggregation {
-                Some(s) => s.compute(prev, a.degree),
-                None => prev + a.degree,
-            }),
+            Some(prev) => aggregate(prev, a.degree, aggregation),
         });
     }
     acc.unwrap_or(0.0)
@@ -165,8 +177,8 @@ impl FuzzyEngine {
         self.def.output_index(name)
     }
 
-    /// Change the firing threshold (default [`FIRING_THRESHOLD`]); `0.0` fires every
-    /// rule with a positive degree, as pyfuzzylite does.
+    /// Change the firing threshold (default [`FIRING_THRESHOLD`], any positive degree);
+    /// [`FUZZYLITE6_FIRING_THRESHOLD`] drops degrees <= 1e-6 as fuzzylite 6 C++ does.
     pub fn set_firing_threshold(&mut self, threshold: f64) {
         self.threshold = threshold;
     }

@@ -2,7 +2,7 @@
 //! and integral (midpoint rule, over precomputed samples when possible).
 
 use super::defuzzifier::{self, Defuzzifier};
-use super::engine::{FuzzyEngine, Table, activated_degree};
+use super::engine::{FuzzyEngine, Table, aggregate};
 use super::norm::{SNorm, TNorm, np_max};
 
 /// Centroid sums `(sum x y, sum y)` over `x` (midpoints `lo..lo + x.len()`, the union
@@ -71,25 +71,9 @@ fn max_centroid(
     let d = degree[t];
     let (l, h) = table.support[t];
     let (l, h) = (l.max(lo) - lo, h.min(lo + n).max(lo) - lo);
-    let mut sxy = [0.0f64; 8];
-    let mut sy = [0.0f64; 8];
-    let plain = |xs: &[f64], ys: &[f64], sxy: &mut [f64; 8], sy: &mut [f64; 8]| {
-        let xc = xs.chunks_exact(8);
-        let yc = ys.chunks_exact(8);
-        let (xr, yr) = (xc.remainder(), yc.remainder());
-        for (xs, ys) in xc.zip(yc) {
-            for k in 0..8 {
-                sxy[k] += xs[k] * ys[k];
-                sy[k] += ys[k];
-            }
-        }
-        for (k, (xi, yi)) in xr.iter().zip(yr).enumerate() {
-            sxy[k] += xi * yi;
-            sy[k] += yi;
-        }
-    };
-    plain(&x[..l], &y[..l], &mut sxy, &mut sy);
-    plain(&x[h..], &y[h..], &mut sxy, &mut sy);
+    let (mut sxy, mut sy) = ([0.0; 8], [0.0; 8]);
+    defuzzifier::accumulate_sums(&x[..l], &y[..l], &mut sxy, &mut sy);
+    defuzzifier::accumulate_sums(&x[h..], &y[h..], &mut sxy, &mut sy);
     let r = &samples[t * res + lo + l..t * res + lo + h];
     let (x, y) = (&x[l..h], &y[l..h]);
     let xc = x.chunks_exact(8);
@@ -110,8 +94,7 @@ fn max_centroid(
         sxy[k] += xi * yv;
         sy[k] += yv;
     }
-    let fold = |a: [f64; 8]| ((a[0] + a[1]) + (a[2] + a[3])) + ((a[4] + a[5]) + (a[6] + a[7]));
-    (fold(sxy), fold(sy))
+    (defuzzifier::fold_lanes(sxy), defuzzifier::fold_lanes(sy))
 }
 
 impl FuzzyEngine {
@@ -157,10 +140,7 @@ impl FuzzyEngine {
                 st.group_degree[a.term] = a.degree;
             } else {
                 let prev = st.group_degree[a.term];
-                st.group_degree[a.term] = activated_degree(match aggregation {
-                    Some(s) => s.compute(prev, a.degree),
-                    None => prev + a.degree,
-                });
+                st.group_degree[a.term] = aggregate(prev, a.degree, aggregation);
             }
         }
     }

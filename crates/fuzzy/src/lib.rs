@@ -49,7 +49,9 @@ pub mod variable;
 
 pub use activation::{Activation, Comparator};
 pub use defuzzifier::{Defuzzifier, WeightedKind};
-pub use engine::{ActivatedTerm, EngineType, FIRING_THRESHOLD, FuzzyEngine};
+pub use engine::{
+    ActivatedTerm, EngineType, FIRING_THRESHOLD, FUZZYLITE6_FIRING_THRESHOLD, FuzzyEngine,
+};
 pub use engine_def::EngineDef;
 pub use error::FuzzyError;
 pub use fll::parse_fll;

@@ -1,5 +1,6 @@
 //! The integration tests of ambit-fuzzy, one binary (one link step) for all.
 
 mod engine;
+mod fuzzylite;
 mod oracles;
 mod props;

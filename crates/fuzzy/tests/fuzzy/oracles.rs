@@ -1,7 +1,8 @@
 //! Fuzzy engine against numbers from outside Ambit: scikit-fuzzy's tipping problem
-//! (exact continuous centroid), Matlab's tipper / tippersg point values.
+//! (exact continuous centroid), Matlab's tipper / tippersg point values. pyfuzzylite's
+//! 61 engines are in fuzzylite.rs.
 
-use ambit_fuzzy::{Defuzzifier, FuzzyEngine, parse_fll};
+use ambit_fuzzy::{Defuzzifier, FUZZYLITE6_FIRING_THRESHOLD, FuzzyEngine, parse_fll};
 
 fn engine(name: &str) -> FuzzyEngine {
     let path = format!("{}/tests/fixtures/fuzzy/{name}", env!("CARGO_MANIFEST_DIR"));
@@ -39,9 +40,14 @@ fn matlab_tipper_point_values_at_fuzzylite_5_resolution() {
     let mut def = parse_fll(&std::fs::read_to_string(path).unwrap()).unwrap();
     def.outputs[0].defuzzifier = Some(Defuzzifier::Centroid { resolution: 200 });
     let mut e = FuzzyEngine::new(def).unwrap();
+    e.set_firing_threshold(FUZZYLITE6_FIRING_THRESHOLD);
     let mut out = [0.0];
     e.evaluate(&[0.0, 0.0], &mut out);
     assert!((out[0] - 5.075718097).abs() < 1e-9, "{}", out[0]);
+    // pyfuzzylite 8's rule (the default) also fires the degrees <= 1e-6
+    let mut e = FuzzyEngine::new(e.def().clone()).unwrap();
+    e.evaluate(&[0.0, 0.0], &mut out);
+    assert!((out[0] - 5.075718106).abs() < 1e-9, "{}", out[0]);
     e.evaluate(&[10.0, 0.0], &mut out);
     assert!((out[0] - 15.0).abs() < 1e-9, "{}", out[0]);
 }
