@@ -1,28 +1,29 @@
 //! `ambit check`: every kind of bad manifest is refused at its file:line:column with a
 //! hint that says how to fix it.
 
-use ambit_runtime::{Diagnostic, Manifest};
+use ambit_runtime::{CheckedManifest, Diagnostic, Manifest};
 
 fn diags(text: &str) -> Vec<Diagnostic> {
-    match Manifest::parse("bad.toml", text).and_then(|m| m.check(&ambit::registry())) {
+    match CheckedManifest::parse("bad.toml", text, &ambit::registry()) {
         Ok(_) => panic!("manifest was accepted:\n{text}"),
         Err(d) => d.0,
     }
 }
 
-/// Asserts the first diagnostic is at `line:col`, its message contains `msg` and its hint `hint`.
+/// Asserts a diagnostic whose message contains `msg` is at `line:col` with a hint that
+/// contains `hint` (other problems of the manifest may be reported beside it).
 fn expect(text: &str, line: usize, col: usize, msg: &str, hint: &str) {
     let d = diags(text);
-    let first = &d[0];
+    let Some(first) = d.iter().find(|d| d.message.contains(msg)) else {
+        panic!(
+            "no diagnostic with `{msg}` in:\n{}",
+            ambit_runtime::Diagnostics(d)
+        );
+    };
     assert_eq!(
         (first.line, first.column),
         (line, col),
         "wrong place for: {first}"
-    );
-    assert!(
-        first.message.contains(msg),
-        "message `{}` lacks `{msg}`",
-        first.message
     );
     assert!(
         first.hint.contains(hint),
@@ -122,6 +123,98 @@ fn rate_that_does_not_divide_the_cycle() {
         "rate_hz = 30 does not divide into the 20 ms cycle",
         "cycle = \"100ms\"",
     );
+}
+
+/// Problems of every stage in one manifest: the rate and the deadline (found by the
+/// parser), the unknown kind, the missing port, the second publisher of `out` (the
+/// unmapped port of `c` falls back to it, as `a`'s does) and the cycle (found with the
+/// registry).
+const MANY_PROBLEMS: &str = "[runtime]
+cycle = \"20ms\"
+[[actor]]
+name = \"a\"
+kind = \"core.counter\"
+rate_hz = 30
+[[actor]]
+name = \"b\"
+kind = \"core.countr\"
+rate_hz = 50
+[[actor]]
+name = \"c\"
+kind = \"core.counter\"
+rate_hz = 50
+deadline = \"soon\"
+publish = { output = \"x\" }
+[[actor]]
+name = \"r1\"
+kind = \"core.relay\"
+rate_hz = 50
+subscribe = { in = \"q\" }
+publish = { out = \"p\" }
+[[actor]]
+name = \"r2\"
+kind = \"core.relay\"
+rate_hz = 50
+subscribe = { in = \"p\" }
+publish = { out = \"q\" }
+";
+
+/// (line, column, message part) of each problem in [`MANY_PROBLEMS`], in source order.
+const MANY_EXPECTED: [(usize, usize, &str); 6] = [
+    (6, 11, "rate_hz = 30 does not divide into the 20 ms cycle"),
+    (9, 8, "unknown actor kind `core.countr`"),
+    (11, 1, "topic `out` has 2 publishers but allows 1"),
+    (15, 12, "invalid deadline `soon`"),
+    (16, 22, "has no publish port `output`"),
+    (17, 1, "cycle in the actor graph: r1 -[p]-> r2 -[q]-> r1"),
+];
+
+#[test]
+fn every_problem_is_reported_in_one_pass() {
+    let d = diags(MANY_PROBLEMS);
+    let got: Vec<(usize, usize, &str)> = d
+        .iter()
+        .map(|d| (d.line, d.column, d.message.as_str()))
+        .collect();
+    assert_eq!(d.len(), MANY_EXPECTED.len(), "{got:#?}");
+    for (d, (line, col, msg)) in d.iter().zip(MANY_EXPECTED) {
+        assert_eq!((d.line, d.column), (line, col), "wrong place for: {d}");
+        assert!(d.message.contains(msg), "`{}` lacks `{msg}`", d.message);
+        assert!(!d.hint.is_empty(), "no hint: {d}");
+    }
+    // the parser alone still refuses the manifest, with its own problems
+    let parsed = Manifest::parse("bad.toml", MANY_PROBLEMS).unwrap_err();
+    assert_eq!(parsed.0.len(), 2, "{parsed}");
+}
+
+#[test]
+fn ambit_check_prints_every_problem_and_fails() {
+    let dir = std::env::temp_dir().join(format!("ambit-check-many-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("bad.toml");
+    std::fs::write(&path, MANY_PROBLEMS).unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_ambit"))
+        .arg("check")
+        .arg(&path)
+        .output()
+        .unwrap();
+    let _ = std::fs::remove_dir_all(&dir);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    let file = path.display().to_string();
+    for (line, col, msg) in MANY_EXPECTED {
+        let head = format!("{file}:{line}:{col}: error: ");
+        assert!(
+            err.lines().any(|l| l.starts_with(&head) && l.contains(msg)),
+            "no `{head}... {msg}` in:\n{err}"
+        );
+    }
+    assert_eq!(
+        err.matches("\n  hint: ").count(),
+        MANY_EXPECTED.len(),
+        "{err}"
+    );
+    assert!(err.contains("6 problems found"), "{err}");
 }
 
 #[test]

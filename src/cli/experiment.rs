@@ -13,7 +13,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
-use ambit_runtime::Manifest;
+use ambit_runtime::CheckedManifest;
 use anyhow::{Context as _, Result, anyhow, bail};
 use clap::{Args, Subcommand, ValueEnum};
 use serde_json::{Value, json};
@@ -113,8 +113,7 @@ fn prepare_manifest(
             path.display()
         );
     }
-    let checked = Manifest::load(&path)
-        .and_then(|m| m.check(crate::active_registry()))
+    let checked = CheckedManifest::load(&path, crate::active_registry())
         .map_err(|d| anyhow!("condition {condition}: {d}"))?;
     let task = episode_topic(&checked);
     let budget = task.and_then(|(_, b)| b);

@@ -163,8 +163,7 @@ pub fn mermaid(c: &CheckedManifest) -> String {
 }
 
 pub fn run(a: GraphArgs) -> Result<ExitCode> {
-    let checked = match ambit_runtime::Manifest::load(&a.manifest)
-        .and_then(|m| m.check(crate::active_registry()))
+    let checked = match ambit_runtime::CheckedManifest::load(&a.manifest, crate::active_registry())
     {
         Ok(c) => c,
         Err(d) => {

@@ -7,7 +7,7 @@ use ambit_runtime::launcher::{self, RunOptions};
 use ambit_runtime::manifest::parse_duration;
 use ambit_runtime::replay::{TimeBase, replace_with_replay};
 use ambit_runtime::scheduler::GroupOptions;
-use ambit_runtime::{CheckedManifest, ClockKind, Manifest, Registry};
+use ambit_runtime::{CheckedManifest, ClockKind, Registry};
 use anyhow::{Context as _, Result, anyhow};
 use clap::{Args, ValueEnum};
 
@@ -160,11 +160,13 @@ fn check_resume(checked: &CheckedManifest) -> Result<()> {
     Ok(())
 }
 
-/// Loads and fully checks a manifest; diagnostics go to stderr.
+/// Loads and fully checks a manifest, every problem in one pass; diagnostics go to stderr.
 fn load(path: &std::path::Path) -> std::result::Result<CheckedManifest, String> {
-    Manifest::load(path)
-        .and_then(|m| m.check(crate::active_registry()))
-        .map_err(|d| d.to_string())
+    CheckedManifest::load(path, crate::active_registry()).map_err(|d| {
+        let n = d.0.len();
+        let s = if n == 1 { "" } else { "s" };
+        format!("{d}\nerror: {}: {n} problem{s} found", path.display())
+    })
 }
 
 pub fn check(a: CheckArgs) -> Result<ExitCode> {
@@ -306,9 +308,7 @@ fn scalar_summary(r: &serde_json::Value) -> Option<String> {
 
 /// One process group of a run, with the kinds of the binary that started it.
 pub fn child(a: ChildArgs, registry: &Registry) -> Result<ExitCode> {
-    let checked = Manifest::load(&a.manifest)
-        .and_then(|m| m.check(registry))
-        .map_err(|d| anyhow!("{d}"))?;
+    let checked = CheckedManifest::load(&a.manifest, registry).map_err(|d| anyhow!("{d}"))?;
     let checked = with_replay(checked, a.replay.zip(a.replace).as_ref(), ClockKind::Real)?;
     let opts = GroupOptions {
         clock: ClockKind::Real,

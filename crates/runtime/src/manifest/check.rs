@@ -40,6 +40,21 @@ pub struct CheckedManifest {
 }
 
 impl CheckedManifest {
+    /// Parses and checks manifest text in one pass and reports every problem found, in
+    /// source order: a TOML syntax error (or a field of the wrong name or type) stops the
+    /// pass, any other problem does not, so e.g. a rate that does not fit the cycle and an
+    /// unknown actor kind are reported together.
+    pub fn parse(file: &str, text: &str, registry: &Registry) -> Result<Self, Diagnostics> {
+        let (manifest, diags) = super::parse::parse(file, text).map_err(Diagnostics)?;
+        manifest.check_after(registry, diags)
+    }
+
+    /// Reads, parses and checks a manifest file in one pass (see [`Self::parse`]).
+    pub fn load(path: &std::path::Path, registry: &Registry) -> Result<Self, Diagnostics> {
+        let (file, text) = Manifest::read(path)?;
+        Self::parse(&file, &text, registry)
+    }
+
     /// Topic -> payload type name, for every topic of the run.
     pub fn topic_types(&self) -> BTreeMap<&str, &'static str> {
         self.bindings
@@ -52,11 +67,19 @@ impl CheckedManifest {
 impl Manifest {
     /// Runs every check that needs the registry. Collects all problems, not the first.
     pub fn check(self, registry: &Registry) -> Result<CheckedManifest, Diagnostics> {
+        self.check_after(registry, Vec::new())
+    }
+
+    /// [`Self::check`], adding its problems to `diags` (those found before it).
+    fn check_after(
+        self,
+        registry: &Registry,
+        mut diags: Vec<Diagnostic>,
+    ) -> Result<CheckedManifest, Diagnostics> {
         let map = SourceMap {
             file: &self.file,
             text: &self.text,
         };
-        let mut diags: Vec<Diagnostic> = Vec::new();
         let mut bindings = Vec::new();
         let clock = Rc::new(Cell::new(0));
         let base = self.base_dir();
@@ -205,44 +228,62 @@ impl Manifest {
                 ));
             }
         }
+        // cycles among the actors that passed, whatever else is wrong
+        let order = match topo_order(&self, &bindings) {
+            Ok(order) => order,
+            Err(cycle) => {
+                diags.push(cycle_diagnostic(&self, &map, &bindings, &cycle));
+                Vec::new()
+            }
+        };
         if !diags.is_empty() {
             diags.sort_by_key(|d| (d.line, d.column));
             return Err(Diagnostics(diags));
         }
-        match topo_order(&self, &bindings) {
-            Ok(order) => Ok(CheckedManifest {
-                manifest: self,
-                bindings,
-                order,
-            }),
-            Err(cycle) => {
-                let path: Vec<String> = cycle
-                    .iter()
-                    .map(|(a, t)| format!("{} -[{t}]->", self.actors[*a].name))
-                    .collect();
-                let first = &self.actors[cycle[0].0];
-                let (last_actor, last_topic) = &cycle[cycle.len() - 1];
-                let _ = last_actor;
-                let closing_sub = bindings
-                    .iter()
-                    .find(|b| {
-                        b.actor == cycle[0].0
-                            && b.direction == Direction::Subscribe
-                            && &b.topic == last_topic
-                    })
-                    .map(|b| b.port.clone())
-                    .unwrap_or_else(|| "port".into());
-                Err(Diagnostics(vec![map.at(
-                    Some(first.span.clone()),
-                    format!("cycle in the actor graph: {} {}", path.join(" "), first.name),
-                    format!(
-                        "mark one subscription of the loop as feedback, e.g. in actor `{}`: subscribe = {{ {closing_sub} = {{ topic = \"{last_topic}\", feedback = true }} }} (it then reads the previous cycle's sample)",
-                        first.name
-                    ),
-                )]))
-            }
-        }
+        Ok(CheckedManifest {
+            manifest: self,
+            bindings,
+            order,
+        })
     }
+}
+
+/// The diagnostic for a cycle of actors, with the feedback mark that breaks it.
+fn cycle_diagnostic(
+    m: &Manifest,
+    map: &SourceMap<'_>,
+    bindings: &[PortBinding],
+    cycle: &[(usize, String)],
+) -> Diagnostic {
+    let Some((start, _)) = cycle.first() else {
+        // unreachable when the order is incomplete, kept so bad input never panics
+        return map.at(
+            None,
+            "cycle in the actor graph",
+            "mark one subscription of the loop as feedback = true",
+        );
+    };
+    let path: Vec<String> = cycle
+        .iter()
+        .map(|(a, t)| format!("{} -[{t}]->", m.actors[*a].name))
+        .collect();
+    let first = &m.actors[*start];
+    let last_topic = &cycle[cycle.len() - 1].1;
+    let closing_sub = bindings
+        .iter()
+        .find(|b| {
+            b.actor == *start && b.direction == Direction::Subscribe && &b.topic == last_topic
+        })
+        .map(|b| b.port.clone())
+        .unwrap_or_else(|| "port".into());
+    map.at(
+        Some(first.span.clone()),
+        format!("cycle in the actor graph: {} {}", path.join(" "), first.name),
+        format!(
+            "mark one subscription of the loop as feedback, e.g. in actor `{}`: subscribe = {{ {closing_sub} = {{ topic = \"{last_topic}\", feedback = true }} }} (it then reads the previous cycle's sample)",
+            first.name
+        ),
+    )
 }
 
 fn verb(d: Direction) -> &'static str {
@@ -286,18 +327,31 @@ fn topo_order(
     let mut done = vec![false; n];
     while order.len() < n {
         let Some(next) = (0..n).find(|&i| !done[i] && indeg[i] == 0) else {
-            // Walk from any remaining node until a node repeats: that is a cycle.
-            let mut path: Vec<(usize, String)> = Vec::new();
-            let mut at = (0..n).find(|&i| !done[i]).unwrap_or(0);
+            // Every remaining node has a remaining predecessor, so walking predecessors
+            // must repeat a node: the nodes between the repeats are a cycle. (Walking
+            // successors could end in a node that is only fed by the cycle.)
+            let mut seen = vec![(0..n).find(|&i| !done[i]).unwrap_or(0)];
+            // topics[k]: the topic of the edge seen[k] -> seen[k - 1]
+            let mut topics = vec![String::new()];
             loop {
-                if let Some(pos) = path.iter().position(|(a, _)| *a == at) {
-                    return Err(path.split_off(pos));
-                }
-                let Some((to, topic)) = edges[at].iter().find(|(t, _)| !done[*t]).cloned() else {
-                    return Err(path);
+                let at = seen[seen.len() - 1];
+                let Some((p, topic)) = (0..n).filter(|&p| !done[p]).find_map(|p| {
+                    edges[p]
+                        .iter()
+                        .find(|(t, _)| *t == at)
+                        .map(|(_, topic)| (p, topic.clone()))
+                }) else {
+                    return Err(Vec::new());
                 };
-                path.push((at, topic));
-                at = to;
+                if let Some(j) = seen.iter().position(|&a| a == p) {
+                    let mut cycle = vec![(p, topic)];
+                    for m in (j + 1..seen.len()).rev() {
+                        cycle.push((seen[m], std::mem::take(&mut topics[m])));
+                    }
+                    return Err(cycle);
+                }
+                seen.push(p);
+                topics.push(topic);
             }
         };
         done[next] = true;

@@ -127,9 +127,29 @@ pub struct Manifest {
 }
 
 impl Manifest {
-    /// Parses manifest text; `file` is used in diagnostics.
+    /// Parses manifest text; `file` is used in diagnostics. Refuses the manifest on any
+    /// problem of its own (every one found); [`CheckedManifest::parse`] also runs the
+    /// registry checks in the same pass.
     pub fn parse(file: &str, text: &str) -> Result<Self, Diagnostics> {
-        parse::parse(file, text).map_err(Diagnostics)
+        match parse::parse(file, text).map_err(Diagnostics)? {
+            (m, d) if d.is_empty() => Ok(m),
+            (_, d) => Err(Diagnostics(d)),
+        }
+    }
+
+    /// Reads a manifest file's text; the diagnostic names the file when it cannot.
+    fn read(path: &std::path::Path) -> Result<(String, String), Diagnostics> {
+        let file = path.display().to_string();
+        match std::fs::read_to_string(path) {
+            Ok(text) => Ok((file, text)),
+            Err(e) => Err(Diagnostics(vec![Diagnostic {
+                file,
+                line: 1,
+                column: 1,
+                message: format!("cannot read the manifest: {e}"),
+                hint: "check the path (manifests live in manifests/)".into(),
+            }])),
+        }
     }
 
     /// The directory that relative file paths in actor configs (FIS files, URDFs,
@@ -149,16 +169,7 @@ impl Manifest {
 
     /// Reads and parses a manifest file.
     pub fn load(path: &std::path::Path) -> Result<Self, Diagnostics> {
-        let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| {
-            Diagnostics(vec![Diagnostic {
-                file: file.clone(),
-                line: 1,
-                column: 1,
-                message: format!("cannot read the manifest: {e}"),
-                hint: "check the path (manifests live in manifests/)".into(),
-            }])
-        })?;
+        let (file, text) = Self::read(path)?;
         Self::parse(&file, &text)
     }
 

@@ -106,7 +106,14 @@ pub fn parse_duration(s: &str) -> Result<u64, String> {
 
 const DURATION_HINT: &str = "write a number with a unit: \"20ms\", \"1s\", \"500us\", \"2min\"";
 
-pub(super) fn parse(file: &str, text: &str) -> Result<Manifest, Vec<Diagnostic>> {
+/// The manifest and the problems found in it: `Err` when the TOML cannot be read into
+/// the manifest's shape (syntax, unknown or missing fields, no `[runtime]`), which stops
+/// the pass; otherwise every other problem, with the manifest built around them
+/// (placeholder values where a field was refused) so that later checks still run.
+pub(super) fn parse(
+    file: &str,
+    text: &str,
+) -> Result<(Manifest, Vec<Diagnostic>), Vec<Diagnostic>> {
     let map = SourceMap { file, text };
     let raw: RawManifest = toml::from_str(text).map_err(|e| {
         let msg = e.message().trim().to_string();
@@ -393,17 +400,14 @@ pub(super) fn parse(file: &str, text: &str) -> Result<Manifest, Vec<Diagnostic>>
             "add at least one [[actor]] table with name, kind and rate_hz",
         ));
     }
-    if diags.is_empty() {
-        Ok(Manifest {
-            file: file.to_string(),
-            text: text.to_string(),
-            runtime,
-            topics,
-            actors,
-        })
-    } else {
-        Err(diags)
-    }
+    let manifest = Manifest {
+        file: file.to_string(),
+        text: text.to_string(),
+        runtime,
+        topics,
+        actors,
+    };
+    Ok((manifest, diags))
 }
 
 /// Fits a rate to the cycle: `(ticks per cycle, 1)` for rates at or above the cycle rate,
