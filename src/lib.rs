@@ -40,16 +40,34 @@ pub fn active_registry() -> &'static Registry {
     REGISTRY.get_or_init(registry)
 }
 
-/// Logs to stderr, filtered by `RUST_LOG` (default `info`).
+/// Logs to stderr, filtered by `RUST_LOG` (default `info`), coloured only when
+/// [`log_colour`] says so.
 pub fn init_logging() {
     tracing_subscriber::fmt()
         .with_env_filter(
             tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "info".into()),
         )
         .with_writer(std::io::stderr)
+        .with_ansi(log_colour())
         .init();
     // iceoryx2 warns that it runs on its built-in defaults; Ambit sets every limit itself.
     iceoryx2::prelude::set_log_level(iceoryx2::prelude::LogLevel::Error);
+}
+
+/// Whether logs on stderr may carry ANSI colour: only when stderr is a terminal and
+/// `NO_COLOR` is unset or empty (<https://no-color.org>), so a log redirected to a file
+/// stays plain text.
+pub fn log_colour() -> bool {
+    use std::io::IsTerminal as _;
+    colour_allowed(
+        std::io::stderr().is_terminal(),
+        std::env::var_os("NO_COLOR").as_deref(),
+    )
+}
+
+/// [`log_colour`]'s rule, given whether the stream is a terminal and `NO_COLOR`'s value.
+fn colour_allowed(terminal: bool, no_color: Option<&std::ffi::OsStr>) -> bool {
+    terminal && no_color.is_none_or(|v| v.is_empty())
 }
 
 /// The exit code of a command's result, printing the error chain on failure.
@@ -135,4 +153,19 @@ pub fn main_with(registry: Registry) -> ExitCode {
         Command::Child(a) => cli::run::child(a, active_registry()),
     };
     exit_code(result)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::colour_allowed;
+    use std::ffi::OsStr;
+
+    #[test]
+    fn colour_only_on_a_terminal_without_no_color() {
+        assert!(colour_allowed(true, None));
+        assert!(colour_allowed(true, Some(OsStr::new(""))));
+        assert!(!colour_allowed(true, Some(OsStr::new("1"))));
+        assert!(!colour_allowed(false, None));
+        assert!(!colour_allowed(false, Some(OsStr::new("1"))));
+    }
 }

@@ -134,6 +134,7 @@ fn sim_run(
         Some(v) => {
             let warnings = tracing_subscriber::fmt::layer()
                 .with_writer(std::io::stderr)
+                .with_ansi(ambit::log_colour())
                 .with_filter(tracing_subscriber::filter::LevelFilter::WARN);
             let ticks = TickSpans(v).with_filter(tracing_subscriber::filter::filter_fn(|m| {
                 m.name() == "tick"
