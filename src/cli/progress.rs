@@ -2,7 +2,9 @@
 //! criterion's window, and the episode at which the criterion was reached.
 //!
 //! - [`ProgressLine`]: one state, as a bar (stderr is a TTY) or a plain line (it is
-//!   not: logs, and the experiment's parent process, which parses the plain form).
+//!   not: logs, and the experiment's parent process, which parses the plain form), with
+//!   the wall time so far and the whole run's expected wall time (display only: timing
+//!   never feeds back into the run).
 //! - [`EpisodeWatch`]: `ambit run`'s hook: a thread that subscribes to the run's
 //!   `task/episode` topic ([`TaskEpisode`], the task's own window rate and criterion)
 //!   on the bus and draws the progress at each episode end.
@@ -11,7 +13,7 @@ use std::io::{IsTerminal as _, Write as _};
 use std::rc::Rc;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use ambit_runtime::Bus;
 use ambit_runtime::metrics::TopicCounters;
@@ -33,20 +35,48 @@ pub struct ProgressLine {
     pub window_success: f64,
     /// Episode count at which the criterion was reached.
     pub criterion_at: Option<u64>,
+    /// Wall time since the run started, s (`None`: not measured).
+    pub elapsed_s: Option<f64>,
 }
 
 const PLAIN_PREFIX: &str = "progress: episode ";
 
+/// Whole seconds of a wall time for display, s.
+fn secs(s: f64) -> String {
+    format!("{:.0} s", s.max(0.0))
+}
+
 impl ProgressLine {
-    /// The plain form, e.g.
-    /// `progress: episode 37/400 success(last 20) 0.450 criterion at 30` (or `criterion -`).
+    /// The whole run's expected wall time, s: the time so far extrapolated from the
+    /// episodes done to the budget (`None` without a budget, a time or an episode).
+    pub fn expected_s(&self) -> Option<f64> {
+        let (b, t) = (self.budget?, self.elapsed_s?);
+        (self.episode > 0).then(|| t * b as f64 / self.episode as f64)
+    }
+
+    /// `elapsed 31 s  expected ~103 s` (`sep` between the two), or `elapsed 31 s`
+    /// without a budget; empty when not timed.
+    fn timing(&self, sep: &str) -> String {
+        let Some(t) = self.elapsed_s else {
+            return String::new();
+        };
+        match self.expected_s() {
+            Some(e) => format!("elapsed {}{sep}expected ~{}", secs(t), secs(e)),
+            None => format!("elapsed {}", secs(t)),
+        }
+    }
+
+    /// The plain form, e.g. `progress: episode 37/400 success(last 20) 0.450 criterion
+    /// at 30 elapsed 9 s expected ~97 s` (or `criterion -`; no times when not timed).
     pub fn plain(&self) -> String {
+        let timing = self.timing(" ");
         format!(
-            "{PLAIN_PREFIX}{}/{} success(last {WINDOW}) {:.3} criterion {}",
+            "{PLAIN_PREFIX}{}/{} success(last {WINDOW}) {:.3} criterion {}{}{timing}",
             self.episode,
             self.budget.map_or("?".into(), |b| b.to_string()),
             self.window_success,
-            self.criterion_at.map_or("-".into(), |c| format!("at {c}"))
+            self.criterion_at.map_or("-".into(), |c| format!("at {c}")),
+            if timing.is_empty() { "" } else { " " },
         )
     }
 
@@ -66,11 +96,16 @@ impl ProgressLine {
             "at" => Some(w.next()?.parse().ok()?),
             _ => return None,
         };
+        let elapsed_s = match (w.next(), w.next()) {
+            (Some("elapsed"), Some(t)) => t.parse().ok(),
+            _ => None,
+        };
         Some(Self {
             episode: ep.parse().ok()?,
             budget: budget.parse().ok(),
             window_success,
             criterion_at,
+            elapsed_s,
         })
     }
 
@@ -81,15 +116,17 @@ impl ProgressLine {
             Some(b) if b > 0 => ((self.episode.min(b) as f64 / b as f64) * CELLS as f64) as usize,
             _ => 0,
         };
+        let timing = self.timing("  ");
         format!(
-            "{label}[{}{}] episode {}/{}  success(last {WINDOW}) {:>3.0}%  criterion {}",
+            "{label}[{}{}] episode {}/{}  success(last {WINDOW}) {:>3.0}%  criterion {}{}{timing}",
             "#".repeat(filled),
             ".".repeat(CELLS - filled),
             self.episode,
             self.budget.map_or("?".into(), |b| b.to_string()),
             self.window_success * 100.0,
             self.criterion_at
-                .map_or("not yet".into(), |c| format!("at episode {c}"))
+                .map_or("not yet".into(), |c| format!("at episode {c}")),
+            if timing.is_empty() { "" } else { "  " },
         )
     }
 }
@@ -147,13 +184,14 @@ impl Progress {
 }
 
 impl ProgressLine {
-    /// The state after an episode end of the task.
-    pub fn of(m: &TaskEpisode) -> Self {
+    /// The state after an episode end of the task, `elapsed_s` into the run (s).
+    pub fn of(m: &TaskEpisode, elapsed_s: Option<f64>) -> Self {
         Self {
             episode: m.episode + 1,
             budget: (m.budget > 0).then_some(m.budget),
             window_success: m.window_success_rate,
             criterion_at: (m.episodes_to_criterion > 0).then_some(m.episodes_to_criterion),
+            elapsed_s,
         }
     }
 }
@@ -165,13 +203,15 @@ pub struct EpisodeWatch {
 }
 
 impl EpisodeWatch {
-    /// Starts watching `task/episode` of `domain`; draws a state per episode end.
+    /// Starts watching `task/episode` of `domain`; draws a state per episode end, timed
+    /// from now (the run's start).
     pub fn start(domain: String) -> Self {
         let stop = Arc::new(AtomicBool::new(false));
         let s = stop.clone();
+        let started = Instant::now();
         let handle = std::thread::Builder::new()
             .name("ambit-progress".into())
-            .spawn(move || watch(&domain, &s))
+            .spawn(move || watch(&domain, &s, started))
             .ok();
         Self { stop, handle }
     }
@@ -185,7 +225,7 @@ impl EpisodeWatch {
     }
 }
 
-fn watch(domain: &str, stop: &AtomicBool) {
+fn watch(domain: &str, stop: &AtomicBool, started: Instant) {
     let Ok(bus) = Bus::new(domain, &format!("progress{}", std::process::id())) else {
         return;
     };
@@ -208,7 +248,7 @@ fn watch(domain: &str, stop: &AtomicBool) {
         let mut latest = None;
         let drained = sub.drain(|m| {
             if m.is_end() {
-                latest = Some(ProgressLine::of(m));
+                latest = Some(ProgressLine::of(m, Some(started.elapsed().as_secs_f64())));
             }
         });
         if let Some(p) = latest {
@@ -265,12 +305,21 @@ mod tests {
                 budget: Some(400),
                 window_success: 0.45,
                 criterion_at: None,
+                elapsed_s: None,
+            },
+            ProgressLine {
+                episode: 120,
+                budget: Some(400),
+                window_success: 0.5,
+                criterion_at: Some(100),
+                elapsed_s: Some(31.0),
             },
             ProgressLine {
                 episode: 120,
                 budget: None,
                 window_success: 0.95,
                 criterion_at: Some(112),
+                elapsed_s: None,
             },
         ] {
             let line = format!("[context seed 3] {}", p.plain());
@@ -289,7 +338,7 @@ mod tests {
             window_success_rate: 0.85,
             ..Default::default()
         };
-        let p = ProgressLine::of(&m);
+        let p = ProgressLine::of(&m, None);
         assert_eq!((p.episode, p.budget, p.criterion_at), (20, Some(400), None));
         let m = TaskEpisode {
             episodes_to_criterion: 20,
@@ -298,10 +347,46 @@ mod tests {
         };
         assert_eq!(
             (
-                ProgressLine::of(&m).criterion_at,
-                ProgressLine::of(&m).budget
+                ProgressLine::of(&m, None).criterion_at,
+                ProgressLine::of(&m, None).budget
             ),
             (Some(20), None)
+        );
+    }
+
+    #[test]
+    fn the_line_shows_elapsed_and_expected_wall_time() {
+        let p = ProgressLine {
+            episode: 120,
+            budget: Some(400),
+            window_success: 0.5,
+            criterion_at: None,
+            elapsed_s: Some(31.0),
+        };
+        // 31 s for 120 of 400 episodes: 31 * 400 / 120 = 103.3 s for the run
+        assert_eq!(p.expected_s().map(f64::round), Some(103.0));
+        assert!(
+            p.plain()
+                .ends_with("criterion - elapsed 31 s expected ~103 s"),
+            "{}",
+            p.plain()
+        );
+        assert!(
+            p.bar("").ends_with("episode 120/400  success(last 20)  50%  criterion not yet  elapsed 31 s  expected ~103 s"),
+            "{}",
+            p.bar("")
+        );
+        let no_budget = ProgressLine { budget: None, ..p };
+        assert_eq!(no_budget.expected_s(), None);
+        assert!(no_budget.plain().ends_with("criterion - elapsed 31 s"));
+        let untimed = ProgressLine {
+            elapsed_s: None,
+            ..p
+        };
+        assert!(
+            untimed.plain().ends_with("criterion -"),
+            "{}",
+            untimed.plain()
         );
     }
 }
