@@ -55,11 +55,14 @@ fn max_centroid(
             if g == widest || g == last {
                 continue;
             }
+            // cut to the integrated range: a term that is zero everywhere has the
+            // empty support (0, 0), which may lie outside it
             let (l, h) = table.support[t];
+            let (l, h) = (l.max(lo) - lo, h.min(lo + n).max(lo) - lo);
             let d = degree[t];
-            for (yv, m) in y[l - lo..h - lo]
+            for (yv, m) in y[l..h]
                 .iter_mut()
-                .zip(&samples[t * res + l..t * res + h])
+                .zip(&samples[t * res + lo + l..t * res + lo + h])
             {
                 let v = imp(d, *m);
                 *yv = if v > *yv { v } else { *yv };

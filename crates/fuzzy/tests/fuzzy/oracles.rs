@@ -63,6 +63,19 @@ fn matlab_tippersg_point_values() {
 }
 
 #[test]
+fn tippersg_fires_small_degrees_as_pyfuzzylite_8() {
+    // pyfuzzylite 8.0.6 gives 6.532811114 here; fuzzylite 6 C++, dropping the rules of
+    // degree <= 1e-6, gives 6.532803456
+    let mut e = engine("matlab_tippersg.fll");
+    let (point, mut out) = ([1.730904512, 4.158379976], [0.0]);
+    e.evaluate(&point, &mut out);
+    assert!((out[0] - 6.532811114).abs() < 1e-9, "{}", out[0]);
+    e.set_firing_threshold(FUZZYLITE6_FIRING_THRESHOLD);
+    e.evaluate(&point, &mut out);
+    assert!((out[0] - 6.532803456).abs() < 1e-9, "{}", out[0]);
+}
+
+#[test]
 fn simple_dimmer_without_firing_rule_is_nan() {
     let fll = "Engine: dimmer
 InputVariable: ambient
