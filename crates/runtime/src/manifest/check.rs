@@ -113,7 +113,7 @@ impl Manifest {
                     diags.push(map.at(
                         Some(at),
                         format!("config of actor `{}` ({}): {msg}", a.name, a.kind),
-                        "fix the config table to the kind's fields (README: actor kinds)",
+                        "fix the config table to the kind's fields (the kind's `Config` type documents them)",
                     ));
                     continue;
                 }

@@ -118,9 +118,9 @@ pub(super) fn parse(
     let raw: RawManifest = toml::from_str(text).map_err(|e| {
         let msg = e.message().trim().to_string();
         let hint = if msg.contains("unknown field") {
-            "remove the field or fix its spelling (see README: manifest format)"
+            "remove the field or fix its spelling (docs/manifest.md lists the fields)"
         } else if msg.contains("missing field") {
-            "add the field (see README: manifest format)"
+            "add the field (docs/manifest.md lists the fields)"
         } else if msg.contains("invalid type") {
             "give the value the type the field expects"
         } else {
