@@ -57,8 +57,8 @@ fn a_snapshot_carries_the_stats_and_its_fill_allocates_nothing() {
     ];
     let actors = || [("src", &src, 0), ("idle", &idle, 1)].into_iter();
 
-    // Baseline: what a bare publish of the same type costs on this bus (iceoryx2 0.10
-    // allocates once per send in this build); the snapshot must add nothing to it.
+    // Baseline: what a bare publish of the same type costs on this bus (nothing with the
+    // vendored iceoryx2; tests/bus_alloc.rs pins that); the snapshot must add nothing.
     let mut plain = bus
         .publisher::<RunMetrics>(
             "plain",
@@ -76,7 +76,7 @@ fn a_snapshot_carries_the_stats_and_its_fill_allocates_nothing() {
         plain.publish_with(|_| {}).unwrap();
     }
     let baseline = region.change().allocations;
-    assert!(baseline <= 5, "{baseline} allocations for 5 bare publishes");
+    assert_eq!(baseline, 0, "{baseline} allocations for 5 bare publishes");
     live.maybe_publish(t0, actors(), &ports); // first snapshot: warms up the port
     let mut allocations = 0;
     for k in 1..=5u64 {
