@@ -125,6 +125,7 @@ pub fn run_threads(
             }
         }
         all.results.extend(o.results);
+        all.scheduler_heap = crate::metrics::add_heap(all.scheduler_heap, o.scheduler_heap);
         all.elapsed_ns = all.elapsed_ns.max(o.elapsed_ns);
         all.start_ns = all.start_ns.max(o.start_ns); // the threads share one start
     }
@@ -145,6 +146,7 @@ fn base_report(checked: &CheckedManifest, clock: ClockKind, seed: u64) -> RunRep
         safe_mode: false,
         recording: None,
         start_mono_ns: 0,
+        scheduler_heap: None,
     }
 }
 
@@ -349,6 +351,7 @@ pub fn run(
     main.actors = outcome.actors;
     main.topics = outcome.topics;
     main.results = outcome.results;
+    main.scheduler_heap = outcome.scheduler_heap;
     report.merge(main);
     let order = |name: &str| {
         checked
@@ -396,6 +399,7 @@ pub fn run_child(
     part.actors = outcome.actors;
     part.topics = outcome.topics;
     part.results = outcome.results;
+    part.scheduler_heap = outcome.scheduler_heap;
     std::fs::write(
         report_out,
         serde_json::to_vec(&part).map_err(|e| RunError::Bus(e.to_string()))?,

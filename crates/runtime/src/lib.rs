@@ -12,7 +12,8 @@
 //!   `scheduler/run_loop.rs`.
 //! - [`launcher`]: process groups as child processes, shared start time, merged report.
 //! - [`children`]: spawning, watching and restarting child processes.
-//! - [`metrics`]: histograms, counters and the JSON run report.
+//! - [`metrics`]: histograms, counters and the JSON run report; [`heap_probe`]: heap
+//!   operations per tick, when a test or bench installs a counting allocator.
 //! - [`live_metrics`]: the once-a-second `_metrics/<process>` topic `ambit top` reads.
 //! - [`recorder`]: MCAP recording through lock-free per-port queues and a writer thread
 //!   (`recorder/write.rs`: the MCAP sink and that thread; `recorder/read.rs`: reading back).
@@ -29,6 +30,7 @@ pub mod bus;
 pub mod children;
 pub mod clock;
 pub mod error;
+pub mod heap_probe;
 pub mod launcher;
 pub mod live_metrics;
 pub mod manifest;

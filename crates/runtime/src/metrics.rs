@@ -68,6 +68,9 @@ pub struct ActorStats {
     pub start_jitter_ns: Histogram<u64>,
     /// The first [`MAX_MISS_RECORDS`] misses, for tracing a stall to its moment.
     pub first_misses: Vec<MissRecord>,
+    /// Heap operations inside this actor's ticks (counted only with a
+    /// [`crate::heap_probe`] installed).
+    pub heap: crate::heap_probe::HeapCounts,
 }
 
 /// Misses kept per actor with their time (preallocated: recording one never allocates).
@@ -91,6 +94,7 @@ impl Default for ActorStats {
             tick_ns: ns_histogram(),
             start_jitter_ns: ns_histogram(),
             first_misses: Vec::with_capacity(MAX_MISS_RECORDS),
+            heap: Default::default(),
         }
     }
 }
@@ -147,6 +151,10 @@ pub struct ActorReport {
     /// The first misses with their times (at most [`MAX_MISS_RECORDS`]).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub first_misses: Vec<MissRecord>,
+    /// Heap operations inside this actor's ticks, when the run counted them (a test or
+    /// bench installed a [`crate::heap_probe`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub heap: Option<crate::heap_probe::HeapCounts>,
 }
 
 /// One topic's line in the report, summed over all processes.
@@ -196,6 +204,10 @@ pub struct RunReport {
     /// the origin of the `first_misses` times, to line them up with other clocks' logs.
     #[serde(default)]
     pub start_mono_ns: u64,
+    /// Heap operations of the scheduler loops themselves, outside every tick, when the
+    /// run counted them (see [`crate::heap_probe`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub scheduler_heap: Option<crate::heap_probe::HeapCounts>,
 }
 
 /// What the recorder wrote.
@@ -207,6 +219,20 @@ pub struct RecordingReport {
     pub messages: u64,
     /// Samples dropped from the recording because the writer fell behind (never from the bus).
     pub dropped: u64,
+}
+
+/// The sum of two optional counts (`None` when neither counted).
+pub fn add_heap(
+    a: Option<crate::heap_probe::HeapCounts>,
+    b: Option<crate::heap_probe::HeapCounts>,
+) -> Option<crate::heap_probe::HeapCounts> {
+    match (a, b) {
+        (Some(mut a), Some(b)) => {
+            a += b;
+            Some(a)
+        }
+        (a, b) => a.or(b),
+    }
 }
 
 impl RunReport {
@@ -226,6 +252,7 @@ impl RunReport {
         self.topics.sort_by(|a, b| a.name.cmp(&b.name));
         self.results.extend(other.results);
         self.safe_mode |= other.safe_mode;
+        self.scheduler_heap = add_heap(self.scheduler_heap, other.scheduler_heap);
         if let Some(r) = other.recording {
             let mine = self.recording.get_or_insert_with(Default::default);
             mine.dropped += r.dropped;

@@ -64,6 +64,9 @@ pub struct GroupOutcome {
     pub elapsed_ns: u64,
     /// Release time of cycle 0 on CLOCK_MONOTONIC, ns (real clock; 0 on the sim clock).
     pub start_ns: u64,
+    /// Heap operations of the run loop outside every tick (restarts included), when a
+    /// [`crate::heap_probe`] counts them.
+    pub scheduler_heap: Option<crate::heap_probe::HeapCounts>,
 }
 
 /// How a group runs.

@@ -153,6 +153,8 @@ pub fn run_group(
         crate::live_metrics::LiveMetrics::open(&bus, &opts.who, now.clone(), clock::mono_ns());
     let mut failure = None;
     let mut last_release = start_ns;
+    // Everything the loop allocates outside the ticks is the scheduler's own.
+    let loop_heap0 = crate::heap_probe::read();
     'run: loop {
         let cycle_start = start_ns + cycle * cycle_ns;
         if end_ns.is_some_and(|e| cycle_start >= e) {
@@ -296,12 +298,16 @@ pub fn run_group(
             let Some(actor) = r.actor.as_mut() else {
                 continue;
             };
+            let heap0 = crate::heap_probe::read();
             let result = match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
                 crate::tick_panics::in_tick(|| actor.tick(&mut ctx))
             })) {
                 Ok(r) => r.map_err(|e| e.to_string()),
                 Err(p) => Err(format!("panicked: {}", panic_message(p))),
             };
+            if let (Some(a), Some(b)) = (heap0, crate::heap_probe::read()) {
+                r.stats.heap += b - a;
+            }
             let t1 = clock::mono_ns();
             let _ = r.stats.tick_ns.record((t1 - t0).max(1));
             r.ticks += 1;
@@ -360,9 +366,17 @@ pub fn run_group(
     } else {
         clock::mono_ns().saturating_sub(start_ns)
     };
+    let scheduler_heap = loop_heap0.zip(crate::heap_probe::read()).map(|(a, b)| {
+        let ticks = running.iter().fold(Default::default(), |mut s, r| {
+            s += r.stats.heap;
+            s
+        });
+        (b - a) - ticks
+    });
     let mut out = GroupOutcome {
         elapsed_ns,
         start_ns: if sim { 0 } else { start_ns },
+        scheduler_heap,
         ..Default::default()
     };
     for r in running.iter_mut() {
@@ -396,6 +410,7 @@ pub fn run_group(
             tick_ns: Quantiles::of(&r.stats.tick_ns),
             start_jitter_ns: Quantiles::of(&r.stats.start_jitter_ns),
             first_misses: r.stats.first_misses.clone(),
+            heap: loop_heap0.map(|_| r.stats.heap),
         });
     }
     let mut topics: BTreeMap<String, TopicReport> = BTreeMap::new();

@@ -1,6 +1,8 @@
 //! `ambit bench pipeline`: the compute of one full 20 ms control cycle of the come-to-me
 //! graph (every actor's tick of that cycle, summed) over many cycles, each actor's tick
-//! time, and the sim clock's speed over real time.
+//! time, the heap operations of each actor and of the scheduler per cycle (through
+//! `ambit_runtime::heap_probe` and this binary's counting allocator), and the sim clock's
+//! speed over real time.
 //!
 //! The runtime already times every tick (`ActorReport::tick_ns`, the per-actor
 //! quantiles) and wraps each in a `tick` tracing span, but it keeps no per-cycle sum.
@@ -14,6 +16,7 @@ use std::process::ExitCode;
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
+use ambit_runtime::heap_probe::HeapCounts;
 use ambit_runtime::launcher::{self, RunOptions};
 use ambit_runtime::metrics::{Quantiles, ns_histogram};
 use ambit_runtime::scheduler::build_table;
@@ -185,6 +188,15 @@ fn cycle_sums(checked: &CheckedManifest, ticks: &[Tick]) -> Result<Vec<u64>> {
     unreachable!("the loop returns when the ticks run out")
 }
 
+/// The counting allocator's running totals.
+fn heap_totals() -> HeapCounts {
+    let s = stats_alloc::INSTRUMENTED_SYSTEM.stats();
+    HeapCounts {
+        allocations: (s.allocations + s.reallocations) as u64,
+        frees: s.deallocations as u64,
+    }
+}
+
 pub fn run(a: PipelineArgs) -> Result<ExitCode> {
     let checked = Manifest::load(&a.manifest)
         .and_then(|m| m.check(&crate::registry()))
@@ -196,6 +208,9 @@ pub fn run(a: PipelineArgs) -> Result<ExitCode> {
             a.warmup
         );
     }
+    // Heap operations per tick, from this binary's counting allocator; read from the
+    // unobserved run only (the observed one's tracing layer allocates in every tick).
+    ambit_runtime::heap_probe::install(heap_totals);
     // Unobserved run first: the sim clock's speed-up over real time.
     let (plain, wall_s, cpu_s) = sim_run(&checked, a.cycles, a.seed, None)?;
     let sim_s = plain.duration_ns as f64 * 1e-9;
@@ -226,6 +241,19 @@ pub fn run(a: PipelineArgs) -> Result<ExitCode> {
             json!({"kind": act.kind, "ticks": act.ticks, "p50": act.tick_ns.p50, "p99": act.tick_ns.p99, "max": act.tick_ns.max}),
         );
     }
+    let cycles = (plain.duration_ns / checked.manifest.runtime.cycle_ns).max(1) as f64;
+    let per_cycle = |h: Option<HeapCounts>| {
+        h.map(|h| {
+            json!({"allocations": h.allocations, "frees": h.frees,
+                   "allocations_per_cycle": h.allocations as f64 / cycles,
+                   "frees_per_cycle": h.frees as f64 / cycles})
+        })
+    };
+    let mut heap = Map::new();
+    for act in &plain.actors {
+        heap.insert(act.name.clone(), json!(per_cycle(act.heap)));
+    }
+    heap.insert("scheduler".into(), json!(per_cycle(plain.scheduler_heap)));
     let report = json!({
         "manifest": a.manifest.display().to_string(),
         "cycle_ns": checked.manifest.runtime.cycle_ns,
@@ -233,6 +261,8 @@ pub fn run(a: PipelineArgs) -> Result<ExitCode> {
         "cycle_compute_ns": {"p50": q.p50, "p99": q.p99, "max": q.max, "mean": h.mean()},
         "cycle_budget_fraction_p99": q.p99 as f64 / checked.manifest.runtime.cycle_ns as f64,
         "per_actor_ns": per_actor,
+        "heap": heap,
+        "heap_note": "heap operations of the unobserved run over all its cycles, setup and episode restarts included (port connections are made on first use); `scheduler` is the run loop outside ticks",
         "sim_speedup": sim_s / wall_s,
         "sim_speedup_cpu": cpu_s.map(|c| sim_s / c),
         "sim_seconds": sim_s,
