@@ -66,11 +66,11 @@ fn ports_round_trips(domain: &str, topic: &str, limits: &TopicLimits) -> ((usize
     ((c.allocations + c.reallocations, c.deallocations), received)
 }
 
-#[test]
-fn ambit_ports_allocate_nothing_per_message_dropping_oldest() {
+/// Runs [`ports_round_trips`] alone and asserts no heap operation per message.
+fn assert_no_heap_per_message(domain_tag: char, topic: &str, limits: &TopicLimits) {
     let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
-    let domain = format!("busalloc{}d", std::process::id());
-    let (allocs, received) = ports_round_trips(&domain, "drop", &TopicLimits::default());
+    let domain = format!("busalloc{}{domain_tag}", std::process::id());
+    let (allocs, received) = ports_round_trips(&domain, topic, limits);
     assert_eq!(received, WARM_UP + MESSAGES);
     assert_eq!(
         allocs,
@@ -80,21 +80,18 @@ fn ambit_ports_allocate_nothing_per_message_dropping_oldest() {
 }
 
 #[test]
+fn ambit_ports_allocate_nothing_per_message_dropping_oldest() {
+    assert_no_heap_per_message('d', "drop", &TopicLimits::default());
+}
+
+#[test]
 fn ambit_ports_allocate_nothing_per_message_blocking() {
-    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
-    let domain = format!("busalloc{}b", std::process::id());
     let limits = TopicLimits {
         buffer: 16,
         overflow: Overflow::Block,
         ..TopicLimits::default()
     };
-    let (allocs, received) = ports_round_trips(&domain, "block", &limits);
-    assert_eq!(received, WARM_UP + MESSAGES);
-    assert_eq!(
-        allocs,
-        (0, 0),
-        "(allocations, frees) over {MESSAGES} messages"
-    );
+    assert_no_heap_per_message('b', "block", &limits);
 }
 
 #[test]

@@ -203,7 +203,8 @@ fn spawn_peer(
     Ok(cmd.spawn()?)
 }
 
-fn wait_ready(
+/// Waits for a bench peer's `ready` line; returns the rest of its stdout.
+pub fn wait_ready(
     child: &mut std::process::Child,
 ) -> Result<std::io::Lines<std::io::BufReader<std::process::ChildStdout>>> {
     let out = child
@@ -217,9 +218,9 @@ fn wait_ready(
     }
 }
 
-/// Half round-trip latency (ns) of `round_trips` pings between `ends`:
-/// `send(ends, i)` sends ping `i`, `pong(ends, i)` polls for its answer. Pings start at `first`; the first `round_trips / 10`
-/// are a warm-up and not counted. Returns (p50, p99); fails if a ping has no answer
+/// Half round-trip latency (ns) of `round_trips` pings between `ends`: `send(ends, i)`
+/// sends ping `i`, `pong(ends, i)` polls for its answer. Pings start at `first`; the
+/// first `round_trips / 10` are a warm-up and not counted. Returns (p50, p99); fails if a ping has no answer
 /// within 2 s, naming `what` was measured.
 pub fn ping_pong_latency<E>(
     ends: &mut E,
@@ -248,7 +249,9 @@ pub fn ping_pong_latency<E>(
     Ok((hist.value_at_quantile(0.5), hist.value_at_quantile(0.99)))
 }
 
-fn ping_pong<T: Message + Blob>(
+/// Cross-process one-way latency (p50, p99 ns) of `payload`-byte pings over `path`, to
+/// a peer process started from this binary (`bench bus-peer`).
+pub fn ping_pong<T: Message + Blob>(
     path: Path,
     payload: usize,
     round_trips: u64,

@@ -1,15 +1,10 @@
 //! The measurements: ping-pong over Zenoh and over the local bus, and Zenoh's throughput.
 
-use std::cell::Cell;
-use std::collections::BTreeMap;
-use std::io::BufRead;
 use std::process::{Child, Command, Stdio};
-use std::rc::Rc;
 use std::time::{Duration, Instant};
 
 use ambit::cli::bench_bus::ping_pong_latency;
 use ambit_bridge::{BridgeMode, ZenohRouter};
-use ambit_runtime::{Bus, Overflow, Ports, TopicLimits};
 use ambit_schemas::{Blob, Blob256, Message};
 use anyhow::{Context as _, Result, anyhow, bail};
 use serde_json::json;
@@ -28,16 +23,11 @@ fn spawn(
         .stdout(Stdio::piped())
         .stdin(Stdio::null())
         .spawn()?;
-    let out = child
-        .stdout
-        .take()
-        .ok_or_else(|| anyhow!("peer has no stdout"))?;
-    let mut lines = std::io::BufReader::new(out).lines();
-    match lines.next() {
-        Some(Ok(l)) if l == "ready" => Ok((child, lines)),
-        other => {
+    match ambit::cli::bench_bus::wait_ready(&mut child) {
+        Ok(lines) => Ok((child, lines)),
+        Err(e) => {
             let _ = child.kill();
-            bail!("bench peer did not start: {other:?}")
+            Err(e)
         }
     }
 }
@@ -198,65 +188,13 @@ pub(super) fn zenoh_ping_pong<T: Message + Blob>(
     Ok(latency)
 }
 
-/// `ambit bench bus-peer`'s limits for ping-pong (it must see the same service config).
-fn bus_limits() -> TopicLimits {
-    TopicLimits {
-        buffer: 4,
-        history: 0,
-        overflow: Overflow::DropOldest,
-        ..TopicLimits::default()
-    }
-}
-
+/// The local-bus baseline: the same cross-process ping-pong through Ambit's ports as
+/// `ambit bench bus` measures (this binary has the same `bench bus-peer`).
 pub(super) fn local_ping_pong<T: Message + Blob>(
     payload: usize,
     round_trips: u64,
 ) -> Result<(u64, u64)> {
-    let domain = ambit_runtime::launcher::fresh_domain();
-    let args = [
-        "bench",
-        "bus-peer",
-        "--path",
-        "ambit",
-        "--mode",
-        "echo",
-        "--payload",
-        &payload.to_string(),
-        "--domain",
-        &domain,
-        "--messages",
-        &round_trips.to_string(),
-    ];
-    let (mut child, _lines) = spawn(&args.map(String::from))?;
-    let bus = Bus::new(&domain, "bridge-bench").map_err(|e| anyhow!(e))?;
-    let (pm, sm) = (BTreeMap::new(), BTreeMap::new());
-    let lim = |_: &str| bus_limits();
-    let mut ports = Ports::standalone(Some(&bus), &pm, &sm, &lim, Rc::new(Cell::new(0)));
-    let mut ends = (ports.publish::<T>("ping")?, ports.subscribe::<T>("pong")?);
-    let send = |tx: &mut ambit_runtime::Pub<T>, v: u64| {
-        tx.publish_with(|m| m.fill(payload)[..8].copy_from_slice(&v.to_le_bytes()))
-    };
-    std::thread::sleep(Duration::from_millis(50)); // both sides connect
-    let what = format!("local bus, {payload} B");
-    let latency = ping_pong_latency(
-        &mut ends,
-        1,
-        round_trips,
-        &what,
-        |(tx, _), i| Ok(send(tx, i)?),
-        |(_, rx), i| {
-            let mut got = false;
-            rx.drain(|m| got |= m.bytes()[..8] == i.to_le_bytes())?;
-            Ok(got)
-        },
-    );
-    if latency.is_err() {
-        let _ = child.kill();
-    }
-    let latency = latency?;
-    send(&mut ends.0, u64::MAX)?;
-    let _ = child.wait();
-    Ok(latency)
+    ambit::cli::bench_bus::ping_pong::<T>(ambit::cli::bench_bus::Path::Ambit, payload, round_trips)
 }
 
 pub(super) fn zenoh_throughput(messages: u64) -> Result<serde_json::Value> {
