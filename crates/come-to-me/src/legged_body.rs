@@ -6,8 +6,8 @@
 
 use super::body::{Body, SlipConfig, SlipModel};
 use super::gait::WalkVelocity;
-use ambit_geom::{Pose2, wrap_angle};
-use ambit_walk::{VelocityCommand, WalkConfig, WalkEngine, WalkError};
+use ambit_geom::Pose2;
+use ambit_walk::{VelocityCommand, WalkConfig, WalkEngine, WalkError, WalkOdometry};
 use rand_chacha::ChaCha8Rng;
 use std::convert::Infallible;
 
@@ -134,7 +134,8 @@ impl Body for LegOdometryBody {
 pub struct LeggedBody {
     engine: WalkEngine,
     step_frequency: f64,
-    last_pose: Option<Pose2>,
+    /// The leg odometry `walk.lipm` publishes, computed the same way.
+    odometry: WalkOdometry,
     legs: LegOdometryBody,
 }
 
@@ -156,7 +157,7 @@ impl LeggedBody {
         Ok(Self {
             engine: WalkEngine::new(walk)?,
             step_frequency,
-            last_pose: None,
+            odometry: WalkOdometry::new(),
             legs: LegOdometryBody::new(slip),
         })
     }
@@ -168,16 +169,14 @@ impl LeggedBody {
 
     /// The walk's odometry sample as walk.lipm publishes it: its pose, and the CoM
     /// velocity in the body frame (the referee's "stopped" test reads it).
-    fn leg_odometry(&self, dt_s: f64) -> LegOdometry {
-        let pose = self.engine.body_pose();
-        let v = self.engine.state().com_velocity;
-        let (s, c) = pose.theta.sin_cos();
-        let yaw_rate = self
-            .last_pose
-            .map_or(0.0, |l| wrap_angle(pose.theta - l.theta) / dt_s);
+    fn leg_odometry(&mut self, dt_s: f64) -> LegOdometry {
+        let state = self.engine.state();
+        let sample = self
+            .odometry
+            .update(&self.engine.body_pose(), state.com_velocity, dt_s);
         LegOdometry {
-            pose,
-            velocity: WalkVelocity::new(c * v[0] + s * v[1], -s * v[0] + c * v[1], yaw_rate),
+            pose: sample.pose,
+            velocity: WalkVelocity::new(sample.velocity[0], sample.velocity[1], sample.yaw_rate),
         }
     }
 }
@@ -191,7 +190,9 @@ impl Body for LeggedBody {
     fn reset(&mut self, start: Pose2, rng: &mut ChaCha8Rng) {
         self.legs.reset(start, rng);
         self.engine.reset(self.engine.body_pose());
-        self.last_pose = None;
+        // The engine stands where it was, so the odometry needs no rebase; a fresh one
+        // only forgets the last pose (no yaw rate across the reset).
+        self.odometry = WalkOdometry::new();
     }
 
     fn step(
@@ -204,7 +205,6 @@ impl Body for LeggedBody {
         c.frequency = self.step_frequency;
         let falling = self.engine.tick(&c)?.falling;
         let leg = self.leg_odometry(dt_s);
-        self.last_pose = Some(leg.pose);
         let input = LegInput {
             odometry: Some(leg),
             fell: falling,
