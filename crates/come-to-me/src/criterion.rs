@@ -67,6 +67,13 @@ impl CriterionTracker {
         }
     }
 
+    /// Room for `episodes` outcomes, so a run within its budget never grows the list
+    /// in a tick.
+    pub fn with_episodes(mut self, episodes: usize) -> Self {
+        self.outcomes.reserve_exact(episodes);
+        self
+    }
+
     /// Adds the next episode's outcome (episodes in order).
     pub fn push(&mut self, outcome: EpisodeOutcome) {
         self.outcomes.push(outcome);

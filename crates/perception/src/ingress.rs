@@ -329,8 +329,12 @@ impl IngressServer {
         }
     }
 
-    /// Whether any client subscribed to `topic`.
+    /// Whether any client subscribed to `topic`. Without subscribers (the usual case,
+    /// checked every tick) this reads one atomic and takes no lock.
     pub fn has_subscribers(&self, topic: &str) -> bool {
+        if self.shared.subscriber_count.load(Ordering::Relaxed) == 0 {
+            return false;
+        }
         self.shared
             .subscribers
             .lock()

@@ -130,6 +130,9 @@ fn start(spec: &ChildSpec, incarnation: u32) -> Result<(Child, Option<PathBuf>),
         .arg("--report-out")
         .arg(&spec.report_out)
         .stdin(Stdio::null());
+    if let Some(w) = crate::heap_probe::window() {
+        cmd.env(crate::heap_probe::WINDOW_ENV, w.to_string());
+    }
     let part = spec.record_part.as_ref().map(|p| {
         let mut s = p.as_os_str().to_owned();
         s.push(format!(".{incarnation}"));

@@ -6,12 +6,19 @@
 //! the actor, and what the run loop allocates outside ticks to itself. Without a probe
 //! (the `ambit` binary) nothing is read and the reports carry no counts.
 //!
+//! A [`HeapWindow`] names the steady state: the cycles after a warm-up. The scheduler
+//! counts the window's operations apart (`heap_window` in the reports) and raises
+//! [`in_window`] while it runs, so a counting allocator can take a backtrace of any
+//! operation there. Child processes of a run get the window through
+//! [`WINDOW_ENV`].
+//!
 //! The totals a probe returns are the process's unless the allocator counts per thread:
 //! with one scheduler thread and no other thread allocating meanwhile (the sim clock's
 //! case) the split is exact; with several threads it is an upper bound per actor.
 
 use std::ops::{AddAssign, Sub};
 use std::sync::OnceLock;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 use serde::{Deserialize, Serialize};
 
@@ -58,9 +65,153 @@ pub fn read() -> Option<HeapCounts> {
     COUNTER.get().map(|f| f())
 }
 
+/// The environment variable that hands a [`HeapWindow`] to child processes
+/// (`WARMUP+CYCLES`, e.g. `500+10000`).
+pub const WINDOW_ENV: &str = "AMBIT_HEAP_WINDOW";
+
+/// The steady-state cycles of a run: `cycles` cycles after the first `warmup` (cycle
+/// numbers of the run's own clock, counted from cycle 0).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct HeapWindow {
+    /// Cycles before the window (set-up, first connections, first episode).
+    pub warmup: u64,
+    /// Cycles in the window.
+    pub cycles: u64,
+}
+
+impl HeapWindow {
+    /// Whether cycle `c` is in the window.
+    pub fn contains(&self, c: u64) -> bool {
+        c >= self.warmup && c - self.warmup < self.cycles
+    }
+
+    /// Reads `WARMUP+CYCLES`.
+    pub fn parse(s: &str) -> Result<Self, String> {
+        let bad = || format!("heap window `{s}`: expected WARMUP+CYCLES, e.g. 500+10000");
+        let (w, c) = s.split_once('+').ok_or_else(bad)?;
+        Ok(Self {
+            warmup: w.trim().parse().map_err(|_| bad())?,
+            cycles: c.trim().parse().map_err(|_| bad())?,
+        })
+    }
+}
+
+impl std::fmt::Display for HeapWindow {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}+{}", self.warmup, self.cycles)
+    }
+}
+
+static WINDOW: OnceLock<Option<HeapWindow>> = OnceLock::new();
+/// Scheduler loops now inside their window.
+static LOOPS_IN_WINDOW: AtomicUsize = AtomicUsize::new(0);
+
+/// Sets this process's window. Returns `false` if one was set (or read from
+/// [`WINDOW_ENV`]) before.
+pub fn set_window(w: HeapWindow) -> bool {
+    WINDOW.set(Some(w)).is_ok()
+}
+
+/// This process's window: the one set, else [`WINDOW_ENV`]'s (a malformed value is
+/// logged and ignored: it only narrows what a test counts), else none. Only
+/// meaningful with a probe installed.
+pub fn window() -> Option<HeapWindow> {
+    *WINDOW.get_or_init(|| {
+        let v = std::env::var(WINDOW_ENV).ok()?;
+        HeapWindow::parse(&v)
+            .map_err(|e| tracing::error!("{WINDOW_ENV}: {e}"))
+            .ok()
+    })
+}
+
+/// Whether a scheduler loop of this process is inside its window now: a counting
+/// allocator checks it to take a backtrace of an operation there.
+pub fn in_window() -> bool {
+    LOOPS_IN_WINDOW.load(Ordering::Relaxed) > 0
+}
+
+/// One scheduler loop's window: when it is inside, and what the process's heap did
+/// there.
+pub(crate) struct LoopWindow {
+    window: Option<HeapWindow>,
+    inside: bool,
+    at_entry: Option<HeapCounts>,
+    seen: Option<HeapCounts>,
+}
+
+impl LoopWindow {
+    /// The process's window, if a probe counts.
+    pub(crate) fn new() -> Self {
+        Self {
+            window: read().and(window()),
+            inside: false,
+            at_entry: None,
+            seen: None,
+        }
+    }
+
+    /// At the start of cycle `c`: enters or leaves the window.
+    pub(crate) fn cycle(&mut self, c: u64) {
+        if let Some(w) = self.window
+            && w.contains(c) != self.inside
+        {
+            self.toggle();
+        }
+    }
+
+    fn toggle(&mut self) {
+        self.inside = !self.inside;
+        let now = read();
+        if self.inside {
+            LOOPS_IN_WINDOW.fetch_add(1, Ordering::Relaxed);
+            self.at_entry = now;
+        } else {
+            self.seen = self.at_entry.zip(now).map(|(a, b)| b - a);
+            LOOPS_IN_WINDOW.fetch_sub(1, Ordering::Relaxed);
+        }
+    }
+
+    /// Whether the loop is inside its window now.
+    pub(crate) fn inside(&self) -> bool {
+        self.inside
+    }
+
+    /// At the loop's end (leaving the window if the run ended in it): the heap
+    /// operations in the window, `None` if it was never entered.
+    pub(crate) fn finish(&mut self) -> Option<HeapCounts> {
+        if self.inside {
+            self.toggle();
+        }
+        self.seen
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn windows_parse_and_contain_their_cycles() {
+        let w = HeapWindow::parse("500+10000").unwrap();
+        assert_eq!(
+            w,
+            HeapWindow {
+                warmup: 500,
+                cycles: 10_000
+            }
+        );
+        assert_eq!(w.to_string(), "500+10000");
+        assert!(!w.contains(499) && w.contains(500) && w.contains(10_499));
+        assert!(!w.contains(10_500));
+        for bad in ["", "500", "a+1", "1+", "+1", "1+2+3"] {
+            assert!(
+                HeapWindow::parse(bad)
+                    .unwrap_err()
+                    .contains("WARMUP+CYCLES"),
+                "{bad}"
+            );
+        }
+    }
 
     #[test]
     fn differences_never_underflow() {

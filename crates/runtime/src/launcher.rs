@@ -126,6 +126,8 @@ pub fn run_threads(
         }
         all.results.extend(o.results);
         all.scheduler_heap = crate::metrics::add_heap(all.scheduler_heap, o.scheduler_heap);
+        all.scheduler_heap_window =
+            crate::metrics::add_heap(all.scheduler_heap_window, o.scheduler_heap_window);
         all.elapsed_ns = all.elapsed_ns.max(o.elapsed_ns);
         all.start_ns = all.start_ns.max(o.start_ns); // the threads share one start
     }
@@ -147,6 +149,7 @@ fn base_report(checked: &CheckedManifest, clock: ClockKind, seed: u64) -> RunRep
         recording: None,
         start_mono_ns: 0,
         scheduler_heap: None,
+        scheduler_heap_window: None,
     }
 }
 
@@ -352,6 +355,7 @@ pub fn run(
     main.topics = outcome.topics;
     main.results = outcome.results;
     main.scheduler_heap = outcome.scheduler_heap;
+    main.scheduler_heap_window = outcome.scheduler_heap_window;
     report.merge(main);
     let order = |name: &str| {
         checked
@@ -400,6 +404,7 @@ pub fn run_child(
     part.topics = outcome.topics;
     part.results = outcome.results;
     part.scheduler_heap = outcome.scheduler_heap;
+    part.scheduler_heap_window = outcome.scheduler_heap_window;
     std::fs::write(
         report_out,
         serde_json::to_vec(&part).map_err(|e| RunError::Bus(e.to_string()))?,

@@ -71,6 +71,8 @@ pub struct ActorStats {
     /// Heap operations inside this actor's ticks (counted only with a
     /// [`crate::heap_probe`] installed).
     pub heap: crate::heap_probe::HeapCounts,
+    /// The part of `heap` inside the [`crate::heap_probe::HeapWindow`].
+    pub heap_window: crate::heap_probe::HeapCounts,
 }
 
 /// Misses kept per actor with their time (preallocated: recording one never allocates).
@@ -95,6 +97,7 @@ impl Default for ActorStats {
             start_jitter_ns: ns_histogram(),
             first_misses: Vec::with_capacity(MAX_MISS_RECORDS),
             heap: Default::default(),
+            heap_window: Default::default(),
         }
     }
 }
@@ -155,6 +158,10 @@ pub struct ActorReport {
     /// bench installed a [`crate::heap_probe`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub heap: Option<crate::heap_probe::HeapCounts>,
+    /// The part of `heap` inside the run's [`crate::heap_probe::HeapWindow`] (the steady
+    /// state after a warm-up), when the run counted with one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub heap_window: Option<crate::heap_probe::HeapCounts>,
 }
 
 /// One topic's line in the report, summed over all processes.
@@ -208,6 +215,9 @@ pub struct RunReport {
     /// run counted them (see [`crate::heap_probe`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub scheduler_heap: Option<crate::heap_probe::HeapCounts>,
+    /// The part of `scheduler_heap` inside the run's [`crate::heap_probe::HeapWindow`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub scheduler_heap_window: Option<crate::heap_probe::HeapCounts>,
 }
 
 /// What the recorder wrote.
@@ -253,6 +263,8 @@ impl RunReport {
         self.results.extend(other.results);
         self.safe_mode |= other.safe_mode;
         self.scheduler_heap = add_heap(self.scheduler_heap, other.scheduler_heap);
+        self.scheduler_heap_window =
+            add_heap(self.scheduler_heap_window, other.scheduler_heap_window);
         if let Some(r) = other.recording {
             let mine = self.recording.get_or_insert_with(Default::default);
             mine.dropped += r.dropped;

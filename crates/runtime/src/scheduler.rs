@@ -67,6 +67,8 @@ pub struct GroupOutcome {
     /// Heap operations of the run loop outside every tick (restarts included), when a
     /// [`crate::heap_probe`] counts them.
     pub scheduler_heap: Option<crate::heap_probe::HeapCounts>,
+    /// Its part inside the [`crate::heap_probe::HeapWindow`].
+    pub scheduler_heap_window: Option<crate::heap_probe::HeapCounts>,
 }
 
 /// How a group runs.

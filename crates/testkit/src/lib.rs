@@ -3,6 +3,11 @@
 //! - [`proptest_config`]: proptest with a fixed seed, so every run draws the same inputs.
 //! - [`python_with`]: a Python interpreter with the packages a cross-language test needs.
 //! - `run_manifest` (feature `run`): check and run a manifest text against a registry.
+//! - `heap` (feature `heap`): a counting global allocator that keeps a backtrace of any
+//!   heap operation inside a scheduler's steady-state window.
+
+#[cfg(feature = "heap")]
+pub mod heap;
 
 use std::path::PathBuf;
 use std::process::Command;

@@ -298,7 +298,8 @@ impl Actor for ComeToMeActor {
         episode.set_frame(Frame::Map);
         let max_steps = (c.task.timeout_s / c.world.dt_s).ceil() as usize + 2;
         Ok(Self {
-            tracker: CriterionTracker::new(cr.window, cr.threshold, cr.final_window),
+            tracker: CriterionTracker::new(cr.window, cr.threshold, cr.final_window)
+                .with_episodes(c.episodes as usize),
             log: RunLog::with_capacity(c.episodes as usize),
             paths: PathRecorder::new(
                 max_steps / c.path_every_ticks as usize + 2,

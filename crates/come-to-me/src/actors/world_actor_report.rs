@@ -111,6 +111,9 @@ pub struct PathRecorder {
     last: Vec<PathPoint>,
     last_episode: Option<u64>,
     kept: Vec<(u64, &'static str, Vec<PathPoint>)>,
+    /// Buffers for the two kept paths (the first and the criterion's), allocated up
+    /// front so that keeping one at an episode's end does not allocate.
+    spare: Vec<Vec<PathPoint>>,
 }
 
 impl PathRecorder {
@@ -124,6 +127,7 @@ impl PathRecorder {
             last: Vec::with_capacity(capacity),
             last_episode: None,
             kept: Vec::with_capacity(2),
+            spare: vec![Vec::with_capacity(capacity), Vec::with_capacity(capacity)],
         }
     }
 
@@ -158,13 +162,20 @@ impl PathRecorder {
     /// last completed one.
     pub fn end_episode(&mut self, index: u64, criterion_met: bool, _last: bool) {
         if index == 0 {
-            self.kept.push((index, "first", self.current.clone()));
+            self.keep(index, "first");
         }
         if criterion_met {
-            self.kept.push((index, "criterion", self.current.clone()));
+            self.keep(index, "criterion");
         }
         std::mem::swap(&mut self.current, &mut self.last);
         self.last_episode = Some(index);
+    }
+
+    fn keep(&mut self, index: u64, why: &'static str) {
+        // The first episode and the criterion's (met once) are all that is kept.
+        let mut path = self.spare.pop().unwrap_or_default();
+        path.extend_from_slice(&self.current);
+        self.kept.push((index, why, path));
     }
 
     /// The kept paths as JSON, in episode order.

@@ -155,11 +155,14 @@ pub fn run_group(
     let mut last_release = start_ns;
     // Everything the loop allocates outside the ticks is the scheduler's own.
     let loop_heap0 = crate::heap_probe::read();
+    // The steady-state window: counted apart, and flagged for a trapping allocator.
+    let mut window = crate::heap_probe::LoopWindow::new();
     'run: loop {
         let cycle_start = start_ns + cycle * cycle_ns;
         if end_ns.is_some_and(|e| cycle_start >= e) {
             break;
         }
+        window.cycle(cycle);
         if let Some(l) = live.as_mut() {
             let names = running.iter().map(|r| {
                 let restarts = r.supervisor.restarts() as u64;
@@ -307,6 +310,9 @@ pub fn run_group(
             };
             if let (Some(a), Some(b)) = (heap0, crate::heap_probe::read()) {
                 r.stats.heap += b - a;
+                if window.inside() {
+                    r.stats.heap_window += b - a;
+                }
             }
             let t1 = clock::mono_ns();
             let _ = r.stats.tick_ns.record((t1 - t0).max(1));
@@ -366,17 +372,27 @@ pub fn run_group(
     } else {
         clock::mono_ns().saturating_sub(start_ns)
     };
-    let scheduler_heap = loop_heap0.zip(crate::heap_probe::read()).map(|(a, b)| {
+    let window_heap = window.finish();
+    let loop_end = crate::heap_probe::read();
+    let scheduler_heap = loop_heap0.zip(loop_end).map(|(a, b)| {
         let ticks = running.iter().fold(Default::default(), |mut s, r| {
             s += r.stats.heap;
             s
         });
         (b - a) - ticks
     });
+    let scheduler_heap_window = window_heap.map(|all| {
+        let ticks = running.iter().fold(Default::default(), |mut s, r| {
+            s += r.stats.heap_window;
+            s
+        });
+        all - ticks
+    });
     let mut out = GroupOutcome {
         elapsed_ns,
         start_ns: if sim { 0 } else { start_ns },
         scheduler_heap,
+        scheduler_heap_window,
         ..Default::default()
     };
     for r in running.iter_mut() {
@@ -411,6 +427,7 @@ pub fn run_group(
             start_jitter_ns: Quantiles::of(&r.stats.start_jitter_ns),
             first_misses: r.stats.first_misses.clone(),
             heap: loop_heap0.map(|_| r.stats.heap),
+            heap_window: window_heap.map(|_| r.stats.heap_window),
         });
     }
     let mut topics: BTreeMap<String, TopicReport> = BTreeMap::new();

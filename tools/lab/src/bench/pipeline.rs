@@ -188,15 +188,6 @@ fn cycle_sums(checked: &CheckedManifest, ticks: &[Tick]) -> Result<Vec<u64>> {
     unreachable!("the loop returns when the ticks run out")
 }
 
-/// The counting allocator's running totals.
-fn heap_totals() -> HeapCounts {
-    let s = stats_alloc::INSTRUMENTED_SYSTEM.stats();
-    HeapCounts {
-        allocations: (s.allocations + s.reallocations) as u64,
-        frees: s.deallocations as u64,
-    }
-}
-
 pub fn run(a: PipelineArgs) -> Result<ExitCode> {
     let checked = Manifest::load(&a.manifest)
         .and_then(|m| m.check(&crate::registry()))
@@ -208,9 +199,13 @@ pub fn run(a: PipelineArgs) -> Result<ExitCode> {
             a.warmup
         );
     }
-    // Heap operations per tick, from this binary's counting allocator; read from the
-    // unobserved run only (the observed one's tracing layer allocates in every tick).
-    ambit_runtime::heap_probe::install(heap_totals);
+    // Heap operations per tick come from this binary's counting allocator (installed in
+    // main); they are read from the unobserved run only (the observed one's tracing
+    // layer allocates in every tick). The cycles after the warm-up are counted apart.
+    ambit_runtime::heap_probe::set_window(ambit_runtime::heap_probe::HeapWindow {
+        warmup: a.warmup,
+        cycles: a.cycles - a.warmup,
+    });
     // Unobserved run first: the sim clock's speed-up over real time.
     let (plain, wall_s, cpu_s) = sim_run(&checked, a.cycles, a.seed, None)?;
     let sim_s = plain.duration_ns as f64 * 1e-9;
@@ -241,19 +236,23 @@ pub fn run(a: PipelineArgs) -> Result<ExitCode> {
             json!({"kind": act.kind, "ticks": act.ticks, "p50": act.tick_ns.p50, "p99": act.tick_ns.p99, "max": act.tick_ns.max}),
         );
     }
-    let cycles = (plain.duration_ns / checked.manifest.runtime.cycle_ns).max(1) as f64;
-    let per_cycle = |h: Option<HeapCounts>| {
-        h.map(|h| {
-            json!({"allocations": h.allocations, "frees": h.frees,
-                   "allocations_per_cycle": h.allocations as f64 / cycles,
-                   "frees_per_cycle": h.frees as f64 / cycles})
+    let steady = (a.cycles - a.warmup) as f64;
+    let split = |all: Option<HeapCounts>, window: Option<HeapCounts>| {
+        all.zip(window).map(|(all, w)| {
+            let set_up = all - w;
+            json!({"warmup": {"allocations": set_up.allocations, "frees": set_up.frees},
+                   "allocations_per_cycle": w.allocations as f64 / steady,
+                   "frees_per_cycle": w.frees as f64 / steady})
         })
     };
     let mut heap = Map::new();
     for act in &plain.actors {
-        heap.insert(act.name.clone(), json!(per_cycle(act.heap)));
+        heap.insert(act.name.clone(), json!(split(act.heap, act.heap_window)));
     }
-    heap.insert("scheduler".into(), json!(per_cycle(plain.scheduler_heap)));
+    heap.insert(
+        "scheduler".into(),
+        json!(split(plain.scheduler_heap, plain.scheduler_heap_window)),
+    );
     let report = json!({
         "manifest": a.manifest.display().to_string(),
         "cycle_ns": checked.manifest.runtime.cycle_ns,
@@ -262,7 +261,7 @@ pub fn run(a: PipelineArgs) -> Result<ExitCode> {
         "cycle_budget_fraction_p99": q.p99 as f64 / checked.manifest.runtime.cycle_ns as f64,
         "per_actor_ns": per_actor,
         "heap": heap,
-        "heap_note": "heap operations of the unobserved run over all its cycles, setup and episode restarts included (port connections are made on first use); `scheduler` is the run loop outside ticks",
+        "heap_note": "heap operations of the unobserved run: in the warm-up cycles (set-up; port connections are made on first use) and per cycle after it (episode restarts included); `scheduler` is the run loop outside ticks",
         "sim_speedup": sim_s / wall_s,
         "sim_speedup_cpu": cpu_s.map(|c| sim_s / c),
         "sim_seconds": sim_s,

@@ -5,8 +5,8 @@
 //! `Balancer` -> ideal servo body), then replays its 250 periods through fresh balancers,
 //! timing every `Balancer::step` (what `balance.qp` runs each tick: goal, secant, base
 //! estimate, the QP solve, the commanded joints, statistics) and counting heap
-//! allocations with the binary's counting global allocator (`stats_alloc`, installed in
-//! `main.rs`). Prints
+//! allocations with the binary's counting global allocator (`ambit_testkit::heap`,
+//! installed in `main.rs`). Prints
 //! `{"solves","solve_ns":{"p50","p99","max"},"allocations_per_solve", ...,
 //! "walking":{...the same fields...},"clarabel_every_step":{"standing","walking"},
 //! "speedup_p50":{"standing","walking"}}`. The walking case is 4 s of `walk.lipm` at
@@ -17,9 +17,9 @@
 use std::time::Instant;
 
 use ambit_balance::{BalanceRecording, HulaRunConfig, SolveNs, WalkRunConfig};
+use ambit_testkit::heap;
 use anyhow::{Context, bail};
 use serde::Serialize;
-use stats_alloc::{INSTRUMENTED_SYSTEM, Region};
 
 /// Arguments of `ambit bench qp`.
 #[derive(Debug, clap::Args)]
@@ -147,9 +147,9 @@ pub fn measure(repeats: usize) -> anyhow::Result<BenchQpReport> {
 struct Replays {
     times: Vec<u64>,
     best: Vec<u64>,
-    later_allocs: usize,
+    later_allocs: u64,
     later_solves: usize,
-    first_allocs: usize,
+    first_allocs: u64,
     iterations: u64,
     unconstrained: u64,
     size: (usize, usize),
@@ -179,11 +179,11 @@ impl Replays {
         let mut balancer = rec.new_balancer().context("building the balancer")?;
         balancer.start(&first.q, dt).context("building the QP")?;
         for (i, p) in rec.periods.iter().enumerate() {
-            let region = Region::new(&INSTRUMENTED_SYSTEM);
+            let before = heap::totals();
             let start = Instant::now();
             let out = balancer.step(&p.q, p.command(), dt)?;
             let ns = start.elapsed().as_nanos() as u64;
-            let allocs = region.change().allocations;
+            let allocs = (heap::totals() - before).allocations;
             let step = out.context("the balancer refused a recorded input")?.step;
             self.iterations += u64::from(step.iterations);
             self.unconstrained += u64::from(step.unconstrained);
@@ -218,13 +218,14 @@ impl Replays {
 
 /// Refuses to report allocation counts unless the counting allocator is really global.
 fn ensure_counting_allocator() -> anyhow::Result<()> {
-    let region = Region::new(&INSTRUMENTED_SYSTEM);
+    let before = heap::totals();
     let probe = std::hint::black_box(Box::new(42u64));
     drop(probe);
-    if region.change().allocations == 0 {
+    if (heap::totals() - before).allocations == 0 {
         bail!(
             "the counting allocator is not installed (hint: main.rs needs \
-             `#[global_allocator] static GLOBAL: &StatsAlloc<System> = &INSTRUMENTED_SYSTEM;`)"
+             `#[global_allocator] static GLOBAL: heap::Allocator = heap::Allocator::system();` \
+             and `heap::install()` first thing)"
         );
     }
     Ok(())
