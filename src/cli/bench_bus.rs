@@ -18,12 +18,15 @@ use serde_json::json;
 
 #[derive(Args)]
 pub struct BusArgs {
-    /// Round trips per payload size (after 10% warm-up).
-    #[arg(long, default_value_t = 20_000)]
+    /// Round trips per payload size and run (after 10% warm-up).
+    #[arg(long, default_value_t = 10_000)]
     pub round_trips: u64,
-    /// Messages in the throughput run.
-    #[arg(long, default_value_t = 2_000_000)]
+    /// Messages in each throughput run.
+    #[arg(long, default_value_t = 1_000_000)]
     pub messages: u64,
+    /// Back-to-back pairs (Ambit, raw) per case; figures are medians over them.
+    #[arg(long, default_value_t = 5)]
+    pub pairs: u32,
     /// Print only the JSON report.
     #[arg(long)]
     pub json: bool,
@@ -305,49 +308,86 @@ fn throughput<T: Message + Blob>(path: Path, messages: u64) -> Result<(f64, u64)
     ))
 }
 
-pub fn run(a: BusArgs) -> Result<ExitCode> {
-    let mut results = Vec::new();
-    for payload in [64usize, 1024, 4096] {
-        let rt = a.round_trips;
-        let (pp_a, pp_r) = match payload {
-            64 => (
-                ping_pong::<Blob64>(Path::Ambit, payload, rt)?,
-                ping_pong::<Blob64>(Path::Raw, payload, rt)?,
-            ),
-            1024 => (
-                ping_pong::<Blob1K>(Path::Ambit, payload, rt)?,
-                ping_pong::<Blob1K>(Path::Raw, payload, rt)?,
-            ),
-            _ => (
-                ping_pong::<Blob4K>(Path::Ambit, payload, rt)?,
-                ping_pong::<Blob4K>(Path::Raw, payload, rt)?,
-            ),
-        };
-        if !a.json {
-            eprintln!(
-                "{payload} B: ambit p50 {} ns p99 {} ns | raw p50 {} ns p99 {} ns",
-                pp_a.0, pp_a.1, pp_r.0, pp_r.1
-            );
-        }
-        results.push(json!({
-            "payload_bytes": payload,
-            "ambit": {"p50_ns": pp_a.0, "p99_ns": pp_a.1},
-            "raw_iceoryx2": {"p50_ns": pp_r.0, "p99_ns": pp_r.1},
-            "ratio_p50": pp_a.0 as f64 / pp_r.0.max(1) as f64,
-        }));
+fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(f64::total_cmp);
+    match v.len() {
+        0 => f64::NAN,
+        n if n % 2 == 1 => v[n / 2],
+        n => 0.5 * (v[n / 2 - 1] + v[n / 2]),
     }
-    let (ta, lost_a) = throughput::<Blob256>(Path::Ambit, a.messages)?;
-    let (tr, lost_r) = throughput::<Blob256>(Path::Raw, a.messages)?;
+}
+
+/// Runs `measure` for both paths in `pairs` back-to-back pairs, the order alternating
+/// (Ambit first, then raw first), so a machine that speeds up or slows down during the
+/// run biases neither side. Returns each path's results in run order.
+fn pairs<R>(pairs: u32, mut measure: impl FnMut(Path) -> Result<R>) -> Result<(Vec<R>, Vec<R>)> {
+    let (mut ambit, mut raw) = (Vec::new(), Vec::new());
+    for i in 0..pairs.max(1) {
+        if i % 2 == 0 {
+            ambit.push(measure(Path::Ambit)?);
+            raw.push(measure(Path::Raw)?);
+        } else {
+            raw.push(measure(Path::Raw)?);
+            ambit.push(measure(Path::Ambit)?);
+        }
+    }
+    Ok((ambit, raw))
+}
+
+fn latency_case<T: Message + Blob>(payload: usize, a: &BusArgs) -> Result<serde_json::Value> {
+    let (am, rw) = pairs(a.pairs, |p| ping_pong::<T>(p, payload, a.round_trips))?;
+    let mut ratio: Vec<f64> = am
+        .iter()
+        .zip(&rw)
+        .map(|(x, y)| x.0 as f64 / y.0.max(1) as f64)
+        .collect();
+    let med = |v: &[(u64, u64)], f: fn(&(u64, u64)) -> u64| {
+        median(&mut v.iter().map(|x| f(x) as f64).collect::<Vec<_>>())
+    };
+    let (a50, a99, r50, r99) = (
+        med(&am, |x| x.0),
+        med(&am, |x| x.1),
+        med(&rw, |x| x.0),
+        med(&rw, |x| x.1),
+    );
+    if !a.json {
+        eprintln!("{payload} B: ambit p50 {a50} ns p99 {a99} ns | raw p50 {r50} ns p99 {r99} ns");
+    }
+    Ok(json!({
+        "payload_bytes": payload,
+        "ambit": {"p50_ns": a50, "p99_ns": a99},
+        "raw_iceoryx2": {"p50_ns": r50, "p99_ns": r99},
+        "ratio_p50": median(&mut ratio),
+        "pairs_ratio_p50": ratio,
+    }))
+}
+
+pub fn run(a: BusArgs) -> Result<ExitCode> {
+    let results = vec![
+        latency_case::<Blob64>(64, &a)?,
+        latency_case::<Blob1K>(1024, &a)?,
+        latency_case::<Blob4K>(4096, &a)?,
+    ];
+    let (am, rw) = pairs(a.pairs, |p| throughput::<Blob256>(p, a.messages))?;
+    let mut ratio: Vec<f64> = am
+        .iter()
+        .zip(&rw)
+        .map(|(x, y)| x.0 / y.0.max(1.0))
+        .collect();
+    let rate = |v: &[(f64, u64)]| median(&mut v.iter().map(|x| x.0).collect::<Vec<_>>());
     let report = json!({
+        "method": "each figure is the median over back-to-back pairs (Ambit and raw iceoryx2 alternating which goes first); ratios are medians of the per-pair ratios",
+        "pairs": a.pairs.max(1),
         "results": results,
         "throughput": {
             "payload_bytes": 256,
             "messages": a.messages,
-            "ambit_msgs_per_s": ta,
-            "raw_iceoryx2_msgs_per_s": tr,
-            "ratio": ta / tr.max(1.0),
-            "lost": lost_a,
-            "raw_lost": lost_r,
+            "ambit_msgs_per_s": rate(&am),
+            "raw_iceoryx2_msgs_per_s": rate(&rw),
+            "ratio": median(&mut ratio),
+            "pairs_ratio": ratio,
+            "lost": am.iter().map(|x| x.1).sum::<u64>(),
+            "raw_lost": rw.iter().map(|x| x.1).sum::<u64>(),
         }
     });
     println!("{}", serde_json::to_string_pretty(&report)?);

@@ -1,0 +1,46 @@
+//! `ambit bench bus` runs end to end (a short form): both paths, every payload size, the
+//! back-to-back pairs, and a complete, lossless stream. Its figures are the bench's,
+//! not this test's: it checks the report's shape and counts only.
+
+use std::process::Command;
+
+const AMBIT: &str = env!("CARGO_BIN_EXE_ambit");
+
+#[test]
+fn bench_bus_reports_every_case_from_back_to_back_pairs_with_nothing_lost() {
+    let out = Command::new(AMBIT)
+        .args(["bench", "bus", "--json", "--round-trips", "200"])
+        .args(["--messages", "5000", "--pairs", "2"])
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let r: serde_json::Value = serde_json::from_str(stdout.trim()).unwrap();
+    assert_eq!(r["pairs"], 2);
+    let sizes: Vec<u64> = r["results"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| {
+            assert_eq!(c["pairs_ratio_p50"].as_array().unwrap().len(), 2, "{c}");
+            for side in ["ambit", "raw_iceoryx2"] {
+                let p50 = c[side]["p50_ns"].as_f64().unwrap();
+                let p99 = c[side]["p99_ns"].as_f64().unwrap();
+                assert!(p50 > 0.0 && p99 >= p50, "{c}");
+            }
+            assert!(c["ratio_p50"].as_f64().unwrap() > 0.0, "{c}");
+            c["payload_bytes"].as_u64().unwrap()
+        })
+        .collect();
+    assert_eq!(sizes, [64, 1024, 4096]);
+    let t = &r["throughput"];
+    // Blocking topics: the stream arrives whole on both paths.
+    assert_eq!(t["lost"], 0, "{t}");
+    assert_eq!(t["raw_lost"], 0, "{t}");
+    assert!(t["ambit_msgs_per_s"].as_f64().unwrap() > 0.0, "{t}");
+    assert!(t["raw_iceoryx2_msgs_per_s"].as_f64().unwrap() > 0.0, "{t}");
+}
