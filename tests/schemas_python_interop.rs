@@ -253,15 +253,17 @@ fn rust_reads_python_context_event() {
     );
 }
 
-/// The offsets Python's ctypes computes equal Rust's `offset_of!`, for every field of
-/// every type (this needs only python3, not iceoryx2).
+/// The offsets Python's ctypes computes (`python -m ambit.messages --layout`, the
+/// package in `python/ambit`) equal Rust's `offset_of!`, for every field of every type,
+/// and every type of Rust's registry has a mirror with its size, alignment and
+/// `wire::layout_hash` (this needs only python3, not iceoryx2).
 #[test]
 #[ignore = "needs Python 3 (ctypes): AMBIT_PYTHON; .ci/run runs it"]
 fn ctypes_layout_equals_rust_layout() {
     let py = ambit_testkit::python_with(&["ctypes"]);
     let out = Command::new(py)
-        .arg(script("ambit_types.py"))
-        .arg("--layout")
+        .args(["-m", "ambit.messages", "--layout"])
+        .current_dir(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("python"))
         .output()
         .unwrap();
     assert!(
@@ -475,6 +477,20 @@ fn ctypes_layout_equals_rust_layout() {
                 safe_mode
             ]
         ),
+        rust!(
+            TickRelease,
+            "ambit::TickRelease",
+            [header, tick, now_ns, command, safe_mode]
+        ),
+        rust!(
+            TickDone,
+            "ambit::TickDone",
+            [header, tick, status, flags, len, reserved, text]
+        ),
+        rust!(Blob64, "ambit::Blob64", [header, len, reserved, data]),
+        rust!(Blob256, "ambit::Blob256", [header, len, reserved, data]),
+        rust!(Blob1K, "ambit::Blob1K", [header, len, reserved, data]),
+        rust!(Blob4K, "ambit::Blob4K", [header, len, reserved, data]),
     ];
     let py_types = py.as_object().unwrap();
     assert_eq!(
@@ -492,10 +508,12 @@ fn ctypes_layout_equals_rust_layout() {
         let pf: Vec<(&str, usize)> = pf.iter().map(|(f, o)| (f.as_str(), *o)).collect();
         assert_eq!(&pf, fields, "{name}: field names, order and offsets");
     }
-    // Every message type of the registry has a mirror.
+    // Every message type of the registry has a mirror of the same layout hash.
     for t in ambit_schemas::registry::all_types() {
-        if !t.name.starts_with("ambit::Blob") {
-            assert!(py.get(t.name).is_some(), "no Python mirror for {}", t.name);
-        }
+        let p = py
+            .get(t.name)
+            .unwrap_or_else(|| panic!("no Python mirror for {}", t.name));
+        let hash = ambit_schemas::wire::layout_hash_of(t.name, t.size, t.align);
+        assert_eq!(p["hash"], hash, "{} layout hash", t.name);
     }
 }

@@ -12,11 +12,12 @@ import os
 import sys
 import time
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+# The repository's Python package (python/ambit), also when it is not pip-installed.
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "python"))
 
 import iceoryx2 as iox2  # noqa: E402
 
-from ambit_types import FRAME_NONE, ContextEvent  # noqa: E402
+from ambit.messages import FRAME_NONE, ContextEvent  # noqa: E402
 
 
 def main():

@@ -1,7 +1,7 @@
 """Subscribe to an Ambit topic from Python and print each sample as a JSON line.
 
 Reads the Rust payload straight from iceoryx2 shared memory through the ctypes mirrors
-in ambit_types.py (no copy, no serialisation on the wire).
+in python/ambit/messages.py (no copy, no serialisation on the wire).
 
     python3 ambit_subscribe.py --domain DOMAIN --topic human/skeleton --type Skeleton
     python3 ambit_subscribe.py --service ambit/DOMAIN/map/robot --type Pose --count 10
@@ -17,11 +17,12 @@ import os
 import sys
 import time
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+# The repository's Python package (python/ambit), also when it is not pip-installed.
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "python"))
 
 import iceoryx2 as iox2  # noqa: E402
 
-from ambit_types import MESSAGES  # noqa: E402
+from ambit.messages import MESSAGES  # noqa: E402
 
 
 def main():

@@ -229,6 +229,34 @@ impl<'a> Ports<'a> {
         (topic, c)
     }
 
+    /// Declares a port that another process opens (a Python actor's): its type is known
+    /// by name only, and no bus port is created here. Counters are made as for any port.
+    pub fn declare_typed(
+        &mut self,
+        port: &str,
+        direction: Direction,
+        type_name: &'static str,
+        size: usize,
+    ) {
+        let map = match direction {
+            Direction::Publish => self.publish_map,
+            Direction::Subscribe => self.subscribe_map,
+        };
+        let topic = map.get(port).cloned().unwrap_or_else(|| port.to_string());
+        self.declared.push(PortDecl {
+            port: port.to_string(),
+            topic: topic.clone(),
+            type_name,
+            size,
+            direction,
+        });
+        self.counters.push(Rc::new(TopicCounters {
+            topic,
+            type_name,
+            ..Default::default()
+        }));
+    }
+
     /// Declares a publisher port of type `T`.
     pub fn publish<T: Message>(&mut self, port: &str) -> Result<Pub<T>, ActorError> {
         let (topic, counters) = self.declare::<T>(port, Direction::Publish);

@@ -17,6 +17,8 @@
 //! - [`live_metrics`]: the once-a-second `_metrics/<process>` topic `ambit top` reads.
 //! - [`recorder`]: MCAP recording through lock-free per-port queues and a writer thread
 //!   (`recorder/write.rs`: the MCAP sink and that thread; `recorder/read.rs`: reading back).
+//! - [`python`]: `kind = "python"`, an actor ticked in a supervised Python process
+//!   (`python/ambit` is its side).
 //! - [`supervisor`]: restart with backoff, give-up and deadline-miss policies.
 //! - [`watchdog`]: safe mode on consecutive deadline misses or stale inputs.
 //! - [`tick_panics`]: a tick's panic is logged in one line (no backtrace on the
@@ -35,6 +37,7 @@ pub mod launcher;
 pub mod live_metrics;
 pub mod manifest;
 pub mod metrics;
+pub mod python;
 pub mod recorder;
 pub mod registry;
 pub mod replay;

@@ -114,6 +114,9 @@ fn build(
 ) -> Result<(Box<dyn DynActor>, Vec<crate::actor::PortDecl>), RunError> {
     let m = &checked.manifest;
     let spec = &m.actors[spec_idx];
+    if spec.python.is_some() {
+        return build_python(checked, spec_idx, bus, opts, counters);
+    }
     let factory = registry
         .get(&spec.kind)
         .ok_or_else(|| RunError::Manifest(format!("unknown kind {}", spec.kind)))?;
@@ -136,6 +139,48 @@ fn build(
     })?;
     counters.append(&mut ports.counters);
     Ok((actor, std::mem::take(&mut ports.declared)))
+}
+
+/// Builds a `kind = "python"` actor: its control ports here, its ports' declarations
+/// and counters as the check makes them (the child process opens the ports).
+fn build_python(
+    checked: &CheckedManifest,
+    spec_idx: usize,
+    bus: &Bus,
+    opts: &GroupOptions,
+    counters: &mut Vec<Rc<TopicCounters>>,
+) -> Result<(Box<dyn DynActor>, Vec<crate::actor::PortDecl>), RunError> {
+    let m = &checked.manifest;
+    let spec = &m.actors[spec_idx];
+    let err = |source| RunError::Actor {
+        actor: spec.name.clone(),
+        source,
+    };
+    let actor = crate::python::PythonActor::new(
+        m,
+        spec,
+        bus,
+        opts.clock,
+        opts.seed ^ name_hash(&spec.name),
+    )
+    .map_err(err)?;
+    let mut declared = Vec::new();
+    for b in checked.bindings.iter().filter(|b| b.actor == spec_idx) {
+        let size = crate::manifest::schema_type(b.type_name).map_or(0, |t| t.size);
+        declared.push(crate::actor::PortDecl {
+            port: b.port.clone(),
+            topic: b.topic.clone(),
+            type_name: b.type_name,
+            size,
+            direction: b.direction,
+        });
+        counters.push(Rc::new(TopicCounters {
+            topic: b.topic.clone(),
+            type_name: b.type_name,
+            ..Default::default()
+        }));
+    }
+    Ok((Box::new(actor), declared))
 }
 
 #[cfg(test)]

@@ -4,7 +4,7 @@
 //! `ZeroCopySend` with a stable `#[type_name("ambit::X")]` (so Python, C and C++ iceoryx2
 //! clients can read it), leads with a [`Header`], and has a JSON form through serde.
 //! `Default` is the all-zero message. Layouts are pinned by `crates/schemas/tests/schemas/layout.rs`;
-//! the Python mirrors live in `examples/python/ambit_types.py`.
+//! the Python mirrors live in `python/ambit/messages.py`.
 //!
 //! Where things are:
 //! - [`header`]: [`Header`] (seq, stamp, frame) and [`Frame`] ids.
@@ -20,6 +20,8 @@
 //! - [`fuzzy_activation`]: [`FuzzyActivation`]; [`learner_telemetry`]: [`LearnerTelemetry`].
 //! - [`stability`]: [`Stability`], a ZMP or CoM support-polygon margin (falls).
 //! - [`task_episode`]: [`TaskEpisode`], a task's episode start / end (outcome, progress).
+//! - [`python_tick`]: [`TickRelease`], [`TickDone`], the scheduler's tick protocol with a
+//!   Python actor's process.
 //! - [`context_event`]: [`ContextEvent`], a bounded JSON-LD document.
 //! - [`validate`]: [`Validate`] for messages from outside, [`ValidationError`].
 //! - [`blob`]: opaque fixed-size payloads for counters and benchmarks.
@@ -41,6 +43,7 @@ pub mod message;
 pub mod nao_joints;
 pub mod odometry;
 pub mod pose;
+pub mod python_tick;
 pub mod registry;
 pub mod run_metrics;
 pub(crate) mod serde_array;
@@ -67,6 +70,7 @@ pub use nao_joints::{
 };
 pub use odometry::Odometry;
 pub use pose::Pose;
+pub use python_tick::{TICK_TEXT_CAPACITY, TickDone, TickRelease};
 pub use run_metrics::{
     ActorMetrics, METRICS_ACTORS, METRICS_NAME, METRICS_TOPICS, RunMetrics, TopicMetrics,
 };

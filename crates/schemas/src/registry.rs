@@ -50,6 +50,8 @@ macro_rules! for_each_message_type {
         $visit!($crate::RunMetrics);
         $visit!($crate::LandmarkSightings);
         $visit!($crate::BalanceTelemetry);
+        $visit!($crate::TickRelease);
+        $visit!($crate::TickDone);
     };
 }
 

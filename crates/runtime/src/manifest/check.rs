@@ -84,47 +84,20 @@ impl Manifest {
         let clock = Rc::new(Cell::new(0));
         let base = self.base_dir();
         for (i, a) in self.actors.iter().enumerate() {
-            let Some(factory) = registry.get(&a.kind) else {
-                let hint = match closest(&a.kind, registry.kinds()) {
-                    Some(k) => format!("did you mean `{k}`? (`ambit kinds` lists all kinds)"),
-                    None => format!(
-                        "known kinds: {}",
-                        registry.kinds().collect::<Vec<_>>().join(", ")
-                    ),
-                };
-                diags.push(map.at(
-                    Some(a.kind_span.clone()),
-                    format!("unknown actor kind `{}`", a.kind),
-                    hint,
-                ));
-                continue;
-            };
             let limits = |t: &str| self.limits(t);
             let mut ports =
                 Ports::standalone(None, &a.publish, &a.subscribe, &limits, clock.clone());
             ports.set_base_dir(&base);
-            match factory(a.config.clone(), &mut ports) {
-                Ok(_) => {}
-                Err(ActorError::Config(msg)) => {
-                    let span = a.config_span.clone().unwrap_or(a.span.clone());
-                    let at = field_in(&msg)
-                        .and_then(|f| map.find_key(span.clone(), f))
-                        .unwrap_or(span);
-                    diags.push(map.at(
-                        Some(at),
-                        format!("config of actor `{}` ({}): {msg}", a.name, a.kind),
-                        "fix the config table to the kind's fields (the kind's `Config` type documents them)",
-                    ));
-                    continue;
+            let declared_ok = match (&a.python, a.kind == super::PYTHON_KIND) {
+                (Some(py), _) => {
+                    super::python::declare(&a.name, py, &base, &map, &mut ports, &mut diags)
                 }
-                Err(e) => {
-                    diags.push(map.at(
-                        Some(a.span.clone()),
-                        format!("actor `{}` ({}) refuses its setup: {e}", a.name, a.kind),
-                        "fix the actor's config or port maps",
-                    ));
-                    continue;
-                }
+                // parse reported a Python actor without its fields already
+                (None, true) => false,
+                (None, false) => build_for_check(registry, a, &map, &mut ports, &mut diags),
+            };
+            if !declared_ok {
+                continue;
             }
             let declared = ports.declared().to_vec();
             for (mapped, dir) in [
@@ -246,6 +219,56 @@ impl Manifest {
             order,
         })
     }
+}
+
+/// Builds a Rust actor with unconnected `ports` to learn its ports; false (with the
+/// problem in `diags`) when its kind is unknown or it refuses its config.
+fn build_for_check(
+    registry: &Registry,
+    a: &super::ActorSpec,
+    map: &SourceMap<'_>,
+    ports: &mut Ports<'_>,
+    diags: &mut Vec<Diagnostic>,
+) -> bool {
+    let Some(factory) = registry.get(&a.kind) else {
+        let hint = match closest(&a.kind, registry.kinds().chain([super::PYTHON_KIND])) {
+            Some(k) => format!("did you mean `{k}`? (`ambit kinds` lists all kinds)"),
+            None => format!(
+                "known kinds: {}",
+                registry.kinds().collect::<Vec<_>>().join(", ")
+            ),
+        };
+        diags.push(map.at(
+            Some(a.kind_span.clone()),
+            format!("unknown actor kind `{}`", a.kind),
+            hint,
+        ));
+        return false;
+    };
+    match factory(a.config.clone(), ports) {
+        Ok(_) => {}
+        Err(ActorError::Config(msg)) => {
+            let span = a.config_span.clone().unwrap_or(a.span.clone());
+            let at = field_in(&msg)
+                .and_then(|f| map.find_key(span.clone(), f))
+                .unwrap_or(span);
+            diags.push(map.at(
+                        Some(at),
+                        format!("config of actor `{}` ({}): {msg}", a.name, a.kind),
+                        "fix the config table to the kind's fields (the kind's `Config` type documents them)",
+                    ));
+            return false;
+        }
+        Err(e) => {
+            diags.push(map.at(
+                Some(a.span.clone()),
+                format!("actor `{}` ({}) refuses its setup: {e}", a.name, a.kind),
+                "fix the actor's config or port maps",
+            ));
+            return false;
+        }
+    }
+    true
 }
 
 /// The diagnostic for a cycle of actors, with the feedback mark that breaks it.

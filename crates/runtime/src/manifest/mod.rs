@@ -2,6 +2,8 @@
 //! with spans so that every problem is reported at its file:line:column with a hint.
 //!
 //! - [`parse`](self::parse): syntax, fields, units, rates.
+//! - `python`: `kind = "python"`: `path`, `class`, `python` and typed ports, checked
+//!   without starting the interpreter.
 //! - `watchdog`: the `watchdog` field of an actor (misses, input ages, inputs).
 //! - [`check`](self::check): what needs the registry: kinds, configs, port types,
 //!   publisher counts, cycles; and the topological order the scheduler uses.
@@ -9,6 +11,7 @@
 mod check;
 mod diag;
 mod parse;
+mod python;
 mod watchdog;
 
 use std::collections::{BTreeMap, BTreeSet};
@@ -17,6 +20,7 @@ use std::ops::Range;
 pub use check::{CheckedManifest, PortBinding};
 pub use diag::{Diagnostic, Diagnostics};
 pub use parse::parse_duration;
+pub use python::{PYTHON_KIND, PortType, PythonSpec, schema_type, top_level_classes};
 
 use crate::bus::TopicLimits;
 
@@ -105,6 +109,8 @@ pub struct ActorSpec {
     pub feedback: BTreeSet<String>,
     /// The `config` table.
     pub config: toml::Value,
+    /// The file, class, interpreter and port types of a `kind = "python"` actor.
+    pub python: Option<PythonSpec>,
     pub(crate) span: Range<usize>,
     pub(crate) kind_span: Range<usize>,
     pub(crate) config_span: Option<Range<usize>>,

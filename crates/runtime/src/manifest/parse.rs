@@ -6,6 +6,7 @@ use serde::Deserialize;
 use toml::Spanned;
 
 use super::diag::{Diagnostic, SourceMap};
+use super::python::{PortType, PythonFields, python_spec};
 use super::{ActorSpec, ClockKind, Manifest, RealtimeSpec, RuntimeSpec};
 use crate::bus::{Overflow, TopicLimits};
 
@@ -50,9 +51,26 @@ struct RawTopic {
 enum RawSub {
     Topic(String),
     Detailed {
-        topic: String,
+        /// Default: the port's own name.
+        topic: Option<String>,
         #[serde(default)]
         feedback: bool,
+        /// The message type (`kind = "python"` only).
+        #[serde(rename = "type")]
+        ty: Option<String>,
+    },
+}
+
+#[derive(Deserialize)]
+#[serde(untagged)]
+enum RawPub {
+    Topic(String),
+    Detailed {
+        /// Default: the port's own name.
+        topic: Option<String>,
+        /// The message type (`kind = "python"` only).
+        #[serde(rename = "type")]
+        ty: String,
     },
 }
 
@@ -71,11 +89,14 @@ struct RawActor {
     on_give_up: Option<crate::supervisor::GiveUp>,
     on_miss: Option<crate::supervisor::MissPolicy>,
     #[serde(default)]
-    publish: BTreeMap<String, Spanned<String>>,
+    publish: BTreeMap<String, Spanned<RawPub>>,
     #[serde(default)]
     subscribe: BTreeMap<String, Spanned<RawSub>>,
     watchdog: Option<Spanned<super::watchdog::RawWatchdog>>,
     config: Option<Spanned<toml::Value>>,
+    path: Option<Spanned<String>>,
+    class: Option<Spanned<String>>,
+    python: Option<Spanned<String>>,
 }
 
 /// Parses `"20ms"`, `"1.5s"`, `"500us"`, `"100ns"`, `"2min"` into ns.
@@ -321,8 +342,11 @@ pub(super) fn parse(
         let mut subscribe = BTreeMap::new();
         let mut feedback = BTreeSet::new();
         let mut port_spans = BTreeMap::new();
+        let mut sub_types = BTreeMap::new();
+        let mut pub_types = BTreeMap::new();
         for (port, s) in a.subscribe {
-            port_spans.insert(port.clone(), s.span());
+            let sp = s.span();
+            port_spans.insert(port.clone(), sp.clone());
             match s.into_inner() {
                 RawSub::Topic(t) => {
                     subscribe.insert(port, t);
@@ -330,19 +354,45 @@ pub(super) fn parse(
                 RawSub::Detailed {
                     topic,
                     feedback: fb,
+                    ty,
                 } => {
                     if fb {
                         feedback.insert(port.clone());
                     }
-                    subscribe.insert(port, topic);
+                    if let Some(ty) = ty {
+                        sub_types.insert(port.clone(), PortType { name: ty, span: sp });
+                    }
+                    subscribe.insert(port.clone(), topic.unwrap_or(port));
                 }
             }
         }
         let mut publish = BTreeMap::new();
         for (port, t) in a.publish {
-            port_spans.insert(port.clone(), t.span());
-            publish.insert(port, t.into_inner());
+            let sp = t.span();
+            port_spans.insert(port.clone(), sp.clone());
+            match t.into_inner() {
+                RawPub::Topic(t) => {
+                    publish.insert(port, t);
+                }
+                RawPub::Detailed { topic, ty } => {
+                    pub_types.insert(port.clone(), PortType { name: ty, span: sp });
+                    publish.insert(port.clone(), topic.unwrap_or(port));
+                }
+            }
         }
+        let python = python_spec(
+            &map,
+            a.kind.get_ref(),
+            Some(a.kind.span()),
+            PythonFields {
+                path: a.path,
+                class: a.class,
+                python: a.python,
+            },
+            (&publish, pub_types),
+            (&subscribe, sub_types),
+            &mut diags,
+        );
         for topic in publish.values().chain(subscribe.values()) {
             if topic.is_empty()
                 || topic.starts_with('/')
@@ -387,6 +437,7 @@ pub(super) fn parse(
             subscribe,
             feedback,
             config,
+            python,
             span,
             kind_span: a.kind.span(),
             config_span,

@@ -1,5 +1,5 @@
 //! Pins the C layout of every message: a change here is a wire-format change that the
-//! Python mirrors (`examples/python/ambit_types.py`) and any C/C++ client must follow.
+//! Python mirrors (`python/ambit/messages.py`) and any C/C++ client must follow.
 //! The numbers were worked out by hand from the C declarations in the doc comments.
 
 use ambit_schemas::*;
@@ -59,6 +59,8 @@ fn messages() {
         header @ 0, process @ 24, actor_count @ 72, topic_count @ 76, uptime_ns @ 80,
         actors @ 88, topics @ 3416,
     });
+    pin!(TickRelease, size 56, align 8, { header @ 0, tick @ 24, now_ns @ 32, command @ 40, safe_mode @ 44 });
+    pin!(TickDone, size 16432, align 8, { header @ 0, tick @ 24, status @ 32, flags @ 36, len @ 40, reserved @ 44, text @ 48 });
     pin!(Stability, size 40, align 8, { header @ 0, margin_m @ 24, outside @ 32, source @ 36 });
     pin!(TaskEpisode, size 128, align 8, {
         header @ 0, episode @ 24, budget @ 32, episodes_to_criterion @ 40, phase @ 48,
@@ -100,7 +102,7 @@ fn type_names_match_registry() {
     names.sort_unstable();
     names.dedup();
     assert_eq!(names.len(), all.len(), "a type is listed twice");
-    assert_eq!(all.len(), 20);
+    assert_eq!(all.len(), 22);
 }
 
 /// Every number in a JSON value is 0 and every string empty.

@@ -6,8 +6,9 @@ the same order, and a `type_name()` staticmethod returning the Rust
 service that a Rust process created (name, size and alignment must all agree).
 
 Layout changes are pinned on the Rust side by crates/schemas/tests/schemas/layout.rs, and
-tests/schemas_python_interop.rs checks that `python3 ambit_types.py --layout` prints
-the same offsets. Run that command to see them.
+tests/schemas_python_interop.rs checks that `python3 -m ambit.messages --layout` prints
+the same names, sizes, alignments, offsets and layout hashes as Rust's, for every type
+of Rust's registry (so a Rust type without a mirror fails too). Run it to see them.
 """
 
 import ctypes
@@ -279,21 +280,85 @@ class BalanceTelemetry(_Ambit):
                 ("safe_mode", c_u32)]
 
 
-# Value types first, then messages (the Rust registry's order).
-ALL_TYPES = [Header, Vec3, Quat, Vec3f, Quatf, Joint, Body, FootState, ActorMetrics, TopicMetrics,
-             LandmarkSighting,
-             Skeleton, Pose, Odometry, HumanState, WalkCommand, JointState, JointTargets,
-             BalanceTarget, FuzzyActivation, LearnerTelemetry, ContextEvent, Stability, TaskEpisode,
-             RunMetrics, LandmarkSightings, BalanceTelemetry]
-MESSAGES = {t.__name__: t for t in ALL_TYPES[11:]}
+def _blob(name, n):
+    """An opaque fixed-size payload `ambit::<name>` (counters, benchmarks)."""
+    cls = type(name, (_Ambit,), {
+        "__doc__": f"Opaque payload: data[:len] of at most {n} bytes.",
+        "_fields_": [("header", Header), ("len", c_u32), ("reserved", c_u32), ("data", c_u8 * n)],
+    })
+    return _ambit(f"ambit::{name}")(cls)
+
+
+Blob64 = _blob("Blob64", 64)
+Blob256 = _blob("Blob256", 256)
+Blob1K = _blob("Blob1K", 1024)
+Blob4K = _blob("Blob4K", 4096)
+
+TICK_TEXT_CAPACITY = 16384
+
+
+@_ambit("ambit::TickRelease")
+class TickRelease(_Ambit):
+    """The scheduler releases tick `tick` at `now_ns` (command TICK) or asks for a stop."""
+    TICK, STOP = 0, 1
+    _fields_ = [("header", Header), ("tick", c_u64), ("now_ns", c_u64), ("command", c_u32),
+                ("safe_mode", c_u32)]
+
+
+@_ambit("ambit::TickDone")
+class TickDone(_Ambit):
+    """A Python actor's answer: status, request flags and a UTF-8 text in text[:len]."""
+    OK, ERROR, READY, STOPPED = 0, 1, 2, 3
+    FLAG_STOP_RUN, FLAG_SAFE_MODE = 1, 2
+    _fields_ = [("header", Header), ("tick", c_u64), ("status", c_u32), ("flags", c_u32),
+                ("len", c_u32), ("reserved", c_u32), ("text", c_u8 * TICK_TEXT_CAPACITY)]
+
+    def set_text(self, text: str) -> None:
+        """Stores `text` (UTF-8), keeping its end when it is longer than the capacity."""
+        raw = text.encode("utf-8")[-TICK_TEXT_CAPACITY:]
+        ctypes.memmove(ctypes.addressof(self.text), raw, len(raw))
+        self.len = len(raw)
+
+
+# Value types first, then messages in the Rust registry's order (for_each_message_type!).
+VALUE_TYPES = [Header, Vec3, Quat, Vec3f, Quatf, Joint, Body, FootState, ActorMetrics,
+               TopicMetrics, LandmarkSighting]
+MESSAGE_TYPES = [Blob64, Blob256, Blob1K, Blob4K, Skeleton, Pose, Odometry, HumanState,
+                 WalkCommand, JointState, JointTargets, BalanceTarget, FuzzyActivation,
+                 LearnerTelemetry, ContextEvent, TaskEpisode, Stability, RunMetrics,
+                 LandmarkSightings, BalanceTelemetry, TickRelease, TickDone]
+ALL_TYPES = VALUE_TYPES + MESSAGE_TYPES
+MESSAGES = {t.__name__: t for t in MESSAGE_TYPES}
+"""Message classes by short name (`"WalkCommand"`), as a manifest's port `type` names them."""
+
+
+def message_type(name: str) -> type:
+    """The message class for `WalkCommand` or `ambit::WalkCommand`; KeyError names the known ones."""
+    short = name[len("ambit::"):] if name.startswith("ambit::") else name
+    try:
+        return MESSAGES[short]
+    except KeyError:
+        raise KeyError(f"unknown message type `{name}` (known: {', '.join(sorted(MESSAGES))})") from None
+
+
+def layout_hash(t: type) -> int:
+    """FNV-1a 64 over the type name, then size and alignment as little-endian u64: Rust's
+    `ambit_schemas::wire::layout_hash`."""
+    h = 0xcbf29ce484222325
+    data = t.type_name().encode("utf-8") + ctypes.sizeof(t).to_bytes(8, "little") \
+        + ctypes.alignment(t).to_bytes(8, "little")
+    for b in data:
+        h = ((h ^ b) * 0x100000001b3) & 0xFFFFFFFFFFFFFFFF
+    return h
 
 
 def layout():
-    """{type_name: {"size", "align", "fields": [[name, offset], ...]}} for every type."""
+    """{type_name: {"size", "align", "hash", "fields": [[name, offset], ...]}} for every type."""
     return {
         t.type_name(): {
             "size": ctypes.sizeof(t),
             "align": ctypes.alignment(t),
+            "hash": layout_hash(t),
             "fields": [[name, getattr(t, name).offset] for name, _ in t._fields_],
         }
         for t in ALL_TYPES
@@ -304,5 +369,5 @@ if __name__ == "__main__":
     if sys.argv[1:] == ["--layout"]:
         print(json.dumps(layout(), indent=1))
     else:
-        print("usage: python3 ambit_types.py --layout", file=sys.stderr)
+        print("usage: python3 -m ambit.messages --layout", file=sys.stderr)
         sys.exit(2)
