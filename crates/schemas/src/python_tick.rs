@@ -13,7 +13,7 @@ pub const TICK_TEXT_CAPACITY: usize = 16384;
 
 /// The scheduler releases one tick of a Python actor, or asks it to stop.
 ///
-/// C layout (56 bytes, align 8):
+/// C layout (48 bytes, align 8):
 /// ```c
 /// struct ambit_TickRelease { ambit_Header header; uint64_t tick; uint64_t now_ns;
 ///                            uint32_t command; uint32_t safe_mode; };

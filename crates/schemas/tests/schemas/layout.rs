@@ -59,7 +59,7 @@ fn messages() {
         header @ 0, process @ 24, actor_count @ 72, topic_count @ 76, uptime_ns @ 80,
         actors @ 88, topics @ 3416,
     });
-    pin!(TickRelease, size 56, align 8, { header @ 0, tick @ 24, now_ns @ 32, command @ 40, safe_mode @ 44 });
+    pin!(TickRelease, size 48, align 8, { header @ 0, tick @ 24, now_ns @ 32, command @ 40, safe_mode @ 44 });
     pin!(TickDone, size 16432, align 8, { header @ 0, tick @ 24, status @ 32, flags @ 36, len @ 40, reserved @ 44, text @ 48 });
     pin!(Stability, size 40, align 8, { header @ 0, margin_m @ 24, outside @ 32, source @ 36 });
     pin!(TaskEpisode, size 128, align 8, {
