@@ -1,4 +1,4 @@
-//! `ambit bench bus | cycle`: the bus and the scheduler against their baselines, JSON
+//! `ambit bench bus | cycle | python`: the bus, the scheduler and Python actors against their baselines, JSON
 //! with the baseline measured in the same run (the other benches are `ambit-lab bench`).
 
 use std::process::ExitCode;
@@ -12,6 +12,8 @@ pub enum BenchCommand {
     Bus(super::bench_bus::BusArgs),
     /// Start jitter of the scheduler at 20 ms and 1 ms vs a bare absolute-deadline loop.
     Cycle(super::bench_cycle::CycleArgs),
+    /// A Python actor's tick round trip vs a bare iceoryx2 Python ping-pong.
+    Python(super::bench_python::PythonArgs),
     /// Internal: the peer process of `bench bus`.
     #[command(name = "bus-peer", hide = true)]
     BusPeer(super::bench_bus::PeerArgs),
@@ -21,6 +23,7 @@ pub fn run(b: BenchCommand) -> Result<ExitCode> {
     match b {
         BenchCommand::Bus(a) => super::bench_bus::run(a),
         BenchCommand::Cycle(a) => super::bench_cycle::run(a),
+        BenchCommand::Python(a) => super::bench_python::run(a),
         BenchCommand::BusPeer(a) => super::bench_bus::peer(a),
     }
 }
