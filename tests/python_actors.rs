@@ -64,7 +64,10 @@ fn python_relay_runs_in_the_cycle_on_the_sim_clock_deterministically() {
     let out = std::process::Command::new(py)
         .args([
             "-c",
-            &format!("import random; print(repr(random.Random({}).random()))", 5 ^ fnv),
+            &format!(
+                "import random; print(repr(random.Random({}).random()))",
+                5 ^ fnv
+            ),
         ])
         .output()
         .unwrap();
@@ -73,6 +76,19 @@ fn python_relay_runs_in_the_cycle_on_the_sim_clock_deterministically() {
     // The same seed gives the same run, Python actor included.
     let b = run(&manifest("", "")).unwrap();
     assert_eq!(a.results, b.results);
+}
+
+#[test]
+#[ignore = "needs Python with iceoryx2 0.10 and the ambit package: AMBIT_PYTHON; .ci/run runs it"]
+fn safe_mode_and_stop_requests_from_python_reach_the_run() {
+    python();
+    let r = run(&manifest("config = { safe_at = 5, stop_at = 20 }", "")).unwrap();
+    assert!(r.safe_mode, "ctx.enter_safe_mode() put the run in safe mode");
+    // The next release tells the actor (tick 5 asked, tick 6 sees it).
+    assert_eq!(result(&r, "relay", "saw_safe_mode_at"), 6);
+    // ctx.request_stop() in tick 20 ends the run after it: 21 ticks of 50.
+    assert_eq!(actor(&r, "relay").ticks, 21);
+    assert_eq!(result(&r, "relay", "relayed"), 21);
 }
 
 #[test]
@@ -114,8 +130,15 @@ fn a_sigkilled_process_is_restarted_and_reconnects() {
     assert_eq!(relay.ticks, 50 - 4);
     let received = result(&r, "checker", "received").as_u64().unwrap();
     let gaps = result(&r, "checker", "lost_end_to_end").as_u64().unwrap();
-    assert!(received >= 35, "the restarted relay reconnected: {received}");
-    assert_eq!(received + gaps, 50, "every sample arrived or is a counted gap");
+    assert!(
+        received >= 35,
+        "the restarted relay reconnected: {received}"
+    );
+    assert_eq!(
+        received + gaps,
+        50,
+        "every sample arrived or is a counted gap"
+    );
     assert_eq!(result(&r, "checker", "corrupt"), 0);
 }
 

@@ -90,8 +90,14 @@ fn python_ports_need_a_type_and_python_actors_a_file_and_class() {
     );
     let d = check(&text).unwrap_err();
     let msgs: Vec<&str> = d.iter().map(|d| d.message.as_str()).collect();
-    assert!(msgs.contains(&"a kind = \"python\" actor needs `path`"), "{msgs:?}");
-    assert!(msgs.contains(&"a kind = \"python\" actor needs `class`"), "{msgs:?}");
+    assert!(
+        msgs.contains(&"a kind = \"python\" actor needs `path`"),
+        "{msgs:?}"
+    );
+    assert!(
+        msgs.contains(&"a kind = \"python\" actor needs `class`"),
+        "{msgs:?}"
+    );
     assert!(
         msgs.contains(&"publish port `out` of a kind = \"python\" actor has no type"),
         "{msgs:?}"
@@ -106,9 +112,15 @@ fn python_fields_and_port_types_on_a_rust_kind_are_refused() {
     );
     let d = check(&text).unwrap_err();
     assert_eq!(d.len(), 2, "{d:?}");
-    assert!(d[0].message.contains("`path` is a field of kind = \"python\" actors only"));
+    assert!(
+        d[0].message
+            .contains("`path` is a field of kind = \"python\" actors only")
+    );
     assert_eq!((d[0].line, d[0].column), (8, 8));
-    assert!(d[1].message.contains("a port `type` is for kind = \"python\" actors only"));
+    assert!(
+        d[1].message
+            .contains("a port `type` is for kind = \"python\" actors only")
+    );
     assert_eq!(d[1].line, 9);
 }
 

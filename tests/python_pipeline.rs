@@ -61,8 +61,14 @@ fn a_python_relay_carries_the_pipeline_across_processes_intact() {
     let received = checker["received"].as_u64().unwrap();
     // Every sample the Python relay forwarded crossed to the other process intact
     // (samples still in flight when the run stopped excepted).
-    assert!(forwarded >= 100, "3 s at 50 Hz, minus the start-up: {forwarded}");
-    assert!(received + 3 >= forwarded && received <= forwarded, "{received} of {forwarded}");
+    assert!(
+        forwarded >= 100,
+        "3 s at 50 Hz, minus the start-up: {forwarded}"
+    );
+    assert!(
+        received + 3 >= forwarded && received <= forwarded,
+        "{received} of {forwarded}"
+    );
     assert_eq!(checker["corrupt"], 0);
     assert_eq!(checker["out_of_order"], 0);
 }

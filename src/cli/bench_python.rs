@@ -100,7 +100,14 @@ fn raw_ping_pong(python: &str, ticks: u64) -> Result<Quantiles> {
         .map_err(|e| anyhow!("{e:?}"))?;
     let total = (ticks + WARMUP).to_string();
     let mut child = Command::new(python)
-        .args(["-m", "ambit.pingpong", "--domain", &domain, "--count", &total])
+        .args([
+            "-m",
+            "ambit.pingpong",
+            "--domain",
+            &domain,
+            "--count",
+            &total,
+        ])
         .stdout(Stdio::piped())
         .stderr(Stdio::inherit())
         .spawn()
@@ -109,7 +116,9 @@ fn raw_ping_pong(python: &str, ticks: u64) -> Result<Quantiles> {
     BufReader::new(child.stdout.take().context("peer stdout")?).read_line(&mut line)?;
     if line.trim() != "ready" {
         let _ = child.kill();
-        bail!("the Python ping-pong peer did not start (`{python} -m ambit.pingpong`: is the ambit package installed? pip install ./python)");
+        bail!(
+            "the Python ping-pong peer did not start (`{python} -m ambit.pingpong`: is the ambit package installed? pip install ./python)"
+        );
     }
     // The peer's ports are connected once it printed `ready`.
     let mut h = ns_histogram();

@@ -230,7 +230,9 @@ impl Link {
             match self.wait_reply(until) {
                 Ok(Some(Reply::Stopped { results })) => break Ok(results),
                 Ok(Some(Reply::Error { traceback, .. })) => {
-                    break Err(ActorError::other(format!("python stop failed:\n{traceback}")));
+                    break Err(ActorError::other(format!(
+                        "python stop failed:\n{traceback}"
+                    )));
                 }
                 Ok(Some(_)) => {}
                 Ok(None) => break Err(ActorError::other("python stop did not answer")),
