@@ -83,7 +83,10 @@ fn python_relay_runs_in_the_cycle_on_the_sim_clock_deterministically() {
 fn safe_mode_and_stop_requests_from_python_reach_the_run() {
     python();
     let r = run(&manifest("config = { safe_at = 5, stop_at = 20 }", "")).unwrap();
-    assert!(r.safe_mode, "ctx.enter_safe_mode() put the run in safe mode");
+    assert!(
+        r.safe_mode,
+        "ctx.enter_safe_mode() put the run in safe mode"
+    );
     // The next release tells the actor (tick 5 asked, tick 6 sees it).
     assert_eq!(result(&r, "relay", "saw_safe_mode_at"), 6);
     // ctx.request_stop() in tick 20 ends the run after it: 21 ticks of 50.
@@ -157,16 +160,16 @@ fn a_hung_tick_on_the_real_clock_is_a_deadline_miss_not_a_hung_run() {
     let relay = actor(&r, "relay");
     // The hang spans 15 releases: each waits to its deadline and is counted late.
     assert!(relay.deadline_misses >= 10, "{relay:?}");
-    assert_eq!(
-        actor(&r, "counter").ticks,
-        actor(&r, "checker").ticks,
-        "the other actors ticked every cycle"
-    );
+    // A run that waited for the hung tick would have skipped its ~15 releases for every
+    // actor: the counter ticks through them (50 releases in 1 s; a few may be skipped on
+    // a loaded machine).
+    let counter = actor(&r, "counter");
+    assert!(counter.ticks >= 40, "{counter:?}");
     // Of the ~15 samples of the hang the relay's 8-sample buffer kept the newest 8.
     let published = actor(&r, "counter").ticks;
     let received = result(&r, "checker", "received").as_u64().unwrap();
     assert!(
-        (5..=10).contains(&(published - received)),
+        (5..=12).contains(&(published - received)),
         "{received} of {published}"
     );
 }

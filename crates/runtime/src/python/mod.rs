@@ -58,9 +58,6 @@ pub fn control_topic(name: &str, what: &str) -> String {
 /// A Python actor: the runtime's end of the tick protocol with its process.
 pub struct PythonActor {
     link: process::Link,
-    /// The child's start request (JSON), sent again by every (re)start.
-    request: String,
-    interpreter: String,
     sim: bool,
     deadline: Duration,
     results: Option<serde_json::Value>,
@@ -122,9 +119,10 @@ fn start_request(
 }
 
 impl PythonActor {
-    /// The actor of manifest actor `spec` on `bus`: opens its control services (the
-    /// process starts in [`DynActor::start`]). `rng_seed` is the actor's seed (the run's
-    /// seed and its name, as for a Rust actor).
+    /// The actor of manifest actor `spec` on `bus`: opens its control services, starts
+    /// the process and waits until it has built and started the Python actor (its
+    /// `start(ctx)` sees `ctx.now_ns` 0). `rng_seed` is the actor's seed (the run's seed
+    /// and its name, as for a Rust actor).
     pub fn new(
         m: &Manifest,
         spec: &ActorSpec,
@@ -136,10 +134,13 @@ impl PythonActor {
             .python
             .as_ref()
             .ok_or_else(|| ActorError::other("not a kind = \"python\" actor"))?;
+        let mut link = process::Link::open(bus, &spec.name)?;
+        link.spawn(
+            &py.interpreter(),
+            &start_request(m, spec, bus.domain(), rng_seed)?,
+        )?;
         Ok(Self {
-            link: process::Link::open(bus, &spec.name)?,
-            request: start_request(m, spec, bus.domain(), rng_seed)?,
-            interpreter: py.interpreter(),
+            link,
             sim: clock == ClockKind::Sim,
             deadline: Duration::from_nanos(spec.deadline_ns),
             results: None,
@@ -148,8 +149,10 @@ impl PythonActor {
 }
 
 impl DynActor for PythonActor {
+    /// The process was started and its actor built and started in [`PythonActor::new`],
+    /// so that the interpreter's start-up is over before the schedule's first cycle.
     fn start(&mut self, _ctx: &mut Context) -> Result<(), ActorError> {
-        self.link.spawn(&self.interpreter, &self.request)
+        Ok(())
     }
 
     fn tick(&mut self, ctx: &mut Context) -> Result<(), ActorError> {
