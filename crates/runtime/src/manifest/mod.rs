@@ -11,6 +11,7 @@
 mod check;
 mod diag;
 mod parse;
+mod ports;
 mod python;
 mod watchdog;
 

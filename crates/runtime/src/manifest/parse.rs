@@ -6,7 +6,7 @@ use serde::Deserialize;
 use toml::Spanned;
 
 use super::diag::{Diagnostic, SourceMap};
-use super::python::{PortType, PythonFields, python_spec};
+use super::python::{PythonFields, python_spec};
 use super::{ActorSpec, ClockKind, Manifest, RealtimeSpec, RuntimeSpec};
 use crate::bus::{Overflow, TopicLimits};
 
@@ -47,34 +47,6 @@ struct RawTopic {
 }
 
 #[derive(Deserialize)]
-#[serde(untagged)]
-enum RawSub {
-    Topic(String),
-    Detailed {
-        /// Default: the port's own name.
-        topic: Option<String>,
-        #[serde(default)]
-        feedback: bool,
-        /// The message type (`kind = "python"` only).
-        #[serde(rename = "type")]
-        ty: Option<String>,
-    },
-}
-
-#[derive(Deserialize)]
-#[serde(untagged)]
-enum RawPub {
-    Topic(String),
-    Detailed {
-        /// Default: the port's own name.
-        topic: Option<String>,
-        /// The message type (`kind = "python"` only).
-        #[serde(rename = "type")]
-        ty: String,
-    },
-}
-
-#[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawActor {
     name: Spanned<String>,
@@ -89,9 +61,9 @@ struct RawActor {
     on_give_up: Option<crate::supervisor::GiveUp>,
     on_miss: Option<crate::supervisor::MissPolicy>,
     #[serde(default)]
-    publish: BTreeMap<String, Spanned<RawPub>>,
+    publish: BTreeMap<String, Spanned<super::ports::RawPub>>,
     #[serde(default)]
-    subscribe: BTreeMap<String, Spanned<RawSub>>,
+    subscribe: BTreeMap<String, Spanned<super::ports::RawSub>>,
     watchdog: Option<Spanned<super::watchdog::RawWatchdog>>,
     config: Option<Spanned<toml::Value>>,
     path: Option<Spanned<String>>,
@@ -339,47 +311,14 @@ pub(super) fn parse(
                 Ok(v) => v,
             },
         };
-        let mut subscribe = BTreeMap::new();
-        let mut feedback = BTreeSet::new();
-        let mut port_spans = BTreeMap::new();
-        let mut sub_types = BTreeMap::new();
-        let mut pub_types = BTreeMap::new();
-        for (port, s) in a.subscribe {
-            let sp = s.span();
-            port_spans.insert(port.clone(), sp.clone());
-            match s.into_inner() {
-                RawSub::Topic(t) => {
-                    subscribe.insert(port, t);
-                }
-                RawSub::Detailed {
-                    topic,
-                    feedback: fb,
-                    ty,
-                } => {
-                    if fb {
-                        feedback.insert(port.clone());
-                    }
-                    if let Some(ty) = ty {
-                        sub_types.insert(port.clone(), PortType { name: ty, span: sp });
-                    }
-                    subscribe.insert(port.clone(), topic.unwrap_or(port));
-                }
-            }
-        }
-        let mut publish = BTreeMap::new();
-        for (port, t) in a.publish {
-            let sp = t.span();
-            port_spans.insert(port.clone(), sp.clone());
-            match t.into_inner() {
-                RawPub::Topic(t) => {
-                    publish.insert(port, t);
-                }
-                RawPub::Detailed { topic, ty } => {
-                    pub_types.insert(port.clone(), PortType { name: ty, span: sp });
-                    publish.insert(port.clone(), topic.unwrap_or(port));
-                }
-            }
-        }
+        let super::ports::PortMaps {
+            publish,
+            subscribe,
+            feedback,
+            port_spans,
+            pub_types,
+            sub_types,
+        } = super::ports::port_maps(a.publish, a.subscribe);
         let python = python_spec(
             &map,
             a.kind.get_ref(),
