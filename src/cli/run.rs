@@ -194,6 +194,8 @@ pub fn kinds() -> Result<ExitCode> {
     for k in crate::active_registry().kinds() {
         println!("{k}");
     }
+    // Not a registered kind: the runtime runs a Python class for it (docs/python-actors.md).
+    println!("{}", ambit_runtime::manifest::PYTHON_KIND);
     Ok(ExitCode::SUCCESS)
 }
 
