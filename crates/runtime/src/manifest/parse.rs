@@ -6,6 +6,7 @@ use serde::Deserialize;
 use toml::Spanned;
 
 use super::diag::{Diagnostic, SourceMap};
+use super::python::{PythonFields, python_spec};
 use super::{ActorSpec, ClockKind, Manifest, RealtimeSpec, RuntimeSpec};
 use crate::bus::{Overflow, TopicLimits};
 
@@ -46,17 +47,6 @@ struct RawTopic {
 }
 
 #[derive(Deserialize)]
-#[serde(untagged)]
-enum RawSub {
-    Topic(String),
-    Detailed {
-        topic: String,
-        #[serde(default)]
-        feedback: bool,
-    },
-}
-
-#[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawActor {
     name: Spanned<String>,
@@ -71,11 +61,14 @@ struct RawActor {
     on_give_up: Option<crate::supervisor::GiveUp>,
     on_miss: Option<crate::supervisor::MissPolicy>,
     #[serde(default)]
-    publish: BTreeMap<String, Spanned<String>>,
+    publish: BTreeMap<String, Spanned<super::ports::RawPub>>,
     #[serde(default)]
-    subscribe: BTreeMap<String, Spanned<RawSub>>,
+    subscribe: BTreeMap<String, Spanned<super::ports::RawSub>>,
     watchdog: Option<Spanned<super::watchdog::RawWatchdog>>,
     config: Option<Spanned<toml::Value>>,
+    path: Option<Spanned<String>>,
+    class: Option<Spanned<String>>,
+    python: Option<Spanned<String>>,
 }
 
 /// Parses `"20ms"`, `"1.5s"`, `"500us"`, `"100ns"`, `"2min"` into ns.
@@ -318,31 +311,27 @@ pub(super) fn parse(
                 Ok(v) => v,
             },
         };
-        let mut subscribe = BTreeMap::new();
-        let mut feedback = BTreeSet::new();
-        let mut port_spans = BTreeMap::new();
-        for (port, s) in a.subscribe {
-            port_spans.insert(port.clone(), s.span());
-            match s.into_inner() {
-                RawSub::Topic(t) => {
-                    subscribe.insert(port, t);
-                }
-                RawSub::Detailed {
-                    topic,
-                    feedback: fb,
-                } => {
-                    if fb {
-                        feedback.insert(port.clone());
-                    }
-                    subscribe.insert(port, topic);
-                }
-            }
-        }
-        let mut publish = BTreeMap::new();
-        for (port, t) in a.publish {
-            port_spans.insert(port.clone(), t.span());
-            publish.insert(port, t.into_inner());
-        }
+        let super::ports::PortMaps {
+            publish,
+            subscribe,
+            feedback,
+            port_spans,
+            pub_types,
+            sub_types,
+        } = super::ports::port_maps(a.publish, a.subscribe);
+        let python = python_spec(
+            &map,
+            a.kind.get_ref(),
+            Some(a.kind.span()),
+            PythonFields {
+                path: a.path,
+                class: a.class,
+                python: a.python,
+            },
+            (&publish, pub_types),
+            (&subscribe, sub_types),
+            &mut diags,
+        );
         for topic in publish.values().chain(subscribe.values()) {
             if topic.is_empty()
                 || topic.starts_with('/')
@@ -387,6 +376,7 @@ pub(super) fn parse(
             subscribe,
             feedback,
             config,
+            python,
             span,
             kind_span: a.kind.span(),
             config_span,
