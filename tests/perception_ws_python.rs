@@ -58,7 +58,7 @@ fn python_producer_feeds_the_ingress() {
     );
     assert!(replies[2]["detail"].as_str().unwrap().contains("got 20"));
     let (mut skeletons, mut contexts) = (0, 0);
-    while let Some(m) = server.pop() {
+    while let Some((m, _)) = server.pop() {
         match m {
             Ingested::Bodies(s) => {
                 assert_eq!(s.bodies[0].tracking_id, 72_057_594_037_927_936);
@@ -129,7 +129,7 @@ fn python_producer_needs_the_token() {
         String::from_utf8_lossy(&out.stderr)
     );
     let mut n = 0;
-    while let Some(Ingested::Bodies(_)) = server.pop() {
+    while let Some((Ingested::Bodies(_), _)) = server.pop() {
         n += 1;
     }
     assert_eq!(n, 5);

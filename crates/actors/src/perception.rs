@@ -10,7 +10,9 @@
 //! - `perception.context_ingress` ([`ContextIngressActor`]): the WebSocket intermediary;
 //!   publishes `skeleton` and `context` (ContextEvent); forwards `human` (HumanState)
 //!   and `robot` (Pose) as JSON to WebSocket subscribers of those topics. Its report
-//!   has `results.ingress`.
+//!   has `results.ingress`. Each message it publishes is confirmed to the ingress, and
+//!   the tick's confirmations are committed after its publishes, which is when an
+//!   acknowledged producer hears that its frames are on the bus.
 //!
 //! Perception produces its own values (`BodyFrame`, `RobotObservation`,
 //! `ContextDocument`); [`super::convert`] turns them into these messages.
@@ -319,7 +321,10 @@ impl Actor for ContextIngressActor {
     const KIND: &'static str = "perception.context_ingress";
     type Config = IngressConfig;
 
-    fn new(config: IngressConfig, ports: &mut Ports) -> Result<Self, ActorError> {
+    fn new(mut config: IngressConfig, ports: &mut Ports) -> Result<Self, ActorError> {
+        if let Some(f) = &config.state_file {
+            config.state_file = Some(ports.resolve(f).display().to_string());
+        }
         config.listen.parse::<std::net::SocketAddr>().map_err(|_| {
             ActorError::Config(format!(
                 "listen = {:?}: not an address, use e.g. \"127.0.0.1:9870\"",
@@ -354,21 +359,25 @@ impl Actor for ContextIngressActor {
         let Some(server) = &self.server else {
             return Ok(());
         };
+        let mut published = Ok(());
         for _ in 0..self.config.publish_per_tick {
-            let Some(m) = server.pop() else { break };
-            match m {
+            let Some((m, receipt)) = server.pop() else { break };
+            published = match m {
                 Ingested::Bodies(b) => {
                     skeleton_from_bodies(&b, &mut self.skeleton_out);
-                    self.skeleton.publish(&self.skeleton_out)?;
+                    self.skeleton.publish(&self.skeleton_out)
                 }
-                Ingested::Context(d) => {
-                    // The ingress refused documents over the capacity both share.
-                    if context_event_from_document(&d, &mut self.event_out).is_ok() {
-                        self.context.publish(&self.event_out)?;
-                    }
-                }
+                // The ingress refused documents over the capacity both share.
+                Ingested::Context(d) => context_event_from_document(&d, &mut self.event_out)
+                    .map_or(Ok(()), |()| self.context.publish(&self.event_out)),
+            };
+            if published.is_err() {
+                break; // not confirmed: the producer resends it
             }
+            server.confirm(receipt);
         }
+        server.commit();
+        published?;
         // JSON only for topics someone asked for over the socket.
         forward(server, &mut self.human)?;
         forward(server, &mut self.robot)

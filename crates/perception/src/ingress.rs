@@ -16,10 +16,20 @@
 //! `{"error": "<reason>", "detail": "<what and where>"}`. Reasons: `syntax`,
 //! `missing_joint`, `non_finite`, `out_of_range`, `invalid`, `invalid_context`,
 //! `oversize` (> 64 KiB), `binary`, `unknown_kind`, `throttled`, `queue_full`,
-//! `unauthorized` (a connection without the token). Excess over the throttle is
-//! rejected, never queued (see [`super::throttle`]); a full queue is rejected the same
-//! way, so nothing valid is ever dropped silently. A producer that
-//! disconnects and reconnects simply continues: the server keeps no per-stream state.
+//! `unauthorized` (a connection without the token), `protocol` (a broken
+//! acknowledged-form exchange). Excess over the throttle is rejected, never queued (see
+//! [`super::throttle`]); a full queue is rejected the same way for an old-form producer.
+//!
+//! That old form is at most once: a frame in the kernel's socket buffers or on the
+//! queue when the ingress's process dies is gone, and the producer cannot tell. The
+//! acknowledged form ([`super::ingress_ack`], docs/context-protocol.md) is at least once
+//! on the wire and exactly once on the bus: a `hello` names the producer, every frame
+//! carries its sequence number, the ingress acknowledges cumulatively once a frame is on
+//! the bus, the producer resends what was not acknowledged after a reconnect, and the
+//! ingress drops what it already has by sequence number (across its own restarts with a
+//! `state_file`). A full queue holds an acknowledged producer back (its frames wait in
+//! the socket) instead of refusing them. Old-form connections and what they sent are
+//! counted apart (`unacknowledged_*` in [`IngressStats`]).
 //! A bad client never stops the server or other clients; each client has its own
 //! thread (up to `max_clients`, served by `ingress_client`). With a `token` configured,
 //! a client must present it in its handshake or is closed with code 1008 and counted
@@ -27,9 +37,11 @@
 
 use super::body_frame::BodyFrame;
 use super::context_document::ContextDocument;
+use super::ingress_ack::{Producers, Receipt, StateFileError};
 use super::ingress_client::{serve_client, thread_cpu_ns};
 use super::throttle::{Rate, TokenBucket};
 use crossbeam_queue::ArrayQueue;
+use std::collections::VecDeque;
 use serde::Deserialize;
 use std::io::ErrorKind;
 use std::net::{SocketAddr, TcpListener};
@@ -71,6 +83,11 @@ pub struct IngressConfig {
     /// Name of an environment variable holding the token, to keep it out of the
     /// manifest (exclusive with `token`).
     pub token_env: Option<String>,
+    /// File recording, per acknowledged producer, the last sequence number on the bus
+    /// (4608 bytes, created if missing), so that an ingress restarted after a crash drops
+    /// the producer's resends of what it had published; `None`: kept in memory only
+    /// (exactly once across reconnects, not across a crash of the ingress).
+    pub state_file: Option<String>,
 }
 
 impl Default for IngressConfig {
@@ -84,6 +101,7 @@ impl Default for IngressConfig {
             max_clients: 16,
             token: None,
             token_env: None,
+            state_file: None,
         }
     }
 }
@@ -134,6 +152,9 @@ pub enum IngressError {
     /// The token settings are unusable.
     #[error("{0}")]
     BadToken(String),
+    /// The state file cannot be used.
+    #[error(transparent)]
+    StateFile(#[from] StateFileError),
     /// Binding failed (port taken, not permitted).
     #[error("cannot listen on {addr}: {source} (pick another port, or 0 for any free one)")]
     Bind {
@@ -145,7 +166,7 @@ pub enum IngressError {
 }
 
 /// Rejection reasons, in counter order.
-pub const REASONS: [&str; 12] = [
+pub const REASONS: [&str; 13] = [
     "syntax",
     "missing_joint",
     "non_finite",
@@ -158,10 +179,14 @@ pub const REASONS: [&str; 12] = [
     "throttled",
     "queue_full",
     "unauthorized",
+    "protocol",
 ];
 
 /// Index of `unauthorized` in [`REASONS`]: a connection refused for its token.
 pub(super) const UNAUTHORIZED: usize = 11;
+
+/// Index of `protocol` in [`REASONS`]: a broken acknowledged-form exchange.
+pub(super) const PROTOCOL: usize = 12;
 
 #[derive(Default)]
 pub(super) struct Counters {
@@ -169,6 +194,12 @@ pub(super) struct Counters {
     pub(super) accepted: AtomicU64,
     pub(super) rejected: AtomicU64,
     pub(super) by_reason: [AtomicU64; REASONS.len()],
+    pub(super) acknowledged_connections: AtomicU64,
+    pub(super) duplicates: AtomicU64,
+    pub(super) unacknowledged_connections: AtomicU64,
+    pub(super) unacknowledged_accepted: AtomicU64,
+    /// Ticks at which the bus side found the queue locked by a client and moved on.
+    pub(super) queue_busy: AtomicU64,
 }
 
 /// A snapshot of the counters, in the run report's `results.ingress` shape.
@@ -185,10 +216,55 @@ pub struct IngressStats {
     pub throttled: u64,
     /// Refusals per reason (every reason listed, zeros included).
     pub rejected_by_reason: std::collections::BTreeMap<String, u64>,
+    /// Connections that said `hello` (the acknowledged form).
+    pub acknowledged_connections: u64,
+    /// Frames of acknowledged producers dropped as already handled (resends).
+    pub duplicates: u64,
+    /// Connections of the old, unacknowledged form (no `hello`).
+    pub unacknowledged_connections: u64,
+    /// Of `accepted`, from unacknowledged connections: at most once, lost unnoticed
+    /// if the ingress's process dies with them in its socket buffers or queue.
+    pub unacknowledged_accepted: u64,
+    /// Times the bus side found the queue held by a client thread and left the rest
+    /// for its next tick rather than wait (it never waits on a client).
+    pub queue_busy: u64,
+}
+
+/// The queue from the client threads to the bus side. Client threads lock it to push;
+/// the bus side only ever `try_lock`s it, so a client thread preempted while it holds
+/// the lock costs the bus side one tick's delay, never a wait: the lock-free
+/// `ArrayQueue` this replaces made a popper spin until a preempted pusher finished
+/// writing its claimed slot, which a SCHED_FIFO scheduler thread on the pusher's CPU
+/// could hold off for milliseconds (a priority inversion: deadline misses under load).
+pub(super) struct Queue {
+    pub(super) items: Mutex<VecDeque<(Ingested, Receipt)>>,
+    pub(super) capacity: usize,
+}
+
+impl Queue {
+    /// Appends `m` unless the queue is full (then hands it back).
+    pub(super) fn push(&self, m: (Ingested, Receipt)) -> Result<(), (Ingested, Receipt)> {
+        let mut q = self.items.lock().unwrap_or_else(|p| p.into_inner());
+        if q.len() >= self.capacity {
+            return Err(m);
+        }
+        q.push_back(m);
+        Ok(())
+    }
+
+    /// The next message, `Err(())` if a client thread holds the queue right now.
+    fn try_pop(&self) -> Result<Option<(Ingested, Receipt)>, ()> {
+        match self.items.try_lock() {
+            Ok(mut q) => Ok(q.pop_front()),
+            Err(std::sync::TryLockError::Poisoned(p)) => Ok(p.into_inner().pop_front()),
+            Err(std::sync::TryLockError::WouldBlock) => Err(()),
+        }
+    }
 }
 
 pub(super) struct Shared {
-    pub(super) queue: ArrayQueue<Ingested>,
+    pub(super) queue: Queue,
+    pub(super) producers: Producers,
     pub(super) bucket: Mutex<TokenBucket>,
     pub(super) counters: Counters,
     pub(super) stop: AtomicBool,
@@ -224,6 +300,7 @@ impl IngressServer {
             .parse()
             .map_err(|_| IngressError::BadAddress(c.listen.clone()))?;
         let token = c.resolve_token()?;
+        let producers = Producers::open(c.state_file.as_deref().map(std::path::Path::new))?;
         let listener = TcpListener::bind(addr).map_err(|source| IngressError::Bind {
             addr: c.listen.clone(),
             source,
@@ -239,7 +316,11 @@ impl IngressServer {
                 source,
             })?;
         let shared = Arc::new(Shared {
-            queue: ArrayQueue::new(c.queue.max(1)),
+            queue: Queue {
+                items: Mutex::new(VecDeque::with_capacity(c.queue.max(1))),
+                capacity: c.queue.max(1),
+            },
+            producers,
             bucket: Mutex::new(TokenBucket::new(c.rate, c.burst)),
             counters: Counters::default(),
             stop: AtomicBool::new(false),
@@ -274,9 +355,34 @@ impl IngressServer {
         self.addr
     }
 
-    /// Takes the next valid message, if any (lock-free; for the bus side's tick).
-    pub fn pop(&self) -> Option<Ingested> {
-        self.shared.queue.pop()
+    /// Takes the next valid message, if any, with its [`Receipt`], for the bus side's
+    /// tick: never waits (a queue held by a client thread this instant reads as empty
+    /// until the next call, and is counted in [`IngressStats::queue_busy`]). Once the
+    /// message is published, hand the receipt to [`IngressServer::confirm`].
+    pub fn pop(&self) -> Option<(Ingested, Receipt)> {
+        match self.shared.queue.try_pop() {
+            Ok(m) => m,
+            Err(()) => {
+                self.shared
+                    .counters
+                    .queue_busy
+                    .fetch_add(1, Ordering::Relaxed);
+                None
+            }
+        }
+    }
+
+    /// The message of `r` is on the bus: it will be acknowledged to its producer after
+    /// the next [`IngressServer::commit`] (a no-op for old-form producers).
+    pub fn confirm(&self, r: Receipt) {
+        self.shared.producers.confirm(r);
+    }
+
+    /// Records what was confirmed since the last commit in the state file (one 8-byte
+    /// positioned write per producer that had frames published, no allocation) and
+    /// releases it to be acknowledged. Call once after a batch of publishes.
+    pub fn commit(&self) {
+        self.shared.producers.commit();
     }
 
     /// Takes the next valid message, waiting up to `timeout` for one: spins a few
@@ -284,10 +390,10 @@ impl IngressServer {
     /// client thread pushes. For a bus side that has nothing else to do (benchmarks, a
     /// dedicated forwarding thread). The first thread that waits is the one woken:
     /// call it from one thread only.
-    pub fn pop_wait(&self, timeout: Duration) -> Option<Ingested> {
+    pub fn pop_wait(&self, timeout: Duration) -> Option<(Ingested, Receipt)> {
         let deadline = Instant::now() + timeout;
         for _ in 0..SPIN_POLLS {
-            if let Some(m) = self.shared.queue.pop() {
+            if let Ok(Some(m)) = self.shared.queue.try_pop() {
                 return Some(m);
             }
             std::hint::spin_loop();
@@ -298,7 +404,7 @@ impl IngressServer {
             std::sync::atomic::fence(Ordering::SeqCst);
             // Re-check after announcing: a push in between either is seen here or
             // unparks us (park tokens are not lost).
-            if let Some(m) = self.shared.queue.pop() {
+            if let Ok(Some(m)) = self.shared.queue.try_pop() {
                 self.shared.waiting.store(false, Ordering::Relaxed);
                 return Some(m);
             }
@@ -318,9 +424,11 @@ impl IngressServer {
     }
 
     /// Hands `json` to every client subscribed to `topic` (dropped for a client whose
-    /// outbox is full: subscribers get the newest data, like the bus's drop-oldest).
+    /// outbox is full: subscribers get the newest data, like the bus's drop-oldest; and
+    /// this time when a client thread is changing the subscriptions: the bus side never
+    /// waits on a client thread).
     pub fn broadcast(&self, topic: &str, json: &str) {
-        if let Ok(subs) = self.shared.subscribers.lock() {
+        if let Ok(subs) = self.shared.subscribers.try_lock() {
             for (t, outbox) in subs.iter() {
                 if t == topic {
                     let _ = outbox.force_push(json.to_string());
@@ -329,12 +437,15 @@ impl IngressServer {
         }
     }
 
-    /// Whether any client subscribed to `topic`.
+    /// Whether any client subscribed to `topic` (one atomic load when nobody did; never
+    /// waits on a client thread: `false` while one is changing the subscriptions).
     pub fn has_subscribers(&self, topic: &str) -> bool {
-        self.shared
-            .subscribers
-            .lock()
-            .is_ok_and(|s| s.iter().any(|(t, _)| t == topic))
+        self.shared.subscriber_count.load(Ordering::Relaxed) > 0
+            && self
+                .shared
+                .subscribers
+                .try_lock()
+                .is_ok_and(|s| s.iter().any(|(t, _)| t == topic))
     }
 
     /// The counters now.
@@ -351,6 +462,11 @@ impl IngressServer {
                 .zip(&c.by_reason)
                 .map(|(r, n)| (r.to_string(), get(n)))
                 .collect(),
+            acknowledged_connections: get(&c.acknowledged_connections),
+            duplicates: get(&c.duplicates),
+            unacknowledged_connections: get(&c.unacknowledged_connections),
+            unacknowledged_accepted: get(&c.unacknowledged_accepted),
+            queue_busy: get(&c.queue_busy),
         }
     }
 }

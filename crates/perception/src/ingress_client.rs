@@ -1,16 +1,19 @@
 //! One WebSocket client of the context ingress, on its own thread: the handshake (and
 //! the token check of [`super::ingress_token`]), then text frames routed to the Kinect
 //! JSON or JSON-LD parser, subscriptions, and error frames for everything refused
-//! (protocol in [`super::ingress`]).
+//! (protocol in [`super::ingress`]); for a producer of the acknowledged form, its
+//! `hello`, sequence numbers, duplicates and acknowledgements ([`super::ingress_ack`]).
 
 use super::body_frame::BodyFrame;
 use super::context_doc::to_context_document;
 use super::context_document::ContextDocument;
-use super::ingress::{Ingested, MAX_FRAME, REASONS, Shared, UNAUTHORIZED};
+use super::ingress::{Ingested, MAX_FRAME, PROTOCOL, REASONS, Shared, UNAUTHORIZED};
+use super::ingress_ack::{PROTOCOL as ACK_PROTOCOL, Receipt};
 use super::ingress_token::{TokenCheck, check_token, presented_token};
 use super::kinect_json::parse_kinect_frame;
 use crossbeam_queue::ArrayQueue;
 use serde::Deserialize;
+use serde_json::value::RawValue;
 use std::io::ErrorKind;
 use std::net::TcpStream;
 use std::sync::Arc;
@@ -77,14 +80,20 @@ pub(super) fn serve_client(stream: TcpStream, shared: &Shared) {
         }
         return;
     }
-    let mut outbox: Option<Arc<ArrayQueue<String>>> = None;
-    let mut bodies = BodyFrame::default();
-    let mut document = ContextDocument::default();
+    let mut c = Connection {
+        shared,
+        outbox: None,
+        bodies: BodyFrame::default(),
+        document: ContextDocument::default(),
+        form: Form::Unknown,
+        acked: 0,
+        acked_at: Instant::now(),
+    };
     while !shared.stop.load(Ordering::Relaxed) {
-        if let Some(o) = &outbox {
+        if let Some(o) = &c.outbox {
             while let Some(json) = o.pop() {
                 if ws.send(WsMessage::text(json)).is_err() {
-                    return;
+                    return c.end(&mut ws);
                 }
             }
         }
@@ -93,18 +102,15 @@ pub(super) fn serve_client(stream: TcpStream, shared: &Shared) {
             Err(tungstenite::Error::Io(e))
                 if matches!(e.kind(), ErrorKind::WouldBlock | ErrorKind::TimedOut) =>
             {
+                if c.send_ack(&mut ws, true).is_err() {
+                    break;
+                }
                 continue;
             }
             Err(_) => break, // closed or broken: this client only
         };
         let reply = match msg {
-            WsMessage::Text(text) => handle_text(
-                text.as_str(),
-                shared,
-                &mut bodies,
-                &mut document,
-                &mut outbox,
-            ),
+            WsMessage::Text(text) => c.handle(text.as_str()),
             WsMessage::Binary(_) => Some(refuse(
                 shared,
                 7,
@@ -118,9 +124,232 @@ pub(super) fn serve_client(stream: TcpStream, shared: &Shared) {
         {
             break;
         }
+        if c.send_ack(&mut ws, false).is_err() {
+            break;
+        }
     }
-    unsubscribe(shared, &outbox);
-    let _ = close(&mut ws);
+    c.end(&mut ws)
+}
+
+/// Which form of the protocol a connection speaks (decided by its first frame).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Form {
+    /// No frame yet.
+    Unknown,
+    /// The old form: bare frames, no acknowledgements.
+    Unacknowledged,
+    /// `hello` said: producer slot.
+    Acknowledged(usize),
+}
+
+/// Shortest interval between two acknowledgements while frames stream in.
+const ACK_EVERY: Duration = Duration::from_millis(5);
+
+/// One connection's state.
+struct Connection<'a> {
+    shared: &'a Shared,
+    outbox: Option<Arc<ArrayQueue<String>>>,
+    bodies: BodyFrame,
+    document: ContextDocument,
+    form: Form,
+    /// The last acknowledgement sent, and when.
+    acked: u64,
+    acked_at: Instant,
+}
+
+impl Connection<'_> {
+    /// Handles one text frame; the reply to send, if any.
+    fn handle(&mut self, text: &str) -> Option<String> {
+        let shared = self.shared;
+        if let Form::Acknowledged(slot) = self.form {
+            return self.handle_sequenced(text, slot);
+        }
+        if self.form == Form::Unknown && text.contains("\"hello\"") {
+            return Some(self.hello(text));
+        }
+        if self.form == Form::Unknown && !text.contains("\"subscribe\"") {
+            self.form = Form::Unacknowledged;
+            shared
+                .counters
+                .unacknowledged_connections
+                .fetch_add(1, Ordering::Relaxed);
+        }
+        match handle_text(
+            text,
+            shared,
+            &mut self.bodies,
+            &mut self.document,
+            &mut self.outbox,
+            Receipt::NONE,
+        ) {
+            Outcome::Reply(r) => Some(r),
+            Outcome::Queued => {
+                shared
+                    .counters
+                    .unacknowledged_accepted
+                    .fetch_add(1, Ordering::Relaxed);
+                None
+            }
+            Outcome::Full(_) => Some(refuse(shared, 10, "the bus side is behind: retry later")),
+        }
+    }
+
+    /// `{"hello": "ambit.ack/1", "producer": "<id>"}`: attaches the producer identity and
+    /// answers `{"welcome": "ambit.ack/1", "producer": .., "acked": n}`.
+    fn hello(&mut self, text: &str) -> String {
+        #[derive(Deserialize)]
+        #[serde(deny_unknown_fields)]
+        struct Hello {
+            hello: String,
+            producer: String,
+        }
+        let shared = self.shared;
+        let h = match serde_json::from_str::<Hello>(text) {
+            Ok(h) => h,
+            Err(e) => return refuse(shared, PROTOCOL, &format!("hello: {e}: give {{\"hello\": \"{ACK_PROTOCOL}\", \"producer\": \"<id>\"}}")),
+        };
+        if h.hello != ACK_PROTOCOL {
+            return refuse(
+                shared,
+                PROTOCOL,
+                &format!("hello: protocol {:?} is not known here: speak {ACK_PROTOCOL:?}", h.hello),
+            );
+        }
+        match shared.producers.attach(&h.producer) {
+            Ok(slot) => {
+                self.form = Form::Acknowledged(slot);
+                shared
+                    .counters
+                    .acknowledged_connections
+                    .fetch_add(1, Ordering::Relaxed);
+                self.acked = shared.producers.slots[slot].ack();
+                self.acked_at = Instant::now();
+                serde_json::json!({ "welcome": ACK_PROTOCOL, "producer": h.producer, "acked": self.acked })
+                    .to_string()
+            }
+            Err(e) => refuse(shared, PROTOCOL, &format!("hello: {e}")),
+        }
+    }
+
+    /// `{"seq": n, "msg": ...}` from an acknowledged producer (or a subscription).
+    fn handle_sequenced(&mut self, text: &str, slot: usize) -> Option<String> {
+        #[derive(Deserialize)]
+        #[serde(deny_unknown_fields)]
+        struct Sequenced<'a> {
+            seq: u64,
+            #[serde(borrow)]
+            msg: &'a RawValue,
+        }
+        let shared = self.shared;
+        if !text.contains("\"seq\"") && text.contains("\"subscribe\"") {
+            return Some(subscribe(text, shared, &mut self.outbox));
+        }
+        let s = &shared.producers.slots[slot];
+        let m = match serde_json::from_str::<Sequenced>(text) {
+            Ok(m) => m,
+            // A well-formed start `{"seq":n,` with a broken message: refused as the
+            // message's syntax error, under its number.
+            Err(e) if leading_seq(text).is_some() => {
+                let seq = leading_seq(text).unwrap_or(0);
+                if seq <= s.handled.load(Ordering::Relaxed) {
+                    shared.counters.duplicates.fetch_add(1, Ordering::Relaxed);
+                    return None;
+                }
+                s.handled.store(seq, Ordering::Relaxed);
+                let detail = format!("{}:{}: {e}", e.line(), e.column());
+                return Some(with_seq(refuse(shared, 0, &detail), seq));
+            }
+            Err(e) => {
+                return Some(refuse(
+                    shared,
+                    PROTOCOL,
+                    &format!("{}:{}: {e}: after hello every frame is {{\"seq\": n, \"msg\": <frame or document>}}", e.line(), e.column()),
+                ));
+            }
+        };
+        if m.seq <= s.handled.load(Ordering::Relaxed) {
+            // A resend of a frame already on the bus or refused: acknowledged, not again.
+            shared.counters.duplicates.fetch_add(1, Ordering::Relaxed);
+            return None;
+        }
+        let receipt = Receipt::new(slot, m.seq);
+        let (mut reply, mut queued) = (None, false);
+        match handle_text(
+            m.msg.get(),
+            shared,
+            &mut self.bodies,
+            &mut self.document,
+            &mut self.outbox,
+            receipt,
+        ) {
+            Outcome::Reply(r) => reply = Some(r),
+            Outcome::Queued => queued = true,
+            Outcome::Full(mut item) => {
+                // A full queue holds this producer back (its frames wait in the socket)
+                // rather than refusing what it would have to resend.
+                while !shared.stop.load(Ordering::Relaxed) {
+                    std::thread::sleep(Duration::from_millis(1));
+                    match shared.queue.push((item, receipt)) {
+                        Ok(()) => {
+                            admitted(shared);
+                            queued = true;
+                            break;
+                        }
+                        Err((back, _)) => item = back,
+                    }
+                }
+            }
+        }
+        if queued {
+            s.queued.store(m.seq, Ordering::Relaxed);
+        }
+        if queued || reply.is_some() {
+            s.handled.store(m.seq, Ordering::Relaxed);
+        }
+        reply.map(|r| with_seq(r, m.seq))
+    }
+
+    /// Sends the cumulative acknowledgement `{"ack": n}` when it advanced (at most every
+    /// [`ACK_EVERY`] while frames stream in; at once when `idle`).
+    fn send_ack(&mut self, ws: &mut WebSocket<TcpStream>, idle: bool) -> tungstenite::Result<()> {
+        let Form::Acknowledged(slot) = self.form else {
+            return Ok(());
+        };
+        let ack = self.shared.producers.slots[slot].ack();
+        if ack > self.acked && (idle || self.acked_at.elapsed() >= ACK_EVERY) {
+            ws.send(WsMessage::text(format!("{{\"ack\":{ack}}}")))?;
+            self.acked = ack;
+            self.acked_at = Instant::now();
+        }
+        Ok(())
+    }
+
+    /// Ends the connection: unsubscribes, lets the identity attach again, closes.
+    fn end(&mut self, ws: &mut WebSocket<TcpStream>) {
+        unsubscribe(self.shared, &self.outbox);
+        if let Form::Acknowledged(slot) = self.form {
+            self.shared.producers.slots[slot].detach();
+        }
+        let _ = close(ws);
+    }
+}
+
+/// The `n` of a frame that starts exactly `{"seq":n,` (the form producers write).
+fn leading_seq(text: &str) -> Option<u64> {
+    let rest = text.strip_prefix("{\"seq\":")?;
+    let digits = rest.bytes().take_while(u8::is_ascii_digit).count();
+    if digits == 0 || rest.as_bytes().get(digits) != Some(&b',') {
+        return None;
+    }
+    rest[..digits].parse().ok()
+}
+
+/// `{"error": .., "detail": ..}` with the refused frame's `"seq": n` added.
+fn with_seq(reply: String, seq: u64) -> String {
+    match reply.strip_suffix('}') {
+        Some(head) => format!("{head},\"seq\":{seq}}}"),
+        None => reply,
+    }
 }
 
 fn close(ws: &mut WebSocket<TcpStream>) -> tungstenite::Result<()> {
@@ -172,15 +401,39 @@ fn subscribe(text: &str, shared: &Shared, outbox: &mut Option<Arc<ArrayQueue<Str
     }
 }
 
+/// What became of one message.
+enum Outcome {
+    /// Refused (or a subscription answered): the reply.
+    Reply(String),
+    /// On the queue to the bus side.
+    Queued,
+    /// Valid, but the queue is full: the message back.
+    Full(Ingested),
+}
+
+/// Counts a queued message and wakes a parked bus side.
+fn admitted(shared: &Shared) {
+    shared.counters.accepted.fetch_add(1, Ordering::Relaxed);
+    std::sync::atomic::fence(Ordering::SeqCst);
+    if shared.waiting.swap(false, Ordering::SeqCst)
+        && let Some(t) = shared.waiter.get()
+    {
+        t.unpark();
+    }
+}
+
+/// Routes, parses and queues one message.
 fn handle_text(
     text: &str,
     shared: &Shared,
     bodies: &mut BodyFrame,
     document: &mut ContextDocument,
     outbox: &mut Option<Arc<ArrayQueue<String>>>,
-) -> Option<String> {
+    receipt: Receipt,
+) -> Outcome {
+    let refused = Outcome::Reply;
     if text.len() > MAX_FRAME {
-        return Some(refuse(
+        return refused(refuse(
             shared,
             6,
             &format!("frame is {} bytes, at most {MAX_FRAME}", text.len()),
@@ -194,7 +447,7 @@ fn handle_text(
                 document.stamp_ns = shared.epoch.elapsed().as_nanos() as u64;
                 Ingested::Context(*document)
             }
-            Err(e) => return Some(refuse(shared, reason_index(e.reason()), &e.to_string())),
+            Err(e) => return refused(refuse(shared, reason_index(e.reason()), &e.to_string())),
         }
     } else if text.contains("\"bodies\"") {
         match parse_kinect_frame(text, bodies) {
@@ -204,12 +457,12 @@ fn handle_text(
                     .unwrap_or_else(|| shared.epoch.elapsed().as_nanos() as u64);
                 Ingested::Bodies(*bodies)
             }
-            Err(e) => return Some(refuse(shared, reason_index(e.reason()), &e.to_string())),
+            Err(e) => return refused(refuse(shared, reason_index(e.reason()), &e.to_string())),
         }
     } else if text.contains("\"subscribe\"") {
-        return Some(subscribe(text, shared, outbox));
+        return refused(subscribe(text, shared, outbox));
     } else {
-        return Some(refuse(
+        return refused(refuse(
             shared,
             8,
             "expected a Kinect frame {\"bodies\": [...]}, a JSON-LD document {\"@context\": ...} or {\"subscribe\": \"topic\"}",
@@ -222,21 +475,15 @@ fn handle_text(
         .map(|mut b| b.try_acquire(now_ns))
         .unwrap_or(false);
     if !allowed {
-        return Some(refuse(
+        return refused(refuse(
             shared,
             9,
             "over the ingress rate: slow down (see results.ingress.throttled)",
         ));
     }
-    if shared.queue.push(ingested).is_err() {
-        return Some(refuse(shared, 10, "the bus side is behind: retry later"));
+    if let Err((back, _)) = shared.queue.push((ingested, receipt)) {
+        return Outcome::Full(back);
     }
-    shared.counters.accepted.fetch_add(1, Ordering::Relaxed);
-    std::sync::atomic::fence(Ordering::SeqCst);
-    if shared.waiting.swap(false, Ordering::SeqCst)
-        && let Some(t) = shared.waiter.get()
-    {
-        t.unpark();
-    }
-    None
+    admitted(shared);
+    Outcome::Queued
 }

@@ -28,6 +28,8 @@
 //! - [`ingress`]: [`ingress::IngressServer`], the WebSocket intermediary (Kinect JSON and
 //!   JSON-LD in, typed messages out, error frames and counters for bad input).
 //!   `ingress_client`: one connection's handshake, token check, frames and replies.
+//! - [`ingress_ack`]: the acknowledged form of the protocol (producer identities,
+//!   sequence numbers, cumulative acknowledgements, duplicates, the state file).
 //! - [`ingress_token`]: the optional shared token producers must present.
 //! - [`throttle`]: [`throttle::TokenBucket`], the 1000 msg/s limiter (configurable, off).
 
@@ -37,6 +39,7 @@ pub mod context_doc;
 pub mod context_document;
 pub mod human_motion;
 pub mod ingress;
+pub mod ingress_ack;
 mod ingress_client;
 pub mod ingress_token;
 pub mod joint_type;

@@ -37,7 +37,7 @@ fn connect(s: &IngressServer) -> Client {
     ws
 }
 
-fn frame(seq: u64) -> String {
+pub(crate) fn frame(seq: u64) -> String {
     let mut s = BodyFrame {
         body_count: 1,
         stamp_ns: 1_000 + seq,
@@ -71,7 +71,7 @@ fn pop_n(s: &IngressServer, n: usize) -> Vec<Ingested> {
     let deadline = Instant::now() + Duration::from_secs(5);
     let mut got = Vec::new();
     while got.len() < n && Instant::now() < deadline {
-        match s.pop() {
+        match s.pop().map(|(m, _)| m) {
             Some(m) => got.push(m),
             None => std::thread::sleep(Duration::from_millis(1)),
         }

@@ -204,7 +204,7 @@ pub fn run_ingress_bench(c: &IngressBenchConfig) -> Result<IngressBenchReport, S
             if now >= deadline {
                 break;
             }
-            let Some(Ingested::Bodies(b)) = server.pop_wait(deadline - now) else {
+            let Some((Ingested::Bodies(b), _)) = server.pop_wait(deadline - now) else {
                 continue;
             };
             clock.set(epoch.elapsed().as_nanos() as u64);
