@@ -7,11 +7,22 @@ stops it by closing its stdin; it can also run by hand against any context ingre
 
 Every 10 ms (absolute pacing, no drift) it sends rate/100 messages: Kinect v2 frames,
 1 in 10 a JSON-LD context document, 1 in 50 malformed JSON and 1 in 50 a frame with a
-NaN coordinate (both of which the ingress must refuse). Between batches it reads the
-server's replies (the ingress answers only refusals). When stdin closes it lingers
-0.3 s for the last replies, closes, and prints one JSON line on stdout:
-{"valid": n, "bad": n, "refusals": n, "reconnects": n}. A connection error counts a
-reconnect and connects again (the ingress may not be up yet).
+NaN coordinate (both of which the ingress must refuse). Message i (from 0) carries its
+number where the bus keeps it: a frame's trackingId is 2**56 + i, a document's id
+`urn:soak:i`, so a consumer can count every message exactly once.
+
+It speaks the acknowledged protocol `ambit.ack/1` (docs/context-protocol.md; the client
+is `ambit_ack_client.py`): a `hello` with its producer identity, each message as
+`{"seq": i + 1, "msg": ...}`, every message kept until the ingress acknowledges it
+(cumulatively, once it is on the bus) and resent after a reconnect. `--unacknowledged`
+speaks the old form instead (bare frames, nothing resent), which loses what is in
+flight when the ingress's process dies.
+
+When stdin closes it stops sending new messages, waits up to --drain seconds for the
+acknowledgement of everything it sent (0.3 s for the last refusals in the old form),
+closes, and prints one JSON line on stdout: {"valid": n, "bad": n, "refusals": n,
+"reconnects": n, "resent": n, "unacked_valid": n, "producer": id}. `refusals` counts
+distinct refused messages; `unacked_valid` the valid ones never acknowledged.
 
 Needs the `websockets` package (pip install websockets).
 """
@@ -19,14 +30,15 @@ Needs the `websockets` package (pip install websockets).
 import argparse
 import json
 import math
+import os
 import sys
 import threading
 import time
 
-from websockets.exceptions import ConnectionClosed, InvalidHandshake
-from websockets.sync.client import connect
+from ambit_ack_client import AckProducer, Gone
 
 AMBIT_CONTEXT_IRI = "https://ambit.invalid/context/ambit.jsonld"
+TRACKING_BASE = 1 << 56
 
 
 def kinect_frame(i, nan=False):
@@ -38,7 +50,7 @@ def kinect_frame(i, nan=False):
     if nan:
         joints[0]["cameraX"] = float("nan")  # json writes NaN: not JSON, must be refused
     return json.dumps({"bodies": [
-        {"trackingId": "72057594037927936", "tracked": True, "joints": joints}]})
+        {"trackingId": str(TRACKING_BASE + i), "tracked": True, "joints": joints}]})
 
 
 def context_doc(i):
@@ -61,77 +73,63 @@ def message(i):
     return kinect_frame(i), True
 
 
-class Counts:
-    def __init__(self):
-        self.valid = self.bad = self.refusals = self.reconnects = 0
-
-    def json(self):
-        return json.dumps({"valid": self.valid, "bad": self.bad,
-                           "refusals": self.refusals, "reconnects": self.reconnects})
-
-
-def drain(ws, counts, seconds=0.0):
-    """Reads replies for up to `seconds` (0: only those already here)."""
-    deadline = time.monotonic() + seconds
-    while True:
-        try:
-            reply = ws.recv(timeout=max(0.0, deadline - time.monotonic()))
-        except TimeoutError:
-            return
-        if isinstance(reply, str):
-            counts.refusals += 1
-
-
-def produce(url, rate, stop, counts):
+def produce(client, rate, stop, drain_s):
+    """Sends until `stop`, then drains; the counts."""
     per_batch = max(rate / 100.0, 1.0)
     owed, i, tick = 0.0, 0, 0
+    valid = bad = 0
     start = time.monotonic()
     while not stop.is_set():
-        try:
-            ws = connect(url, open_timeout=1.0)
-        except (OSError, InvalidHandshake, TimeoutError):
-            time.sleep(0.05)  # the ingress is not up yet
-            continue
-        try:
-            with ws:
-                while not stop.is_set():
-                    owed += per_batch
-                    while owed >= 1.0:
-                        owed -= 1.0
-                        text, valid = message(i)
-                        i += 1
-                        ws.send(text)
-                        if valid:
-                            counts.valid += 1
-                        else:
-                            counts.bad += 1
-                    drain(ws, counts)
-                    tick += 1
-                    delay = start + 0.01 * tick - time.monotonic()
-                    if delay > 0:
-                        time.sleep(delay)
-                drain(ws, counts, 0.3)
-        except (ConnectionClosed, OSError):
-            if not stop.is_set():
-                counts.reconnects += 1
+        owed += per_batch
+        while owed >= 1.0 and client.window_open():
+            owed -= 1.0
+            text, ok = message(i)
+            i += 1
+            client.send(text, valid=ok)
+            if ok:
+                valid += 1
+            else:
+                bad += 1
+        client.poll()
+        tick += 1
+        delay = start + 0.01 * tick - time.monotonic()
+        if delay > 0:
+            time.sleep(delay)
+    client.drain(drain_s)
+    return valid, bad
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--url", default="ws://127.0.0.1:9870/")
     ap.add_argument("--rate", type=float, default=1000.0, help="messages per second")
+    ap.add_argument("--producer", default=f"soak-{os.getpid()}-{time.time_ns()}",
+                    help="producer identity (keep it across restarts of this producer "
+                         "only with its sequence numbers)")
+    ap.add_argument("--drain", type=float, default=5.0,
+                    help="seconds to wait for the last acknowledgements")
+    ap.add_argument("--unacknowledged", action="store_true",
+                    help="speak the old, unacknowledged form")
     args = ap.parse_args()
     if not (math.isfinite(args.rate) and args.rate > 0):
         ap.error(f"--rate must be a positive number of messages per second, got {args.rate}")
-    stop, counts = threading.Event(), Counts()
+    stop = threading.Event()
 
     def wait_for_eof():
         sys.stdin.read()
         stop.set()
 
     threading.Thread(target=wait_for_eof, daemon=True).start()
-    produce(args.url, args.rate, stop, counts)
-    print(counts.json(), flush=True)
+    client = AckProducer(args.url, args.producer, acknowledged=not args.unacknowledged)
+    try:
+        valid, bad = produce(client, args.rate, stop, args.drain)
+    except Gone as e:
+        print(f"the ingress is gone: {e}", file=sys.stderr)
+        return 2
+    finally:
+        client.close()
+    c = client.counts()
+    print(json.dumps({"valid": valid, "bad": bad, **c}), flush=True)
     return 0
 
 

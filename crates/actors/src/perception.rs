@@ -361,7 +361,9 @@ impl Actor for ContextIngressActor {
         };
         let mut published = Ok(());
         for _ in 0..self.config.publish_per_tick {
-            let Some((m, receipt)) = server.pop() else { break };
+            let Some((m, receipt)) = server.pop() else {
+                break;
+            };
             published = match m {
                 Ingested::Bodies(b) => {
                     skeleton_from_bodies(&b, &mut self.skeleton_out);

@@ -41,8 +41,8 @@ use super::ingress_ack::{Producers, Receipt, StateFileError};
 use super::ingress_client::{serve_client, thread_cpu_ns};
 use super::throttle::{Rate, TokenBucket};
 use crossbeam_queue::ArrayQueue;
-use std::collections::VecDeque;
 use serde::Deserialize;
+use std::collections::VecDeque;
 use std::io::ErrorKind;
 use std::net::{SocketAddr, TcpListener};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
@@ -242,7 +242,24 @@ pub(super) struct Queue {
 }
 
 impl Queue {
+    /// A queue of `capacity` messages, its memory written once now (about 5.5 KiB a
+    /// message) so that the process's resident size is whole from the start instead of
+    /// growing while the ring is first gone round.
+    fn new(capacity: usize) -> Self {
+        let mut items = VecDeque::with_capacity(capacity);
+        items.resize(
+            capacity,
+            (Ingested::Bodies(BodyFrame::default()), Receipt::NONE),
+        );
+        items.clear();
+        Self {
+            items: Mutex::new(items),
+            capacity,
+        }
+    }
+
     /// Appends `m` unless the queue is full (then hands it back).
+    #[allow(clippy::result_large_err)] // the message back, inline: no allocation per frame
     pub(super) fn push(&self, m: (Ingested, Receipt)) -> Result<(), (Ingested, Receipt)> {
         let mut q = self.items.lock().unwrap_or_else(|p| p.into_inner());
         if q.len() >= self.capacity {
@@ -316,10 +333,7 @@ impl IngressServer {
                 source,
             })?;
         let shared = Arc::new(Shared {
-            queue: Queue {
-                items: Mutex::new(VecDeque::with_capacity(c.queue.max(1))),
-                capacity: c.queue.max(1),
-            },
+            queue: Queue::new(c.queue.max(1)),
             producers,
             bucket: Mutex::new(TokenBucket::new(c.rate, c.burst)),
             counters: Counters::default(),
@@ -520,5 +534,30 @@ fn accept_loop(listener: TcpListener, shared: Arc<Shared>) {
     }
     for h in clients {
         let _ = h.join();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A client thread holding the queue (preempted mid-push, say) never makes the bus
+    /// side wait: `pop` returns at once, the message comes on the next call.
+    #[test]
+    fn the_bus_side_never_waits_on_a_client_thread() {
+        let s = IngressServer::start(&IngressConfig {
+            listen: "127.0.0.1:0".into(),
+            queue: 4,
+            ..Default::default()
+        })
+        .unwrap();
+        let item = (Ingested::Bodies(BodyFrame::default()), Receipt::NONE);
+        s.shared.queue.push(item).unwrap();
+        let held = s.shared.queue.items.lock().unwrap();
+        assert!(s.pop().is_none(), "the held queue reads as empty for now");
+        assert_eq!(s.stats().queue_busy, 1);
+        drop(held);
+        assert_eq!(s.pop(), Some(item));
+        assert!(s.pop().is_none());
     }
 }

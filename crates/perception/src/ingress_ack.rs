@@ -106,7 +106,12 @@ pub(super) struct Slot {
 
 impl Slot {
     fn reset(&self, seq: u64) {
-        for m in [&self.handled, &self.queued, &self.confirmed, &self.published] {
+        for m in [
+            &self.handled,
+            &self.queued,
+            &self.confirmed,
+            &self.published,
+        ] {
             m.store(seq, Ordering::Relaxed);
         }
     }
@@ -292,7 +297,10 @@ mod tests {
         let _ = std::fs::remove_file(&path);
         let p = Producers::open(Some(&path)).unwrap();
         let i = p.attach("kinect-1").unwrap();
-        assert_eq!(p.attach("kinect-1"), Err(AttachError::Busy("kinect-1".into())));
+        assert_eq!(
+            p.attach("kinect-1"),
+            Err(AttachError::Busy("kinect-1".into()))
+        );
         let s = &p.slots[i];
         s.handled.store(7, Ordering::Relaxed);
         s.queued.store(7, Ordering::Relaxed);

@@ -206,13 +206,24 @@ impl Connection<'_> {
         let shared = self.shared;
         let h = match serde_json::from_str::<Hello>(text) {
             Ok(h) => h,
-            Err(e) => return refuse(shared, PROTOCOL, &format!("hello: {e}: give {{\"hello\": \"{ACK_PROTOCOL}\", \"producer\": \"<id>\"}}")),
+            Err(e) => {
+                return refuse(
+                    shared,
+                    PROTOCOL,
+                    &format!(
+                        "hello: {e}: give {{\"hello\": \"{ACK_PROTOCOL}\", \"producer\": \"<id>\"}}"
+                    ),
+                );
+            }
         };
         if h.hello != ACK_PROTOCOL {
             return refuse(
                 shared,
                 PROTOCOL,
-                &format!("hello: protocol {:?} is not known here: speak {ACK_PROTOCOL:?}", h.hello),
+                &format!(
+                    "hello: protocol {:?} is not known here: speak {ACK_PROTOCOL:?}",
+                    h.hello
+                ),
             );
         }
         match shared.producers.attach(&h.producer) {
@@ -263,7 +274,11 @@ impl Connection<'_> {
                 return Some(refuse(
                     shared,
                     PROTOCOL,
-                    &format!("{}:{}: {e}: after hello every frame is {{\"seq\": n, \"msg\": <frame or document>}}", e.line(), e.column()),
+                    &format!(
+                        "{}:{}: {e}: after hello every frame is {{\"seq\": n, \"msg\": <frame or document>}}",
+                        e.line(),
+                        e.column()
+                    ),
                 ));
             }
         };
@@ -402,6 +417,7 @@ fn subscribe(text: &str, shared: &Shared, outbox: &mut Option<Arc<ArrayQueue<Str
 }
 
 /// What became of one message.
+#[allow(clippy::large_enum_variant)] // the message back, inline: no allocation per frame
 enum Outcome {
     /// Refused (or a subscription answered): the reply.
     Reply(String),

@@ -1,13 +1,16 @@
 //! `ambit-lab soak`, the fault-injecting soak.
 //!
-//! Its CI form, `ambit-lab soak --seconds 30 --json --without-come-to-me` (real clock,
-//! 20 ms cycle, 1000 context msg/s from the Python WebSocket producer with 1 in 25
-//! malformed or NaN, one SIGKILLed child process, one panicking actor), is a 30 s
-//! real-clock run: ignored in the default suite, run by `.ci/run`. It is judged by counts
-//! only: no valid message lost, none invalid delivered, every bad one refused, both faults
-//! recovered exactly once, and the RSS flat after warm-up. How many messages the producer
-//! managed and how many deadlines the debug build missed on a shared machine depend on
-//! the machine; they are the release soak's numbers (README), not this test's.
+//! Its CI form, `ambit-lab soak --seconds 30 --json --without-come-to-me --load busy`
+//! (real clock, 20 ms cycle, every CPU kept busy at normal priority, 1000 context msg/s
+//! from the Python WebSocket producer speaking the acknowledged protocol with 1 in 25
+//! malformed or NaN, the SIGKILL of the child process that holds the ingress while the
+//! producer sends, one panicking actor), is a 30 s real-clock run: ignored in the
+//! default suite, run by `.ci/run`. It is the test that kills the ingress's process at
+//! 1000 msg/s and finds every valid message on the bus exactly once (the sink counts
+//! each message by its number). It is judged by counts: no valid message lost or
+//! duplicated, none invalid delivered, every bad one refused, both faults recovered
+//! exactly once, the RSS flat after warm-up, and no deadline miss of the unaffected
+//! actors outside the machine's stalls (the same run's bare loops).
 
 use std::process::Command;
 
@@ -27,6 +30,8 @@ fn a_30_second_soak_loses_nothing_and_recovers_from_both_faults() {
             "30",
             "--json",
             "--without-come-to-me",
+            "--load",
+            "busy",
             "--python",
         ])
         .arg(&python)
@@ -48,9 +53,15 @@ fn a_30_second_soak_loses_nothing_and_recovers_from_both_faults() {
         "{s}"
     );
     assert_eq!(n(&d["refused"]), bad, "every bad message is refused: {s}");
-    // Every valid message the ingress accepted reached the sink.
-    assert_eq!(n(&d["accepted_by_ingress"]), valid, "{s}");
-    assert_eq!(n(&d["delivered_valid"]), valid, "{s}");
+    // The ingress's process was killed while the producer sent: every valid message
+    // reached the sink exactly once, some of them resent after the reconnect.
+    assert_eq!(d["producer_form"], "ambit.ack/1", "{s}");
+    assert!(n(&d["producer_reconnects"]) >= 1, "{s}");
+    assert_eq!(n(&d["delivered_distinct"]), valid, "{s}");
+    assert_eq!(n(&s["duplicates"]), 0, "{s}");
+    assert_eq!(n(&d["delivered_unnumbered"]), 0, "{s}");
+    assert_eq!(n(&d["producer_unacked_valid"]), 0, "{s}");
+    assert_eq!(d["load"]["kind"], "busy", "{s}");
     // One panic, one SIGKILL: each recovered once.
     assert_eq!(n(&d["actor_restarts"]), 1, "{s}");
     assert_eq!(n(&d["process_restarts"]), 1, "{s}");
@@ -67,6 +78,10 @@ fn a_30_second_soak_loses_nothing_and_recovers_from_both_faults() {
         n(&d["misses_outside_machine_stalls"]),
     );
     assert_eq!(in_stalls.min(raw) + outside, raw, "{s}");
+    assert_eq!(
+        outside, 0,
+        "deadline misses outside the machine's stalls: {s}"
+    );
 }
 
 /// Without a usable Python the soak refuses to start and names the fix.

@@ -90,13 +90,21 @@ fn frames_are_acknowledged_once_on_the_bus_and_resends_are_dropped() {
     let (mut ws, acked) = hello(&s, "kinect-a");
     assert_eq!(acked, 0);
     for k in 1..=5 {
-        let msg = if k == 3 { "{\"bodies\": [".to_string() } else { frame(k) };
+        let msg = if k == 3 {
+            "{\"bodies\": [".to_string()
+        } else {
+            frame(k)
+        };
         send_seq(&mut ws, k, &msg);
     }
     // Frame 3 is refused (and the refusal names it); nothing is acknowledged before the
     // bus side confirmed.
     let r = read_json(&mut ws);
-    assert_eq!((r["error"].as_str(), r["seq"].as_u64()), (Some("syntax"), Some(3)), "{r}");
+    assert_eq!(
+        (r["error"].as_str(), r["seq"].as_u64()),
+        (Some("syntax"), Some(3)),
+        "{r}"
+    );
     assert_eq!(publish_n(&s, 4), [1, 2, 4, 5]);
     let mut refusals = Vec::new();
     assert_eq!(ack_at_least(&mut ws, 5, &mut refusals), 5);
@@ -106,13 +114,18 @@ fn frames_are_acknowledged_once_on_the_bus_and_resends_are_dropped() {
     let (mut ws, acked) = loop {
         // The old connection's thread lets go of the identity once it sees the close.
         let (mut ws, _) = tungstenite::connect(format!("ws://{}/", s.local_addr())).unwrap();
-        ws.send(Message::text(r#"{"hello":"ambit.ack/1","producer":"kinect-a"}"#))
-            .unwrap();
+        ws.send(Message::text(
+            r#"{"hello":"ambit.ack/1","producer":"kinect-a"}"#,
+        ))
+        .unwrap();
         let w = read_json(&mut ws);
         if let Some(a) = w["acked"].as_u64() {
             break (ws, a);
         }
-        assert!(w["detail"].as_str().unwrap().contains("connected already"), "{w}");
+        assert!(
+            w["detail"].as_str().unwrap().contains("connected already"),
+            "{w}"
+        );
         std::thread::sleep(Duration::from_millis(30));
     };
     assert_eq!(acked, 5);

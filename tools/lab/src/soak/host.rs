@@ -5,12 +5,21 @@ use anyhow::{Context as _, Result, anyhow};
 
 /// Resident set size of this process, bytes (from /proc/self/status).
 pub fn rss_bytes() -> Result<i64> {
-    let s = std::fs::read_to_string("/proc/self/status").context("reading /proc/self/status")?;
+    status_rss("/proc/self/status")
+}
+
+/// Resident set size of process `pid`, bytes.
+pub fn pid_rss_bytes(pid: u32) -> Result<i64> {
+    status_rss(&format!("/proc/{pid}/status"))
+}
+
+fn status_rss(path: &str) -> Result<i64> {
+    let s = std::fs::read_to_string(path).with_context(|| format!("reading {path}"))?;
     let kb: i64 = s
         .lines()
         .find_map(|l| l.strip_prefix("VmRSS:"))
         .and_then(|v| v.trim().trim_end_matches("kB").trim().parse().ok())
-        .ok_or_else(|| anyhow!("no VmRSS in /proc/self/status"))?;
+        .ok_or_else(|| anyhow!("no VmRSS in {path}"))?;
     Ok(kb * 1024)
 }
 

@@ -4,23 +4,28 @@
 //! task, Kinect, fusion, belief, fuzzy engine, FQL learner, walk, QP balancer, body)
 //! learning in real time; a lossless chain `counter -> relay -> checker` in the main
 //! process; the same stream into a child process `edge` (`edge_relay -> edge_checker`)
-//! that is SIGKILLed once and restarted by the launcher; the
-//! WebSocket context ingress fed by a Python WebSocket client at `--rate` msg/s
-//! (`examples/python/ambit_soak_producer.py`; `--producer rust` for a Rust thread; Kinect
-//! frames and JSON-LD documents, 1 in 25 malformed JSON or a NaN frame), drained and validated by
-//! `soak.sink`; and `soak.fault`, which panics once at 10 % of the run and is restarted
-//! by its policy. The edge process is killed at 20 %.
+//! that also holds the WebSocket context ingress and is SIGKILLed once and restarted by
+//! the launcher; the ingress fed by a Python WebSocket client at `--rate` msg/s
+//! (`examples/python/ambit_soak_producer.py`, speaking the acknowledged protocol
+//! `ambit.ack/1`; `--producer rust` for a Rust thread speaking the old form; Kinect
+//! frames and JSON-LD documents, 1 in 25 malformed JSON or a NaN frame, each numbered),
+//! drained, validated and counted by number by `soak.sink` in the main process; and
+//! `soak.fault`, which panics once at 10 % of the run and is restarted by its policy.
+//! The edge process is killed at 20 % (the ingress with it, producer connected and
+//! sending); `--load busy` keeps every CPU busy at normal priority all along.
 //!
-//! The summary: `lost` (valid messages that did not reach their consumer: valid sent but
-//! not accepted by the ingress, accepted but not received by the sink, sequence gaps of
-//! the main chain), `deadline_misses_unaffected` (actors of the main process other than
-//! the faulty one), `restarts` (actor and process restarts), `jitter_p99_ns` (worst start
-//! jitter p99 of the unaffected actors) and `rss_growth_bytes` (of the `ambit soak`
-//! process, which holds the main group's scheduler and the ingress, and the producer
-//! thread with `--producer rust`; from the end of warm-up at 30 % of the run, after both
-//! faults recovered, to just before the end; the one-time cost of the faults is
-//! `detail.rss_fault_step_bytes`). It passes when lost = 0, misses = 0, restarts >= 2,
-//! refusals = bad messages sent, and RSS growth <= 1 MiB.
+//! The summary: `lost` (valid messages that never reached the sink: numbers sent of
+//! which the sink saw none, plus sequence gaps of the main chain), `duplicates`
+//! (numbers the sink saw more than once), `deadline_misses_unaffected` (actors of the
+//! main process other than the faulty one), `restarts` (actor and process restarts),
+//! `jitter_p99_ns` (worst start jitter p99 of the unaffected actors) and
+//! `rss_growth_bytes` (of the `ambit soak` process, which holds the main group's
+//! scheduler, and the producer thread with `--producer rust`; from the end of warm-up at
+//! 30 % of the run, after both faults recovered, to just before the end; the one-time
+//! cost of the faults is `detail.rss_fault_step_bytes`; the edge process's growth over
+//! the same span is `detail.edge_rss_growth_bytes`). It passes when lost = 0,
+//! duplicates = 0, misses = 0, restarts >= 2, refusals = bad messages sent, and both
+//! RSS growths <= 1 MiB.
 //!
 //! Beside the run, one bare loop per CPU (`soak_baseline`) wakes at the same 20 ms
 //! period and does nothing: the unaffected actors' misses that fall inside a stall one
@@ -41,9 +46,12 @@ use ambit_runtime::{Manifest, RunReport};
 use anyhow::{Context as _, Result, anyhow, bail};
 use clap::Args;
 
+pub mod load;
+
 use self::baseline::{BareLoops, CpuBaseline, in_machine_stall, scheduling};
-use self::host::{child_pid, free_port, rss_bytes};
-use self::producer::{Producer, ProducerKind, Sent, check_python};
+use self::host::{child_pid, free_port, pid_rss_bytes, rss_bytes};
+use self::load::{Load, LoadKind};
+use self::producer::{DRAIN_S, Producer, ProducerKind, Sent, check_python};
 use crate::registry;
 
 #[derive(Args)]
@@ -78,6 +86,10 @@ pub struct SoakArgs {
     /// test's form, which runs a debug build on a shared machine.
     #[arg(long)]
     pub without_come_to_me: bool,
+    /// Load beside the run: `busy` keeps every CPU busy (one pinned spinning thread
+    /// each, SCHED_OTHER nice 0) for the whole run, as a lab's machine never is idle.
+    #[arg(long, value_enum, default_value_t = LoadKind::None)]
+    pub load: LoadKind,
 }
 
 /// The soak's cycle (its manifest's `cycle = "20ms"`), ns.
@@ -107,14 +119,14 @@ fn come_to_me_actors() -> Result<String> {
     Ok(actors.to_string())
 }
 
-fn manifest(port: u16, ticks: u64, fifo: i32, come_to_me: &str) -> String {
-    let soak = soak_actors(port, ticks, fifo);
+fn manifest(port: u16, ticks: u64, fifo: i32, numbers: u64, come_to_me: &str) -> String {
+    let soak = soak_actors(port, ticks, fifo, numbers);
     format!(
         "{soak}\n# The come-to-me graph (manifests/come-to-me.toml), on this real clock.\n{come_to_me}"
     )
 }
 
-fn soak_actors(port: u16, ticks: u64, fifo: i32) -> String {
+fn soak_actors(port: u16, ticks: u64, fifo: i32, numbers: u64) -> String {
     let realtime = if fifo > 0 {
         format!("fifo_priority = {fifo}")
     } else {
@@ -181,15 +193,18 @@ config = {{ payload_bytes = 256 }}
 name = "ingress"
 kind = "perception.context_ingress"
 rate_hz = 50
+process = "edge"
+restart = "always"
 publish = {{ skeleton = "soak/skeleton", context = "soak/context" }}
 subscribe = {{ human = "soak/human", robot = "soak/robot" }}
-config = {{ listen = "127.0.0.1:{port}", rate = "off", queue = 4096 }}
+config = {{ listen = "127.0.0.1:{port}", rate = "off", queue = 4096, state_file = "ingress.state" }}
 
 [[actor]]
 name = "sink"
 kind = "soak.sink"
 rate_hz = 50
 subscribe = {{ skeleton = "soak/skeleton", context = "soak/context" }}
+config = {{ numbers = {numbers} }}
 
 [[actor]]
 name = "fault"
@@ -257,9 +272,11 @@ pub fn run(a: SoakArgs) -> Result<ExitCode> {
     } else {
         come_to_me_actors()?
     };
+    // Every number the producer can send, with room for its catching up.
+    let numbers = (secs * a.rate as f64 * 1.2) as u64 + 10_000;
     std::fs::write(
         &path,
-        manifest(port, panic_tick, a.fifo_priority, &come_to_me),
+        manifest(port, panic_tick, a.fifo_priority, numbers, &come_to_me),
     )
     .with_context(|| format!("writing {}", path.display()))?;
     let reg = registry();
@@ -272,6 +289,7 @@ pub fn run(a: SoakArgs) -> Result<ExitCode> {
         ..Default::default()
     };
 
+    let load = Load::start(a.load);
     let bare_loops = BareLoops::start(CYCLE_NS, a.fifo_priority);
     let start = Instant::now();
     let run = std::thread::spawn(move || -> Result<RunReport> {
@@ -285,6 +303,7 @@ pub fn run(a: SoakArgs) -> Result<ExitCode> {
     sleep_until(start, total.mul_f64(0.09), &run, &mut rss, every);
     let rss_before_faults = rss_bytes()?;
     sleep_until(start, total.mul_f64(0.2), &run, &mut rss, every);
+    let kill_s = start.elapsed().as_secs_f64();
     let killed = match child_pid("edge") {
         Some(pid) => {
             let ok = std::process::Command::new("kill")
@@ -297,17 +316,22 @@ pub fn run(a: SoakArgs) -> Result<ExitCode> {
     };
     sleep_until(start, total.mul_f64(0.3), &run, &mut rss, every);
     let rss_warm = rss_bytes()?;
-    // The producer stops 1 s before the end so that everything it sent can arrive.
+    let edge = child_pid("edge");
+    let edge_warm = edge.and_then(|p| pid_rss_bytes(p).ok());
+    // The producer stops DRAIN_S + 1 s before the end, so that it can hear the
+    // acknowledgement of everything it sent while the ingress still runs.
     sleep_until(
         start,
-        total.saturating_sub(Duration::from_secs(1)),
+        total.saturating_sub(Duration::from_secs_f64(DRAIN_S + 1.0)),
         &run,
         &mut rss,
         every,
     );
     let rss_end = rss_bytes()?;
+    let edge_end = edge.and_then(|p| pid_rss_bytes(p).ok());
     let sent = producer.finish();
     let baselines = bare_loops.finish();
+    let load = load.finish(a.load);
     let report = run
         .join()
         .map_err(|_| anyhow!("the run thread panicked"))??;
@@ -322,6 +346,13 @@ pub fn run(a: SoakArgs) -> Result<ExitCode> {
         rss_end - rss_warm,
         start.elapsed(),
     );
+    let edge_growth = edge_warm.zip(edge_end).map(|(w, e)| e - w);
+    summary["detail"]["edge_rss_growth_bytes"] = edge_growth.into();
+    summary["detail"]["kill_at_s"] = kill_s.into();
+    summary["detail"]["load"] = load;
+    if edge_growth.is_some_and(|g| g > RSS_BUDGET) {
+        summary["pass"] = false.into();
+    }
     summary["detail"]["scheduling"] = scheduling(a.fifo_priority, &baselines).into();
     summary["detail"]["producer"] = match a.producer {
         ProducerKind::Python => format!("python ({})", python.display()),
@@ -366,14 +397,17 @@ fn judge(
     wall: Duration,
 ) -> serde_json::Value {
     let (valid_sent, bad_sent, refusals) = (sent.valid, sent.bad, sent.refusals);
+    // The ingress's counts are its last incarnation's (the killed one's report died
+    // with it); the sink's are the whole run's.
     let accepted = result_u64(r, &["ingress", "accepted"]);
     let delivered = result_u64(r, &["sink", "valid"]);
+    let distinct = result_u64(r, &["sink", "distinct"]);
+    let duplicates = result_u64(r, &["sink", "duplicates"]);
     let invalid_delivered = result_u64(r, &["sink", "invalid"]);
     let chain_lost = result_u64(r, &["checker", "lost"])
         + result_u64(r, &["checker", "lost_end_to_end"])
         + result_u64(r, &["checker", "corrupt"]);
-    let lost =
-        valid_sent.saturating_sub(accepted) + accepted.saturating_sub(delivered) + chain_lost;
+    let lost = valid_sent.saturating_sub(distinct) + chain_lost;
     let unaffected: Vec<_> = r
         .actors
         .iter()
@@ -426,6 +460,8 @@ fn judge(
     let process_restarts: u64 = r.processes.iter().map(|p| p.restarts as u64).sum();
     let restarts = actor_restarts + process_restarts;
     let pass = lost == 0
+        && duplicates == 0
+        && distinct == valid_sent
         && invalid_delivered == 0
         && misses == 0
         && restarts >= 2
@@ -433,6 +469,7 @@ fn judge(
         && rss_growth <= RSS_BUDGET;
     serde_json::json!({
         "lost": lost,
+        "duplicates": duplicates,
         "deadline_misses_unaffected": misses,
         "restarts": restarts,
         "jitter_p99_ns": jitter,
@@ -441,8 +478,11 @@ fn judge(
         "detail": {
             "seconds": wall.as_secs_f64(),
             "valid_sent": valid_sent,
-            "accepted_by_ingress": accepted,
+            "accepted_by_ingress_last_incarnation": accepted,
             "delivered_valid": delivered,
+            "delivered_distinct": distinct,
+            "delivered_unnumbered": result_u64(r, &["sink", "unnumbered"]),
+            "ingress_last_incarnation": r.results.get("ingress").cloned(),
             "delivered_invalid": invalid_delivered,
             "bad_sent": bad_sent,
             "refused": refusals,
@@ -452,6 +492,9 @@ fn judge(
             "process_restarts": process_restarts,
             "killed_pid": killed,
             "producer_reconnects": sent.reconnects,
+            "producer_resent": sent.resent,
+            "producer_unacked_valid": sent.unacked_valid,
+            "producer_form": sent.form,
             "miss_times_s": miss_times.iter().map(|t| *t as f64 / 100.0).collect::<Vec<_>>(),
             "misses_in_machine_stalls": in_stalls,
             "misses_outside_machine_stalls": misses - in_stalls.min(misses),

@@ -1,9 +1,12 @@
 //! The soak's WebSocket context producers, one stream in two languages: a Python client
 //! (`examples/python/ambit_soak_producer.py` on the `websockets` package, the default: a
-//! producer from outside Rust, as a lab's tools would be) and the same stream from a Rust
-//! thread (`--producer rust`, for machines without Python). Either sends `rate` messages
-//! per second in 10 ms batches, Kinect frames and JSON-LD documents with 1 in 50
-//! malformed JSON and 1 in 50 NaN frames, and counts the ingress's refusals.
+//! producer from outside Rust, as a lab's tools would be) speaking the acknowledged
+//! protocol `ambit.ack/1` (`examples/python/ambit_ack_client.py`), and the same stream
+//! from a Rust thread (`--producer rust`, for machines without Python) in the old,
+//! unacknowledged form. Either sends `rate` messages per second in 10 ms batches, Kinect
+//! frames and JSON-LD documents with 1 in 50 malformed JSON and 1 in 50 NaN frames,
+//! numbered where the bus keeps them (a frame's tracking id is 2^56 + i, a document's
+//! id `urn:soak:i`), and counts the ingress's refusals.
 
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
@@ -19,6 +22,14 @@ use tungstenite::{Message as WsMessage, WebSocket};
 
 /// The Python producer's source, written beside the soak's manifest at run time.
 const PYTHON_PRODUCER: &str = include_str!("../../../../examples/python/ambit_soak_producer.py");
+/// The acknowledged-protocol client it imports.
+const PYTHON_ACK_CLIENT: &str = include_str!("../../../../examples/python/ambit_ack_client.py");
+
+/// A frame's tracking id is this plus its message number.
+pub const TRACKING_BASE: u64 = 1 << 56;
+
+/// Seconds the Python producer waits, once stopped, for its last acknowledgements.
+pub const DRAIN_S: f64 = 3.0;
 
 /// Which producer feeds the ingress.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -40,6 +51,12 @@ pub struct Sent {
     pub refusals: u64,
     /// Connection errors (each followed by a reconnect).
     pub reconnects: u64,
+    /// Messages sent again after a reconnect (acknowledged form).
+    pub resent: u64,
+    /// Valid messages never acknowledged (`None`: the old form, which cannot tell).
+    pub unacked_valid: Option<u64>,
+    /// The protocol spoken: `ambit.ack/1` or `unacknowledged`.
+    pub form: &'static str,
 }
 
 /// A running producer.
@@ -106,7 +123,9 @@ impl Producer {
             }
             ProducerKind::Python => {
                 let script = dir.join("ambit_soak_producer.py");
+                let client = dir.join("ambit_ack_client.py");
                 std::fs::write(&script, PYTHON_PRODUCER)
+                    .and_then(|()| std::fs::write(&client, PYTHON_ACK_CLIENT))
                     .with_context(|| format!("writing {}", script.display()))?;
                 let child = Command::new(python)
                     .arg(&script)
@@ -115,6 +134,8 @@ impl Producer {
                         &format!("ws://{addr}/"),
                         "--rate",
                         &rate.to_string(),
+                        "--drain",
+                        &DRAIN_S.to_string(),
                     ])
                     .stdin(Stdio::piped())
                     .stdout(Stdio::piped())
@@ -135,7 +156,8 @@ impl Producer {
         }
     }
 
-    /// Stops the producer (it lingers 0.3 s for the last replies) and returns its counts.
+    /// Stops the producer (the Python one waits up to [`DRAIN_S`] for its last
+    /// acknowledgements, the Rust one 0.3 s for the last refusals) and returns its counts.
     pub fn finish(self) -> Result<Sent> {
         match self {
             Producer::Thread {
@@ -153,6 +175,9 @@ impl Producer {
                     bad: n(&counts.bad),
                     refusals: n(&counts.refusals),
                     reconnects: n(&counts.reconnects),
+                    resent: 0,
+                    unacked_valid: None,
+                    form: "unacknowledged",
                 })
             }
             Producer::Python { mut child, python } => {
@@ -184,6 +209,13 @@ impl Producer {
                     bad: n("bad")?,
                     refusals: n("refusals")?,
                     reconnects: n("reconnects")?,
+                    resent: n("resent")?,
+                    unacked_valid: v["unacked_valid"].as_u64(),
+                    form: if v["form"] == "ambit.ack/1" {
+                        "ambit.ack/1"
+                    } else {
+                        "unacknowledged"
+                    },
                 })
             }
         }
@@ -215,7 +247,8 @@ fn kinect_frame(i: u64) -> String {
         })
         .collect();
     format!(
-        r#"{{"bodies":[{{"trackingId":"72057594037927936","tracked":true,"joints":[{}]}}]}}"#,
+        r#"{{"bodies":[{{"trackingId":"{}","tracked":true,"joints":[{}]}}]}}"#,
+        TRACKING_BASE + i,
         joints.join(",")
     )
 }
