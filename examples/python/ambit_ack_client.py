@@ -3,11 +3,12 @@
 `ambit.ack/1` (docs/context-protocol.md) is at least once on the wire and exactly once
 on the bus, as MQTT's QoS 1 with de-duplication: the client says
 `{"hello": "ambit.ack/1", "producer": "<id>"}` and hears `{"welcome": ..., "acked": n}`
-(the last of its sequence numbers the ingress has on the bus); it sends each message as
+(the last of its sequence numbers the ingress has handled); it sends each message as
 `{"seq": n, "msg": <Kinect frame or JSON-LD document>}` and keeps it until an
 `{"ack": m}` with m >= n says it is on the bus (or refused: a refusal `{"error": ...,
-"seq": n}` names it); after a reconnect it resends what was not acknowledged, and the
-ingress drops what it already has by sequence number.
+"seq": n}` names it, before the acknowledgement); after a reconnect it resends what was
+not acknowledged, and the ingress drops what it already has by sequence number (and
+refuses a bad one again).
 
     client = AckProducer("ws://127.0.0.1:9870/", "kinect-lab-1")
     client.send(json.dumps(frame))   # kept until acknowledged
@@ -27,7 +28,7 @@ import collections
 import json
 import time
 
-from websockets.exceptions import ConnectionClosed, InvalidHandshake, InvalidURI
+from websockets.exceptions import ConnectionClosed, InvalidURI, WebSocketException
 from websockets.sync.client import connect
 
 PROTOCOL = "ambit.ack/1"
@@ -74,10 +75,10 @@ class AckProducer:
         self.last_attempt = now
         try:
             ws = connect(self.url, open_timeout=1.0, additional_headers=self.headers)
-        except (OSError, InvalidHandshake, TimeoutError):
-            return False
         except InvalidURI as e:
             raise Gone(str(e)) from e
+        except (OSError, WebSocketException, TimeoutError):
+            return False  # not up yet, or closed during the handshake (a dying ingress)
         try:
             if self.acknowledged:
                 ws.send(json.dumps({"hello": PROTOCOL, "producer": self.producer}))
@@ -87,14 +88,18 @@ class AckProducer:
                     if "connected already" in welcome.get("detail", ""):
                         return False  # the ingress has not seen our last close yet
                     raise Gone(f"hello refused: {welcome}")
-                self._acknowledge(int(welcome["acked"]))
+                # Everything not acknowledged on a connection is resent, the part that
+                # `acked` covers too: the ingress drops those that are valid and refuses
+                # the bad ones again, so a refusal that died with a killed ingress (its
+                # socket reset with our frames unread) is heard all the same.
+                self.acked = max(self.acked, int(welcome["acked"]))
                 self.ws = ws
                 for seq, text, _ in list(self.pending):
                     ws.send(self._frame(seq, text))
                     self.resent += 1 if self.connected_once else 0
             else:
                 self.ws = ws
-        except (ConnectionClosed, OSError, TimeoutError):
+        except (OSError, WebSocketException, TimeoutError, ValueError):
             self.ws = None
             return False
         self.connected_once = True

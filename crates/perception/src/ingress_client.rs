@@ -180,9 +180,10 @@ impl Connection<'_> {
             &mut self.bodies,
             &mut self.document,
             &mut self.outbox,
-            Receipt::NONE,
+            Some(Receipt::NONE),
         ) {
             Outcome::Reply(r) => Some(r),
+            Outcome::Duplicate => None,
             Outcome::Queued => {
                 shared
                     .counters
@@ -261,12 +262,14 @@ impl Connection<'_> {
             // A well-formed start `{"seq":n,` with a broken message: refused as the
             // message's syntax error, under its number.
             Err(e) if leading_seq(text).is_some() => {
+                // Refused again if it is a resend: a refusal puts nothing on the bus, and
+                // the first one may have died with a killed ingress.
                 let seq = leading_seq(text).unwrap_or(0);
                 if seq <= s.handled.load(Ordering::Relaxed) {
                     shared.counters.duplicates.fetch_add(1, Ordering::Relaxed);
-                    return None;
+                } else {
+                    s.handled.store(seq, Ordering::Relaxed);
                 }
-                s.handled.store(seq, Ordering::Relaxed);
                 let detail = format!("{}:{}: {e}", e.line(), e.column());
                 return Some(with_seq(refuse(shared, 0, &detail), seq));
             }
@@ -282,10 +285,12 @@ impl Connection<'_> {
                 ));
             }
         };
-        if m.seq <= s.handled.load(Ordering::Relaxed) {
-            // A resend of a frame already on the bus or refused: acknowledged, not again.
+        // A resend of a frame already on the bus or refused: never published again, but
+        // refused again if it is bad (the first refusal may have died with a killed
+        // ingress; a refusal puts nothing on the bus).
+        let duplicate = m.seq <= s.handled.load(Ordering::Relaxed);
+        if duplicate {
             shared.counters.duplicates.fetch_add(1, Ordering::Relaxed);
-            return None;
         }
         let receipt = Receipt::new(slot, m.seq);
         let (mut reply, mut queued) = (None, false);
@@ -295,10 +300,11 @@ impl Connection<'_> {
             &mut self.bodies,
             &mut self.document,
             &mut self.outbox,
-            receipt,
+            (!duplicate).then_some(receipt),
         ) {
             Outcome::Reply(r) => reply = Some(r),
             Outcome::Queued => queued = true,
+            Outcome::Duplicate => return None,
             Outcome::Full(mut item) => {
                 // A full queue holds this producer back (its frames wait in the socket)
                 // rather than refusing what it would have to resend.
@@ -425,6 +431,8 @@ enum Outcome {
     Queued,
     /// Valid, but the queue is full: the message back.
     Full(Ingested),
+    /// Valid, and a resend of one handled already: not queued.
+    Duplicate,
 }
 
 /// Counts a queued message and wakes a parked bus side.
@@ -438,14 +446,15 @@ fn admitted(shared: &Shared) {
     }
 }
 
-/// Routes, parses and queues one message.
+/// Routes, parses and queues one message (`receipt` `None`: a duplicate, parsed to be
+/// refused again if bad, never queued).
 fn handle_text(
     text: &str,
     shared: &Shared,
     bodies: &mut BodyFrame,
     document: &mut ContextDocument,
     outbox: &mut Option<Arc<ArrayQueue<String>>>,
-    receipt: Receipt,
+    receipt: Option<Receipt>,
 ) -> Outcome {
     let refused = Outcome::Reply;
     if text.len() > MAX_FRAME {
@@ -483,6 +492,9 @@ fn handle_text(
             8,
             "expected a Kinect frame {\"bodies\": [...]}, a JSON-LD document {\"@context\": ...} or {\"subscribe\": \"topic\"}",
         ));
+    };
+    let Some(receipt) = receipt else {
+        return Outcome::Duplicate;
     };
     let now_ns = shared.epoch.elapsed().as_nanos() as u64;
     let allowed = shared

@@ -73,6 +73,57 @@ pub fn set_fifo(priority: i32) -> Result<(), String> {
     }
 }
 
+/// Locks this process's memory, what is mapped now and what is mapped later
+/// (`mlockall(MCL_CURRENT | MCL_FUTURE)`), and touches `stack_bytes` of this thread's
+/// stack: a real-time thread then takes no page fault on its way. A fault needs the
+/// process's memory-map lock, which a normal-priority thread of the same process may
+/// hold (creating a thread, growing or trimming the heap) while a busy machine keeps it
+/// off its CPU: the real-time thread then waits for it, a priority inversion.
+///
+/// Only where locking is unbounded (`RLIMIT_MEMLOCK` unlimited, or root, which has
+/// CAP_IPC_LOCK): under a finite limit, MCL_FUTURE would make later allocations past
+/// it fail.
+pub fn lock_memory(stack_bytes: usize) -> Result<(), String> {
+    let mut lim = libc::rlimit {
+        rlim_cur: 0,
+        rlim_max: 0,
+    };
+    // SAFETY: `lim` is a valid, writable rlimit; getrlimit writes only into it.
+    let rc = unsafe { libc::getrlimit(libc::RLIMIT_MEMLOCK, &mut lim) };
+    // SAFETY: geteuid has no arguments and cannot fail.
+    let root = unsafe { libc::geteuid() } == 0;
+    if rc != 0 || !(root || lim.rlim_cur == libc::RLIM_INFINITY) {
+        return Err(format!(
+            "RLIMIT_MEMLOCK is {} bytes (hint: `ulimit -l unlimited`, or LimitMEMLOCK=infinity \
+             in a systemd unit; the run continues with its memory unlocked)",
+            lim.rlim_cur
+        ));
+    }
+    // SAFETY: mlockall takes flags only and touches no memory of ours.
+    if unsafe { libc::mlockall(libc::MCL_CURRENT | libc::MCL_FUTURE) } != 0 {
+        return Err(format!(
+            "mlockall: {} (the run continues with its memory unlocked)",
+            std::io::Error::last_os_error()
+        ));
+    }
+    touch_stack(stack_bytes);
+    Ok(())
+}
+
+/// Writes `bytes` of this thread's stack, 4 KiB at a time, so that its pages exist.
+fn touch_stack(bytes: usize) {
+    const CHUNK: usize = 4096;
+    fn page(left: usize) {
+        let mut buf = [0u8; CHUNK];
+        std::hint::black_box(&mut buf);
+        if left > CHUNK {
+            page(left - CHUNK);
+        }
+        std::hint::black_box(&buf);
+    }
+    page(bytes);
+}
+
 /// Pins this thread to `cpus`.
 pub fn pin_to(cpus: &[usize]) -> Result<(), String> {
     // SAFETY: cpu_set_t is plain data; zeroed is the empty set, CPU_SET writes within it

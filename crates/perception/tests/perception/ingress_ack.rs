@@ -151,24 +151,36 @@ fn a_restarted_ingress_drops_what_it_had_published_before_its_crash() {
     let _ = std::fs::remove_file(&state);
     let s = server(Some(&state));
     let (mut ws, _) = hello(&s, "kinect-b");
+    let msg = |k: u64| {
+        if k == 3 {
+            "{\"bodies\": [".to_string()
+        } else {
+            frame(k)
+        }
+    };
     for k in 1..=10 {
-        send_seq(&mut ws, k, &frame(k));
+        send_seq(&mut ws, k, &msg(k));
     }
-    // The bus side publishes 1..=6; 7..=10 are still queued when the ingress dies.
-    assert_eq!(publish_n(&s, 6), [1, 2, 3, 4, 5, 6]);
+    // The bus side publishes 1..=6 (3 is refused); 7..=10 are still queued when the
+    // ingress dies.
+    assert_eq!(publish_n(&s, 5), [1, 2, 4, 5, 6]);
     assert_eq!(ack_at_least(&mut ws, 6, &mut Vec::new()), 6);
     drop(ws);
     drop(s); // the crash: the queue is gone, the state file stays
     let s = server(Some(&state));
     let (mut ws, acked) = hello(&s, "kinect-b");
     assert_eq!(acked, 6, "the restarted ingress knows what is on the bus");
-    // A producer that lost the acknowledgement resends from 5.
-    for k in 5..=10 {
-        send_seq(&mut ws, k, &frame(k));
+    // A producer that lost the acknowledgement and the refusal of 3 resends from 3: it
+    // hears the refusal again (a refusal puts nothing on the bus), 4..=6 are dropped.
+    for k in 3..=10 {
+        send_seq(&mut ws, k, &msg(k));
     }
     assert_eq!(publish_n(&s, 4), [7, 8, 9, 10]);
-    assert_eq!(ack_at_least(&mut ws, 10, &mut Vec::new()), 10);
-    assert_eq!(s.stats().duplicates, 2);
+    let mut refusals = Vec::new();
+    assert_eq!(ack_at_least(&mut ws, 10, &mut refusals), 10);
+    assert_eq!(refusals.len(), 1, "{refusals:?}");
+    assert_eq!(refusals[0]["seq"], 3, "{refusals:?}");
+    assert_eq!(s.stats().duplicates, 4);
     let _ = std::fs::remove_dir_all(&dir);
 }
 

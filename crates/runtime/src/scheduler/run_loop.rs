@@ -20,6 +20,9 @@ use crate::signals;
 use crate::supervisor::{GiveUp, Health, MissPolicy, Supervisor, Verdict};
 use crate::watchdog::{Trip, Watchdog};
 
+/// Stack a real-time scheduler thread touches once its memory is locked, bytes.
+const RT_STACK_BYTES: usize = 256 * 1024;
+
 struct Running {
     spec: usize,
     /// `None` while the actor is down (failed, waiting for its restart) or given up.
@@ -126,10 +129,15 @@ pub fn run_group(
         if let Err(e) = clock::minimise_timer_slack() {
             tracing::warn!("timer slack not set: {e}");
         }
-        if let Some(p) = m.runtime.realtime.fifo_priority
-            && let Err(e) = clock::set_fifo(p)
-        {
-            tracing::warn!("SCHED_FIFO {p} not set: {e}");
+        if let Some(p) = m.runtime.realtime.fifo_priority {
+            if let Err(e) = clock::set_fifo(p) {
+                tracing::warn!("SCHED_FIFO {p} not set: {e}");
+            }
+            // A real-time loop takes no page fault (and so never waits for the memory
+            // map's lock held by a normal-priority thread of this process).
+            if let Err(e) = clock::lock_memory(RT_STACK_BYTES) {
+                tracing::warn!("memory not locked: {e}");
+            }
         }
         if !m.runtime.realtime.cpus.is_empty()
             && let Err(e) = clock::pin_to(&m.runtime.realtime.cpus)

@@ -49,7 +49,7 @@ use clap::Args;
 pub mod load;
 
 use self::baseline::{BareLoops, CpuBaseline, in_machine_stall, scheduling};
-use self::host::{child_pid, free_port, pid_rss_bytes, rss_bytes};
+use self::host::{child_pid, free_port, pid_rss_bytes, rss_bytes, thread_faults, thread_named};
 use self::load::{Load, LoadKind};
 use self::producer::{DRAIN_S, Producer, ProducerKind, Sent, check_python};
 use crate::registry;
@@ -94,6 +94,9 @@ pub struct SoakArgs {
 
 /// The soak's cycle (its manifest's `cycle = "20ms"`), ns.
 const CYCLE_NS: u64 = 20_000_000;
+
+/// The name of the thread that runs the main group's scheduler.
+const SCHEDULER_THREAD: &str = "soak-scheduler";
 
 /// Largest acceptable RSS growth after warm-up, bytes.
 const RSS_BUDGET: i64 = 1 << 20;
@@ -285,16 +288,23 @@ pub fn run(a: SoakArgs) -> Result<ExitCode> {
         .map_err(|d| anyhow!("{d}"))?;
     let exe = std::env::current_exe().context("cannot find the ambit binary")?;
     let opts = RunOptions {
-        duration_ns: Some(total.as_nanos() as u64),
+        // The run ends when the producer has drained (below), at the latest after the
+        // drain's longest wait and a margin.
+        duration_ns: Some((total + Duration::from_secs_f64(DRAIN_S + 5.0)).as_nanos() as u64),
         ..Default::default()
     };
 
     let load = Load::start(a.load);
     let bare_loops = BareLoops::start(CYCLE_NS, a.fifo_priority);
     let start = Instant::now();
-    let run = std::thread::spawn(move || -> Result<RunReport> {
-        launcher::run(&checked, &registry(), &opts, &exe).map_err(|e| anyhow!(e))
-    });
+    // The main group's scheduler runs on this thread (named, so that its page faults
+    // and preemptions can be read from /proc).
+    let run = std::thread::Builder::new()
+        .name(SCHEDULER_THREAD.into())
+        .spawn(move || -> Result<RunReport> {
+            launcher::run(&checked, &registry(), &opts, &exe).map_err(|e| anyhow!(e))
+        })
+        .context("cannot start the run's thread")?;
     let addr = format!("127.0.0.1:{port}");
     let producer = Producer::start(a.producer, &python, &dir, &addr, a.rate)?;
 
@@ -318,18 +328,27 @@ pub fn run(a: SoakArgs) -> Result<ExitCode> {
     let rss_warm = rss_bytes()?;
     let edge = child_pid("edge");
     let edge_warm = edge.and_then(|p| pid_rss_bytes(p).ok());
-    // The producer stops DRAIN_S + 1 s before the end, so that it can hear the
-    // acknowledgement of everything it sent while the ingress still runs.
-    sleep_until(
-        start,
-        total.saturating_sub(Duration::from_secs_f64(DRAIN_S + 1.0)),
-        &run,
-        &mut rss,
-        every,
-    );
+    // The scheduler threads' page faults and preemptions after warm-up: the main
+    // group's, and the edge process's (its main thread runs its scheduler).
+    let me = std::process::id();
+    let sched = thread_named(SCHEDULER_THREAD);
+    let sched_warm = sched.and_then(|t| thread_faults(me, t));
+    let edge_sched_warm = edge.and_then(|p| thread_faults(p, p));
+    sleep_until(start, total, &run, &mut rss, every);
     let rss_end = rss_bytes()?;
     let edge_end = edge.and_then(|p| pid_rss_bytes(p).ok());
+    let sched_end = sched.and_then(|t| thread_faults(me, t));
+    let edge_sched_end = edge.and_then(|p| thread_faults(p, p));
+    // The producer stops sending at the nominal end and waits (up to DRAIN_S) for the
+    // acknowledgement of everything it sent, while the ingress still runs: on a loaded
+    // machine the ingress may be seconds behind, and a run cut at a fixed time would
+    // leave that backlog in its socket buffers. Then the sink gets 5 ticks to take the
+    // last acknowledged messages off the bus, and the run stops.
+    let drain_start = start.elapsed();
     let sent = producer.finish();
+    let drain = start.elapsed() - drain_start;
+    std::thread::sleep(Duration::from_millis(5 * CYCLE_NS / 1_000_000));
+    ambit_runtime::signals::request_stop();
     let baselines = bare_loops.finish();
     let load = load.finish(a.load);
     let report = run
@@ -349,7 +368,12 @@ pub fn run(a: SoakArgs) -> Result<ExitCode> {
     let edge_growth = edge_warm.zip(edge_end).map(|(w, e)| e - w);
     summary["detail"]["edge_rss_growth_bytes"] = edge_growth.into();
     summary["detail"]["kill_at_s"] = kill_s.into();
+    summary["detail"]["producer_drain_s"] = drain.as_secs_f64().into();
     summary["detail"]["load"] = load;
+    summary["detail"]["scheduler_after_warmup"] = serde_json::json!({
+        "main": sched_warm.zip(sched_end).map(|(w, e)| w.since(e)),
+        "edge": edge_sched_warm.zip(edge_sched_end).map(|(w, e)| w.since(e)),
+    });
     if edge_growth.is_some_and(|g| g > RSS_BUDGET) {
         summary["pass"] = false.into();
     }

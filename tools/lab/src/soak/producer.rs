@@ -29,7 +29,7 @@ const PYTHON_ACK_CLIENT: &str = include_str!("../../../../examples/python/ambit_
 pub const TRACKING_BASE: u64 = 1 << 56;
 
 /// Seconds the Python producer waits, once stopped, for its last acknowledgements.
-pub const DRAIN_S: f64 = 3.0;
+pub const DRAIN_S: f64 = 10.0;
 
 /// Which producer feeds the ingress.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
