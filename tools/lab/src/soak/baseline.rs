@@ -1,9 +1,15 @@
 //! The soak's same-run baseline for deadline misses: one bare loop per CPU, each pinned
-//! to its CPU under the soak's scheduling policy, waking at the same 20 ms period as the
-//! scheduler and doing nothing else. A bare loop that wakes later than its period cannot
-//! blame Ambit: its CPU was taken from it (a vCPU the host paused, an interrupt storm).
-//! The soak counts the unaffected actors' misses that fall inside such a stall apart from
-//! the rest, so a miss is traced to the machine or to the runtime.
+//! to its CPU under the soak's scheduling policy, waking every [`SAMPLE_NS`] (a quarter
+//! of the scheduler's 20 ms cycle) and doing nothing else. A bare loop that wakes later
+//! than its period cannot blame Ambit: its CPU was taken from it (a vCPU the host
+//! paused, an interrupt storm, the kernel busy for a process being torn down). The soak
+//! counts the unaffected actors' misses that overlap such a stall apart from the rest,
+//! so a miss is traced to the machine or to the runtime.
+//!
+//! Why a quarter of the cycle: loops at the cycle's own 20 ms see a stall only when one
+//! of their wake-ups falls inside it, and their phase is not the scheduler's: a 30 soak
+//! under load had both processes' schedulers miss at 29.86 s inside a run of stalls the
+//! loops saw at 29.75 and 29.95 s but not between, so the misses were counted outside.
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -13,6 +19,9 @@ use ambit_runtime::clock;
 
 /// Late wakes kept per loop (preallocated: recording one never allocates).
 const MAX_RECORDS: usize = 4096;
+
+/// The bare loops' period, ns: a stall longer than this is seen by a wake-up inside it.
+pub const SAMPLE_NS: u64 = 5_000_000;
 
 /// One late wake of a bare loop.
 #[derive(Debug, Clone, Copy)]
@@ -103,13 +112,23 @@ pub fn scheduling(fifo: i32, baselines: &[CpuBaseline]) -> String {
     }
 }
 
-/// Whether an event at `t_ns` (CLOCK_MONOTONIC) falls inside a stall some loop saw:
-/// between the stalled release and its late wake, with one period of slack each side.
-pub fn in_machine_stall(t_ns: u64, baselines: &[CpuBaseline], period_ns: u64) -> bool {
+/// Whether a miss of a `cycle_ns` actor released at `release_ns` (CLOCK_MONOTONIC) and
+/// `late_ns` late overlaps a stall some loop saw: the loop's CPU was gone from its
+/// stalled release to its late wake, the actor was held from its release to its late
+/// start or finish; one loop period of slack each side.
+pub fn in_machine_stall(
+    release_ns: u64,
+    late_ns: u64,
+    baselines: &[CpuBaseline],
+    cycle_ns: u64,
+) -> bool {
+    let held = (
+        release_ns.saturating_sub(SAMPLE_NS),
+        release_ns + cycle_ns + late_ns + SAMPLE_NS,
+    );
     baselines.iter().flat_map(|b| &b.late).any(|w| {
-        let from = w.release_ns.saturating_sub(period_ns);
-        let to = w.release_ns + 2 * period_ns + w.late_ns;
-        (from..=to).contains(&t_ns)
+        let gone = (w.release_ns, w.release_ns + SAMPLE_NS + w.late_ns);
+        gone.0 <= held.1 && held.0 <= gone.1
     })
 }
 
@@ -118,7 +137,8 @@ mod tests {
     use super::*;
 
     #[test]
-    fn a_miss_inside_a_stall_is_the_machines() {
+    fn a_miss_overlapping_a_stall_is_the_machines() {
+        // A loop released at 1.000 s woke 5 + 50 ms later: its CPU was gone until 1.055.
         let b = [CpuBaseline {
             cpu: Some(0),
             fifo: None,
@@ -128,10 +148,15 @@ mod tests {
                 late_ns: 50_000_000,
             }],
         }];
-        let p = 20_000_000;
-        assert!(in_machine_stall(1_000_000_000, &b, p));
-        assert!(in_machine_stall(1_080_000_000, &b, p)); // caught up 2 periods later
-        assert!(!in_machine_stall(1_200_000_000, &b, p));
-        assert!(!in_machine_stall(900_000_000, &b, p));
+        let (cycle, ms) = (20_000_000, 1_000_000);
+        assert!(in_machine_stall(1_000_000_000, ms, &b, cycle));
+        // Released before the stall and held into it.
+        assert!(in_machine_stall(975 * ms, ms, &b, cycle));
+        // Released inside it, 30 ms late.
+        assert!(in_machine_stall(1_050 * ms, 30 * ms, &b, cycle));
+        // Well after: the runtime's.
+        assert!(!in_machine_stall(1_070 * ms, ms, &b, cycle));
+        // Well before.
+        assert!(!in_machine_stall(950 * ms, ms, &b, cycle));
     }
 }

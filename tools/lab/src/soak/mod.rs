@@ -27,10 +27,10 @@
 //! duplicates = 0, misses = 0, restarts >= 2, refusals = bad messages sent, and both
 //! RSS growths <= 1 MiB.
 //!
-//! Beside the run, one bare loop per CPU (`soak_baseline`) wakes at the same 20 ms
-//! period and does nothing: the unaffected actors' misses that fall inside a stall one
-//! of them saw are counted as the machine's (`detail.misses_in_machine_stalls`), the
-//! rest as the runtime's (`detail.misses_outside_machine_stalls`).
+//! Beside the run, one bare loop per CPU (`baseline`) wakes every 5 ms (a quarter of the
+//! cycle) and does nothing: the unaffected actors' misses that overlap a stall one of
+//! them saw are counted as the machine's (`detail.misses_in_machine_stalls`), the rest
+//! as the runtime's (`detail.misses_outside_machine_stalls`).
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -295,7 +295,7 @@ pub fn run(a: SoakArgs) -> Result<ExitCode> {
     };
 
     let load = Load::start(a.load);
-    let bare_loops = BareLoops::start(CYCLE_NS, a.fifo_priority);
+    let bare_loops = BareLoops::start(baseline::SAMPLE_NS, a.fifo_priority);
     let start = Instant::now();
     // The main group's scheduler runs on this thread (named, so that its page faults
     // and preemptions can be read from /proc).
@@ -460,7 +460,7 @@ fn judge(
         unaffected
             .iter()
             .flat_map(|a| a.first_misses.iter())
-            .filter(|m| in_machine_stall(origin + m.release_ns, baselines, CYCLE_NS))
+            .filter(|m| in_machine_stall(origin + m.release_ns, m.late_ns, baselines, CYCLE_NS))
             .count() as u64
     };
     let bare_loops: Vec<serde_json::Value> = baselines
