@@ -1,9 +1,9 @@
 //! The context-aware middleware's intermediary (paper, Fig. 10) as a plain server type:
 //! a WebSocket server (RFC 6455, tungstenite) on 127.0.0.1 that accepts Kinect frames
 //! in the usual JSON shape and JSON-LD context documents, turns valid ones into typed
-//! values ([`BodyFrame`], [`ContextDocument`]) on a bounded lock-free queue for the bus
-//! side to drain (the bus binding turns them into its messages), and answers everything
-//! else with an error frame naming the problem.
+//! values ([`BodyFrame`], [`ContextDocument`]) on a bounded queue for the bus side to
+//! drain (one it never waits on; the bus binding turns them into its messages), and
+//! answers everything else with an error frame naming the problem.
 //!
 //! Protocol (text frames, one JSON document each):
 //! - a Kinect frame `{"bodies": [...]}` -> `Ingested::Bodies`;
@@ -39,10 +39,10 @@ use super::body_frame::BodyFrame;
 use super::context_document::ContextDocument;
 use super::ingress_ack::{Producers, Receipt, StateFileError};
 use super::ingress_client::{serve_client, thread_cpu_ns};
+use super::ingress_queue::Queue;
 use super::throttle::{Rate, TokenBucket};
 use crossbeam_queue::ArrayQueue;
 use serde::Deserialize;
-use std::collections::VecDeque;
 use std::io::ErrorKind;
 use std::net::{SocketAddr, TcpListener};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
@@ -228,55 +228,6 @@ pub struct IngressStats {
     /// Times the bus side found the queue held by a client thread and left the rest
     /// for its next tick rather than wait (it never waits on a client).
     pub queue_busy: u64,
-}
-
-/// The queue from the client threads to the bus side. Client threads lock it to push;
-/// the bus side only ever `try_lock`s it, so a client thread preempted while it holds
-/// the lock costs the bus side one tick's delay, never a wait: the lock-free
-/// `ArrayQueue` this replaces made a popper spin until a preempted pusher finished
-/// writing its claimed slot, which a SCHED_FIFO scheduler thread on the pusher's CPU
-/// could hold off for milliseconds (a priority inversion: deadline misses under load).
-pub(super) struct Queue {
-    pub(super) items: Mutex<VecDeque<(Ingested, Receipt)>>,
-    pub(super) capacity: usize,
-}
-
-impl Queue {
-    /// A queue of `capacity` messages, its memory written once now (about 5.5 KiB a
-    /// message) so that the process's resident size is whole from the start instead of
-    /// growing while the ring is first gone round.
-    fn new(capacity: usize) -> Self {
-        let mut items = VecDeque::with_capacity(capacity);
-        items.resize(
-            capacity,
-            (Ingested::Bodies(BodyFrame::default()), Receipt::NONE),
-        );
-        items.clear();
-        Self {
-            items: Mutex::new(items),
-            capacity,
-        }
-    }
-
-    /// Appends `m` unless the queue is full (then hands it back).
-    #[allow(clippy::result_large_err)] // the message back, inline: no allocation per frame
-    pub(super) fn push(&self, m: (Ingested, Receipt)) -> Result<(), (Ingested, Receipt)> {
-        let mut q = self.items.lock().unwrap_or_else(|p| p.into_inner());
-        if q.len() >= self.capacity {
-            return Err(m);
-        }
-        q.push_back(m);
-        Ok(())
-    }
-
-    /// The next message, `Err(())` if a client thread holds the queue right now.
-    fn try_pop(&self) -> Result<Option<(Ingested, Receipt)>, ()> {
-        match self.items.try_lock() {
-            Ok(mut q) => Ok(q.pop_front()),
-            Err(std::sync::TryLockError::Poisoned(p)) => Ok(p.into_inner().pop_front()),
-            Err(std::sync::TryLockError::WouldBlock) => Err(()),
-        }
-    }
 }
 
 pub(super) struct Shared {

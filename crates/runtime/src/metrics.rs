@@ -74,7 +74,7 @@ pub struct ActorStats {
 }
 
 /// Misses kept per actor with their time (preallocated: recording one never allocates).
-pub const MAX_MISS_RECORDS: usize = 16;
+pub const MAX_MISS_RECORDS: usize = 256;
 
 impl ActorStats {
     /// Counts a miss and keeps its record while there is room.

@@ -452,7 +452,7 @@ fn judge(
     miss_times.sort_unstable();
     miss_times.dedup();
     // The same misses against the bare loops' stalls (times on CLOCK_MONOTONIC). A
-    // miss past the first 16 of an actor has no time: it counts as outside.
+    // miss past the first 256 of an actor has no time: it counts as outside.
     let origin = r.start_mono_ns;
     let in_stalls = if origin == 0 {
         0
