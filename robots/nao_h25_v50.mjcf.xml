@@ -48,10 +48,10 @@
                   <joint name="LAnkleRoll" axis="1 0 0" range="-0.397761 0.768992" armature="0.005"/>
                   <inertial pos="0.02542 0.0033 -0.03239" mass="0.17184" fullinertia="0.0000872911 0.000353024 0.000412846 0.00000871925 -0.00000210563 0.000000373459"/>
                   <geom name="l_ankle_collision0" type="box" pos="0.0315 0.006000000000000002 -0.03761" size="0.0785 0.044 0.0075"/>
-                  <site name="LFoot/FSR/FrontLeft" type="box" pos="0.065 0.0267 -0.04511" size="0.045 0.0233 0.01"/>
-                  <site name="LFoot/FSR/FrontRight" type="box" pos="0.065 -0.0173 -0.04511" size="0.045 0.0207 0.01"/>
-                  <site name="LFoot/FSR/RearLeft" type="box" pos="-0.013499999999999998 0.0267 -0.04511" size="0.0335 0.0233 0.01"/>
-                  <site name="LFoot/FSR/RearRight" type="box" pos="-0.013499999999999998 -0.0173 -0.04511" size="0.0335 0.0207 0.01"/>
+                  <site name="LFoot/FSR/FrontLeft" type="box" pos="0.0675 0.0292 -0.04511" size="0.0475 0.0258 0.01"/>
+                  <site name="LFoot/FSR/FrontRight" type="box" pos="0.0675 -0.019799999999999998 -0.04511" size="0.0475 0.0232 0.01"/>
+                  <site name="LFoot/FSR/RearLeft" type="box" pos="-0.015999999999999997 0.0292 -0.04511" size="0.036000000000000004 0.0258 0.01"/>
+                  <site name="LFoot/FSR/RearRight" type="box" pos="-0.015999999999999997 -0.019799999999999998 -0.04511" size="0.036000000000000004 0.0232 0.01"/>
                   <site name="l_sole" pos="0 0 -0.04511"/>
                 </body>
               </body>
@@ -80,10 +80,10 @@
                   <joint name="RAnkleRoll" axis="1 0 0" range="-0.768992 0.397761" armature="0.005"/>
                   <inertial pos="0.02542 -0.0033 -0.03239" mass="0.17184" fullinertia="0.0000871513 0.000352156 0.000412125 -0.00000853992 -0.00000235184 -0.000000481708"/>
                   <geom name="r_ankle_collision0" type="box" pos="0.0315 -0.006000000000000002 -0.03761" size="0.0785 0.044 0.0075"/>
-                  <site name="RFoot/FSR/FrontLeft" type="box" pos="0.065 0.0173 -0.04511" size="0.045 0.0207 0.01"/>
-                  <site name="RFoot/FSR/FrontRight" type="box" pos="0.065 -0.0267 -0.04511" size="0.045 0.0233 0.01"/>
-                  <site name="RFoot/FSR/RearLeft" type="box" pos="-0.013499999999999998 0.0173 -0.04511" size="0.0335 0.0207 0.01"/>
-                  <site name="RFoot/FSR/RearRight" type="box" pos="-0.013499999999999998 -0.0267 -0.04511" size="0.0335 0.0233 0.01"/>
+                  <site name="RFoot/FSR/FrontLeft" type="box" pos="0.0675 0.019799999999999998 -0.04511" size="0.0475 0.0232 0.01"/>
+                  <site name="RFoot/FSR/FrontRight" type="box" pos="0.0675 -0.0292 -0.04511" size="0.0475 0.0258 0.01"/>
+                  <site name="RFoot/FSR/RearLeft" type="box" pos="-0.015999999999999997 0.019799999999999998 -0.04511" size="0.036000000000000004 0.0232 0.01"/>
+                  <site name="RFoot/FSR/RearRight" type="box" pos="-0.015999999999999997 -0.0292 -0.04511" size="0.036000000000000004 0.0258 0.01"/>
                   <site name="r_sole" pos="0 0 -0.04511"/>
                 </body>
               </body>

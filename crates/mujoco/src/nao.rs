@@ -182,6 +182,23 @@ pub fn fsr_regions(left: bool) -> [([f64; 3], [f64; 3]); 4] {
         (SOLE_X[0], x_split),
     ];
     let ys = [(y_split, y1), (y0, y_split), (y_split, y1), (y0, y_split)];
+    // Contacts of a box on a plane sit at its corners, on the sole's outline: the outer
+    // edges reach past it so that no corner lies on a region's boundary.
+    let m = 0.005;
+    let (xs, ys) = (
+        xs.map(|(a, b)| {
+            (
+                if a == SOLE_X[0] { a - m } else { a },
+                if b == SOLE_X[1] { b + m } else { b },
+            )
+        }),
+        ys.map(|(a, b)| {
+            (
+                if a == y0 { a - m } else { a },
+                if b == y1 { b + m } else { b },
+            )
+        }),
+    );
     let z_half = 0.01;
     std::array::from_fn(|i| {
         let (xa, xb) = xs[i];
