@@ -475,6 +475,30 @@ fn ctypes_layout_equals_rust_layout() {
                 safe_mode
             ]
         ),
+        rust!(
+            ImuState,
+            "ambit::ImuState",
+            [header, accelerometer, gyrometer, angle]
+        ),
+        rust!(
+            FootContacts,
+            "ambit::FootContacts",
+            [header, fsr, cop, normal_force, total_normal_force, loaded]
+        ),
+        rust!(
+            BodyTruth,
+            "ambit::BodyTruth",
+            [
+                header,
+                base_position,
+                base_orientation,
+                com,
+                zmp,
+                floor_normal_force,
+                zmp_valid,
+                fallen
+            ]
+        ),
     ];
     let py_types = py.as_object().unwrap();
     assert_eq!(

@@ -279,12 +279,35 @@ class BalanceTelemetry(_Ambit):
                 ("safe_mode", c_u32)]
 
 
+@_ambit("ambit::ImuState")
+class ImuState(_Ambit):
+    """Torso IMU: accelerometer m/s^2, gyrometer rad/s (torso frame), roll and pitch rad."""
+    _fields_ = [("header", Header), ("accelerometer", Vec3), ("gyrometer", Vec3),
+                ("angle", c_f64 * 2)]
+
+
+@_ambit("ambit::FootContacts")
+class FootContacts(_Ambit):
+    """NAO's eight FSRs (N), CoP per foot in its sole frame (m), normal forces (N)."""
+    _fields_ = [("header", Header), ("fsr", c_f64 * 8), ("cop", c_f64 * 4),
+                ("normal_force", c_f64 * 2), ("total_normal_force", c_f64),
+                ("loaded", c_u32 * 2)]
+
+
+@_ambit("ambit::BodyTruth")
+class BodyTruth(_Ambit):
+    """A simulator's truth: torso pose, CoM, ZMP (m), floor force (N), fallen."""
+    _fields_ = [("header", Header), ("base_position", Vec3), ("base_orientation", Quat),
+                ("com", Vec3), ("zmp", c_f64 * 2), ("floor_normal_force", c_f64),
+                ("zmp_valid", c_u32), ("fallen", c_u32)]
+
+
 # Value types first, then messages (the Rust registry's order).
 ALL_TYPES = [Header, Vec3, Quat, Vec3f, Quatf, Joint, Body, FootState, ActorMetrics, TopicMetrics,
              LandmarkSighting,
              Skeleton, Pose, Odometry, HumanState, WalkCommand, JointState, JointTargets,
              BalanceTarget, FuzzyActivation, LearnerTelemetry, ContextEvent, Stability, TaskEpisode,
-             RunMetrics, LandmarkSightings, BalanceTelemetry]
+             RunMetrics, LandmarkSightings, BalanceTelemetry, ImuState, FootContacts, BodyTruth]
 MESSAGES = {t.__name__: t for t in ALL_TYPES[11:]}
 
 

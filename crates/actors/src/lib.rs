@@ -13,6 +13,8 @@
 //!   `balance.hula_hoop` ([`ambit_balance::HulaTargets`]); [`sim_body`]: `balance.sim_body`
 //!   ([`ambit_balance::IdealServoBody`]); [`plan_target`]: the balancer's
 //!   [`ambit_balance::PlanTarget`] <-> the bus's `BalanceTarget`.
+//! - `sim_mujoco` (feature `mujoco`): `sim.mujoco` ([`ambit_mujoco`]'s `MujocoBody`), the
+//!   physical NAO in place of `balance.sim_body`.
 //! - [`perception`]: `perception.kinect_sim`, `perception.replay`,
 //!   `perception.context_ingress` ([`ambit_perception`]).
 //! - [`pose_fusion`]: `fusion.pose` ([`ambit_fusion::pose_fusion::PoseFusion`]).
@@ -31,6 +33,8 @@ pub mod perception;
 pub mod plan_target;
 pub mod pose_fusion;
 pub mod sim_body;
+#[cfg(feature = "mujoco")]
+pub mod sim_mujoco;
 pub mod walk;
 
 /// Every generic actor kind (applications such as come-to-me register theirs on top).
@@ -50,5 +54,7 @@ pub fn registry() -> ambit_runtime::Registry {
         .register::<sim_body::SimBodyActor>()
         .register::<fuzzy::FuzzyActor>()
         .register::<ambit_runtime::replay::ReplayActor>();
+    #[cfg(feature = "mujoco")]
+    r.register::<sim_mujoco::MujocoActor>();
     r
 }

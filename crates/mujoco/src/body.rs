@@ -53,6 +53,38 @@ pub enum FallCause {
     Touched(String),
 }
 
+/// A force on the torso's CoM for a while, on the body's own clock (a test's push).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Push {
+    /// Start, s after the last reset.
+    pub start_s: f64,
+    /// Duration, s.
+    pub duration_s: f64,
+    /// Force in the world frame, N.
+    pub force_n: [f64; 3],
+}
+
+impl Push {
+    /// Its impulse, N s.
+    pub fn impulse_n_s(&self) -> f64 {
+        let [x, y, z] = self.force_n;
+        self.duration_s * (x * x + y * y + z * z).sqrt()
+    }
+
+    fn check(&self) -> Result<(), MujocoError> {
+        if self.start_s >= 0.0
+            && self.duration_s > 0.0
+            && self.force_n.iter().all(|f| f.is_finite())
+        {
+            Ok(())
+        } else {
+            Err(MujocoError::Config(format!(
+                "push {self:?}: start_s >= 0, duration_s > 0 and a finite force_n (N) are needed"
+            )))
+        }
+    }
+}
+
 /// Counts of refused and clamped inputs since the body was made.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct InputCounts {
@@ -85,6 +117,10 @@ pub struct MujocoBody {
     fall: FallConfig,
     fallen: Option<FallCause>,
     counts: InputCounts,
+    push: Option<Push>,
+    pushing: bool,
+    start_com: [f64; 3],
+    max_drift_m: f64,
     // RobotBody view: one value per RobotModel dof.
     dof_joint: Vec<usize>,
     dof_q: Vec<f64>,
@@ -196,6 +232,10 @@ impl MujocoBody {
             fall,
             fallen: None,
             counts: InputCounts::default(),
+            push: None,
+            pushing: false,
+            start_com: [0.0; 3],
+            max_drift_m: 0.0,
             dof_joint,
             dof_q: vec![0.0; ndof],
             dof_target: vec![0.0; ndof],
@@ -216,7 +256,10 @@ impl MujocoBody {
             self.stiffness[a] = 1.0;
         }
         self.clear_push();
+        self.pushing = false;
         self.fallen = None;
+        self.start_com = self.data.subtree_com()[self.torso];
+        self.max_drift_m = 0.0;
         self.sync_dofs();
         self.dof_target.copy_from_slice(&self.dof_q);
         Ok(())
@@ -280,6 +323,32 @@ impl MujocoBody {
         self.data.xfrc_applied_mut()[self.torso] = [0.0; 6];
     }
 
+    /// Schedules a push on the body's clock (applied and removed by [`Self::step`]'s
+    /// physics steps); it repeats after every reset. `None` removes it.
+    pub fn schedule_push(&mut self, push: Option<Push>) -> Result<(), MujocoError> {
+        if let Some(p) = &push {
+            p.check()?;
+        }
+        self.push = push;
+        Ok(())
+    }
+
+    /// The scheduled push.
+    pub fn scheduled_push(&self) -> Option<Push> {
+        self.push
+    }
+
+    /// Horizontal distance of the CoM from where it was at the last reset: now and the
+    /// largest since, m.
+    pub fn com_drift_m(&self) -> (f64, f64) {
+        (self.horizontal_drift(), self.max_drift_m)
+    }
+
+    fn horizontal_drift(&self) -> f64 {
+        let c = self.data.subtree_com()[self.torso];
+        ((c[0] - self.start_com[0]).powi(2) + (c[1] - self.start_com[1]).powi(2)).sqrt()
+    }
+
     /// Physics time step, s.
     pub fn timestep(&self) -> f64 {
         self.data.model().opt().timestep
@@ -299,6 +368,7 @@ impl MujocoBody {
             self.physics_step()?;
         }
         self.sync_dofs();
+        self.max_drift_m = self.max_drift_m.max(self.horizontal_drift());
         Ok(self.fallen.clone())
     }
 
@@ -315,6 +385,17 @@ impl MujocoBody {
     }
 
     fn physics_step(&mut self) -> Result<(), MujocoError> {
+        if let Some(p) = self.push {
+            let t = self.data.time();
+            let on = t >= p.start_s - 1e-9 && t < p.start_s + p.duration_s - 1e-9;
+            if on && !self.pushing {
+                self.data.xfrc_applied_mut()[self.torso] =
+                    [p.force_n[0], p.force_n[1], p.force_n[2], 0.0, 0.0, 0.0];
+            } else if !on && self.pushing {
+                self.clear_push();
+            }
+            self.pushing = on;
+        }
         for (a, &k) in self.act_joint.iter().enumerate() {
             let q = self.data.qpos()[self.joint_qpos[k]];
             self.data.ctrl_mut()[a] = q + self.stiffness[a] * (self.target[a] - q);

@@ -18,6 +18,8 @@
 //! - [`balance_telemetry`]: [`BalanceTelemetry`], the balancer's solve and its outcome.
 //! - [`nao_joints`]: the [`NAO_JOINTS`] table, [`JointState`], [`JointTargets`].
 //! - [`fuzzy_activation`]: [`FuzzyActivation`]; [`learner_telemetry`]: [`LearnerTelemetry`].
+//! - [`body_sensors`]: [`ImuState`], [`FootContacts`] (NAO's FSRs), [`BodyTruth`] (a
+//!   simulator's base pose, CoM, ZMP, fall).
 //! - [`stability`]: [`Stability`], a ZMP or CoM support-polygon margin (falls).
 //! - [`task_episode`]: [`TaskEpisode`], a task's episode start / end (outcome, progress).
 //! - [`context_event`]: [`ContextEvent`], a bounded JSON-LD document.
@@ -30,6 +32,7 @@
 pub mod balance_target;
 pub mod balance_telemetry;
 pub mod blob;
+pub mod body_sensors;
 pub mod context_event;
 pub mod fuzzy_activation;
 pub mod geometry;
@@ -54,6 +57,7 @@ pub mod wire;
 pub use balance_target::{BalanceTarget, FootState};
 pub use balance_telemetry::BalanceTelemetry;
 pub use blob::{Blob, Blob1K, Blob4K, Blob64, Blob256};
+pub use body_sensors::{BodyTruth, FootContacts, ImuState};
 pub use context_event::{AMBIT_CONTEXT_IRI, AMBIT_JSONLD_CONTEXT, CONTEXT_CAPACITY, ContextEvent};
 pub use fuzzy_activation::{FuzzyActivation, MAX_RULES};
 pub use geometry::{Quat, Quatf, Vec3, Vec3f};

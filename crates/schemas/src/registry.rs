@@ -50,6 +50,9 @@ macro_rules! for_each_message_type {
         $visit!($crate::RunMetrics);
         $visit!($crate::LandmarkSightings);
         $visit!($crate::BalanceTelemetry);
+        $visit!($crate::ImuState);
+        $visit!($crate::FootContacts);
+        $visit!($crate::BodyTruth);
     };
 }
 

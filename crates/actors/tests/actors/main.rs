@@ -10,6 +10,8 @@ mod manifest_paths;
 mod perception;
 mod pose_fusion;
 mod scheduler_sim;
+#[cfg(feature = "mujoco")]
+mod sim_mujoco;
 mod supervision;
 mod threads;
 mod walk;

@@ -59,6 +59,14 @@ fn messages() {
         header @ 0, process @ 24, actor_count @ 72, topic_count @ 76, uptime_ns @ 80,
         actors @ 88, topics @ 3416,
     });
+    pin!(ImuState, size 88, align 8, { header @ 0, accelerometer @ 24, gyrometer @ 48, angle @ 72 });
+    pin!(FootContacts, size 152, align 8, {
+        header @ 0, fsr @ 24, cop @ 88, normal_force @ 120, total_normal_force @ 136, loaded @ 144,
+    });
+    pin!(BodyTruth, size 136, align 8, {
+        header @ 0, base_position @ 24, base_orientation @ 48, com @ 80, zmp @ 104,
+        floor_normal_force @ 120, zmp_valid @ 128, fallen @ 132,
+    });
     pin!(Stability, size 40, align 8, { header @ 0, margin_m @ 24, outside @ 32, source @ 36 });
     pin!(TaskEpisode, size 128, align 8, {
         header @ 0, episode @ 24, budget @ 32, episodes_to_criterion @ 40, phase @ 48,
@@ -100,7 +108,7 @@ fn type_names_match_registry() {
     names.sort_unstable();
     names.dedup();
     assert_eq!(names.len(), all.len(), "a type is listed twice");
-    assert_eq!(all.len(), 20);
+    assert_eq!(all.len(), 23);
 }
 
 /// Every number in a JSON value is 0 and every string empty.
