@@ -25,7 +25,8 @@ fn main() {
         None => {
             let dir = manifest.join("../../target/mujoco-3.17.0/lib");
             if !dir.join("libmujoco.so").is_file() {
-                let python = std::env::var("PYTHON").unwrap_or_else(|_| "python3".into());
+                // The project's Python (.ci/run's venv) if set, else the system's.
+                let python = std::env::var("AMBIT_PYTHON").unwrap_or_else(|_| "python3".into());
                 let ok = Command::new(&python)
                     .arg(&fetch)
                     .arg(&dir)

@@ -173,6 +173,8 @@ impl Actor for MujocoActor {
                 "impulse_n_s": p.impulse_n_s(),
             })),
             "resets": self.resets,
+            "base_position_m": o.truth.base_position,
+            "com_m": o.truth.com,
             "sim_time_s": o.time_s,
             "refused_commands": c.refused_commands,
             "clamped_positions": c.clamped_positions,

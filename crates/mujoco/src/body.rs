@@ -24,7 +24,8 @@ use crate::observe::{BodyObservation, Sensors};
 /// The MuJoCo version the bindings (mujoco-rs =7.0.0) were generated for.
 pub const MUJOCO_VERSION: &str = "3.17.0";
 
-/// When the body has fallen, judged on the physics state after each physics step.
+/// When the body has fallen, judged on the physics state at the end of each control
+/// period (a fall's conditions outlast a period).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FallConfig {
     /// Torso origin below this height above the floor, m (NAO stands at about 0.32).
@@ -103,8 +104,9 @@ pub struct MujocoBody {
     /// qpos / qvel address of each MJCF joint.
     pub(crate) joint_qpos: Vec<usize>,
     pub(crate) joint_dof: Vec<usize>,
-    /// MJCF joint of each actuator.
+    /// MJCF joint of each actuator, and the actuator of each MJCF joint (`None`: mimic).
     act_joint: Vec<usize>,
+    joint_act: Vec<Option<usize>>,
     /// MJCF joint of each NAO slot (`None` for the mimic slot).
     slot_joint: [Option<usize>; NAO_JOINT_COUNT],
     target: Vec<f64>,
@@ -212,6 +214,10 @@ impl MujocoBody {
                     })
             })
             .collect::<Result<Vec<_>, _>>()?;
+        let mut joint_act = vec![None; mjcf.joints.len()];
+        for (a, &k) in act_joint.iter().enumerate() {
+            joint_act[k] = Some(a);
+        }
         let nact = act_joint.len();
         let ndof = dof_joint.len();
         let data = MjData::new(Box::new(model));
@@ -221,6 +227,7 @@ impl MujocoBody {
             joint_qpos,
             joint_dof,
             act_joint,
+            joint_act,
             slot_joint,
             target: vec![0.0; nact],
             stiffness: vec![1.0; nact],
@@ -360,12 +367,22 @@ impl MujocoBody {
     }
 
     /// Runs the physics steps of `dt_s` seconds (a whole number of time steps).
-    /// Returns the fall cause if the body fell during them (it stays fallen, and keeps
+    /// Returns the fall cause if the body has fallen by their end (it stays fallen, and keeps
     /// being simulated, until [`Self::reset`]).
     pub fn step(&mut self, dt_s: f64) -> Result<Option<FallCause>, MujocoError> {
         let n = self.steps_for(dt_s)?;
+        // At stiffness 1 the set-points are the targets for the whole period: set once.
+        let stiff = self.stiffness.iter().all(|&s| s == 1.0);
+        if stiff {
+            for (a, &t) in self.target.iter().enumerate() {
+                self.data.ctrl_mut()[a] = t;
+            }
+        }
         for _ in 0..n {
-            self.physics_step()?;
+            self.physics_step(!stiff)?;
+        }
+        if self.fallen.is_none() {
+            self.fallen = self.judge_fall();
         }
         self.sync_dofs();
         self.max_drift_m = self.max_drift_m.max(self.horizontal_drift());
@@ -384,7 +401,7 @@ impl MujocoBody {
         Ok(n as usize)
     }
 
-    fn physics_step(&mut self) -> Result<(), MujocoError> {
+    fn physics_step(&mut self, scale_gains: bool) -> Result<(), MujocoError> {
         if let Some(p) = self.push {
             let t = self.data.time();
             let on = t >= p.start_s - 1e-9 && t < p.start_s + p.duration_s - 1e-9;
@@ -396,9 +413,17 @@ impl MujocoBody {
             }
             self.pushing = on;
         }
-        for (a, &k) in self.act_joint.iter().enumerate() {
-            let q = self.data.qpos()[self.joint_qpos[k]];
-            self.data.ctrl_mut()[a] = q + self.stiffness[a] * (self.target[a] - q);
+        if scale_gains {
+            for (a, &k) in self.act_joint.iter().enumerate() {
+                let q = self.data.qpos()[self.joint_qpos[k]];
+                let s = self.stiffness[a];
+                // Stiffness 1 is the servo as modelled: its set-point is the target itself.
+                self.data.ctrl_mut()[a] = if s == 1.0 {
+                    self.target[a]
+                } else {
+                    q + s * (self.target[a] - q)
+                };
+            }
         }
         self.data.step();
         if self
@@ -411,9 +436,6 @@ impl MujocoBody {
             return Err(MujocoError::Diverged {
                 time_s: self.data.time(),
             });
-        }
-        if self.fallen.is_none() {
-            self.fallen = self.judge_fall();
         }
         Ok(())
     }
@@ -552,4 +574,35 @@ impl RobotBody for MujocoBody {
             .map_err(|e| BalanceError::Config(format!("MuJoCo body: {e}")))?;
         Ok(report)
     }
+}
+
+/// MuJoCo's own stepping, nothing around it: the NAO model in its `stand` keyframe, the
+/// keyframe's controls held, `steps` calls of `mj_step`. The baseline of `ambit-lab bench
+/// pipeline` on a `sim.mujoco` graph. Returns the final torso height, m (so the loop is
+/// not optimised away).
+pub fn raw_stand_steps(steps: usize) -> Result<f64, MujocoError> {
+    check_version()?;
+    let model = MjModel::from_xml_string(NAO_H25_V50_MJCF).map_err(|e| MujocoError::Compile {
+        path: NAO_MJCF_PATH.to_string(),
+        message: e.to_string(),
+    })?;
+    let key = model
+        .name_to_id(MjtObjBase::mjOBJ_KEY, STAND_KEY)
+        .ok_or_else(|| MujocoError::Missing {
+            kind: "key",
+            name: STAND_KEY.to_string(),
+        })?;
+    let torso = model
+        .name_to_id(MjtObjBase::mjOBJ_BODY, "torso")
+        .ok_or_else(|| MujocoError::Missing {
+            kind: "body",
+            name: "torso".to_string(),
+        })?;
+    let mut data = MjData::new(&model);
+    data.reset_keyframe(key)
+        .map_err(|e| MujocoError::Config(format!("keyframe `{STAND_KEY}`: {e}")))?;
+    for _ in 0..steps {
+        data.step();
+    }
+    Ok(data.xpos()[torso][2])
 }

@@ -9,7 +9,10 @@
 //! - [`nao`]: NAO facts the URDF lacks (FSR and IMU positions, sole box, servo gains).
 //! - `body` (feature `mujoco`): [`MujocoBody`](body::MujocoBody), the MJCF stepped by
 //!   MuJoCo 3.17.0 through `mujoco-rs`: joint targets in, joint state, IMU, foot contacts
-//!   and ground truth out, falls judged by physics.
+//!   and ground truth out, falls judged by physics; [`body::raw_stand_steps`], MuJoCo's
+//!   own stepping, the baseline of `ambit-lab bench pipeline` on a MuJoCo graph.
+//! - `observe` (feature `mujoco`): [`BodyObservation`](observe::BodyObservation), what
+//!   the body reports (joint state, IMU, NAO's FSRs and CoP, ground-truth CoM and ZMP).
 //! - [`error`] holds [`MujocoError`].
 //!
 //! The feature links PyPI's `mujoco==3.17.0` C library: the build script fetches it with

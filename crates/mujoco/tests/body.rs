@@ -3,7 +3,7 @@
 #![cfg(feature = "mujoco")]
 
 use ambit_balance::nao_joints::{NAO_JOINT_COUNT, nao_joint_index};
-use ambit_mujoco::body::{FallCause, FallConfig, MujocoBody};
+use ambit_mujoco::body::{FallCause, FallConfig, MujocoBody, raw_stand_steps};
 
 const PERIOD_S: f64 = 0.02;
 
@@ -182,4 +182,19 @@ fn reset_returns_to_the_stand_keyframe() {
         start
     );
     assert_eq!(body.time(), 0.0);
+}
+
+/// Around the physics the body adds nothing: holding the stand targets at stiffness 1 for
+/// 2 s gives the torso height of MuJoCo's bare `mj_step` loop, bit for bit.
+#[test]
+fn the_body_steps_the_physics_as_bare_mujoco_does() {
+    let mut body = nao();
+    for _ in 0..100 {
+        body.step(PERIOD_S).unwrap();
+    }
+    let raw = raw_stand_steps(1000).unwrap();
+    assert_eq!(
+        body.observe().truth.base_position[2].to_bits(),
+        raw.to_bits()
+    );
 }

@@ -254,8 +254,10 @@ pub fn run(a: PipelineArgs) -> Result<ExitCode> {
         heap.insert(act.name.clone(), json!(per_cycle(act.heap)));
     }
     heap.insert("scheduler".into(), json!(per_cycle(plain.scheduler_heap)));
+    let raw_mujoco = raw_mujoco_baseline(&checked, cycles, cpu_s)?;
     let report = json!({
         "manifest": a.manifest.display().to_string(),
+        "raw_mujoco": raw_mujoco,
         "cycle_ns": checked.manifest.runtime.cycle_ns,
         "cycles_measured": h.len(),
         "cycle_compute_ns": {"p50": q.p50, "p99": q.p99, "max": q.max, "mean": h.mean()},
@@ -285,4 +287,42 @@ pub fn run(a: PipelineArgs) -> Result<ExitCode> {
     }
     println!("{}", serde_json::to_string_pretty(&report)?);
     Ok(ExitCode::SUCCESS)
+}
+
+/// On a graph with `sim.mujoco` (feature `mujoco`): MuJoCo's own stepping for the same
+/// simulated time, measured raw in this run (the stand keyframe, `mj_step` in a loop on
+/// this thread), and Ambit's overhead around it: the graph's run-thread CPU over the raw
+/// loop's, minus 1. `null` for other graphs.
+#[cfg(feature = "mujoco")]
+fn raw_mujoco_baseline(
+    checked: &CheckedManifest,
+    cycles: f64,
+    graph_cpu_s: Option<f64>,
+) -> Result<serde_json::Value> {
+    if !checked
+        .manifest
+        .actors
+        .iter()
+        .any(|a| a.kind == "sim.mujoco")
+    {
+        return Ok(serde_json::Value::Null);
+    }
+    let sim_s = cycles * checked.manifest.runtime.cycle_ns as f64 * 1e-9;
+    let steps = (sim_s / ambit_mujoco::nao::TIMESTEP).round() as usize;
+    let (t, cpu) = (Instant::now(), thread_cpu_s());
+    let height = ambit_mujoco::body::raw_stand_steps(steps).map_err(|e| anyhow!("{e}"))?;
+    let wall_s = t.elapsed().as_secs_f64();
+    let cpu_s = cpu.zip(thread_cpu_s()).map(|(a, b)| b - a);
+    Ok(json!({
+        "steps": steps,
+        "wall_seconds": wall_s,
+        "cpu_seconds": cpu_s,
+        "final_torso_height_m": height,
+        "ambit_overhead_cpu": graph_cpu_s.zip(cpu_s).map(|(g, r)| g / r - 1.0),
+    }))
+}
+
+#[cfg(not(feature = "mujoco"))]
+fn raw_mujoco_baseline(_: &CheckedManifest, _: f64, _: Option<f64>) -> Result<serde_json::Value> {
+    Ok(serde_json::Value::Null)
 }
