@@ -307,11 +307,7 @@ impl MujocoBody {
     }
 
     fn actuator_of(&self, joint: usize) -> usize {
-        // Actuators are in joint order, skipping the mimic joint.
-        self.act_joint
-            .iter()
-            .position(|&k| k == joint)
-            .expect("every non-mimic joint has an actuator")
+        self.joint_act[joint].expect("slots and dofs name non-mimic joints, which have actuators")
     }
 
     /// A force (N, world frame) applied at the torso's CoM until [`Self::clear_push`].

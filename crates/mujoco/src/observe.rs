@@ -129,9 +129,9 @@ pub(crate) fn observe(body: &MujocoBody) -> BodyObservation {
         foot.normal_force = foot.fsr.iter().sum();
         if foot.normal_force >= MIN_LOAD_N {
             let mut c = [0.0; 2];
-            for i in 0..4 {
-                c[0] += foot.fsr[i] * fsr_pos[i][0];
-                c[1] += foot.fsr[i] * fsr_pos[i][1];
+            for (force, at) in foot.fsr.iter().zip(fsr_pos) {
+                c[0] += force * at[0];
+                c[1] += force * at[1];
             }
             foot.cop = Some([c[0] / foot.normal_force, c[1] / foot.normal_force]);
         }
