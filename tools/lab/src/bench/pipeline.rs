@@ -309,14 +309,25 @@ fn raw_mujoco_baseline(
     }
     let sim_s = cycles * checked.manifest.runtime.cycle_ns as f64 * 1e-9;
     let steps = (sim_s / ambit_mujoco::nao::TIMESTEP).round() as usize;
-    let (t, cpu) = (Instant::now(), thread_cpu_s());
-    let height = ambit_mujoco::body::raw_stand_steps(steps).map_err(|e| anyhow!("{e}"))?;
-    let wall_s = t.elapsed().as_secs_f64();
-    let cpu_s = cpu.zip(thread_cpu_s()).map(|(a, b)| b - a);
+    // Three loops, the fastest kept: the baseline as an idle core would give it.
+    let (mut wall_s, mut cpu_s, mut height) = (f64::INFINITY, None::<f64>, 0.0);
+    let mut cpu_runs = Vec::new();
+    for _ in 0..3 {
+        let (t, cpu) = (Instant::now(), thread_cpu_s());
+        height = ambit_mujoco::body::raw_stand_steps(steps).map_err(|e| anyhow!("{e}"))?;
+        wall_s = wall_s.min(t.elapsed().as_secs_f64());
+        let c = cpu.zip(thread_cpu_s()).map(|(a, b)| b - a);
+        cpu_runs.push(c);
+        cpu_s = match (cpu_s, c) {
+            (Some(a), Some(b)) => Some(a.min(b)),
+            (a, b) => a.or(b),
+        };
+    }
     Ok(json!({
         "steps": steps,
-        "wall_seconds": wall_s,
-        "cpu_seconds": cpu_s,
+        "wall_seconds_min": wall_s,
+        "cpu_seconds_min": cpu_s,
+        "cpu_seconds_runs": cpu_runs,
         "final_torso_height_m": height,
         "ambit_overhead_cpu": graph_cpu_s.zip(cpu_s).map(|(g, r)| g / r - 1.0),
     }))
