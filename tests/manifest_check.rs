@@ -366,9 +366,16 @@ fn shipped_manifests_pass() {
     for entry in std::fs::read_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/manifests")).unwrap() {
         let path = entry.unwrap().path();
         if path.extension().is_some_and(|e| e == "toml") {
-            Manifest::load(&path)
-                .and_then(|m| m.check(&ambit::registry()))
-                .unwrap_or_else(|d| panic!("{d}"));
+            if let Err(d) = Manifest::load(&path).and_then(|m| m.check(&ambit::registry())) {
+                // A physical-NAO manifest needs the `mujoco` feature; without it, its only
+                // problem may be that kind.
+                let text = d.to_string();
+                let unknown = "unknown actor kind `sim.mujoco`";
+                let only_mujoco = !cfg!(feature = "mujoco")
+                    && text.contains(unknown)
+                    && text.matches("error:").count() == text.matches(unknown).count();
+                assert!(only_mujoco, "{text}");
+            }
         }
     }
 }
