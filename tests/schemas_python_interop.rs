@@ -487,6 +487,30 @@ fn ctypes_layout_equals_rust_layout() {
             "ambit::TickDone",
             [header, tick, status, flags, len, reserved, text]
         ),
+        rust!(
+            ImuState,
+            "ambit::ImuState",
+            [header, accelerometer, gyrometer, angle]
+        ),
+        rust!(
+            FootContacts,
+            "ambit::FootContacts",
+            [header, fsr, cop, normal_force, total_normal_force, loaded]
+        ),
+        rust!(
+            BodyTruth,
+            "ambit::BodyTruth",
+            [
+                header,
+                base_position,
+                base_orientation,
+                com,
+                zmp,
+                floor_normal_force,
+                zmp_valid,
+                fallen
+            ]
+        ),
         rust!(Blob64, "ambit::Blob64", [header, len, reserved, data]),
         rust!(Blob256, "ambit::Blob256", [header, len, reserved, data]),
         rust!(Blob1K, "ambit::Blob1K", [header, len, reserved, data]),

@@ -52,6 +52,9 @@ macro_rules! for_each_message_type {
         $visit!($crate::BalanceTelemetry);
         $visit!($crate::TickRelease);
         $visit!($crate::TickDone);
+        $visit!($crate::ImuState);
+        $visit!($crate::FootContacts);
+        $visit!($crate::BodyTruth);
     };
 }
 

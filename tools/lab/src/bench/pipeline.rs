@@ -253,8 +253,11 @@ pub fn run(a: PipelineArgs) -> Result<ExitCode> {
         "scheduler".into(),
         json!(split(plain.scheduler_heap, plain.scheduler_heap_window)),
     );
+    let cycles = (plain.duration_ns / checked.manifest.runtime.cycle_ns).max(1) as f64;
+    let raw_mujoco = raw_mujoco_baseline(&checked, cycles, cpu_s)?;
     let report = json!({
         "manifest": a.manifest.display().to_string(),
+        "raw_mujoco": raw_mujoco,
         "cycle_ns": checked.manifest.runtime.cycle_ns,
         "cycles_measured": h.len(),
         "cycle_compute_ns": {"p50": q.p50, "p99": q.p99, "max": q.max, "mean": h.mean()},
@@ -284,4 +287,53 @@ pub fn run(a: PipelineArgs) -> Result<ExitCode> {
     }
     println!("{}", serde_json::to_string_pretty(&report)?);
     Ok(ExitCode::SUCCESS)
+}
+
+/// On a graph with `sim.mujoco` (feature `mujoco`): MuJoCo's own stepping for the same
+/// simulated time, measured raw in this run (the stand keyframe, `mj_step` in a loop on
+/// this thread), and Ambit's overhead around it: the graph's run-thread CPU over the raw
+/// loop's, minus 1. `null` for other graphs.
+#[cfg(feature = "mujoco")]
+fn raw_mujoco_baseline(
+    checked: &CheckedManifest,
+    cycles: f64,
+    graph_cpu_s: Option<f64>,
+) -> Result<serde_json::Value> {
+    if !checked
+        .manifest
+        .actors
+        .iter()
+        .any(|a| a.kind == "sim.mujoco")
+    {
+        return Ok(serde_json::Value::Null);
+    }
+    let sim_s = cycles * checked.manifest.runtime.cycle_ns as f64 * 1e-9;
+    let steps = (sim_s / ambit_mujoco::nao::TIMESTEP).round() as usize;
+    // Three loops, the fastest kept: the baseline as an idle core would give it.
+    let (mut wall_s, mut cpu_s, mut height) = (f64::INFINITY, None::<f64>, 0.0);
+    let mut cpu_runs = Vec::new();
+    for _ in 0..3 {
+        let (t, cpu) = (Instant::now(), thread_cpu_s());
+        height = ambit_mujoco::body::raw_stand_steps(steps).map_err(|e| anyhow!("{e}"))?;
+        wall_s = wall_s.min(t.elapsed().as_secs_f64());
+        let c = cpu.zip(thread_cpu_s()).map(|(a, b)| b - a);
+        cpu_runs.push(c);
+        cpu_s = match (cpu_s, c) {
+            (Some(a), Some(b)) => Some(a.min(b)),
+            (a, b) => a.or(b),
+        };
+    }
+    Ok(json!({
+        "steps": steps,
+        "wall_seconds_min": wall_s,
+        "cpu_seconds_min": cpu_s,
+        "cpu_seconds_runs": cpu_runs,
+        "final_torso_height_m": height,
+        "ambit_overhead_cpu": graph_cpu_s.zip(cpu_s).map(|(g, r)| g / r - 1.0),
+    }))
+}
+
+#[cfg(not(feature = "mujoco"))]
+fn raw_mujoco_baseline(_: &CheckedManifest, _: f64, _: Option<f64>) -> Result<serde_json::Value> {
+    Ok(serde_json::Value::Null)
 }
