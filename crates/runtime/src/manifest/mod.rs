@@ -10,6 +10,7 @@
 
 mod check;
 mod diag;
+mod expand;
 mod parse;
 mod ports;
 mod python;
