@@ -192,7 +192,7 @@ class NaoqiBridge:
                 break
         angles = stiffness = move = None
         t = self.targets.latest() if self.targets is not None else None
-        if ctx.safe_mode:
+        if ctx.safe_mode():
             self.stale = 0
         elif t is not None:
             self.stale = 0
@@ -204,7 +204,7 @@ class NaoqiBridge:
         if self.walk is not None:
             w = self.walk.latest()
             if w is not None:
-                move = [0.0, 0.0, 0.0] if ctx.safe_mode else [
+                move = [0.0, 0.0, 0.0] if ctx.safe_mode() else [
                     max(-1.0, min(1.0, v / m)) for v, m in zip((w.vx, w.vy, w.vtheta), self.max_walk)]
                 self.n["moves"] += 1
         try:
@@ -258,7 +258,7 @@ class NaoqiBridge:
             self.last_sent = [values[i] for i in COMMANDED]
         imu = values[IMU_AT:FSR_AT]
         if abs(imu[0]) > self.fall_angle or abs(imu[1]) > self.fall_angle:
-            if not ctx.safe_mode:
+            if not ctx.safe_mode():
                 self.n["falls"] += 1
                 self.link.rest_wanted.set()
             ctx.enter_safe_mode()

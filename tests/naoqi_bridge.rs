@@ -1,0 +1,200 @@
+//! `robot.naoqi` (python/ambit/naoqi.py) against the NAOqi stand-in
+//! (python/ambit/naoqi_standin.py) over libqi's protocol on loopback TCP, with a probe
+//! actor on the far side (`tests/fixtures/python/naoqi.{toml}`, `naoqi_probe.py`).
+//!
+//! Needs a Python with `qi==3.1.5`, `iceoryx2==0.10.0` and the `ambit` package:
+//! `$AMBIT_PYTHON`, as `.ci/run` makes it. The ones starting Python are ignored in the
+//! default suite; the `--ignored` pass of `.ci/run` runs them.
+
+use std::io::{BufRead, BufReader};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+
+use ambit_schemas::NAO_JOINTS;
+use ambit_runtime::launcher::RunOptions;
+use ambit_runtime::{CheckedManifest, RunReport};
+use serde_json::Value;
+
+const FIXTURE: &str = "tests/fixtures/python/naoqi.toml";
+const URL_VAR: &str = "${NAO_URL:-tcp://127.0.0.1:9559}";
+const PERIOD_S: f64 = 0.02;
+
+fn python() -> PathBuf {
+    ambit_testkit::python_with(&["qi", "iceoryx2", "ambit.naoqi"])
+}
+
+/// The stand-in on `url`, recording its calls into `record`; its endpoint.
+fn stand_in(url: &str, record: &Path) -> (Child, String) {
+    let mut child = Command::new(python())
+        .args(["-m", "ambit.naoqi_standin", "--url", url, "--record"])
+        .arg(record)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let out = BufReader::new(child.stdout.take().unwrap());
+    let endpoint = out
+        .lines()
+        .map_while(Result::ok)
+        .find_map(|l| l.strip_prefix("listening ").map(str::to_string))
+        .expect("the stand-in printed no endpoint");
+    (child, endpoint)
+}
+
+/// SIGTERM (the stand-in writes its record) and wait.
+fn terminate(mut child: Child) {
+    Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .unwrap();
+    child.wait().unwrap();
+}
+
+fn run(endpoint: &str, duration: &str) -> RunReport {
+    let text = std::fs::read_to_string(FIXTURE)
+        .unwrap()
+        .replace(URL_VAR, endpoint)
+        .replace("duration = \"1.2s\"", &format!("duration = \"{duration}\""));
+    ambit_testkit::run_manifest(FIXTURE, &text, &ambit::registry(), &RunOptions::default())
+        .unwrap()
+}
+
+fn calls<'a>(record: &'a Value, method: &'a str) -> impl Iterator<Item = &'a Value> + 'a {
+    record
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(move |c| c["method"] == method)
+}
+
+fn floats(v: &Value) -> Vec<f64> {
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect()
+}
+
+#[test]
+fn the_python_joint_table_is_the_schemas_table() {
+    let text = std::fs::read_to_string("python/ambit/nao_joints.py").unwrap();
+    for j in NAO_JOINTS {
+        let mimic = j.mimic.map_or("None".to_string(), |m| m.to_string());
+        let row = format!(
+            "JointSpec(\"{}\", {:?}, {:?}, {:?}, {mimic}),",
+            j.name, j.lower, j.upper, j.max_velocity
+        );
+        assert!(text.contains(&row), "python/ambit/nao_joints.py lacks {row}");
+    }
+    assert_eq!(text.matches("JointSpec(\"").count(), NAO_JOINTS.len());
+}
+
+#[test]
+fn the_fixture_url_comes_from_the_environment_and_an_unset_one_is_reported() {
+    let text = std::fs::read_to_string(FIXTURE).unwrap();
+    // With the default: checks (the variable is not set in the test environment).
+    let unset = "${AMBIT_TEST_NAOQI_UNSET_22}";
+    assert!(std::env::var("AMBIT_TEST_NAOQI_UNSET_22").is_err());
+    let text = text.replace(URL_VAR, unset);
+    let e = CheckedManifest::parse(FIXTURE, &text, &ambit::registry()).unwrap_err();
+    let line = text.lines().position(|l| l.contains(unset)).unwrap() + 1;
+    assert_eq!(e.0.len(), 1, "{e}");
+    assert_eq!(e.0[0].line, line, "{e}");
+    assert!(
+        e.0[0]
+            .message
+            .contains("`AMBIT_TEST_NAOQI_UNSET_22` is not set"),
+        "{e}"
+    );
+}
+
+#[test]
+#[ignore = "needs Python with qi 3.1.5, iceoryx2 0.10 and the ambit package: AMBIT_PYTHON; .ci/run runs it"]
+fn the_stand_in_receives_the_clamped_targets_and_sensors_reach_the_bus() {
+    let dir = tempfile::tempdir().unwrap();
+    let record = dir.path().join("calls.json");
+    let (child, endpoint) = stand_in("tcp://127.0.0.1:0", &record);
+    let report = run(&endpoint, "1.2s");
+    terminate(child);
+    let rec: Value = serde_json::from_str(&std::fs::read_to_string(&record).unwrap()).unwrap();
+    let nao = &report.results["nao"];
+    let probe = &report.results["probe"];
+
+    // What the stand-in received is exactly what the bridge sent after clamping.
+    let received: Vec<Vec<f64>> = calls(&rec, "setAngles").map(|c| floats(&c["args"][1])).collect();
+    let sent: Vec<Vec<f64>> = nao["sent_angles"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(floats)
+        .collect();
+    assert!(sent.len() > 20, "{nao} {probe}");
+    assert_eq!(received, sent);
+    assert_eq!(nao["sent"].as_u64(), Some(sent.len() as u64));
+    // The names: every joint but RHipYawPitch (which mimics LHipYawPitch), NAOqi's spelling.
+    let names: Vec<&str> = NAO_JOINTS
+        .iter()
+        .filter(|j| j.mimic.is_none())
+        .map(|j| j.name)
+        .collect();
+    for c in calls(&rec, "setAngles") {
+        let n: Vec<&str> = c["args"][0]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_str().unwrap())
+            .collect();
+        assert_eq!(n, names);
+        assert_eq!(c["args"][2].as_f64(), Some(1.0));
+    }
+    // Within the URDF limits, and each step within one period at the speed limit.
+    let specs: Vec<_> = NAO_JOINTS.iter().filter(|j| j.mimic.is_none()).collect();
+    for w in sent.windows(2) {
+        for (k, j) in specs.iter().enumerate() {
+            assert!(w[1][k] >= j.lower && w[1][k] <= j.upper, "{} {}", j.name, w[1][k]);
+            let step = (w[1][k] - w[0][k]).abs();
+            assert!(step <= j.max_velocity * PERIOD_S + 1e-12, "{} {step}", j.name);
+        }
+    }
+    // HeadYaw = 3.0 at tick 10: past its limit (2.08567) and its speed (8.26797 rad/s):
+    // both clamps counted; the NaN (tick 20) refused; 6 silent cycles: 4 of them held.
+    assert!(nao["clamped_position"].as_u64().unwrap() >= 1, "{nao}");
+    assert!(nao["clamped_speed"].as_u64().unwrap() >= 1, "{nao}");
+    // The 3.0 went out as one full-speed step (8.26797 rad/s for 20 ms) from the ramp.
+    let full_step = NAO_JOINTS[0].max_velocity * PERIOD_S;
+    let steps: Vec<f64> = sent.windows(2).map(|w| w[1][0] - w[0][0]).collect();
+    assert_eq!(
+        steps.iter().filter(|d| (**d - full_step).abs() < 1e-12).count(),
+        1,
+        "HeadYaw steps {steps:?}"
+    );
+    assert!(sent.iter().all(|a| a[0] <= 0.01 * 60.0 + full_step));
+    assert_eq!(nao["refused_nan"], 1, "{nao}");
+    assert!(nao["held_cycles"].as_u64().unwrap() >= 4, "{nao}");
+    assert!(sent.iter().flatten().all(|x| x.is_finite()));
+    // Stiffness sent once (the probe's stays 1.0); wakeUp on connect, rest() on stop, last.
+    assert_eq!(calls(&rec, "setStiffnesses").count(), 1);
+    assert_eq!(calls(&rec, "wakeUp").count(), 1);
+    let last = rec.as_array().unwrap().last().unwrap();
+    assert_eq!(last["method"], "rest", "the last call was {last}");
+    assert_eq!(nao["rests"], 1);
+
+    // Sensors: one getListData of all 44 keys per cycle the I/O thread served, each
+    // answer published as JointState and Odometry, and every one reached the probe
+    // (the last one or two may land after the probe's last tick).
+    let reads: Vec<_> = calls(&rec, "getListData").collect();
+    assert!(reads.iter().all(|c| c["args"][0] == 44));
+    let published = nao["published"].as_u64().unwrap();
+    let drops = nao["reply_drops"].as_u64().unwrap();
+    assert!(published + drops + 2 >= reads.len() as u64 && published <= reads.len() as u64);
+    let got = probe["received"]["joints"].as_u64().unwrap();
+    assert!(got + 2 >= published && got <= published, "{probe} {nao}");
+    assert_eq!(probe["received"]["odom"], probe["received"]["joints"]);
+    // Every tick queued a cycle or counted its drop.
+    let ticks = nao["ticks"].as_u64().unwrap();
+    assert!(ticks >= 50, "{nao}");
+    assert!(reads.len() as u64 + nao["command_drops"].as_u64().unwrap() + 2 >= ticks);
+    assert_eq!(nao["connections"], 1);
+    assert!(!report.safe_mode);
+    assert_eq!(nao["battery"].as_f64(), Some(0.9));
+}
