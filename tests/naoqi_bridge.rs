@@ -8,11 +8,11 @@
 
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Stdio};
+use std::process::{Child, ChildStdout, Command, Stdio};
 
-use ambit_schemas::NAO_JOINTS;
 use ambit_runtime::launcher::RunOptions;
 use ambit_runtime::{CheckedManifest, RunReport};
+use ambit_schemas::NAO_JOINTS;
 use serde_json::Value;
 
 const FIXTURE: &str = "tests/fixtures/python/naoqi.toml";
@@ -23,8 +23,9 @@ fn python() -> PathBuf {
     ambit_testkit::python_with(&["qi", "iceoryx2", "ambit.naoqi"])
 }
 
-/// The stand-in on `url`, recording its calls into `record`; its endpoint.
-fn stand_in(url: &str, record: &Path) -> (Child, String) {
+/// The stand-in on `url`, recording its calls into `record`; its endpoint and the rest
+/// of its stdout.
+fn stand_in(url: &str, record: &Path) -> (Child, String, std::io::Lines<BufReader<ChildStdout>>) {
     let mut child = Command::new(python())
         .args(["-m", "ambit.naoqi_standin", "--url", url, "--record"])
         .arg(record)
@@ -32,13 +33,13 @@ fn stand_in(url: &str, record: &Path) -> (Child, String) {
         .stderr(Stdio::null())
         .spawn()
         .unwrap();
-    let out = BufReader::new(child.stdout.take().unwrap());
-    let endpoint = out
-        .lines()
+    let mut lines = BufReader::new(child.stdout.take().unwrap()).lines();
+    let endpoint = lines
+        .by_ref()
         .map_while(Result::ok)
         .find_map(|l| l.strip_prefix("listening ").map(str::to_string))
         .expect("the stand-in printed no endpoint");
-    (child, endpoint)
+    (child, endpoint, lines)
 }
 
 /// SIGTERM (the stand-in writes its record) and wait.
@@ -50,13 +51,17 @@ fn terminate(mut child: Child) {
     child.wait().unwrap();
 }
 
-fn run(endpoint: &str, duration: &str) -> RunReport {
+/// The fixture on the stand-in at `endpoint`; the bridge writes what it sent to `sent`.
+fn run(endpoint: &str, duration: &str, sent: &Path) -> RunReport {
+    let config = format!(
+        "url = \"{endpoint}\", sent_log = {:?}",
+        sent.display().to_string()
+    );
     let text = std::fs::read_to_string(FIXTURE)
         .unwrap()
-        .replace(URL_VAR, endpoint)
+        .replace(&format!("url = \"{URL_VAR}\""), &config)
         .replace("duration = \"1.2s\"", &format!("duration = \"{duration}\""));
-    ambit_testkit::run_manifest(FIXTURE, &text, &ambit::registry(), &RunOptions::default())
-        .unwrap()
+    ambit_testkit::run_manifest(FIXTURE, &text, &ambit::registry(), &RunOptions::default()).unwrap()
 }
 
 fn calls<'a>(record: &'a Value, method: &'a str) -> impl Iterator<Item = &'a Value> + 'a {
@@ -84,7 +89,10 @@ fn the_python_joint_table_is_the_schemas_table() {
             "JointSpec(\"{}\", {:?}, {:?}, {:?}, {mimic}),",
             j.name, j.lower, j.upper, j.max_velocity
         );
-        assert!(text.contains(&row), "python/ambit/nao_joints.py lacks {row}");
+        assert!(
+            text.contains(&row),
+            "python/ambit/nao_joints.py lacks {row}"
+        );
     }
     assert_eq!(text.matches("JointSpec(\"").count(), NAO_JOINTS.len());
 }
@@ -113,16 +121,20 @@ fn the_fixture_url_comes_from_the_environment_and_an_unset_one_is_reported() {
 fn the_stand_in_receives_the_clamped_targets_and_sensors_reach_the_bus() {
     let dir = tempfile::tempdir().unwrap();
     let record = dir.path().join("calls.json");
-    let (child, endpoint) = stand_in("tcp://127.0.0.1:0", &record);
-    let report = run(&endpoint, "1.2s");
+    let (child, endpoint, _out) = stand_in("tcp://127.0.0.1:0", &record);
+    let sent_log = dir.path().join("sent.json");
+    let report = run(&endpoint, "1.2s", &sent_log);
     terminate(child);
     let rec: Value = serde_json::from_str(&std::fs::read_to_string(&record).unwrap()).unwrap();
     let nao = &report.results["nao"];
     let probe = &report.results["probe"];
 
     // What the stand-in received is exactly what the bridge sent after clamping.
-    let received: Vec<Vec<f64>> = calls(&rec, "setAngles").map(|c| floats(&c["args"][1])).collect();
-    let sent: Vec<Vec<f64>> = nao["sent_angles"]
+    let received: Vec<Vec<f64>> = calls(&rec, "setAngles")
+        .map(|c| floats(&c["args"][1]))
+        .collect();
+    let log: Value = serde_json::from_str(&std::fs::read_to_string(&sent_log).unwrap()).unwrap();
+    let sent: Vec<Vec<f64>> = log["angles"]
         .as_array()
         .unwrap()
         .iter()
@@ -151,9 +163,18 @@ fn the_stand_in_receives_the_clamped_targets_and_sensors_reach_the_bus() {
     let specs: Vec<_> = NAO_JOINTS.iter().filter(|j| j.mimic.is_none()).collect();
     for w in sent.windows(2) {
         for (k, j) in specs.iter().enumerate() {
-            assert!(w[1][k] >= j.lower && w[1][k] <= j.upper, "{} {}", j.name, w[1][k]);
+            assert!(
+                w[1][k] >= j.lower && w[1][k] <= j.upper,
+                "{} {}",
+                j.name,
+                w[1][k]
+            );
             let step = (w[1][k] - w[0][k]).abs();
-            assert!(step <= j.max_velocity * PERIOD_S + 1e-12, "{} {step}", j.name);
+            assert!(
+                step <= j.max_velocity * PERIOD_S + 1e-12,
+                "{} {step}",
+                j.name
+            );
         }
     }
     // HeadYaw = 3.0 at tick 10: past its limit (2.08567) and its speed (8.26797 rad/s):
@@ -164,7 +185,10 @@ fn the_stand_in_receives_the_clamped_targets_and_sensors_reach_the_bus() {
     let full_step = NAO_JOINTS[0].max_velocity * PERIOD_S;
     let steps: Vec<f64> = sent.windows(2).map(|w| w[1][0] - w[0][0]).collect();
     assert_eq!(
-        steps.iter().filter(|d| (**d - full_step).abs() < 1e-12).count(),
+        steps
+            .iter()
+            .filter(|d| (**d - full_step).abs() < 1e-12)
+            .count(),
         1,
         "HeadYaw steps {steps:?}"
     );
@@ -197,4 +221,45 @@ fn the_stand_in_receives_the_clamped_targets_and_sensors_reach_the_bus() {
     assert_eq!(nao["connections"], 1);
     assert!(!report.safe_mode);
     assert_eq!(nao["battery"].as_f64(), Some(0.9));
+}
+
+#[test]
+#[ignore = "needs Python with qi 3.1.5, iceoryx2 0.10 and the ambit package: AMBIT_PYTHON; .ci/run runs it"]
+fn a_killed_stand_in_is_reconnected_in_safe_mode_and_left_resting() {
+    let dir = tempfile::tempdir().unwrap();
+    let (first, endpoint, out) = stand_in("tcp://127.0.0.1:0", &dir.path().join("first.json"));
+    let second_record = dir.path().join("second.json");
+    let (url, rec) = (endpoint.clone(), second_record.clone());
+    // Once the bridge reads its sensors, kill the robot (SIGKILL: no record, no goodbye)
+    // and bring it back on the same port; the bridge's backoff (50 ms doubling to 0.5 s)
+    // finds it again.
+    let restarter = std::thread::spawn(move || {
+        let mut out = out;
+        assert!(out.any(|l| l.is_ok_and(|l| l == "serving")));
+        let mut first = first;
+        first.kill().unwrap();
+        first.wait().unwrap();
+        stand_in(&url, &rec)
+    });
+    let report = run(&endpoint, "4s", &dir.path().join("sent.json"));
+    let (second, _, _second_out) = restarter.join().unwrap();
+    terminate(second);
+    let nao = &report.results["nao"];
+    assert_eq!(nao["connections"], 2, "{nao}");
+    assert!(!nao["errors"].as_array().unwrap().is_empty(), "{nao}");
+    // A lost link puts the run in safe mode: the new connection rests the robot, sends
+    // no targets, and the sensors flow again.
+    assert!(report.safe_mode);
+    let rec: Value =
+        serde_json::from_str(&std::fs::read_to_string(&second_record).unwrap()).unwrap();
+    let methods: Vec<&str> = rec
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c["method"].as_str().unwrap())
+        .collect();
+    assert_eq!(methods.first(), Some(&"rest"), "{methods:?}");
+    assert_eq!(methods.last(), Some(&"rest"), "{methods:?}");
+    assert!(!methods.contains(&"setAngles") && !methods.contains(&"wakeUp"));
+    assert!(calls(&rec, "getListData").count() >= 5, "{methods:?}");
 }

@@ -15,10 +15,12 @@ default; `"naoqi"`: WalkCommand -> `ALMotion.moveToward`), `fraction_max_speed` 
 setAngles speed fraction, default 1.0: the bridge already clamps each cycle's step to
 the URDF speed limit), `hold_cycles` (3), `max_walk_speed` ([vx m/s, vy m/s, vtheta
 rad/s] that `moveToward`'s 1.0 means, default [0.1, 0.07, 0.5]), `fall_angle_rad` (1.0:
-|AngleX| or |AngleY| beyond it is a fall), `wake_up` (true: `wakeUp()` on connect).
+|AngleX| or |AngleY| beyond it is a fall), `wake_up` (true: `wakeUp()` on connect),
+`sent_log` (a path: every setAngles sent is written there as JSON at stop).
 """
 
 import atexit
+import json
 import math
 import queue
 import threading
@@ -43,7 +45,8 @@ IMU_AT = len(JOINTS)
 FSR_AT = IMU_AT + len(IMU_NAMES)
 BATTERY_AT = FSR_AT + len(FSR_NAMES)
 QUEUE_DEPTH = 2
-RECORD_LIMIT = 500
+#: The reconnection backoff doubles from 50 ms up to this, s.
+MAX_BACKOFF_S = 0.5
 
 
 class Cycle:
@@ -82,9 +85,14 @@ class Link:
                 session.connect(self.url)
                 self.motion = session.service("ALMotion")
                 memory = session.service("ALMemory")
-                if self.wake_up:
+                if self.generation == 0 and self.wake_up:
                     self.motion.wakeUp()
+                elif self.generation > 0:  # the link was lost: rest until an operator
+                    self.motion.rest()     # restarts the run (safe mode holds)
+                    self.rests += 1
                 self.generation += 1
+                while not self.out.empty():  # commands queued while the link was down
+                    self.out.get_nowait()
                 self.connected, backoff = True, 0.05
                 self.serve(memory)
                 session.close()
@@ -93,7 +101,7 @@ class Link:
                 del self.errors[:-20]
             self.connected = False
             self.stop.wait(backoff)
-            backoff = min(backoff * 2, 2.0)
+            backoff = min(backoff * 2, MAX_BACKOFF_S)
         self.rest()
 
     def serve(self, memory: Any) -> None:
@@ -106,12 +114,13 @@ class Link:
                 c = self.out.get(timeout=0.05)
             except queue.Empty:
                 continue
-            if c.stiffness is not None:
-                self.motion.setStiffnesses(self.names, c.stiffness)
-            if c.angles is not None:
-                self.motion.setAngles(self.names, c.angles, self.fraction)
-            if c.move is not None:
-                self.motion.moveToward(*c.move)
+            if self.generation == 1:  # after a lost link, no motion until a new run
+                if c.stiffness is not None:
+                    self.motion.setStiffnesses(self.names, c.stiffness)
+                if c.angles is not None:
+                    self.motion.setAngles(self.names, c.angles, self.fraction)
+                if c.move is not None:
+                    self.motion.moveToward(*c.move)
             values = memory.getListData(SENSOR_KEYS)
             pose = self.motion.getRobotPosition(True)
             reply = (self.generation, time.monotonic(), list(values), list(pose))
@@ -173,7 +182,10 @@ class NaoqiBridge:
         self.n = {"ticks": 0, "sent": 0, "clamped_position": 0, "clamped_speed": 0,
                   "refused_nan": 0, "held_cycles": 0, "command_drops": 0, "published": 0,
                   "falls": 0, "waiting_for_sensors": 0, "moves": 0}
-        self.sent: List[List[float]] = []
+        self.sent_log = config.get("sent_log")
+        if self.sent_log is not None and not isinstance(self.sent_log, str):
+            raise ValueError(f"robot.naoqi: config.sent_log = {self.sent_log!r}: give a file path")
+        self.sent: List[List[float]] = []  # kept only with sent_log
         self.battery = float("nan")
         self.name = ""
 
@@ -212,7 +224,7 @@ class NaoqiBridge:
             if angles is not None:
                 self.last_sent = angles
                 self.n["sent"] += 1
-                if len(self.sent) < RECORD_LIMIT:
+                if self.sent_log is not None:
                     self.sent.append(angles)
         except queue.Full:
             self.n["command_drops"] += 1
@@ -284,10 +296,13 @@ class NaoqiBridge:
         self.link.stop.set()  # the I/O thread rests the robot on its way out
         self.link.thread.join(5.0)
         atexit.unregister(self.link.rest)
+        if self.sent_log is not None:
+            with open(self.sent_log, "w") as f:
+                json.dump({"names": self.link.names, "angles": self.sent}, f)
 
     def results(self) -> dict:
         r = dict(self.n)
         r.update(reply_drops=self.link.reply_drops, connections=self.link.generation,
-                 rests=self.link.rests, errors=self.link.errors[-5:], battery=self.battery,
-                 sent_angles=self.sent, commanded=[JOINTS[i].name for i in COMMANDED])
+                 rests=self.link.rests, errors=self.link.errors[-3:],
+                 battery=self.battery if math.isfinite(self.battery) else None)
         return {self.name: r}

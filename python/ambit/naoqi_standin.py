@@ -4,7 +4,8 @@ bridge (`ambit.naoqi`) is tested over the same libqi wire it uses on a robot.
 
     python -m ambit.naoqi_standin --url tcp://127.0.0.1:0 [--record calls.json]
 
-prints `listening <endpoint>` on stdout once the services are registered, and on SIGTERM
+prints `listening <endpoint>` on stdout once the services are registered (and `serving`
+at the first `getListData`), and on SIGTERM
 or SIGINT writes every call it received (`--record`) as JSON, then exits.
 
 The body is kinematic: each joint moves toward its last `setAngles` target at
@@ -55,6 +56,7 @@ class Body:
         self.walk = (0.0, 0.0, 0.0)
         self.pose = [0.0, 0.0, 0.0]
         self.fallen = False
+        self.serving = False
         self.last = time.monotonic()
         self.calls: List[Dict[str, Any]] = []
 
@@ -183,6 +185,12 @@ class ALMemory:
         with self.b.lock:
             self.b.integrate()
             self.b.record("getListData", len(keys))
+            if not self.b.serving:  # tells a test the bridge is connected
+                self.b.serving = True
+                try:
+                    print("serving", flush=True)
+                except OSError:  # nobody reads our stdout any more
+                    pass
             m = self.b.memory()
             missing = [k for k in keys if k not in m]
             if missing:
