@@ -263,3 +263,52 @@ fn a_killed_stand_in_is_reconnected_in_safe_mode_and_left_resting() {
     assert!(!methods.contains(&"setAngles") && !methods.contains(&"wakeUp"));
     assert!(calls(&rec, "getListData").count() >= 5, "{methods:?}");
 }
+
+#[test]
+#[ignore = "needs Python with qi 3.1.5, iceoryx2 0.10 and the ambit package: AMBIT_PYTHON; .ci/run runs it"]
+fn a_fall_puts_the_run_in_safe_mode_and_rests_the_robot() {
+    let dir = tempfile::tempdir().unwrap();
+    let record = dir.path().join("calls.json");
+    let (child, endpoint, out) = stand_in("tcp://127.0.0.1:0", &record);
+    // Once the bridge reads its sensors, tip the stand-in over (AngleY = pi/2) through
+    // its own control service.
+    let url = endpoint.clone();
+    let pusher = std::thread::spawn(move || {
+        let mut out = out;
+        assert!(out.any(|l| l.is_ok_and(|l| l == "serving")));
+        let code = format!(
+            "import qi; s = qi.Session(); s.connect('{url}'); s.service('AmbitStandIn').fall()"
+        );
+        let ok = Command::new(python())
+            .args(["-c", &code])
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .status()
+            .unwrap();
+        assert!(ok.success());
+        out
+    });
+    let report = run(&endpoint, "1.5s", &dir.path().join("sent.json"));
+    let _out = pusher.join().unwrap();
+    terminate(child);
+    let nao = &report.results["nao"];
+    assert_eq!(nao["falls"], 1, "{nao}");
+    assert!(report.safe_mode);
+    let rec: Value = serde_json::from_str(&std::fs::read_to_string(&record).unwrap()).unwrap();
+    let methods: Vec<&str> = rec
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c["method"].as_str().unwrap())
+        .collect();
+    // rest() once at the fall and once at stop; no motion command between them.
+    let first_rest = methods.iter().position(|m| *m == "rest").unwrap();
+    assert_eq!(methods.last(), Some(&"rest"), "{methods:?}");
+    assert_eq!(methods.iter().filter(|m| **m == "rest").count(), 2, "{methods:?}");
+    assert!(
+        methods[first_rest..]
+            .iter()
+            .all(|m| *m == "rest" || *m == "getListData"),
+        "{methods:?}"
+    );
+}

@@ -179,6 +179,7 @@ class NaoqiBridge:
         self.generation = 0
         self.prev: Optional[tuple] = None
         self.stale = 0
+        self.safe = False  # a fall or a lost link seen by this bridge
         self.n = {"ticks": 0, "sent": 0, "clamped_position": 0, "clamped_speed": 0,
                   "refused_nan": 0, "held_cycles": 0, "command_drops": 0, "published": 0,
                   "falls": 0, "waiting_for_sensors": 0, "moves": 0}
@@ -204,7 +205,9 @@ class NaoqiBridge:
                 break
         angles = stiffness = move = None
         t = self.targets.latest() if self.targets is not None else None
-        if ctx.safe_mode():
+        # Safe mode requested by this bridge applies from this tick on (the run's after it).
+        safe = ctx.safe_mode() or self.safe
+        if safe:
             self.stale = 0
         elif t is not None:
             self.stale = 0
@@ -216,7 +219,7 @@ class NaoqiBridge:
         if self.walk is not None:
             w = self.walk.latest()
             if w is not None:
-                move = [0.0, 0.0, 0.0] if ctx.safe_mode() else [
+                move = [0.0, 0.0, 0.0] if safe else [
                     max(-1.0, min(1.0, v / m)) for v, m in zip((w.vx, w.vy, w.vtheta), self.max_walk)]
                 self.n["moves"] += 1
         try:
@@ -265,14 +268,16 @@ class NaoqiBridge:
             self.generation, self.prev = gen, None
             self.last_sent, self.last_stiffness = [values[i] for i in COMMANDED], None
             if gen > 1:
+                self.safe = True
                 ctx.enter_safe_mode()  # the link was lost: hold safe mode
         elif self.last_sent is None:
             self.last_sent = [values[i] for i in COMMANDED]
         imu = values[IMU_AT:FSR_AT]
         if abs(imu[0]) > self.fall_angle or abs(imu[1]) > self.fall_angle:
-            if not ctx.safe_mode():
+            if not self.safe:
                 self.n["falls"] += 1
                 self.link.rest_wanted.set()
+            self.safe = True
             ctx.enter_safe_mode()
         self.battery = values[BATTERY_AT]
         dt = at - self.prev[0] if self.prev else 0.0

@@ -146,12 +146,19 @@ mod tests {
             "EMPTY" => Some(String::new()),
             _ => None,
         };
-        expand_env(&SourceMap { file: "m.toml", text }, &env)
+        expand_env(
+            &SourceMap {
+                file: "m.toml",
+                text,
+            },
+            &env,
+        )
     }
 
     #[test]
     fn set_variables_and_defaults_expand_in_strings() {
-        let t = "url = \"${NAO_URL:-tcp://nao.local:9559}\"\nb = '${UNSET:-x y}'\nc = \"${EMPTY:-d}\"";
+        let t =
+            "url = \"${NAO_URL:-tcp://nao.local:9559}\"\nb = '${UNSET:-x y}'\nc = \"${EMPTY:-d}\"";
         assert_eq!(
             run(t).unwrap(),
             "url = \"tcp://10.0.0.7:9559\"\nb = 'x y'\nc = \"\""

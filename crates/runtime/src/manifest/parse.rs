@@ -107,9 +107,8 @@ pub(super) fn parse(
     file: &str,
     text: &str,
 ) -> Result<(Manifest, Vec<Diagnostic>), Vec<Diagnostic>> {
-    let expanded = super::expand::expand_env(&SourceMap { file, text }, &|name| {
-        std::env::var(name).ok()
-    })?;
+    let expanded =
+        super::expand::expand_env(&SourceMap { file, text }, &|name| std::env::var(name).ok())?;
     let text = expanded.as_str();
     let map = SourceMap { file, text };
     let raw: RawManifest = toml::from_str(text).map_err(|e| {
