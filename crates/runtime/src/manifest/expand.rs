@@ -1,5 +1,6 @@
 //! `${VAR}` and `${VAR:-default}` in the manifest's strings, from the environment:
-//! `url = "${NAO_URL:-tcp://nao.local:9559}"`.
+//! `url = "${NAO_URL:-tcp://nao.local:9559}"` (as in sh, the default also replaces a
+//! variable set to the empty string).
 //!
 //! Expanded before the TOML is read, inside string literals only (basic `"..."`,
 //! literal `'...'` and their multi-line forms; comments, keys outside quotes and
@@ -86,7 +87,13 @@ pub(super) fn expand_env(
                             "names are letters, digits and `_`, not starting with a digit",
                         ));
                     } else {
-                        match lookup(name).or_else(|| default.map(str::to_string)) {
+                        // As in sh: `:-` takes the default for an unset or empty variable.
+                        let value = match (lookup(name), default) {
+                            (Some(v), Some(d)) if v.is_empty() => Some(d.to_string()),
+                            (None, d) => d.map(str::to_string),
+                            (v, _) => v,
+                        };
+                        match value {
                             Some(v) if !esc && v.contains(['\'', '\n', '\r']) => {
                                 errs.push(map.at(
                                     Some(i..i + end + 1),
@@ -158,10 +165,10 @@ mod tests {
     #[test]
     fn set_variables_and_defaults_expand_in_strings() {
         let t =
-            "url = \"${NAO_URL:-tcp://nao.local:9559}\"\nb = '${UNSET:-x y}'\nc = \"${EMPTY:-d}\"";
+            "url = \"${NAO_URL:-tcp://nao.local:9559}\"\nb = '${UNSET:-x y}'\nc = \"${EMPTY:-d}${EMPTY}\"";
         assert_eq!(
             run(t).unwrap(),
-            "url = \"tcp://10.0.0.7:9559\"\nb = 'x y'\nc = \"\""
+            "url = \"tcp://10.0.0.7:9559\"\nb = 'x y'\nc = \"d\""
         );
         // Nested tables and arrays are strings too.
         let t = "config = { u = [\"p=${NAO_URL}\", \"${UNSET:-}\"] }";
