@@ -304,11 +304,65 @@ fn a_fall_puts_the_run_in_safe_mode_and_rests_the_robot() {
     // rest() once at the fall and once at stop; no motion command between them.
     let first_rest = methods.iter().position(|m| *m == "rest").unwrap();
     assert_eq!(methods.last(), Some(&"rest"), "{methods:?}");
-    assert_eq!(methods.iter().filter(|m| **m == "rest").count(), 2, "{methods:?}");
+    assert_eq!(
+        methods.iter().filter(|m| **m == "rest").count(),
+        2,
+        "{methods:?}"
+    );
     assert!(
         methods[first_rest..]
             .iter()
             .all(|m| *m == "rest" || *m == "getListData"),
         "{methods:?}"
     );
+}
+
+#[test]
+#[ignore = "needs Python with qi 3.1.5, iceoryx2 0.10 and the ambit package: AMBIT_PYTHON; .ci/run runs it"]
+fn walk_commands_go_to_naos_walk_normalised_and_odometry_comes_back() {
+    let dir = tempfile::tempdir().unwrap();
+    let record = dir.path().join("calls.json");
+    let (child, endpoint, _out) = stand_in("tcp://127.0.0.1:0", &record);
+    let text = std::fs::read_to_string(FIXTURE).unwrap();
+    let start = text.find("[[actor]]\nname = \"probe\"").unwrap();
+    let text = format!(
+        "{}{}",
+        &text[..start],
+        r#"[[actor]]
+name = "walker"
+kind = "python"
+rate_hz = 50
+path = "naoqi_walker.py"
+class = "Walker"
+subscribe = { odom = { topic = "robot/odom", type = "Odometry", feedback = true } }
+publish = { cmd = { topic = "walk/command", type = "WalkCommand" } }
+"#
+    )
+    .replace(
+        "subscribe = { targets = { topic = \"robot/joint_targets\", type = \"JointTargets\" } }",
+        "subscribe = { walk = { topic = \"walk/command\", type = \"WalkCommand\" } }",
+    )
+    .replace(URL_VAR, &endpoint)
+    .replace("hold_cycles = 3", "walk = \"naoqi\"");
+    let report =
+        ambit_testkit::run_manifest(FIXTURE, &text, &ambit::registry(), &RunOptions::default())
+            .unwrap();
+    terminate(child);
+    let rec: Value = serde_json::from_str(&std::fs::read_to_string(&record).unwrap()).unwrap();
+    // 0.05 m/s of 0.1 and 0.25 rad/s of 0.5: moveToward(0.5, 0, 0.5), every served cycle.
+    let moves: Vec<Vec<f64>> = calls(&rec, "moveToward")
+        .map(|c| floats(&c["args"]))
+        .collect();
+    assert!(moves.len() > 20, "{}", report.results["nao"]);
+    assert!(moves.iter().all(|m| *m == [0.5, 0.0, 0.5]), "{moves:?}");
+    assert_eq!(calls(&rec, "setAngles").count(), 0);
+    // Every tick's command was sent, dropped (counted), or still queued at stop (2 at most).
+    let nao = &report.results["nao"];
+    let accounted = moves.len() as u64 + nao["command_drops"].as_u64().unwrap();
+    let ticked = nao["moves"].as_u64().unwrap();
+    assert!(accounted <= ticked && ticked <= accounted + 2, "{nao}");
+    // The stand-in walked; its odometry reached the walker.
+    let walker = &report.results["walker"];
+    assert!(walker["received"].as_u64().unwrap() > 20, "{walker}");
+    assert!(walker["x"].as_f64().unwrap() > 0.01, "{walker}");
 }

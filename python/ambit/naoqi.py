@@ -180,9 +180,11 @@ class NaoqiBridge:
         self.prev: Optional[tuple] = None
         self.stale = 0
         self.safe = False  # a fall or a lost link seen by this bridge
+        self.walk_stale = 0
+        self.walking = False  # the last moveToward queued was not a stop
         self.n = {"ticks": 0, "sent": 0, "clamped_position": 0, "clamped_speed": 0,
                   "refused_nan": 0, "held_cycles": 0, "command_drops": 0, "published": 0,
-                  "falls": 0, "waiting_for_sensors": 0, "moves": 0}
+                  "falls": 0, "waiting_for_sensors": 0, "moves": 0, "walk_stops": 0}
         self.sent_log = config.get("sent_log")
         if self.sent_log is not None and not isinstance(self.sent_log, str):
             raise ValueError(f"robot.naoqi: config.sent_log = {self.sent_log!r}: give a file path")
@@ -218,10 +220,18 @@ class NaoqiBridge:
                 self.n["held_cycles"] += 1  # nothing sent: the robot holds its last target
         if self.walk is not None:
             w = self.walk.latest()
-            if w is not None:
-                move = [0.0, 0.0, 0.0] if safe else [
-                    max(-1.0, min(1.0, v / m)) for v, m in zip((w.vx, w.vy, w.vtheta), self.max_walk)]
+            if w is not None and not safe:
+                move = [max(-1.0, min(1.0, v / m))
+                        for v, m in zip((w.vx, w.vy, w.vtheta), self.max_walk)]
+                self.walk_stale = 0
                 self.n["moves"] += 1
+            else:  # NAO's walk keeps going on its last command: stop it once
+                self.walk_stale += 1
+                if self.walking and (safe or self.walk_stale >= self.hold_cycles):
+                    move = [0.0, 0.0, 0.0]
+                    self.n["walk_stops"] += 1
+            if move is not None:
+                self.walking = any(v != 0.0 for v in move)
         try:
             self.link.out.put_nowait(Cycle(angles, stiffness, move))
             if angles is not None:

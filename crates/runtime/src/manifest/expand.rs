@@ -164,8 +164,7 @@ mod tests {
 
     #[test]
     fn set_variables_and_defaults_expand_in_strings() {
-        let t =
-            "url = \"${NAO_URL:-tcp://nao.local:9559}\"\nb = '${UNSET:-x y}'\nc = \"${EMPTY:-d}${EMPTY}\"";
+        let t = "url = \"${NAO_URL:-tcp://nao.local:9559}\"\nb = '${UNSET:-x y}'\nc = \"${EMPTY:-d}${EMPTY}\"";
         assert_eq!(
             run(t).unwrap(),
             "url = \"tcp://10.0.0.7:9559\"\nb = 'x y'\nc = \"d\""
