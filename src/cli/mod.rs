@@ -17,3 +17,4 @@ pub mod progress;
 pub mod replay;
 pub mod run;
 pub mod top;
+pub mod view;

@@ -65,6 +65,13 @@ pub struct RunArgs {
     /// `checkpoint` that exists and verifies (checksum), or the run does not start.
     #[arg(long)]
     pub resume: bool,
+    /// Serve a live view of the run (Foxglove WebSocket protocol) on ADDR
+    /// (default 127.0.0.1:8765; docs/live-view.md).
+    #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = ambit_view::DEFAULT_ADDR)]
+    pub view: Option<String>,
+    /// With --view: start the run once N clients have subscribed to a channel.
+    #[arg(long, value_name = "N", requires = "view")]
+    pub view_wait: Option<usize>,
 }
 
 #[derive(Args)]
@@ -220,10 +227,15 @@ pub fn run(a: RunArgs) -> Result<ExitCode> {
     let checked = with_replay(checked, replay.as_ref(), run_clock)?;
     // A task that publishes episode outcomes gets a progress bar, read off the bus.
     let episodes = super::progress::episode_topic(&checked);
-    let domain = match (&episodes, a.domain) {
-        (Some(_), None) => Some(launcher::fresh_domain()),
+    let domain = match (episodes.is_some() || a.view.is_some(), a.domain) {
+        (true, None) => Some(launcher::fresh_domain()),
         (_, d) => d,
     };
+    let view = match (&a.view, &domain) {
+        (Some(addr), Some(d)) => Some(super::view::start(&checked, d, addr, a.view_wait)?),
+        _ => None,
+    };
+    let record_file = a.record.clone();
     let opts = RunOptions {
         clock,
         duration_ns,
@@ -243,6 +255,7 @@ pub fn run(a: RunArgs) -> Result<ExitCode> {
     if let Some(w) = watch {
         w.finish();
     }
+    let view = view.map(ambit_view::View::finish);
     let report = report?;
     let wall_s = wall.elapsed().as_secs_f64();
     eprintln!(
@@ -274,8 +287,24 @@ pub fn run(a: RunArgs) -> Result<ExitCode> {
             rec.messages, rec.file, rec.dropped
         );
     }
+    if let Some(v) = &view {
+        eprintln!("{}", super::view::summary(v));
+    }
+    let well_known = match &record_file {
+        Some(file) => Some(super::view::add_well_known(&checked, file)?),
+        None => None,
+    };
     if let Some(path) = a.report {
-        let json = serde_json::to_string_pretty(&report)?;
+        let mut json = serde_json::to_value(&report)?;
+        if let Some(o) = json.as_object_mut() {
+            if let Some(v) = &view {
+                o.insert("view".into(), serde_json::to_value(v)?);
+            }
+            if let Some(w) = &well_known {
+                o.insert("recording_well_known".into(), serde_json::to_value(w)?);
+            }
+        }
+        let json = serde_json::to_string_pretty(&json)?;
         std::fs::write(&path, json)
             .with_context(|| format!("cannot write the report to {}", path.display()))?;
     }

@@ -148,6 +148,11 @@ pub fn parse_topics(
         if topics.is_some_and(|t| !t.iter().any(|x| *x == m.channel.topic)) {
             continue;
         }
+        // Ambit's own channels are JSON; others (the viewers' well-known protobuf
+        // channels that `ambit run --record` adds) are not replayable messages.
+        if m.channel.message_encoding != "json" {
+            continue;
+        }
         let schema = m
             .channel
             .schema
