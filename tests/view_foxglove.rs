@@ -136,7 +136,7 @@ fn python_clients_see_the_nao_the_skeleton_and_plots_and_survive_each_other() {
     assert!(w["bodies"].as_u64().unwrap() > 0, "{w}");
     let spheres = w["spheres"].as_u64().unwrap();
     assert!(spheres >= w["bodies"].as_u64().unwrap() * 10, "{w}");
-    assert!(w["bone_points"].as_u64().unwrap() % 2 == 0);
+    assert!(w["bone_points"].as_u64().unwrap().is_multiple_of(2));
     let z = w["kinect_z"].as_array().unwrap();
     assert!(
         z.iter().all(|z| (0.5..=4.6).contains(&z.as_f64().unwrap())),
@@ -173,7 +173,7 @@ fn python_clients_see_the_nao_the_skeleton_and_plots_and_survive_each_other() {
 
     // The client that sent garbage got errors and kept streaming.
     let g = &r["garbage"];
-    assert!(g["errors"].as_array().unwrap().len() >= 1, "{g}");
+    assert!(!g["errors"].as_array().unwrap().is_empty(), "{g}");
     assert!(g["after_garbage"].as_u64().unwrap() > 0, "{g}");
     assert_eq!(g["closed_by_server"], true);
     assert_eq!(r["leaver"]["received"], 5);

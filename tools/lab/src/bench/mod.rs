@@ -13,6 +13,7 @@ mod ingress_measure;
 pub mod pipeline;
 pub mod qp;
 pub mod record;
+pub mod view;
 
 #[derive(Subcommand)]
 pub enum BenchCommand {
@@ -24,6 +25,8 @@ pub enum BenchCommand {
     Pipeline(pipeline::PipelineArgs),
     /// Recording overhead on the pipeline-demo chain (sim clock) and MCAP throughput.
     Record(record::RecordArgs),
+    /// Live view overhead (`ambit run --view`, a client on every channel) on the come-to-me graph.
+    View(view::ViewArgs),
     /// Cross-process latency over the Zenoh bridge vs the local bus, and Zenoh throughput.
     #[cfg(feature = "zenoh")]
     Bridge(bridge::BridgeArgs),
@@ -43,6 +46,7 @@ pub fn run(b: BenchCommand) -> Result<ExitCode> {
         BenchCommand::Ingress(a) => ingress::run(a).map(|()| ExitCode::SUCCESS),
         BenchCommand::Pipeline(a) => pipeline::run(a),
         BenchCommand::Record(a) => record::run(a),
+        BenchCommand::View(a) => view::run(a),
         #[cfg(feature = "zenoh")]
         BenchCommand::Bridge(a) => bridge::run(a),
         #[cfg(feature = "zenoh")]

@@ -66,7 +66,7 @@ fn real_cycle(c: &CheckedManifest, duration_ns: u64, record: Option<&Path>) -> R
 }
 
 /// Sum over actors of the median tick time x ticks per cycle, ns.
-fn tick_compute(report: &ambit_runtime::RunReport) -> f64 {
+pub(crate) fn tick_compute(report: &ambit_runtime::RunReport) -> f64 {
     let cycle_s = report.cycle_ns as f64 * 1e-9;
     report
         .actors
@@ -76,7 +76,7 @@ fn tick_compute(report: &ambit_runtime::RunReport) -> f64 {
 }
 
 /// Median of each list and the median of the pairwise overhead, percent.
-fn paired(with: &[f64], without: &[f64]) -> (f64, f64, f64) {
+pub(crate) fn paired(with: &[f64], without: &[f64]) -> (f64, f64, f64) {
     let mut r: Vec<f64> = with
         .iter()
         .zip(without)
