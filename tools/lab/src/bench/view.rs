@@ -83,12 +83,15 @@ fn subscribe_advertised(ws: &mut WebSocket<MaybeTlsStream<TcpStream>>, text: &st
     ));
 }
 
-/// One real-clock run: (cycle compute ns, view counts `(shown, dropped, client messages)`).
+/// The view's counts of one run: samples shown, dropped, messages the client got.
+type ViewCounts = (u64, u64, u64);
+
+/// One real-clock run: (cycle compute ns, the view's counts when it ran).
 fn run_once(
     c: &CheckedManifest,
     duration_ns: u64,
     view: bool,
-) -> Result<(f64, Option<(u64, u64, u64)>)> {
+) -> Result<(f64, Option<ViewCounts>)> {
     let domain = launcher::fresh_domain();
     let v = if view {
         Some(ambit::cli::view::start(c, &domain, "127.0.0.1:0", None)?)
