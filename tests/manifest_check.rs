@@ -365,17 +365,17 @@ fn topological_order_ignores_manifest_order() {
 fn shipped_manifests_pass() {
     for entry in std::fs::read_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/manifests")).unwrap() {
         let path = entry.unwrap().path();
-        if path.extension().is_some_and(|e| e == "toml") {
-            if let Err(d) = Manifest::load(&path).and_then(|m| m.check(&ambit::registry())) {
-                // A physical-NAO manifest needs the `mujoco` feature; without it, its only
-                // problem may be that kind.
-                let text = d.to_string();
-                let unknown = "unknown actor kind `sim.mujoco`";
-                let only_mujoco = !cfg!(feature = "mujoco")
-                    && text.contains(unknown)
-                    && text.matches("error:").count() == text.matches(unknown).count();
-                assert!(only_mujoco, "{text}");
-            }
+        if path.extension().is_some_and(|e| e == "toml")
+            && let Err(d) = Manifest::load(&path).and_then(|m| m.check(&ambit::registry()))
+        {
+            // A physical-NAO manifest needs the `mujoco` feature; without it, its only
+            // problem may be that kind.
+            let text = d.to_string();
+            let unknown = "unknown actor kind `sim.mujoco`";
+            let only_mujoco = !cfg!(feature = "mujoco")
+                && text.contains(unknown)
+                && text.matches("error:").count() == text.matches(unknown).count();
+            assert!(only_mujoco, "{text}");
         }
     }
 }

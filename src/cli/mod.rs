@@ -18,3 +18,4 @@ pub mod progress;
 pub mod replay;
 pub mod run;
 pub mod top;
+pub mod view;
