@@ -109,6 +109,21 @@ fn an_exception_in_tick_is_an_actor_error_with_the_traceback() {
 
 #[test]
 #[ignore = "needs Python with iceoryx2 0.10 and the ambit package: AMBIT_PYTHON; .ci/run runs it"]
+fn results_too_large_for_a_tick_done_are_reported_not_lost_silently() {
+    python();
+    let r = run(&manifest("config = { results_bytes = 20000 }", "")).unwrap();
+    let why = r.results["relay"]["stop_error"]
+        .as_str()
+        .unwrap_or_default();
+    assert!(
+        why.contains("more than the 16384 a TickDone holds"),
+        "{:?}",
+        r.results
+    );
+}
+
+#[test]
+#[ignore = "needs Python with iceoryx2 0.10 and the ambit package: AMBIT_PYTHON; .ci/run runs it"]
 fn an_exception_in_init_fails_the_start_with_the_traceback() {
     python();
     let e = run(&manifest("config = { raise_in_init = true }", "")).unwrap_err();

@@ -186,16 +186,21 @@ impl DynActor for PythonActor {
     }
 
     fn stop(&mut self, ctx: &mut Context) {
+        // A stop cannot fail the run, so a failure is logged and also put in the report's
+        // results under the actor's name, where a reader of the results finds it.
+        let failed = |why: String| {
+            tracing::error!(actor = ctx.name(), "{why}");
+            Some(serde_json::json!({ ctx.name(): { "stop_error": why } }))
+        };
         match self.link.stop(ctx.tick_index(), ctx.now_ns()) {
             Ok(text) if text.trim().is_empty() => {}
             Ok(text) => match serde_json::from_str::<serde_json::Value>(&text) {
                 Ok(v @ serde_json::Value::Object(_)) => self.results = Some(v),
-                Ok(_) | Err(_) => tracing::error!(
-                    actor = ctx.name(),
-                    "results() did not give a JSON object: {text}"
-                ),
+                Ok(_) | Err(_) => {
+                    self.results = failed(format!("results() did not give a JSON object: {text}"))
+                }
             },
-            Err(e) => tracing::error!(actor = ctx.name(), "python stop failed: {e}"),
+            Err(e) => self.results = failed(format!("python stop failed: {e}")),
         }
     }
 
