@@ -16,6 +16,7 @@ import importlib.util
 import json
 import os
 import sys
+import time
 import traceback
 from typing import Any, Dict
 
@@ -26,6 +27,8 @@ from .actor import Context, Ports, open_service, service_name
 
 #: How long the runner sleeps at most between checks that its parent still lives, s.
 PARENT_POLL_S = 0.5
+LINGER_S = 5.0
+"""How long the process stays after a fatal answer for the scheduler to read it."""
 
 
 def _load_class(path: str, name: str) -> type:
@@ -92,6 +95,15 @@ class Runner:
         sample.assume_init().send()
         self.woke.notify()
 
+    def linger(self) -> int:
+        """After a fatal answer (a traceback): stays until the scheduler, having read it,
+        ends this process, at most LINGER_S. Exiting at once could take the unread answer
+        with its publisher. Returns the exit status, 1."""
+        deadline = time.monotonic() + LINGER_S
+        while time.monotonic() < deadline and os.getppid() == self.parent:
+            self.wake.timed_wait(iox2.Duration.from_secs_f64(PARENT_POLL_S))
+        return 1
+
     def next_release(self) -> Any:
         """The next TickRelease (a copy), waiting on the release event; None when the
         parent process is gone."""
@@ -113,7 +125,7 @@ class Runner:
                 actor.start(self.ctx)
         except BaseException:
             self.answer(2**64 - 1, messages.TickDone.ERROR, text=traceback.format_exc())
-            return 1
+            return self.linger()
         self.answer(2**64 - 1, messages.TickDone.READY)
         tick = getattr(actor, "tick")
         while True:
@@ -133,19 +145,19 @@ class Runner:
                     text = "" if results is None else json.dumps(results)
                 except BaseException:
                     self.answer(rel.tick, messages.TickDone.ERROR, text=traceback.format_exc())
-                    return 1
+                    return self.linger()
                 if len(text.encode("utf-8")) > messages.TICK_TEXT_CAPACITY:
                     self.answer(rel.tick, messages.TickDone.ERROR,
                                 text=f"results() is {len(text)} bytes of JSON, more than the "
                                      f"{messages.TICK_TEXT_CAPACITY} a TickDone holds")
-                    return 1
+                    return self.linger()
                 self.answer(rel.tick, messages.TickDone.STOPPED, text=text)
                 return 0
             try:
                 tick(ctx)
             except BaseException:
                 self.answer(rel.tick, messages.TickDone.ERROR, text=traceback.format_exc())
-                return 1
+                return self.linger()
             self.answer(rel.tick, messages.TickDone.OK, ctx.flags)
 
 

@@ -283,7 +283,15 @@ impl Link {
             if let Some(r) = self.receive()? {
                 return Ok(Some(r));
             }
-            self.check_alive()?;
+            if let Err(exited) = self.check_alive() {
+                // It may have answered between that look and its exit (a traceback from
+                // `__init__` is sent just before the process exits 1): that answer is
+                // the one to report.
+                return match self.receive()? {
+                    Some(r) => Ok(Some(r)),
+                    None => Err(exited),
+                };
+            }
             let now = Instant::now();
             if now >= until {
                 return Ok(None);
