@@ -208,6 +208,16 @@ impl<'a> Ports<'a> {
         port: &str,
         direction: Direction,
     ) -> (String, Rc<TopicCounters>) {
+        self.declare_named(port, direction, T::TYPE_NAME, core::mem::size_of::<T>())
+    }
+
+    fn declare_named(
+        &mut self,
+        port: &str,
+        direction: Direction,
+        type_name: &'static str,
+        size: usize,
+    ) -> (String, Rc<TopicCounters>) {
         let map = match direction {
             Direction::Publish => self.publish_map,
             Direction::Subscribe => self.subscribe_map,
@@ -216,13 +226,13 @@ impl<'a> Ports<'a> {
         self.declared.push(PortDecl {
             port: port.to_string(),
             topic: topic.clone(),
-            type_name: T::TYPE_NAME,
-            size: core::mem::size_of::<T>(),
+            type_name,
+            size,
             direction,
         });
         let c = Rc::new(TopicCounters {
             topic: topic.clone(),
-            type_name: T::TYPE_NAME,
+            type_name,
             ..Default::default()
         });
         self.counters.push(c.clone());
@@ -238,23 +248,7 @@ impl<'a> Ports<'a> {
         type_name: &'static str,
         size: usize,
     ) {
-        let map = match direction {
-            Direction::Publish => self.publish_map,
-            Direction::Subscribe => self.subscribe_map,
-        };
-        let topic = map.get(port).cloned().unwrap_or_else(|| port.to_string());
-        self.declared.push(PortDecl {
-            port: port.to_string(),
-            topic: topic.clone(),
-            type_name,
-            size,
-            direction,
-        });
-        self.counters.push(Rc::new(TopicCounters {
-            topic,
-            type_name,
-            ..Default::default()
-        }));
+        self.declare_named(port, direction, type_name, size);
     }
 
     /// Declares a publisher port of type `T`.
