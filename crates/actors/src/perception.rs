@@ -315,6 +315,8 @@ pub struct ContextIngressActor {
     robot: Sub<Pose>,
     skeleton_out: Box<Skeleton>,
     event_out: Box<ContextEvent>,
+    /// The JSON of a forwarded sample, reused (no allocation per tick once grown).
+    json: Vec<u8>,
 }
 
 impl Actor for ContextIngressActor {
@@ -346,6 +348,7 @@ impl Actor for ContextIngressActor {
             robot: ports.subscribe("robot")?,
             skeleton_out: Box::default(),
             event_out: Box::default(),
+            json: Vec::with_capacity(4096),
         })
     }
 
@@ -381,8 +384,8 @@ impl Actor for ContextIngressActor {
         server.commit();
         published?;
         // JSON only for topics someone asked for over the socket.
-        forward(server, &mut self.human)?;
-        forward(server, &mut self.robot)
+        forward(server, &mut self.human, &mut self.json)?;
+        forward(server, &mut self.robot, &mut self.json)
     }
 
     fn stop(&mut self, _ctx: &mut Context) {
@@ -401,17 +404,25 @@ impl Actor for ContextIngressActor {
 }
 
 /// Sends the newest sample of `sub` as JSON to the WebSocket subscribers of its topic
-/// (serialising only when someone subscribed).
+/// (serialising only when someone subscribed, into `json`, which keeps its buffer).
 fn forward<T: ambit_schemas::Message>(
     server: &IngressServer,
     sub: &mut Sub<T>,
+    json: &mut Vec<u8>,
 ) -> Result<(), ActorError> {
     let wanted = server.has_subscribers(sub.topic());
-    let Some(m) = sub.latest()?.copied() else {
+    let Some(m) = sub.latest()? else {
         return Ok(());
     };
-    if wanted && let Ok(json) = serde_json::to_string(&m) {
-        server.broadcast(sub.topic(), &json);
+    if !wanted {
+        return Ok(());
+    }
+    json.clear();
+    serde_json::to_writer(&mut *json, m)
+        .map_err(|e| ActorError::Other(format!("{}: sample not serialisable: {e}", sub.topic())))?;
+    // serde_json writes UTF-8 only.
+    if let Ok(text) = std::str::from_utf8(json) {
+        server.broadcast(sub.topic(), text);
     }
     Ok(())
 }

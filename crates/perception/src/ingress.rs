@@ -39,9 +39,9 @@ use super::body_frame::BodyFrame;
 use super::context_document::ContextDocument;
 use super::ingress_ack::{Producers, Receipt, StateFileError};
 use super::ingress_client::{serve_client, thread_cpu_ns};
+use super::ingress_outbox::Outbox;
 use super::ingress_queue::Queue;
 use super::throttle::{Rate, TokenBucket};
-use crossbeam_queue::ArrayQueue;
 use serde::Deserialize;
 use std::io::ErrorKind;
 use std::net::{SocketAddr, TcpListener};
@@ -200,6 +200,10 @@ pub(super) struct Counters {
     pub(super) unacknowledged_accepted: AtomicU64,
     /// Ticks at which the bus side found the queue locked by a client and moved on.
     pub(super) queue_busy: AtomicU64,
+    /// Outbound messages dropped by outboxes that are gone (their clients left).
+    pub(super) outbox_dropped_closed: AtomicU64,
+    /// Broadcasts skipped because a client thread was changing the subscriptions.
+    pub(super) broadcast_busy: AtomicU64,
 }
 
 /// A snapshot of the counters, in the run report's `results.ingress` shape.
@@ -228,6 +232,10 @@ pub struct IngressStats {
     /// Times the bus side found the queue held by a client thread and left the rest
     /// for its next tick rather than wait (it never waits on a client).
     pub queue_busy: u64,
+    /// Messages to WebSocket subscribers dropped: an outbox full (the oldest goes, as
+    /// on the bus) or held by its client thread, or the subscriptions being changed
+    /// at that instant (the bus side never waits on a client).
+    pub outbound_dropped: u64,
 }
 
 pub(super) struct Shared {
@@ -241,8 +249,8 @@ pub(super) struct Shared {
     pub(super) epoch: Instant,
     /// The token clients must present, if any.
     pub(super) token: Option<String>,
-    /// Per topic, the subscribers' outboxes (each a bounded queue of JSON text).
-    pub(super) subscribers: Mutex<Vec<(String, Arc<ArrayQueue<String>>)>>,
+    /// Per topic, the subscribers' outboxes.
+    pub(super) subscribers: Mutex<Vec<(String, Arc<Outbox>)>>,
     /// `subscribers.len()`, readable without the lock (the bus side checks it per tick).
     pub(super) subscriber_count: AtomicU64,
     /// A bus-side thread parked in [`IngressServer::pop_wait`], woken by each push.
@@ -392,12 +400,21 @@ impl IngressServer {
     /// outbox is full: subscribers get the newest data, like the bus's drop-oldest; and
     /// this time when a client thread is changing the subscriptions: the bus side never
     /// waits on a client thread).
+    /// Copies into buffers the subscribers' threads made: no allocation.
     pub fn broadcast(&self, topic: &str, json: &str) {
-        if let Ok(subs) = self.shared.subscribers.try_lock() {
-            for (t, outbox) in subs.iter() {
-                if t == topic {
-                    let _ = outbox.force_push(json.to_string());
+        match self.shared.subscribers.try_lock() {
+            Ok(subs) => {
+                for (t, outbox) in subs.iter() {
+                    if t == topic {
+                        outbox.offer(json);
+                    }
                 }
+            }
+            Err(_) => {
+                self.shared
+                    .counters
+                    .broadcast_busy
+                    .fetch_add(1, Ordering::Relaxed);
             }
         }
     }
@@ -432,6 +449,14 @@ impl IngressServer {
             unacknowledged_connections: get(&c.unacknowledged_connections),
             unacknowledged_accepted: get(&c.unacknowledged_accepted),
             queue_busy: get(&c.queue_busy),
+            outbound_dropped: get(&c.outbox_dropped_closed)
+                + get(&c.broadcast_busy)
+                + self
+                    .shared
+                    .subscribers
+                    .lock()
+                    .map(|s| s.iter().map(|(_, o)| o.dropped()).sum::<u64>())
+                    .unwrap_or(0),
         }
     }
 }

@@ -9,9 +9,9 @@ use super::context_doc::to_context_document;
 use super::context_document::ContextDocument;
 use super::ingress::{Ingested, MAX_FRAME, PROTOCOL, REASONS, Shared, UNAUTHORIZED};
 use super::ingress_ack::{PROTOCOL as ACK_PROTOCOL, Receipt};
+use super::ingress_outbox::{Outbox, SLOT_BYTES, SLOTS};
 use super::ingress_token::{TokenCheck, check_token, presented_token};
 use super::kinect_json::parse_kinect_frame;
-use crossbeam_queue::ArrayQueue;
 use serde::Deserialize;
 use serde_json::value::RawValue;
 use std::io::ErrorKind;
@@ -89,10 +89,12 @@ pub(super) fn serve_client(stream: TcpStream, shared: &Shared) {
         acked: 0,
         acked_at: Instant::now(),
     };
+    let mut spare = String::with_capacity(SLOT_BYTES);
     while !shared.stop.load(Ordering::Relaxed) {
         if let Some(o) = &c.outbox {
-            while let Some(json) = o.pop() {
-                if ws.send(WsMessage::text(json)).is_err() {
+            while o.take(&mut spare) {
+                // The copy is this thread's; `spare` keeps its buffer for the ring.
+                if ws.send(WsMessage::text(spare.as_str())).is_err() {
                     return c.end(&mut ws);
                 }
             }
@@ -148,7 +150,7 @@ const ACK_EVERY: Duration = Duration::from_millis(5);
 /// One connection's state.
 struct Connection<'a> {
     shared: &'a Shared,
-    outbox: Option<Arc<ArrayQueue<String>>>,
+    outbox: Option<Arc<Outbox>>,
     bodies: BodyFrame,
     document: ContextDocument,
     form: Form,
@@ -378,9 +380,14 @@ fn close(ws: &mut WebSocket<TcpStream>) -> tungstenite::Result<()> {
     ws.flush()
 }
 
-fn unsubscribe(shared: &Shared, outbox: &Option<Arc<ArrayQueue<String>>>) {
+fn unsubscribe(shared: &Shared, outbox: &Option<Arc<Outbox>>) {
     if let (Some(o), Ok(mut subs)) = (outbox, shared.subscribers.lock()) {
         subs.retain(|(_, q)| !Arc::ptr_eq(q, o));
+        // Its drops stay in the report after it is gone (once, however many topics).
+        shared
+            .counters
+            .outbox_dropped_closed
+            .fetch_add(o.dropped(), Ordering::Relaxed);
         shared
             .subscriber_count
             .store(subs.len() as u64, Ordering::Relaxed);
@@ -399,7 +406,7 @@ fn reason_index(r: &str) -> usize {
 }
 
 /// `{"subscribe": "topic"}`: adds this client's outbox to the topic's subscribers.
-fn subscribe(text: &str, shared: &Shared, outbox: &mut Option<Arc<ArrayQueue<String>>>) -> String {
+fn subscribe(text: &str, shared: &Shared, outbox: &mut Option<Arc<Outbox>>) -> String {
     #[derive(Deserialize)]
     #[serde(deny_unknown_fields)]
     struct Subscribe {
@@ -408,7 +415,7 @@ fn subscribe(text: &str, shared: &Shared, outbox: &mut Option<Arc<ArrayQueue<Str
     match serde_json::from_str::<Subscribe>(text) {
         Ok(s) => {
             let q = outbox
-                .get_or_insert_with(|| Arc::new(ArrayQueue::new(64)))
+                .get_or_insert_with(|| Arc::new(Outbox::new(SLOTS, SLOT_BYTES)))
                 .clone();
             if let Ok(mut subs) = shared.subscribers.lock() {
                 subs.push((s.subscribe.clone(), q));
@@ -453,7 +460,7 @@ fn handle_text(
     shared: &Shared,
     bodies: &mut BodyFrame,
     document: &mut ContextDocument,
-    outbox: &mut Option<Arc<ArrayQueue<String>>>,
+    outbox: &mut Option<Arc<Outbox>>,
     receipt: Option<Receipt>,
 ) -> Outcome {
     let refused = Outcome::Reply;

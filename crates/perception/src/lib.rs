@@ -41,6 +41,7 @@ pub mod human_motion;
 pub mod ingress;
 pub mod ingress_ack;
 mod ingress_client;
+mod ingress_outbox;
 mod ingress_queue;
 pub mod ingress_token;
 pub mod joint_type;

@@ -73,6 +73,42 @@ pub fn set_fifo(priority: i32) -> Result<(), String> {
     }
 }
 
+/// Puts this thread back under SCHED_OTHER (the normal, time-shared policy).
+pub fn set_normal() -> Result<(), String> {
+    let param = libc::sched_param { sched_priority: 0 };
+    // SAFETY: `param` is a valid sched_param; pid 0 means this thread.
+    let rc = unsafe { libc::sched_setscheduler(0, libc::SCHED_OTHER, &param) };
+    if rc == 0 {
+        Ok(())
+    } else {
+        Err(std::io::Error::last_os_error().to_string())
+    }
+}
+
+/// Whether this thread runs under SCHED_FIFO.
+pub fn is_fifo() -> bool {
+    // SAFETY: sched_getscheduler takes a pid only (0: this thread) and reads nothing of ours.
+    unsafe { libc::sched_getscheduler(0) == libc::SCHED_FIFO }
+}
+
+/// Runs `f` under SCHED_OTHER when this thread is under SCHED_FIFO at `fifo`, then puts
+/// the thread back: threads and processes `f` starts (an actor's I/O or client threads,
+/// a Python actor's process) inherit the policy of the thread that starts them, and
+/// must not compete with the scheduler threads at real-time priority.
+pub fn at_normal_priority<T>(fifo: Option<i32>, f: impl FnOnce() -> T) -> T {
+    let Some(p) = fifo else {
+        return f();
+    };
+    if let Err(e) = set_normal() {
+        tracing::warn!("SCHED_OTHER not set for an actor's start: {e}");
+    }
+    let out = f();
+    if let Err(e) = set_fifo(p) {
+        tracing::warn!("SCHED_FIFO {p} not set again after an actor's start: {e}");
+    }
+    out
+}
+
 /// Locks this process's memory, what is mapped now and what is mapped later
 /// (`mlockall(MCL_CURRENT | MCL_FUTURE)`), and touches `stack_bytes` of this thread's
 /// stack: a real-time thread then takes no page fault on its way. A fault needs the
@@ -144,5 +180,36 @@ pub fn pin_to(cpus: &[usize]) -> Result<(), String> {
                 std::io::Error::last_os_error()
             ))
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    #[ignore = "needs CAP_SYS_NICE (root, or an rtprio limit) for SCHED_FIFO; .ci/run runs it"]
+    fn what_an_actor_starts_at_normal_priority_does_not_inherit_sched_fifo() {
+        // On a thread of its own, so the test harness's thread keeps its policy.
+        std::thread::spawn(|| {
+            set_fifo(10).expect("SCHED_FIFO needs CAP_SYS_NICE: run as root, or `ulimit -r 10`");
+            let inherited = std::thread::spawn(is_fifo).join().unwrap();
+            let started =
+                at_normal_priority(Some(10), || std::thread::spawn(is_fifo).join().unwrap());
+            assert!(
+                inherited,
+                "a thread started from a SCHED_FIFO thread inherits it"
+            );
+            assert!(
+                !started,
+                "a thread started at normal priority is SCHED_OTHER"
+            );
+            assert!(
+                is_fifo(),
+                "the scheduler thread is SCHED_FIFO again afterwards"
+            );
+        })
+        .join()
+        .unwrap();
     }
 }

@@ -12,13 +12,14 @@
 //! operation there. Child processes of a run get the window through
 //! [`WINDOW_ENV`].
 //!
-//! The totals a probe returns are the process's unless the allocator counts per thread:
-//! with one scheduler thread and no other thread allocating meanwhile (the sim clock's
-//! case) the split is exact; with several threads it is an upper bound per actor.
+//! A probe should return the calling thread's totals (`ambit_testkit::heap`'s does):
+//! the split is then exact whatever other threads (several scheduler threads, a
+//! WebSocket client's thread, an actor's I/O thread) do meanwhile. A probe of the
+//! process's totals makes each count an upper bound.
 
+use std::cell::Cell;
 use std::ops::{AddAssign, Sub};
 use std::sync::OnceLock;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 use serde::{Deserialize, Serialize};
 
@@ -103,8 +104,12 @@ impl std::fmt::Display for HeapWindow {
 }
 
 static WINDOW: OnceLock<Option<HeapWindow>> = OnceLock::new();
-/// Scheduler loops now inside their window.
-static LOOPS_IN_WINDOW: AtomicUsize = AtomicUsize::new(0);
+
+thread_local! {
+    // Whether this thread is a scheduler loop inside its window (const-initialised, no
+    // destructor: an allocator may read it).
+    static IN_WINDOW: Cell<bool> = const { Cell::new(false) };
+}
 
 /// Sets this process's window. Returns `false` if one was set (or read from
 /// [`WINDOW_ENV`]) before.
@@ -124,10 +129,11 @@ pub fn window() -> Option<HeapWindow> {
     })
 }
 
-/// Whether a scheduler loop of this process is inside its window now: a counting
-/// allocator checks it to take a backtrace of an operation there.
+/// Whether this thread is a scheduler loop inside its window now: a counting
+/// allocator checks it to take a backtrace of an operation there (other threads'
+/// operations are not a tick's).
 pub fn in_window() -> bool {
-    LOOPS_IN_WINDOW.load(Ordering::Relaxed) > 0
+    IN_WINDOW.try_with(Cell::get).unwrap_or(false)
 }
 
 /// One scheduler loop's window: when it is inside, and what the process's heap did
@@ -163,11 +169,11 @@ impl LoopWindow {
         self.inside = !self.inside;
         let now = read();
         if self.inside {
-            LOOPS_IN_WINDOW.fetch_add(1, Ordering::Relaxed);
+            IN_WINDOW.with(|w| w.set(true));
             self.at_entry = now;
         } else {
             self.seen = self.at_entry.zip(now).map(|(a, b)| b - a);
-            LOOPS_IN_WINDOW.fetch_sub(1, Ordering::Relaxed);
+            IN_WINDOW.with(|w| w.set(false));
         }
     }
 

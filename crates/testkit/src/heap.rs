@@ -17,6 +17,7 @@
 //! [`install`] is not seen.
 
 use std::backtrace::Backtrace;
+use std::cell::Cell;
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 
@@ -32,12 +33,26 @@ pub const MAX_SITES: usize = 4;
 
 static ALLOCATIONS: AtomicU64 = AtomicU64::new(0);
 static FREES: AtomicU64 = AtomicU64::new(0);
+
+thread_local! {
+    // This thread's operations (const-initialised, no destructor: reading them in the
+    // tracker neither allocates nor registers anything).
+    static THREAD_ALLOCATIONS: Cell<u64> = const { Cell::new(0) };
+    static THREAD_FREES: Cell<u64> = const { Cell::new(0) };
+}
+
+fn bump(c: &'static std::thread::LocalKey<Cell<u64>>) {
+    // A thread being torn down has no thread-locals any more: then only the process's
+    // totals see it.
+    let _ = c.try_with(|n| n.set(n.get() + 1));
+}
 static TRAPPED: AtomicUsize = AtomicUsize::new(0);
 static SITES: Mutex<Vec<String>> = Mutex::new(Vec::new());
 
 struct Trap;
 
 fn trap(what: &str, bytes: usize) {
+    // Only a scheduler thread inside its window: what other threads do is not a tick's.
     if !heap_probe::in_window() || TRAPPED.fetch_add(1, Ordering::Relaxed) >= MAX_SITES {
         return;
     }
@@ -53,6 +68,7 @@ fn trap(what: &str, bytes: usize) {
 impl AllocationTracker for Trap {
     fn allocated(&self, _addr: usize, size: usize, _wrapped: usize, _group: AllocationGroupId) {
         ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        bump(&THREAD_ALLOCATIONS);
         trap("allocation", size);
     }
 
@@ -65,20 +81,32 @@ impl AllocationTracker for Trap {
         _current: AllocationGroupId,
     ) {
         FREES.fetch_add(1, Ordering::Relaxed);
+        bump(&THREAD_FREES);
         trap("free", size);
     }
 }
 
 /// Starts counting (call first thing in `main`, with [`Allocator`] installed) and hands
-/// the scheduler the probe ([`heap_probe::install`]). Idempotent.
+/// the scheduler the probe ([`heap_probe::install`]): this thread's counts, so a
+/// scheduler thread's readings around a tick see that tick's operations and nothing
+/// that another thread (a WebSocket client's, an I/O thread) does meanwhile.
+/// Idempotent.
 pub fn install() {
     if AllocationRegistry::set_global_tracker(Trap).is_ok() {
         AllocationRegistry::enable_tracking();
     }
-    heap_probe::install(totals);
+    heap_probe::install(thread_totals);
 }
 
-/// The running totals since [`install`].
+/// This thread's running totals since [`install`].
+pub fn thread_totals() -> HeapCounts {
+    HeapCounts {
+        allocations: THREAD_ALLOCATIONS.with(Cell::get),
+        frees: THREAD_FREES.with(Cell::get),
+    }
+}
+
+/// The process's running totals since [`install`] (every thread).
 pub fn totals() -> HeapCounts {
     HeapCounts {
         allocations: ALLOCATIONS.load(Ordering::Relaxed),

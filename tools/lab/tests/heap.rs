@@ -147,3 +147,99 @@ fn an_allocating_actor_in_a_child_process_is_named_with_its_call_site() {
     assert_eq!(v["actors"]["quiet"]["window"]["allocations"], 0, "{v}");
     assert_eq!(v["actors"]["src"]["window"]["allocations"], 0, "{v}");
 }
+
+/// The context ingress hands `map/human` and `map/robot` to a WebSocket subscriber as
+/// JSON every tick: serialising into a kept buffer and copying into the subscriber's
+/// outbox, made by its client thread, touches no heap on the tick (the client thread's
+/// own sends allocate, and are not a tick's).
+#[test]
+#[ignore = "18 s on the real clock with a WebSocket client; .ci/run runs it"]
+fn the_ingress_fans_out_to_a_websocket_subscriber_without_touching_the_heap() {
+    use std::io::Read as _;
+    let port = std::net::TcpListener::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port();
+    let dir = std::env::temp_dir().join(format!("ambit-heap-ws-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let manifest = dir.join("context-demo.toml");
+    let text = std::fs::read_to_string(format!("{MANIFESTS}/context-demo.toml")).unwrap();
+    assert!(text.contains("127.0.0.1:9870"));
+    std::fs::write(
+        &manifest,
+        text.replace("127.0.0.1:9870", &format!("127.0.0.1:{port}")),
+    )
+    .unwrap();
+    // 30 cycles of 100 ms to connect and subscribe, then 150 in the window.
+    let mut child = Command::new(LAB)
+        .current_dir(ROOT)
+        .arg("heap")
+        .arg(&manifest)
+        .args(["--warmup", "30", "--cycles", "150"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let url = format!("ws://127.0.0.1:{port}/");
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(20);
+    let mut ws = loop {
+        match tungstenite::connect(&url) {
+            Ok((ws, _)) => break ws,
+            Err(e) if std::time::Instant::now() < deadline => {
+                let _ = e;
+                std::thread::sleep(std::time::Duration::from_millis(20));
+            }
+            Err(e) => panic!("the ingress never listened on {url}: {e}"),
+        }
+    };
+    for topic in ["map/human", "map/robot"] {
+        ws.send(tungstenite::Message::text(format!(
+            r#"{{"subscribe": "{topic}"}}"#
+        )))
+        .unwrap();
+    }
+    // Read until the run ends and closes the socket.
+    let (mut human, mut robot, mut subscribed) = (0u64, 0u64, 0);
+    while let Ok(m) = ws.read() {
+        if let tungstenite::Message::Text(t) = m {
+            let v: Value = serde_json::from_str(t.as_str()).unwrap();
+            if v.get("subscribed").is_some() {
+                subscribed += 1;
+            } else if v.get("tracking_id").is_some() {
+                human += 1; // HumanState
+            } else if v.get("orientation").is_some() {
+                robot += 1; // Pose
+            } else {
+                panic!("not a sample of map/human or map/robot: {v}");
+            }
+        }
+    }
+    let status = child.wait().unwrap();
+    let (mut stdout, mut stderr) = (String::new(), String::new());
+    child
+        .stdout
+        .take()
+        .unwrap()
+        .read_to_string(&mut stdout)
+        .unwrap();
+    child
+        .stderr
+        .take()
+        .unwrap()
+        .read_to_string(&mut stderr)
+        .unwrap();
+    std::fs::remove_dir_all(&dir).ok();
+    let v: Value =
+        serde_json::from_str(stdout.trim()).unwrap_or_else(|e| panic!("{e}: {stdout}\n{stderr}"));
+    assert!(status.success(), "offenders: {}\n{stderr}", v["offenders"]);
+    let ingress = &v["actors"]["ingress"];
+    assert_eq!(ingress["window"]["allocations"], 0, "{v}\n{stderr}");
+    assert_eq!(ingress["window"]["frees"], 0, "{v}\n{stderr}");
+    // The subscriber got both topics through the window (50 Hz ticks for 15 s).
+    assert_eq!(subscribed, 2);
+    assert!(
+        human >= 500 && robot >= 500,
+        "human {human}, robot {robot}: {v}"
+    );
+}
