@@ -20,8 +20,10 @@ flight when the ingress's process dies.
 
 When stdin closes it stops sending new messages, waits up to --drain seconds for the
 acknowledgement of everything it sent (0.3 s for the last refusals in the old form),
-closes, and prints one JSON line on stdout: {"valid": n, "bad": n, "refusals": n,
-"reconnects": n, "resent": n, "unacked_valid": n, "producer": id}. `refusals` counts
+closes, and prints one JSON line on stdout: {"valid": n, "bad": n, "sending_s": s,
+"refusals": n, "reconnects": n, "resent": n, "unacked_valid": n, "producer": id}
+(`sending_s`: from its first batch to the stop, so (valid + bad) / sending_s is the
+rate it kept). `refusals` counts
 distinct refused messages; `unacked_valid` the valid ones never acknowledged.
 
 Needs the `websockets` package (pip install websockets).
@@ -74,7 +76,7 @@ def message(i):
 
 
 def produce(client, rate, stop, drain_s):
-    """Sends until `stop`, then drains; the counts."""
+    """Sends until `stop`, then drains; the counts and the seconds it sent for."""
     per_batch = max(rate / 100.0, 1.0)
     owed, i, tick = 0.0, 0, 0
     valid = bad = 0
@@ -95,8 +97,9 @@ def produce(client, rate, stop, drain_s):
         delay = start + 0.01 * tick - time.monotonic()
         if delay > 0:
             time.sleep(delay)
+    sending_s = time.monotonic() - start
     client.drain(drain_s)
-    return valid, bad
+    return valid, bad, sending_s
 
 
 def main():
@@ -122,14 +125,14 @@ def main():
     threading.Thread(target=wait_for_eof, daemon=True).start()
     client = AckProducer(args.url, args.producer, acknowledged=not args.unacknowledged)
     try:
-        valid, bad = produce(client, args.rate, stop, args.drain)
+        valid, bad, sending_s = produce(client, args.rate, stop, args.drain)
     except Gone as e:
         print(f"the ingress is gone: {e}", file=sys.stderr)
         return 2
     finally:
         client.close()
     c = client.counts()
-    print(json.dumps({"valid": valid, "bad": bad, **c}), flush=True)
+    print(json.dumps({"valid": valid, "bad": bad, "sending_s": sending_s, **c}), flush=True)
     return 0
 
 

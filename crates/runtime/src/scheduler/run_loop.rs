@@ -125,16 +125,13 @@ pub fn run_group(
         })
         .collect();
     let table = build_table(cycle_ns, &fit);
-    // The SCHED_FIFO priority this thread got, if any: restarts run at normal priority.
-    let mut fifo = None;
     if !sim {
         if let Err(e) = clock::minimise_timer_slack() {
             tracing::warn!("timer slack not set: {e}");
         }
         if let Some(p) = m.runtime.realtime.fifo_priority {
-            match clock::set_fifo(p) {
-                Ok(()) => fifo = Some(p),
-                Err(e) => tracing::warn!("SCHED_FIFO {p} not set: {e}"),
+            if let Err(e) = clock::set_fifo(p) {
+                tracing::warn!("SCHED_FIFO {p} not set: {e}");
             }
             // A real-time loop takes no page fault (and so never waits for the memory
             // map's lock held by a normal-priority thread of this process).
@@ -211,31 +208,26 @@ pub fn run_group(
                 Health::Down { .. } => {
                     now.set(release);
                     let first = counters.len();
-                    // What a restarted actor starts (threads, processes) must not
-                    // inherit this thread's real-time priority.
-                    let rebuilt = clock::at_normal_priority(fifo, || {
-                        build(checked, registry, r.spec, &bus, &now, opts, &mut counters).and_then(
-                            |(mut a, declared)| {
-                                if let Some(w) = r.watchdog.as_mut() {
-                                    w.watch(&declared, &counters[first..], release);
-                                }
-                                let mut ctx = Context {
-                                    now_ns: release,
-                                    period_ns: r.period_ns,
-                                    tick: r.ticks,
-                                    rng: &mut r.rng,
-                                    stop,
-                                    safe,
-                                    name: &spec.name,
-                                };
-                                a.start(&mut ctx).map_err(|source| RunError::Actor {
-                                    actor: spec.name.clone(),
-                                    source,
-                                })?;
-                                Ok(a)
-                            },
-                        )
-                    });
+                    let rebuilt = build(checked, registry, r.spec, &bus, &now, opts, &mut counters)
+                        .and_then(|(mut a, declared)| {
+                            if let Some(w) = r.watchdog.as_mut() {
+                                w.watch(&declared, &counters[first..], release);
+                            }
+                            let mut ctx = Context {
+                                now_ns: release,
+                                period_ns: r.period_ns,
+                                tick: r.ticks,
+                                rng: &mut r.rng,
+                                stop,
+                                safe,
+                                name: &spec.name,
+                            };
+                            a.start(&mut ctx).map_err(|source| RunError::Actor {
+                                actor: spec.name.clone(),
+                                source,
+                            })?;
+                            Ok(a)
+                        });
                     match rebuilt {
                         Ok(a) => {
                             r.actor = Some(a);

@@ -126,13 +126,19 @@ fn all_zero(v: &serde_json::Value) -> bool {
     }
 }
 
-/// `Default` is all zeros for every message (what a zeroed loan holds on the other side
-/// of a language boundary), and the zero message survives its JSON form.
+/// `Default` is all zero bytes for every message (what a zeroed loan holds on the other
+/// side of a language boundary, and what the runtime's publish writes in place of a
+/// default: `ambit_runtime::Pub`), and the zero message survives its JSON form.
 #[test]
 fn default_is_all_zero() {
     macro_rules! check {
         ($t:ty) => {{
             let m = <$t>::default();
+            assert!(
+                ambit_schemas::wire::as_bytes(&m).iter().all(|&b| b == 0),
+                "{} default is not all zero bytes",
+                stringify!($t)
+            );
             let json = serde_json::to_value(&m).unwrap();
             assert!(
                 all_zero(&json),

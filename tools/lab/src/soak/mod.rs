@@ -24,8 +24,8 @@
 //! 30 % of the run, after both faults recovered, to just before the end; the one-time
 //! cost of the faults is `detail.rss_fault_step_bytes`; the edge process's growth over
 //! the same span is `detail.edge_rss_growth_bytes`). It passes when lost = 0,
-//! duplicates = 0, misses = 0, restarts >= 2, refusals = bad messages sent, and both
-//! RSS growths <= 1 MiB.
+//! duplicates = 0, no miss outside the machine's stalls (below), restarts >= 2,
+//! refusals = bad messages sent, and both RSS growths <= 1 MiB.
 //!
 //! Beside the run, one bare loop per CPU (`baseline`) wakes every 5 ms (a quarter of the
 //! cycle) and does nothing: the unaffected actors' misses that overlap a stall one of
@@ -369,6 +369,8 @@ pub fn run(a: SoakArgs) -> Result<ExitCode> {
     summary["detail"]["edge_rss_growth_bytes"] = edge_growth.into();
     summary["detail"]["kill_at_s"] = kill_s.into();
     summary["detail"]["producer_drain_s"] = drain.as_secs_f64().into();
+    summary["detail"]["producer_sending_s"] = sent.sending_s.into();
+    summary["detail"]["producer_rate_per_s"] = sent.rate_per_s().into();
     summary["detail"]["load"] = load;
     summary["detail"]["scheduler_after_warmup"] = serde_json::json!({
         "main": sched_warm.zip(sched_end).map(|(w, e)| w.since(e)),
@@ -483,11 +485,12 @@ fn judge(
     let actor_restarts: u64 = r.actors.iter().map(|a| a.restarts).sum();
     let process_restarts: u64 = r.processes.iter().map(|p| p.restarts as u64).sum();
     let restarts = actor_restarts + process_restarts;
+    let misses_outside = misses - in_stalls.min(misses);
     let pass = lost == 0
         && duplicates == 0
         && distinct == valid_sent
         && invalid_delivered == 0
-        && misses == 0
+        && misses_outside == 0
         && restarts >= 2
         && refusals == bad_sent
         && rss_growth <= RSS_BUDGET;
@@ -521,7 +524,7 @@ fn judge(
             "producer_form": sent.form,
             "miss_times_s": miss_times.iter().map(|t| *t as f64 / 100.0).collect::<Vec<_>>(),
             "misses_in_machine_stalls": in_stalls,
-            "misses_outside_machine_stalls": misses - in_stalls.min(misses),
+            "misses_outside_machine_stalls": misses_outside,
             "bare_loops": bare_loops,
             "safe_mode": r.safe_mode,
             "misses_by_actor": r

@@ -57,6 +57,15 @@ pub struct Sent {
     pub unacked_valid: Option<u64>,
     /// The protocol spoken: `ambit.ack/1` or `unacknowledged`.
     pub form: &'static str,
+    /// Seconds from the producer's first batch to its stop.
+    pub sending_s: f64,
+}
+
+impl Sent {
+    /// Messages per second the producer kept while it sent (valid and bad).
+    pub fn rate_per_s(&self) -> f64 {
+        (self.valid + self.bad) as f64 / self.sending_s.max(1e-9)
+    }
 }
 
 /// A running producer.
@@ -65,7 +74,7 @@ pub enum Producer {
     Thread {
         stop: Arc<AtomicBool>,
         counts: Arc<ProducerCounts>,
-        handle: JoinHandle<()>,
+        handle: JoinHandle<f64>,
     },
     /// The Python process (stopped by closing its stdin).
     Python { child: Child, python: PathBuf },
@@ -166,7 +175,7 @@ impl Producer {
                 handle,
             } => {
                 stop.store(true, Ordering::Relaxed);
-                handle
+                let sending_s = handle
                     .join()
                     .map_err(|_| anyhow!("the producer thread panicked"))?;
                 let n = |c: &AtomicU64| c.load(Ordering::Relaxed);
@@ -178,6 +187,7 @@ impl Producer {
                     resent: 0,
                     unacked_valid: None,
                     form: "unacknowledged",
+                    sending_s,
                 })
             }
             Producer::Python { mut child, python } => {
@@ -216,6 +226,9 @@ impl Producer {
                     } else {
                         "unacknowledged"
                     },
+                    sending_s: v["sending_s"].as_f64().ok_or_else(|| {
+                        anyhow!("the Python producer's counts lack `sending_s`: {last}")
+                    })?,
                 })
             }
         }
@@ -301,11 +314,13 @@ fn drain_replies<S: std::io::Read + std::io::Write>(
 
 /// Sends `rate` messages per second to `ws://{addr}/` in 10 ms batches until `stop`,
 /// reading the server's refusals between batches; reconnects after a connection error.
-fn produce(addr: String, rate: u32, stop: Arc<AtomicBool>, counts: Arc<ProducerCounts>) {
+/// Returns the seconds it sent for.
+fn produce(addr: String, rate: u32, stop: Arc<AtomicBool>, counts: Arc<ProducerCounts>) -> f64 {
     let per_batch = (rate as f64 / 100.0).max(1.0);
     let mut i: u64 = 0;
     let mut owed = 0.0;
     let start = Instant::now();
+    let sending = std::cell::Cell::new(0.0);
     let mut tick = 0u64;
     while !stop.load(Ordering::Relaxed) {
         let url = format!("ws://{addr}/");
@@ -338,6 +353,7 @@ fn produce(addr: String, rate: u32, stop: Arc<AtomicBool>, counts: Arc<ProducerC
                     std::thread::sleep(d);
                 }
             }
+            sending.set(start.elapsed().as_secs_f64());
             // Let the last refusals arrive, then close.
             let until = Instant::now() + Duration::from_millis(300);
             while Instant::now() < until {
@@ -349,4 +365,8 @@ fn produce(addr: String, rate: u32, stop: Arc<AtomicBool>, counts: Arc<ProducerC
             counts.reconnects.fetch_add(1, Ordering::Relaxed);
         }
     }
+    if sending.get() == 0.0 {
+        sending.set(start.elapsed().as_secs_f64()); // stopped while not connected
+    }
+    sending.get()
 }
