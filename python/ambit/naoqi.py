@@ -29,6 +29,7 @@ from typing import Any, Dict, List, Optional
 
 from ambit.actor import Context, Ports
 from ambit.nao_joints import JOINTS
+from ambit.naoqi_guardian import Guardian
 
 #: The joints commanded through setAngles: all but RHipYawPitch (it follows LHipYawPitch).
 COMMANDED = [i for i, j in enumerate(JOINTS) if j.mimic is None]
@@ -44,6 +45,17 @@ SENSOR_KEYS = ([f"Device/SubDeviceList/{j.name}/Position/Sensor/Value" for j in 
 IMU_AT = len(JOINTS)
 FSR_AT = IMU_AT + len(IMU_NAMES)
 BATTERY_AT = FSR_AT + len(FSR_NAMES)
+#: FSR positions in each sole's frame (x, y), m, in FSR_NAMES' order per foot: NAO's
+#: documented positions, as `FSR_LEFT` / `FSR_RIGHT` of crates/mujoco/src/nao.rs
+#: (`tests/naoqi_bridge.rs` checks the two are the same).
+FSR_LEFT = [(0.07025, 0.0299), (0.07025, -0.0231), (-0.03025, 0.0299), (-0.02965, -0.0191)]
+FSR_RIGHT = [(0.07025, 0.0231), (0.07025, -0.0299), (-0.03025, 0.0191), (-0.02965, -0.0299)]
+#: NAOqi's FSR values are in kg; FootContacts' in N.
+G = 9.80665
+#: Below this load a foot's CoP is not defined, N (as the MuJoCo body's).
+MIN_LOAD_N = 1.0
+#: NAOqi's fall manager raises this ALMemory event when a fall is over.
+FALL_EVENT = "robotHasFallen"
 QUEUE_DEPTH = 2
 #: The reconnection backoff doubles from 50 ms up to this, s.
 MAX_BACKOFF_S = 0.5
@@ -55,6 +67,7 @@ class Cycle:
     def __init__(self, angles: Optional[List[float]], stiffness: Optional[List[float]],
                  move: Optional[List[float]]) -> None:
         self.angles, self.stiffness, self.move = angles, stiffness, move
+        self.t_ns = time.monotonic_ns()  # queued by the tick
 
 
 class Link:
@@ -73,6 +86,12 @@ class Link:
         self.errors: List[str] = []
         self.rests = 0
         self.motion: Any = None
+        self.fall_lock = threading.Lock()
+        self.fall_rested = False  # a fall (event or IMU) asked for its one rest()
+        self.fallen_event = threading.Event()  # ALMemory's robotHasFallen was raised
+        self.fall_events = 0
+        self.fall_subscriber: Any = None  # kept alive: dropping it unsubscribes
+        self.timing: Optional[List[int]] = None  # per cycle, ns: queued -> sensors in
         self.names = [JOINTS[i].name for i in COMMANDED]
         self.thread = threading.Thread(target=self.run, name="naoqi-io", daemon=True)
 
@@ -90,6 +109,7 @@ class Link:
                 elif self.generation > 0:  # the link was lost: rest until an operator
                     self.motion.rest()     # restarts the run (safe mode holds)
                     self.rests += 1
+                self.subscribe_fall(memory)
                 self.generation += 1
                 while not self.out.empty():  # commands queued while the link was down
                     self.out.get_nowait()
@@ -103,6 +123,32 @@ class Link:
             self.stop.wait(backoff)
             backoff = min(backoff * 2, MAX_BACKOFF_S)
         self.rest()
+
+    def subscribe_fall(self, memory: Any) -> None:
+        """ALMemory.subscriber("robotHasFallen").signal -> on_fallen (libqi's thread)."""
+        try:
+            sub = memory.subscriber(FALL_EVENT)
+            sub.signal.connect(self.on_fallen)
+            self.fall_subscriber = sub
+        except Exception as e:  # the IMU still guards; say why the event does not
+            self.errors.append(f"{FALL_EVENT} not subscribed: {type(e).__name__}: {e}")
+
+    def on_fallen(self, value: Any) -> None:
+        """NAOqi raised robotHasFallen (its fall manager's protection is over): safe
+        mode from the next tick, and one rest()."""
+        if value is False or value == 0:  # not a fall (e.g. a "stood up again" value)
+            return
+        self.fall_events += 1
+        self.fallen_event.set()
+        self.request_fall_rest()
+
+    def request_fall_rest(self) -> None:
+        """The I/O loop rests the robot once for a fall, however many signals it has."""
+        with self.fall_lock:
+            if self.fall_rested:
+                return
+            self.fall_rested = True
+        self.rest_wanted.set()
 
     def serve(self, memory: Any) -> None:
         while not self.stop.is_set():
@@ -123,6 +169,8 @@ class Link:
                     self.motion.moveToward(*c.move)
             values = memory.getListData(SENSOR_KEYS)
             pose = self.motion.getRobotPosition(True)
+            if self.timing is not None:
+                self.timing.append(time.monotonic_ns() - c.t_ns)
             reply = (self.generation, time.monotonic(), list(values), list(pose))
             try:
                 self.back.put_nowait(reply)
@@ -148,6 +196,32 @@ class Link:
             self.errors.append(f"rest failed: {type(e).__name__}: {e}")
 
 
+def optional(open_port: Any, port: str) -> Any:
+    """The port if the manifest declares it, else None."""
+    try:
+        return open_port(port)
+    except KeyError:
+        return None
+
+
+def fill_feet(m: Any, kg: List[float]) -> None:
+    """FootContacts from NAOqi's eight FSR values (kg, FSR_NAMES' order): forces in N,
+    each foot's CoP (force-weighted FSR positions) when it carries MIN_LOAD_N."""
+    total = 0.0
+    for f, at in enumerate((FSR_LEFT, FSR_RIGHT)):
+        forces = [v * G for v in kg[4 * f:4 * f + 4]]
+        n = sum(forces)
+        for i, v in enumerate(forces):
+            m.fsr[4 * f + i] = v
+        m.normal_force[f] = n
+        total += n
+        if n >= MIN_LOAD_N:
+            m.cop[2 * f] = sum(v * p[0] for v, p in zip(forces, at)) / n
+            m.cop[2 * f + 1] = sum(v * p[1] for v, p in zip(forces, at)) / n
+            m.loaded[f] = 1
+    m.total_normal_force = total
+
+
 class NaoqiBridge:
     """The robot.naoqi actor: see the module's doc."""
 
@@ -168,10 +242,10 @@ class NaoqiBridge:
         self.fall_angle = float(config.get("fall_angle_rad", 1.0))
         self.joints = ports.publish("joints")
         self.odom = ports.publish("odom")
-        try:
-            self.targets = ports.subscribe("targets")
-        except KeyError:  # no joint targets: sensors (and NAO's walk) only
-            self.targets = None
+        self.imu = optional(ports.publish, "imu")  # ImuState, as sim.mujoco's `imu`
+        self.feet = optional(ports.publish, "feet")  # FootContacts, as sim.mujoco's `feet`
+        # No joint targets: sensors (and NAO's walk) only.
+        self.targets = optional(ports.subscribe, "targets")
         self.walk = ports.subscribe("walk") if self.walk_mode == "naoqi" else None
         self.link = Link(url, self.fraction, bool(config.get("wake_up", True)))
         self.last_sent: Optional[List[float]] = None  # per COMMANDED joint, rad
@@ -189,11 +263,24 @@ class NaoqiBridge:
         if self.sent_log is not None and not isinstance(self.sent_log, str):
             raise ValueError(f"robot.naoqi: config.sent_log = {self.sent_log!r}: give a file path")
         self.sent: List[List[float]] = []  # kept only with sent_log
+        self.timing_log = config.get("timing_log")
+        if self.timing_log is not None:
+            if not isinstance(self.timing_log, str):
+                raise ValueError(f"robot.naoqi: config.timing_log = {self.timing_log!r}: give a file path")
+            self.link.timing = []
+        self.guardian_on = config.get("guardian", True)
+        if not isinstance(self.guardian_on, bool):
+            raise ValueError(f"robot.naoqi: config.guardian = {self.guardian_on!r}: true (the default: "
+                             "a guardian process rests the robot if this one is killed) or false")
+        self.guardian: Optional[Guardian] = None
+        self.fall_cause: Optional[str] = None
         self.battery = float("nan")
         self.name = ""
 
     def start(self, ctx: Context) -> None:
         self.name = ctx.name
+        if self.guardian_on:  # rests the robot if this process dies (SIGKILL included)
+            self.guardian = Guardian.spawn(self.link.url)
         atexit.register(self.link.rest)  # an exception that ends the process still rests
         self.link.thread.start()
 
@@ -205,6 +292,8 @@ class NaoqiBridge:
                 self.publish(ctx, self.link.back.get_nowait())
             except queue.Empty:
                 break
+        if self.link.fallen_event.is_set():  # NAOqi's robotHasFallen (the I/O loop rests)
+            self.fall(ctx, FALL_EVENT)
         angles = stiffness = move = None
         t = self.targets.latest() if self.targets is not None else None
         # Safe mode requested by this bridge applies from this tick on (the run's after it).
@@ -284,12 +373,18 @@ class NaoqiBridge:
             self.last_sent = [values[i] for i in COMMANDED]
         imu = values[IMU_AT:FSR_AT]
         if abs(imu[0]) > self.fall_angle or abs(imu[1]) > self.fall_angle:
-            if not self.safe:
-                self.n["falls"] += 1
-                self.link.rest_wanted.set()
-            self.safe = True
-            ctx.enter_safe_mode()
+            self.fall(ctx, "imu")
         self.battery = values[BATTERY_AT]
+        if self.imu is not None:
+            with self.imu.loan() as m:
+                # NAOqi's accelerometer reads -9.81 on z upright; ImuState's is the
+                # specific force (+9.81 upright): the sign is turned on all three axes.
+                m.accelerometer.x, m.accelerometer.y, m.accelerometer.z = (-imu[6], -imu[7], -imu[8])
+                m.gyrometer.x, m.gyrometer.y, m.gyrometer.z = imu[3], imu[4], imu[5]
+                m.angle[0], m.angle[1] = imu[0], imu[1]
+        if self.feet is not None:
+            with self.feet.loan() as m:
+                fill_feet(m, values[FSR_AT:BATTERY_AT])
         dt = at - self.prev[0] if self.prev else 0.0
         with self.joints.loan() as m:
             for i in range(len(JOINTS)):
@@ -307,17 +402,33 @@ class NaoqiBridge:
         self.prev = (at, values, pose)
         self.n["published"] += 1
 
+    def fall(self, ctx: Context, cause: str) -> None:
+        """A fall seen by `cause` ("imu" or "robotHasFallen"): safe mode, one rest()."""
+        if not self.safe:
+            self.n["falls"] += 1
+            self.fall_cause = cause
+            self.link.request_fall_rest()
+        self.safe = True
+        ctx.enter_safe_mode()
+
     def stop(self, ctx: Context) -> None:
         self.link.stop.set()  # the I/O thread rests the robot on its way out
         self.link.thread.join(5.0)
         atexit.unregister(self.link.rest)
+        if self.guardian is not None:  # rested by this process: the guardian stands down
+            self.guardian.disarm()
         if self.sent_log is not None:
             with open(self.sent_log, "w") as f:
                 json.dump({"names": self.link.names, "angles": self.sent}, f)
+        if self.timing_log is not None:
+            with open(self.timing_log, "w") as f:
+                json.dump({"cycle_round_trip_ns": self.link.timing}, f)
 
     def results(self) -> dict:
         r = dict(self.n)
         r.update(reply_drops=self.link.reply_drops, connections=self.link.generation,
                  rests=self.link.rests, errors=self.link.errors[-3:],
+                 fall_events=self.link.fall_events, fall_cause=self.fall_cause,
+                 guardian=None if self.guardian is None else self.guardian.state,
                  battery=self.battery if math.isfinite(self.battery) else None)
         return {self.name: r}

@@ -12,8 +12,15 @@ The body is kinematic: each joint moves toward its last `setAngles` target at
 `fractionMaxSpeed` times the URDF speed limit (a joint without stiffness does not move),
 integrated on the monotonic clock whenever the state is read; `moveToward` integrates
 the pose at `MAX_WALK_SPEED` times the normalised command. `AmbitStandIn.fall()` tips the
-inertial unit over (AngleY = pi/2) and raises ALMemory's `robotHasFallen`. What a real
-robot does beyond this (dynamics, contact, NAOqi's own fall manager) is not modelled.
+inertial unit over (AngleY = pi/2; the fall manager stays quiet, as with
+`setFallManagerEnabled(False)`); `AmbitStandIn.raiseFallen()` does what NAOqi's fall
+manager does at the end of a fall: stiffness off, the walk stopped, then the ALMemory
+event `robotHasFallen` (value True) to every `ALMemory.subscriber("robotHasFallen")`,
+the inertial unit left as it is. What a real robot does beyond this (dynamics, contact,
+the fall manager's protective motion) is not modelled.
+
+On stdout, beside `listening` and `serving`: `moving` at the first `setAngles` and
+`rest` at each `rest()`, for tests that wait on them.
 """
 
 import argparse
@@ -42,6 +49,14 @@ FSR = "Device/SubDeviceList/{}/FSR/{}/Sensor/Value"
 BATTERY = "Device/SubDeviceList/Battery/Charge/Sensor/Value"
 
 
+def say(line: str) -> None:
+    """A line on stdout for a test that waits on it (nobody may read any more)."""
+    try:
+        print(line, flush=True)
+    except OSError:
+        pass
+
+
 class Body:
     """The stand-in's state, behind one lock (libqi calls arrive on its own threads)."""
 
@@ -57,6 +72,8 @@ class Body:
         self.pose = [0.0, 0.0, 0.0]
         self.fallen = False
         self.serving = False
+        self.moving = False
+        self.events: Dict[str, Any] = {}  # ALMemory data raised as events
         self.last = time.monotonic()
         self.calls: List[Dict[str, Any]] = []
 
@@ -96,7 +113,7 @@ class Body:
             for s in ("FrontLeft", "FrontRight", "RearLeft", "RearRight"):
                 m[FSR.format(foot, s)] = load
         m[BATTERY] = 0.9
-        m["robotHasFallen"] = 1.0 if self.fallen else 0.0
+        m.update(self.events)
         return m
 
 
@@ -120,6 +137,9 @@ class ALMotion:
         with self.b.lock:
             self.b.integrate()
             self.b.record("setAngles", names, angles, fractionMaxSpeed)
+            if not self.b.moving:
+                self.b.moving = True
+                say("moving")
             names = _names(names)
             angles = [angles] * len(names) if isinstance(angles, (int, float)) else list(angles)
             if len(angles) != len(names):
@@ -150,6 +170,7 @@ class ALMotion:
         with self.b.lock:
             self.b.integrate()
             self.b.record("rest")
+            say("rest")
             self.b.walk = (0.0, 0.0, 0.0)
             for j in JOINTS:
                 self.b.position[j.name] = min(max(REST_POSTURE.get(j.name, 0.0), j.lower), j.upper)
@@ -180,6 +201,7 @@ class ALMemory:
 
     def __init__(self, body: Body) -> None:
         self.b = body
+        self.subscribers: Dict[str, List[MemorySubscriber]] = {}
 
     def getListData(self, keys: List[str]) -> List[float]:
         with self.b.lock:
@@ -187,10 +209,7 @@ class ALMemory:
             self.b.record("getListData", len(keys))
             if not self.b.serving:  # tells a test the bridge is connected
                 self.b.serving = True
-                try:
-                    print("serving", flush=True)
-                except OSError:  # nobody reads our stdout any more
-                    pass
+                say("serving")
             m = self.b.memory()
             missing = [k for k in keys if k not in m]
             if missing:
@@ -200,16 +219,52 @@ class ALMemory:
     def getData(self, key: str) -> float:
         return self.getListData([key])[0]
 
+    def subscriber(self, eventName: str) -> "MemorySubscriber":
+        """NAOqi's ALMemory.subscriber: an object whose `signal` fires at each raise."""
+        with self.b.lock:
+            self.b.record("subscriber", eventName)
+            sub = MemorySubscriber()
+            self.subscribers.setdefault(eventName, []).append(sub)
+            return sub
+
+    def raiseEvent(self, name: str, value: Any) -> None:
+        """Stores `value` under `name` and fires the subscribers' signals with it."""
+        with self.b.lock:
+            self.b.record("raiseEvent", name, value)
+            self.b.events[name] = value
+            subs = list(self.subscribers.get(name, []))
+        for sub in subs:
+            sub.signal(value)
+
+
+class MemorySubscriber:
+    """What ALMemory.subscriber returns: `signal(value)`."""
+
+    def __init__(self) -> None:
+        self.signal = qi.Signal("m")
+
 
 class AmbitStandIn:
     """The stand-in's own controls, for tests: not a NAOqi service."""
 
-    def __init__(self, body: Body) -> None:
+    def __init__(self, body: Body, memory: ALMemory) -> None:
         self.b = body
+        self.memory = memory
 
     def fall(self) -> None:
+        """The torso tips over (AngleY = pi/2); no event (fall manager off)."""
         with self.b.lock:
             self.b.fallen = True
+
+    def raiseFallen(self) -> None:
+        """NAOqi's fall manager at the end of a fall: stiffness off, walk stopped, then
+        `robotHasFallen` (True) raised; the inertial unit as it was."""
+        with self.b.lock:
+            self.b.integrate()
+            self.b.walk = (0.0, 0.0, 0.0)
+            for n in NAMES:
+                self.b.stiffness[n] = 0.0
+        self.memory.raiseEvent("robotHasFallen", True)
 
     def calls(self) -> str:
         with self.b.lock:
@@ -224,8 +279,9 @@ def main() -> None:
     body = Body()
     session = qi.Session()
     session.listenStandalone(a.url)
-    services = [("ALMotion", ALMotion(body)), ("ALMemory", ALMemory(body)),
-                ("AmbitStandIn", AmbitStandIn(body))]
+    memory = ALMemory(body)
+    services = [("ALMotion", ALMotion(body)), ("ALMemory", memory),
+                ("AmbitStandIn", AmbitStandIn(body, memory))]
     for name, obj in services:
         session.registerService(name, obj)
     done = threading.Event()
