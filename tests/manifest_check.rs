@@ -363,8 +363,12 @@ fn topological_order_ignores_manifest_order() {
 
 #[test]
 fn shipped_manifests_pass() {
+    let mut checked = Vec::new();
     for entry in std::fs::read_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/manifests")).unwrap() {
         let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "toml") {
+            checked.push(path.file_name().unwrap().to_string_lossy().into_owned());
+        }
         if path.extension().is_some_and(|e| e == "toml")
             && let Err(d) = Manifest::load(&path).and_then(|m| m.check(&ambit::registry()))
         {
@@ -377,6 +381,14 @@ fn shipped_manifests_pass() {
                 && text.matches("error:").count() == text.matches(unknown).count();
             assert!(only_mujoco, "{text}");
         }
+    }
+    // The real NAO's graphs (their NAO_URL has a default, so they check unset).
+    for name in [
+        "come-to-me.toml",
+        "nao-hula-hoop.toml",
+        "nao-come-to-me.toml",
+    ] {
+        assert!(checked.iter().any(|c| c == name), "{name} not checked");
     }
 }
 

@@ -571,3 +571,79 @@ publish = { cmd = { topic = "walk/command", type = "WalkCommand" } }
     assert!(walker["received"].as_u64().unwrap() > 20, "{walker}");
     assert!(walker["x"].as_f64().unwrap() > 0.01, "{walker}");
 }
+
+#[test]
+#[ignore = "needs Python with qi 3.1.5, iceoryx2 0.10 and the ambit package: AMBIT_PYTHON; .ci/run runs it"]
+fn the_nao_come_to_me_graph_walks_the_stand_in_through_naos_walk() {
+    const MANIFEST: &str = "manifests/nao-come-to-me.toml";
+    let dir = tempfile::tempdir().unwrap();
+    let record = dir.path().join("calls.json");
+    let (child, endpoint, _out) = stand_in("tcp://127.0.0.1:0", &record);
+    let text = std::fs::read_to_string(MANIFEST)
+        .unwrap()
+        .replace("${NAO_URL:-tcp://nao.local:9559}", &endpoint)
+        .replace("seed = 1\n", "seed = 1\nduration = \"8s\"\n")
+        // One demonstration instead of ten: the learner's start (before its first tick,
+        // while the bridge already ticks on its own thread) is seconds in a debug build.
+        .replace("prior = { episodes = 10,", "prior = { episodes = 1,");
+    assert!(text.contains("prior = { episodes = 1,") && text.contains("duration"));
+    let report =
+        ambit_testkit::run_manifest(MANIFEST, &text, &ambit::registry(), &RunOptions::default())
+            .unwrap();
+    // Where the stand-in walked to, by its own odometry.
+    let code = format!(
+        "import qi; s = qi.Session(); s.connect('{endpoint}'); print('pose', list(s.service('ALMotion').getRobotPosition(True)))"
+    );
+    let out = Command::new(python())
+        .args(["-c", &code])
+        .stderr(Stdio::null())
+        .output()
+        .unwrap();
+    let out = String::from_utf8_lossy(&out.stdout);
+    let pose: Value = out
+        .lines()
+        .find_map(|l| l.strip_prefix("pose "))
+        .and_then(|p| serde_json::from_str(p).ok())
+        .unwrap_or_else(|| panic!("no pose from the stand-in: {out}"));
+    terminate(child);
+    let rec: Value = serde_json::from_str(&std::fs::read_to_string(&record).unwrap()).unwrap();
+    let nao = &report.results["nao"];
+    // The learner's commands went to NAO's walk, none to the joints; within [-1, 1].
+    let moves: Vec<Vec<f64>> = calls(&rec, "moveToward")
+        .map(|c| floats(&c["args"]))
+        .collect();
+    assert!(moves.len() > 20, "{nao}");
+    assert!(moves.iter().flatten().all(|v| v.abs() <= 1.0));
+    assert_eq!(calls(&rec, "setAngles").count(), 0);
+    assert!(nao["moves"].as_u64().unwrap() > 20, "{nao}");
+    // The robot's odometry came back to the task, fusion and belief (Rust subscribers:
+    // the topic's counter is theirs), with the IMU, the feet and the fall predicate.
+    let topic = |name: &str| {
+        report
+            .topics
+            .iter()
+            .find(|t| t.name == name)
+            .unwrap_or_else(|| panic!("no topic {name}"))
+    };
+    assert!(nao["published"].as_u64().unwrap() > 20, "{nao}");
+    let task_ticks = report
+        .actors
+        .iter()
+        .find(|a| a.name == "task")
+        .unwrap()
+        .ticks;
+    assert!(task_ticks > 20, "the task ticked {task_ticks} times");
+    let odom = topic("robot/odometry");
+    assert!(odom.received >= task_ticks, "{odom:?} {nao}");
+    assert!(topic("walk/stability").received > 20);
+    assert_eq!(nao["falls"], 0, "{nao}");
+    assert!(!report.safe_mode);
+    // The stand-in walked where moveToward sent it (commands are forward or turning).
+    let pose = floats(&pose);
+    assert!(
+        pose[0].hypot(pose[1]) > 0.01 || pose[2].abs() > 0.05,
+        "{pose:?}"
+    );
+    let last = rec.as_array().unwrap().last().unwrap();
+    assert_eq!(last["method"], "rest", "the last call was {last}");
+}

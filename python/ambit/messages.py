@@ -212,7 +212,9 @@ class ContextEvent(_Ambit):
 
 @_ambit("ambit::Stability")
 class Stability(_Ambit):
-    """A ZMP (source 0) or CoM (source 1) support-polygon margin, m (+ inside)."""
+    """A ZMP (source 0) or CoM (source 1) support-polygon margin, m (+ inside), or a
+    body's fall detector (source 2: margin 0 upright, -1 fallen)."""
+    ZMP, COM, FALL = 0, 1, 2
     _fields_ = [("header", Header), ("margin_m", c_f64), ("outside", c_u32), ("source", c_u32)]
 
 

@@ -7,8 +7,10 @@ and one `ALMotion.getRobotPosition(True)`; the answers come back on a second bou
 queue and are published on the next tick that finds them. The tick never waits on the
 network: a full queue drops (counted). See docs/naoqi.md.
 
-Ports: publish `joints` (JointState) and `odom` (Odometry); subscribe `targets`
-(JointTargets, optional) and `walk` (WalkCommand, when `walk = "naoqi"`).
+Ports: publish `joints` (JointState) and `odom` (Odometry), and if declared `imu`
+(ImuState), `feet` (FootContacts) and `stability` (Stability, source FALL: the fall
+predicate); subscribe `targets` (JointTargets, optional) and `walk` (WalkCommand, when
+`walk = "naoqi"`).
 
 Config: `url` (required, `tcp://<robot>:9559`), `walk` (`"ambit"`: joint targets only,
 default; `"naoqi"`: WalkCommand -> `ALMotion.moveToward`), `fraction_max_speed` (the
@@ -16,7 +18,10 @@ setAngles speed fraction, default 1.0: the bridge already clamps each cycle's st
 the URDF speed limit), `hold_cycles` (3), `max_walk_speed` ([vx m/s, vy m/s, vtheta
 rad/s] that `moveToward`'s 1.0 means, default [0.1, 0.07, 0.5]), `fall_angle_rad` (1.0:
 |AngleX| or |AngleY| beyond it is a fall), `wake_up` (true: `wakeUp()` on connect),
-`sent_log` (a path: every setAngles sent is written there as JSON at stop).
+`sent_log` (a path: every setAngles sent is written there as JSON at stop),
+`timing_log` (a path: each cycle's round trip, queued by the tick to sensors in, ns, as
+JSON at stop; `ambit bench naoqi` reads it), `guardian` (true: a guardian process rests
+the robot if this one dies without running its code, see `ambit.naoqi_guardian`).
 """
 
 import atexit
@@ -28,6 +33,7 @@ import time
 from typing import Any, Dict, List, Optional
 
 from ambit.actor import Context, Ports
+from ambit.messages import Stability
 from ambit.nao_joints import JOINTS
 from ambit.naoqi_guardian import Guardian
 
@@ -244,6 +250,7 @@ class NaoqiBridge:
         self.odom = ports.publish("odom")
         self.imu = optional(ports.publish, "imu")  # ImuState, as sim.mujoco's `imu`
         self.feet = optional(ports.publish, "feet")  # FootContacts, as sim.mujoco's `feet`
+        self.stability = optional(ports.publish, "stability")  # Stability, source FALL
         # No joint targets: sensors (and NAO's walk) only.
         self.targets = optional(ports.subscribe, "targets")
         self.walk = ports.subscribe("walk") if self.walk_mode == "naoqi" else None
@@ -287,13 +294,13 @@ class NaoqiBridge:
     def tick(self, ctx: Context) -> None:
         self.n["ticks"] += 1
         period = ctx.period_s
+        if self.link.fallen_event.is_set():  # NAOqi's robotHasFallen (the I/O loop rests)
+            self.fall(ctx, FALL_EVENT)
         while True:
             try:
                 self.publish(ctx, self.link.back.get_nowait())
             except queue.Empty:
                 break
-        if self.link.fallen_event.is_set():  # NAOqi's robotHasFallen (the I/O loop rests)
-            self.fall(ctx, FALL_EVENT)
         angles = stiffness = move = None
         t = self.targets.latest() if self.targets is not None else None
         # Safe mode requested by this bridge applies from this tick on (the run's after it).
@@ -303,7 +310,7 @@ class NaoqiBridge:
         elif t is not None:
             self.stale = 0
             angles, stiffness = self.clamp(t, period)
-        else:
+        elif self.targets is not None:
             self.stale += 1
             if self.stale >= self.hold_cycles:
                 self.n["held_cycles"] += 1  # nothing sent: the robot holds its last target
@@ -385,6 +392,10 @@ class NaoqiBridge:
         if self.feet is not None:
             with self.feet.loan() as m:
                 fill_feet(m, values[FSR_AT:BATTERY_AT])
+        if self.stability is not None:  # the fall predicate, where walk.lipm puts its own
+            with self.stability.loan() as m:
+                fallen = self.fall_cause is not None
+                m.margin_m, m.outside, m.source = (-1.0 if fallen else 0.0), int(fallen), Stability.FALL
         dt = at - self.prev[0] if self.prev else 0.0
         with self.joints.loan() as m:
             for i in range(len(JOINTS)):

@@ -15,7 +15,7 @@ use serde::{Deserialize, Serialize};
 /// ```
 /// `margin_m` m, positive inside the polygon, negative outside; `outside` 1 when the
 /// point is outside the polygon (the fall predicate), else 0; `source`
-/// [`Stability::ZMP`] or [`Stability::COM`].
+/// [`Stability::ZMP`], [`Stability::COM`] or [`Stability::FALL`].
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize, ZeroCopySend)]
 #[type_name("ambit::Stability")]
@@ -37,4 +37,8 @@ impl Stability {
     pub const ZMP: u32 = 0;
     /// `source`: the centre of mass's ground projection (the balancer's margin).
     pub const COM: u32 = 1;
+    /// `source`: a body's own fall detector, no margin measured (the real NAO's
+    /// `robotHasFallen` or its IMU, through `robot.naoqi`): `margin_m` 0 m and `outside`
+    /// 0 while upright, -1 m and 1 once fallen.
+    pub const FALL: u32 = 2;
 }
