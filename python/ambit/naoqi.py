@@ -175,7 +175,7 @@ class Link:
                     self.motion.moveToward(*c.move)
             values = memory.getListData(SENSOR_KEYS)
             pose = self.motion.getRobotPosition(True)
-            if self.timing is not None:
+            if self.timing is not None and c.angles is not None:  # targets out, sensors in
                 self.timing.append(time.monotonic_ns() - c.t_ns)
             reply = (self.generation, time.monotonic(), list(values), list(pose))
             try:

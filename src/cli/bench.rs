@@ -1,4 +1,5 @@
-//! `ambit bench bus | cycle | python`: the bus, the scheduler and Python actors against their baselines, JSON
+//! `ambit bench bus | cycle | python | naoqi`: the bus, the scheduler, Python actors and the
+//! NAOqi bridge against their baselines, JSON
 //! with the baseline measured in the same run (the other benches are `ambit-lab bench`).
 
 use std::process::ExitCode;
@@ -14,6 +15,8 @@ pub enum BenchCommand {
     Cycle(super::bench_cycle::CycleArgs),
     /// A Python actor's tick round trip vs a bare iceoryx2 Python ping-pong.
     Python(super::bench_python::PythonArgs),
+    /// A robot.naoqi cycle's round trip to the NAOqi stand-in vs a bare `qi` call loop.
+    Naoqi(super::bench_naoqi::NaoqiArgs),
     /// Internal: the peer process of `bench bus`.
     #[command(name = "bus-peer", hide = true)]
     BusPeer(super::bench_bus::PeerArgs),
@@ -24,6 +27,7 @@ pub fn run(b: BenchCommand) -> Result<ExitCode> {
         BenchCommand::Bus(a) => super::bench_bus::run(a),
         BenchCommand::Cycle(a) => super::bench_cycle::run(a),
         BenchCommand::Python(a) => super::bench_python::run(a),
+        BenchCommand::Naoqi(a) => super::bench_naoqi::run(a),
         BenchCommand::BusPeer(a) => super::bench_bus::peer(a),
     }
 }

@@ -4,6 +4,7 @@
 pub mod bench;
 pub mod bench_bus;
 pub mod bench_cycle;
+pub mod bench_naoqi;
 pub mod bench_python;
 pub mod experiment;
 pub mod experiment_summary;

@@ -1,0 +1,40 @@
+//! `ambit bench naoqi` runs end to end (a short form): the stand-in, the bare `qi` loop
+//! and the bridge under the scheduler. Its figures are the bench's, not this test's: it
+//! checks the report's shape and counts only.
+
+use std::process::Command;
+
+const AMBIT: &str = env!("CARGO_BIN_EXE_ambit");
+
+#[test]
+#[ignore = "needs Python with qi 3.1.5, iceoryx2 0.10 and the ambit package: AMBIT_PYTHON; .ci/run runs it"]
+fn bench_naoqi_reports_both_round_trips_and_their_ratio() {
+    let python = ambit_testkit::python_with(&["qi", "iceoryx2", "ambit.naoqi"]);
+    let out = Command::new(AMBIT)
+        .args(["bench", "naoqi", "--json", "--cycles", "100", "--python"])
+        .arg(&python)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    // libqi may log on stdout before the report: the report is its last JSON object.
+    let at = stdout.find("\n{").map_or(0, |i| i + 1);
+    let r: serde_json::Value = serde_json::from_str(stdout[at..].trim()).unwrap();
+    for side in ["ambit_cycle_round_trip", "raw_qi_call_loop"] {
+        let p50 = r[side]["p50_ns"].as_u64().unwrap();
+        let p99 = r[side]["p99_ns"].as_u64().unwrap();
+        let max = r[side]["max_ns"].as_u64().unwrap();
+        assert!(p50 > 0 && p99 >= p50 && max >= p99, "{r}");
+    }
+    assert_eq!(r["cycles"]["raw"], 100, "{r}");
+    let ambit = r["cycles"]["ambit"].as_u64().unwrap();
+    assert!(ambit > 0 && ambit <= 100, "{r}");
+    assert!(r["ratio_p50"].as_f64().unwrap() > 0.0, "{r}");
+    assert_eq!(r["target_p50_ns"], 2_000_000);
+    // Each measured bridge cycle sent its targets.
+    assert!(r["bridge"]["sent"].as_u64().unwrap() >= ambit, "{r}");
+}
