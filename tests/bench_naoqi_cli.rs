@@ -11,7 +11,10 @@ const AMBIT: &str = env!("CARGO_BIN_EXE_ambit");
 fn bench_naoqi_reports_both_round_trips_and_their_ratio() {
     let python = ambit_testkit::python_with(&["qi", "iceoryx2", "ambit.naoqi"]);
     let out = Command::new(AMBIT)
-        .args(["bench", "naoqi", "--json", "--cycles", "100", "--python"])
+        .args([
+            "bench", "naoqi", "--json", "--cycles", "100", "--pairs", "2",
+        ])
+        .arg("--python")
         .arg(&python)
         .output()
         .unwrap();
@@ -25,16 +28,23 @@ fn bench_naoqi_reports_both_round_trips_and_their_ratio() {
     let at = stdout.find("\n{").map_or(0, |i| i + 1);
     let r: serde_json::Value = serde_json::from_str(stdout[at..].trim()).unwrap();
     for side in ["ambit_cycle_round_trip", "raw_qi_call_loop"] {
-        let p50 = r[side]["p50_ns"].as_u64().unwrap();
-        let p99 = r[side]["p99_ns"].as_u64().unwrap();
-        let max = r[side]["max_ns"].as_u64().unwrap();
-        assert!(p50 > 0 && p99 >= p50 && max >= p99, "{r}");
+        let p50 = r[side]["p50_ns"].as_f64().unwrap();
+        let p99 = r[side]["p99_ns"].as_f64().unwrap();
+        let max = r[side]["max_ns"].as_f64().unwrap();
+        assert!(p50 > 0.0 && p99 >= p50 && max >= p99, "{r}");
     }
-    assert_eq!(r["cycles"]["raw"], 100, "{r}");
-    let ambit = r["cycles"]["ambit"].as_u64().unwrap();
-    assert!(ambit > 0 && ambit <= 100, "{r}");
+    assert_eq!(r["pairs"], 2, "{r}");
+    assert_eq!(r["cycles"], 100, "{r}");
     assert!(r["ratio_p50"].as_f64().unwrap() > 0.0, "{r}");
+    assert!(r["ratio_p99"].as_f64().unwrap() > 0.0, "{r}");
     assert_eq!(r["target_p50_ns"], 2_000_000);
-    // Each measured bridge cycle sent its targets.
-    assert!(r["bridge"]["sent"].as_u64().unwrap() >= ambit, "{r}");
+    let pairs = r["per_pair"].as_array().unwrap();
+    assert_eq!(pairs.len(), 2, "{r}");
+    for p in pairs {
+        // Each pair measured the bridge's cycles, every one of which sent its targets.
+        let cycles = p["cycles"].as_u64().unwrap();
+        assert!(cycles > 0 && cycles <= 100, "{p}");
+        assert!(p["bridge"]["sent"].as_u64().unwrap() >= cycles, "{p}");
+        assert!(p["raw_p50_ns"].as_u64().unwrap() > 0, "{p}");
+    }
 }

@@ -25,6 +25,10 @@ pub struct NaoqiArgs {
     /// Cycles measured by each side (after 50 of warm-up).
     #[arg(long, default_value_t = 1000)]
     pub cycles: u64,
+    /// Back-to-back pairs (bridge, bare loop; the order alternating); figures are
+    /// medians over them.
+    #[arg(long, default_value_t = 3)]
+    pub pairs: u32,
     /// The bridge's rate, Hz (the robot's is 50; faster only shortens the bench).
     #[arg(long, default_value_t = 100)]
     pub rate_hz: u32,
@@ -154,9 +158,10 @@ fn ambit_cycles(
     std::fs::write(dir.join("targets.py"), TARGETS_ACTOR)?;
     let timing = dir.join("timing.json");
     let bridge = bridge_path(python)?;
-    // A fifth more than the cycles take, and 0.5 s: the first cycles wait for the
-    // targets actor's first sample; the samples past `cycles` are dropped.
-    let ms = ((a.cycles + WARMUP) * 1200).div_ceil(u64::from(a.rate_hz)) + 500;
+    // Half as long again as the cycles take, and 1 s: the first cycles wait for the
+    // targets actor's first sample, and a loaded machine skips releases; the samples
+    // past `cycles` are dropped.
+    let ms = ((a.cycles + WARMUP) * 1500).div_ceil(u64::from(a.rate_hz)) + 1000;
     let text = format!(
         r#"[runtime]
 cycle = "{period}us"
@@ -223,6 +228,48 @@ fn quantiles(ns: &[u64]) -> Quantiles {
     Quantiles::of(&h)
 }
 
+fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
+
+/// One pair's figures: the bridge's and the bare loop's quantiles, the bridge's counters.
+struct Pair {
+    ambit: Quantiles,
+    raw: Quantiles,
+    cycles: usize,
+    nao: Value,
+}
+
+fn pair(python: &str, endpoint: &str, a: &NaoqiArgs, dir: &Path, raw_first: bool) -> Result<Pair> {
+    let mut raw = Vec::new();
+    if raw_first {
+        raw = raw_loop(python, endpoint, a.cycles)?;
+    }
+    let (am, nao) = ambit_cycles(python, endpoint, a, dir)?;
+    if !raw_first {
+        raw = raw_loop(python, endpoint, a.cycles)?;
+    }
+    if am.is_empty() || raw.is_empty() {
+        bail!(
+            "no cycles measured (bridge {}, raw {})",
+            am.len(),
+            raw.len()
+        );
+    }
+    Ok(Pair {
+        ambit: quantiles(&am),
+        raw: quantiles(&raw),
+        cycles: am.len(),
+        nao,
+    })
+}
+
 pub fn run(a: NaoqiArgs) -> Result<ExitCode> {
     if a.rate_hz == 0 || a.rate_hz > 1000 {
         bail!(
@@ -238,39 +285,59 @@ pub fn run(a: NaoqiArgs) -> Result<ExitCode> {
     let dir = std::env::temp_dir().join(format!("ambit-bench-naoqi-{}", std::process::id()));
     std::fs::create_dir_all(&dir)?;
     let (_stand_in, endpoint) = stand_in(&python)?;
-    let raw = raw_loop(&python, &endpoint, a.cycles)?;
-    let result = ambit_cycles(&python, &endpoint, &a, &dir);
+    let pairs: Result<Vec<Pair>> = (0..a.pairs.max(1))
+        .map(|i| pair(&python, &endpoint, &a, &dir, i % 2 == 0))
+        .collect();
     let _ = std::fs::remove_dir_all(&dir);
-    let (am, nao) = result?;
-    if am.is_empty() || raw.is_empty() {
-        bail!(
-            "no cycles measured (bridge {}, raw {})",
-            am.len(),
-            raw.len()
-        );
-    }
-    let (aq, rq) = (quantiles(&am), quantiles(&raw));
+    let pairs = pairs?;
+    let med = |f: &dyn Fn(&Pair) -> f64| median(&mut pairs.iter().map(f).collect::<Vec<_>>());
+    let side = |q: &dyn Fn(&Pair) -> &Quantiles| {
+        json!({
+            "p50_ns": med(&|p| q(p).p50 as f64),
+            "p99_ns": med(&|p| q(p).p99 as f64),
+            "max_ns": med(&|p| q(p).max as f64),
+        })
+    };
+    let per_pair: Vec<Value> = pairs
+        .iter()
+        .map(|p| {
+            json!({
+                "cycles": p.cycles,
+                "ambit_p50_ns": p.ambit.p50, "ambit_p99_ns": p.ambit.p99,
+                "raw_p50_ns": p.raw.p50, "raw_p99_ns": p.raw.p99,
+                "ratio_p50": p.ambit.p50 as f64 / p.raw.p50.max(1) as f64,
+                "bridge": {
+                    "sent": p.nao["sent"], "command_drops": p.nao["command_drops"],
+                    "reply_drops": p.nao["reply_drops"], "published": p.nao["published"],
+                },
+            })
+        })
+        .collect();
     let report = json!({
-        "cycles": {"ambit": am.len(), "raw": raw.len()},
+        "method": "each figure is the median over back-to-back pairs (the bridge and the bare qi loop alternating which goes first, on one stand-in); ratios are medians of the per-pair ratios",
+        "pairs": pairs.len(),
+        "cycles": a.cycles,
         "rate_hz": a.rate_hz,
         "calls_per_cycle": ["ALMotion.setAngles", "ALMemory.getListData", "ALMotion.getRobotPosition"],
-        "ambit_cycle_round_trip": {"p50_ns": aq.p50, "p99_ns": aq.p99, "max_ns": aq.max},
-        "raw_qi_call_loop": {"p50_ns": rq.p50, "p99_ns": rq.p99, "max_ns": rq.max},
-        "ratio_p50": aq.p50 as f64 / rq.p50.max(1) as f64,
-        "ratio_p99": aq.p99 as f64 / rq.p99.max(1) as f64,
+        "ambit_cycle_round_trip": side(&|p| &p.ambit),
+        "raw_qi_call_loop": side(&|p| &p.raw),
+        "ratio_p50": med(&|p| p.ambit.p50 as f64 / p.raw.p50.max(1) as f64),
+        "ratio_p99": med(&|p| p.ambit.p99 as f64 / p.raw.p99.max(1) as f64),
         "target_p50_ns": 2_000_000,
-        "bridge": {
-            "sent": nao["sent"], "command_drops": nao["command_drops"],
-            "reply_drops": nao["reply_drops"], "published": nao["published"],
-        },
+        "per_pair": per_pair,
     });
     if !a.json {
+        let (am, rw) = (
+            &report["ambit_cycle_round_trip"],
+            &report["raw_qi_call_loop"],
+        );
         eprintln!(
-            "naoqi cycle round trip p50 {} us p99 {} us | bare qi loop p50 {} us p99 {} us",
-            aq.p50 / 1000,
-            aq.p99 / 1000,
-            rq.p50 / 1000,
-            rq.p99 / 1000
+            "naoqi cycle round trip p50 {:.0} us p99 {:.0} us | bare qi loop p50 {:.0} us p99 {:.0} us (medians of {} pairs)",
+            am["p50_ns"].as_f64().unwrap_or(0.0) / 1e3,
+            am["p99_ns"].as_f64().unwrap_or(0.0) / 1e3,
+            rw["p50_ns"].as_f64().unwrap_or(0.0) / 1e3,
+            rw["p99_ns"].as_f64().unwrap_or(0.0) / 1e3,
+            pairs.len()
         );
     }
     println!("{}", serde_json::to_string_pretty(&report)?);
