@@ -5,8 +5,8 @@ bridge (`ambit.naoqi`) is tested over the same libqi wire it uses on a robot.
     python -m ambit.naoqi_standin --url tcp://127.0.0.1:0 [--record calls.json]
 
 prints `listening <endpoint>` on stdout once the services are registered (and `serving`
-at the first `getListData`), and on SIGTERM
-or SIGINT writes every call it received (`--record`) as JSON, then exits.
+at the first `getListData`), and on SIGTERM or SIGINT, or when the process that started
+it is gone, writes every call it received (`--record`) as JSON, then exits.
 
 The body is kinematic: each joint moves toward its last `setAngles` target at
 `fractionMaxSpeed` times the URDF speed limit (a joint without stiffness does not move),
@@ -26,6 +26,7 @@ On stdout, beside `listening` and `serving`: `moving` at the first `setAngles` a
 import argparse
 import json
 import math
+import os
 import signal
 import sys
 import threading
@@ -288,8 +289,10 @@ def main() -> None:
     for sig in (signal.SIGTERM, signal.SIGINT):
         signal.signal(sig, lambda *_: done.set())
     print(f"listening {session.endpoints()[0]}", flush=True)
+    parent = os.getppid()
     while not done.wait(0.1):
-        pass
+        if os.getppid() != parent:  # the test that started it died (a failed assert)
+            break
     if a.record:
         with body.lock:
             calls = list(body.calls)
