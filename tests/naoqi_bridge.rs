@@ -5,80 +5,15 @@
 //! Needs a Python with `qi==3.1.5`, `iceoryx2==0.10.0` and the `ambit` package:
 //! `$AMBIT_PYTHON`, as `.ci/run` makes it. The ones starting Python are ignored in the
 //! default suite; the `--ignored` pass of `.ci/run` runs them.
+mod naoqi_support;
 
-use std::io::{BufRead, BufReader};
-use std::path::{Path, PathBuf};
-use std::process::{Child, ChildStdout, Command, Stdio};
+use std::process::{Command, Stdio};
 
+use ambit_runtime::CheckedManifest;
 use ambit_runtime::launcher::RunOptions;
-use ambit_runtime::{CheckedManifest, RunReport};
 use ambit_schemas::NAO_JOINTS;
+use naoqi_support::*;
 use serde_json::Value;
-
-const FIXTURE: &str = "tests/fixtures/python/naoqi.toml";
-const URL_VAR: &str = "${NAO_URL:-tcp://127.0.0.1:9559}";
-const PERIOD_S: f64 = 0.02;
-
-fn python() -> PathBuf {
-    ambit_testkit::python_with(&["qi", "iceoryx2", "ambit.naoqi"])
-}
-
-/// The stand-in on `url`, recording its calls into `record`; its endpoint and the rest
-/// of its stdout.
-fn stand_in(url: &str, record: &Path) -> (Child, String, std::io::Lines<BufReader<ChildStdout>>) {
-    let mut child = Command::new(python())
-        .args(["-m", "ambit.naoqi_standin", "--url", url, "--record"])
-        .arg(record)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
-    let mut lines = BufReader::new(child.stdout.take().unwrap()).lines();
-    let endpoint = lines
-        .by_ref()
-        .map_while(Result::ok)
-        .find_map(|l| l.strip_prefix("listening ").map(str::to_string))
-        .expect("the stand-in printed no endpoint");
-    (child, endpoint, lines)
-}
-
-/// SIGTERM (the stand-in writes its record) and wait.
-fn terminate(mut child: Child) {
-    Command::new("kill")
-        .args(["-TERM", &child.id().to_string()])
-        .status()
-        .unwrap();
-    child.wait().unwrap();
-}
-
-/// The fixture on the stand-in at `endpoint`; the bridge writes what it sent to `sent`.
-fn run(endpoint: &str, duration: &str, sent: &Path) -> RunReport {
-    let config = format!(
-        "url = \"{endpoint}\", sent_log = {:?}",
-        sent.display().to_string()
-    );
-    let text = std::fs::read_to_string(FIXTURE)
-        .unwrap()
-        .replace(&format!("url = \"{URL_VAR}\""), &config)
-        .replace("duration = \"1.2s\"", &format!("duration = \"{duration}\""));
-    ambit_testkit::run_manifest(FIXTURE, &text, &ambit::registry(), &RunOptions::default()).unwrap()
-}
-
-fn calls<'a>(record: &'a Value, method: &'a str) -> impl Iterator<Item = &'a Value> + 'a {
-    record
-        .as_array()
-        .unwrap()
-        .iter()
-        .filter(move |c| c["method"] == method)
-}
-
-fn floats(v: &Value) -> Vec<f64> {
-    v.as_array()
-        .unwrap()
-        .iter()
-        .map(|x| x.as_f64().unwrap())
-        .collect()
-}
 
 #[test]
 fn the_python_joint_table_is_the_schemas_table() {
@@ -95,6 +30,58 @@ fn the_python_joint_table_is_the_schemas_table() {
         );
     }
     assert_eq!(text.matches("JointSpec(\"").count(), NAO_JOINTS.len());
+}
+
+/// `FSR_LEFT` / `FSR_RIGHT` of crates/mujoco/src/nao.rs (that crate builds with the
+/// `mujoco` feature only): the Python bridge's table must be these numbers.
+const FSR_LEFT: [[f64; 2]; 4] = [
+    [0.07025, 0.0299],
+    [0.07025, -0.0231],
+    [-0.03025, 0.0299],
+    [-0.02965, -0.0191],
+];
+const FSR_RIGHT: [[f64; 2]; 4] = [
+    [0.07025, 0.0231],
+    [0.07025, -0.0299],
+    [-0.03025, 0.0191],
+    [-0.02965, -0.0299],
+];
+
+/// The numbers of the `name = [...]` table in `text` (Rust or Python), in order.
+fn table_numbers(text: &str, name: &str) -> Vec<f64> {
+    let start = text.find(name).unwrap_or_else(|| panic!("no `{name}`"));
+    let rest = &text[start..];
+    let body = &rest[rest.find('=').unwrap() + 1..];
+    // The table's end: Python's line ends in `]`, Rust's in `];` (its rows in `],`).
+    let close = ["]\n", "];"]
+        .iter()
+        .filter_map(|end| body.find(end))
+        .min()
+        .unwrap();
+    body[..=close]
+        .split(|c: char| !(c.is_ascii_digit() || c == '.' || c == '-'))
+        .filter(|t| t.contains('.'))
+        .map(|t| t.parse().unwrap())
+        .collect()
+}
+
+#[test]
+fn the_fsr_positions_are_the_mujoco_bodys() {
+    let rust = std::fs::read_to_string("crates/mujoco/src/nao.rs").unwrap();
+    let python = std::fs::read_to_string("python/ambit/naoqi.py").unwrap();
+    for (name, table) in [("FSR_LEFT", FSR_LEFT), ("FSR_RIGHT", FSR_RIGHT)] {
+        let want: Vec<f64> = table.iter().flatten().copied().collect();
+        assert_eq!(
+            table_numbers(&rust, &format!("pub const {name}:")),
+            want,
+            "{name}"
+        );
+        assert_eq!(
+            table_numbers(&python, &format!("{name} = ")),
+            want,
+            "{name}"
+        );
+    }
 }
 
 #[test]
@@ -213,7 +200,33 @@ fn the_stand_in_receives_the_clamped_targets_and_sensors_reach_the_bus() {
     assert!(published + drops + 2 >= reads.len() as u64 && published <= reads.len() as u64);
     let got = probe["received"]["joints"].as_u64().unwrap();
     assert!(got + 2 >= published && got <= published, "{probe} {nao}");
-    assert_eq!(probe["received"]["odom"], probe["received"]["joints"]);
+    // The IMU and the FSRs go out with the joints, every cycle, as sim.mujoco's types.
+    for port in ["odom", "imu", "feet"] {
+        assert_eq!(
+            probe["received"][port], probe["received"]["joints"],
+            "{port}"
+        );
+    }
+    // The stand-in's values: upright (NAOqi's AccelerometerZ -9.81 is +9.81 of specific
+    // force), 0.65 kg on each FSR (6.374 N), so each foot's CoP is the mean of its FSRs.
+    let imu = &probe["imu"];
+    assert_eq!(floats(&imu["accelerometer"]), [0.0, 0.0, 9.81], "{imu}");
+    assert_eq!(floats(&imu["angle"]), [0.0, 0.0], "{imu}");
+    assert_eq!(floats(&imu["gyrometer"]), [0.0, 0.0, 0.0], "{imu}");
+    let feet = &probe["feet"];
+    let per_fsr = 5.2 / 8.0 * 9.80665;
+    for f in floats(&feet["fsr"]) {
+        assert!((f - per_fsr).abs() < 1e-9, "{feet}");
+    }
+    assert!((feet["total_normal_force"].as_f64().unwrap() - 8.0 * per_fsr).abs() < 1e-9);
+    assert_eq!(feet["loaded"], serde_json::json!([1, 1]));
+    let cop = floats(&feet["cop"]);
+    for (k, table) in [FSR_LEFT, FSR_RIGHT].iter().enumerate() {
+        for axis in 0..2 {
+            let mean = table.iter().map(|p| p[axis]).sum::<f64>() / 4.0;
+            assert!((cop[2 * k + axis] - mean).abs() < 1e-12, "{feet}");
+        }
+    }
     // Every tick queued a cycle or counted its drop.
     let ticks = nao["ticks"].as_u64().unwrap();
     assert!(ticks >= 50, "{nao}");
@@ -266,59 +279,6 @@ fn a_killed_stand_in_is_reconnected_in_safe_mode_and_left_resting() {
 
 #[test]
 #[ignore = "needs Python with qi 3.1.5, iceoryx2 0.10 and the ambit package: AMBIT_PYTHON; .ci/run runs it"]
-fn a_fall_puts_the_run_in_safe_mode_and_rests_the_robot() {
-    let dir = tempfile::tempdir().unwrap();
-    let record = dir.path().join("calls.json");
-    let (child, endpoint, out) = stand_in("tcp://127.0.0.1:0", &record);
-    // Once the bridge reads its sensors, tip the stand-in over (AngleY = pi/2) through
-    // its own control service.
-    let url = endpoint.clone();
-    let pusher = std::thread::spawn(move || {
-        let mut out = out;
-        assert!(out.any(|l| l.is_ok_and(|l| l == "serving")));
-        let code = format!(
-            "import qi; s = qi.Session(); s.connect('{url}'); s.service('AmbitStandIn').fall()"
-        );
-        let ok = Command::new(python())
-            .args(["-c", &code])
-            .stdout(Stdio::null())
-            .stderr(Stdio::null())
-            .status()
-            .unwrap();
-        assert!(ok.success());
-        out
-    });
-    let report = run(&endpoint, "1.5s", &dir.path().join("sent.json"));
-    let _out = pusher.join().unwrap();
-    terminate(child);
-    let nao = &report.results["nao"];
-    assert_eq!(nao["falls"], 1, "{nao}");
-    assert!(report.safe_mode);
-    let rec: Value = serde_json::from_str(&std::fs::read_to_string(&record).unwrap()).unwrap();
-    let methods: Vec<&str> = rec
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|c| c["method"].as_str().unwrap())
-        .collect();
-    // rest() once at the fall and once at stop; no motion command between them.
-    let first_rest = methods.iter().position(|m| *m == "rest").unwrap();
-    assert_eq!(methods.last(), Some(&"rest"), "{methods:?}");
-    assert_eq!(
-        methods.iter().filter(|m| **m == "rest").count(),
-        2,
-        "{methods:?}"
-    );
-    assert!(
-        methods[first_rest..]
-            .iter()
-            .all(|m| *m == "rest" || *m == "getListData"),
-        "{methods:?}"
-    );
-}
-
-#[test]
-#[ignore = "needs Python with qi 3.1.5, iceoryx2 0.10 and the ambit package: AMBIT_PYTHON; .ci/run runs it"]
 fn walk_commands_go_to_naos_walk_normalised_and_odometry_comes_back() {
     let dir = tempfile::tempdir().unwrap();
     let record = dir.path().join("calls.json");
@@ -365,4 +325,80 @@ publish = { cmd = { topic = "walk/command", type = "WalkCommand" } }
     let walker = &report.results["walker"];
     assert!(walker["received"].as_u64().unwrap() > 20, "{walker}");
     assert!(walker["x"].as_f64().unwrap() > 0.01, "{walker}");
+}
+
+#[test]
+#[ignore = "needs Python with qi 3.1.5, iceoryx2 0.10 and the ambit package: AMBIT_PYTHON; .ci/run runs it"]
+fn the_nao_come_to_me_graph_walks_the_stand_in_through_naos_walk() {
+    const MANIFEST: &str = "manifests/nao-come-to-me.toml";
+    let dir = tempfile::tempdir().unwrap();
+    let record = dir.path().join("calls.json");
+    let (child, endpoint, _out) = stand_in("tcp://127.0.0.1:0", &record);
+    let text = std::fs::read_to_string(MANIFEST)
+        .unwrap()
+        .replace("${NAO_URL:-tcp://nao.local:9559}", &endpoint)
+        .replace("seed = 1\n", "seed = 1\nduration = \"8s\"\n")
+        // One demonstration instead of ten: the learner's start (before its first tick,
+        // while the bridge already ticks on its own thread) is seconds in a debug build.
+        .replace("prior = { episodes = 10,", "prior = { episodes = 1,");
+    assert!(text.contains("prior = { episodes = 1,") && text.contains("duration"));
+    let report =
+        ambit_testkit::run_manifest(MANIFEST, &text, &ambit::registry(), &RunOptions::default())
+            .unwrap();
+    // Where the stand-in walked to, by its own odometry.
+    let code = format!(
+        "import qi; s = qi.Session(); s.connect('{endpoint}'); print('pose', list(s.service('ALMotion').getRobotPosition(True)))"
+    );
+    let out = Command::new(python())
+        .args(["-c", &code])
+        .stderr(Stdio::null())
+        .output()
+        .unwrap();
+    let out = String::from_utf8_lossy(&out.stdout);
+    let pose: Value = out
+        .lines()
+        .find_map(|l| l.strip_prefix("pose "))
+        .and_then(|p| serde_json::from_str(p).ok())
+        .unwrap_or_else(|| panic!("no pose from the stand-in: {out}"));
+    terminate(child);
+    let rec: Value = serde_json::from_str(&std::fs::read_to_string(&record).unwrap()).unwrap();
+    let nao = &report.results["nao"];
+    // The learner's commands went to NAO's walk, none to the joints; within [-1, 1].
+    let moves: Vec<Vec<f64>> = calls(&rec, "moveToward")
+        .map(|c| floats(&c["args"]))
+        .collect();
+    assert!(moves.len() > 20, "{nao}");
+    assert!(moves.iter().flatten().all(|v| v.abs() <= 1.0));
+    assert_eq!(calls(&rec, "setAngles").count(), 0);
+    assert!(nao["moves"].as_u64().unwrap() > 20, "{nao}");
+    // The robot's odometry came back to the task, fusion and belief (Rust subscribers:
+    // the topic's counter is theirs), with the IMU, the feet and the fall predicate.
+    let topic = |name: &str| {
+        report
+            .topics
+            .iter()
+            .find(|t| t.name == name)
+            .unwrap_or_else(|| panic!("no topic {name}"))
+    };
+    assert!(nao["published"].as_u64().unwrap() > 20, "{nao}");
+    let task_ticks = report
+        .actors
+        .iter()
+        .find(|a| a.name == "task")
+        .unwrap()
+        .ticks;
+    assert!(task_ticks > 20, "the task ticked {task_ticks} times");
+    let odom = topic("robot/odometry");
+    assert!(odom.received >= task_ticks, "{odom:?} {nao}");
+    assert!(topic("walk/stability").received > 20);
+    assert_eq!(nao["falls"], 0, "{nao}");
+    assert!(!report.safe_mode);
+    // The stand-in walked where moveToward sent it (commands are forward or turning).
+    let pose = floats(&pose);
+    assert!(
+        pose[0].hypot(pose[1]) > 0.01 || pose[2].abs() > 0.05,
+        "{pose:?}"
+    );
+    let last = rec.as_array().unwrap().last().unwrap();
+    assert_eq!(last["method"], "rest", "the last call was {last}");
 }
