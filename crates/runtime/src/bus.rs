@@ -222,8 +222,8 @@ impl<T: Message> Pub<T> {
         self.publish_with(|m| *m = *msg)
     }
 
-    /// Loans a sample in shared memory, zeroes it in place (`T::default()`), lets `fill`
-    /// write it in place, stamps the header and sends it. Allocation-free.
+    /// Loans a zero-initialised sample in shared memory, lets `fill` write it in place,
+    /// stamps the header and sends it. Allocation-free.
     pub fn publish_with(&mut self, fill: impl FnOnce(&mut T)) -> Result<(), ActorError> {
         let seq = self.seq + 1;
         self.send(seq, fill)
@@ -248,20 +248,10 @@ impl<T: Message> Pub<T> {
         let Some(publisher) = &self.inner else {
             return Ok(());
         };
-        let mut sample = publisher
+        let sample = publisher
             .loan_uninit()
             .map_err(|e| self.err(format!("loan failed: {e:?}")))?;
-        // SAFETY: `payload_mut` points at one loaned, exclusively held, aligned T in
-        // shared memory, so writing `size_of::<T>()` zero bytes there is in bounds. The
-        // Message contract (`ambit_schemas::wire`) makes any bytes a valid T, so the
-        // zeroed payload is initialised; it equals `T::default()` (all zero bytes for
-        // every message: `default_is_all_zero` in the schemas' tests). Zeroing in place
-        // spares a T-sized default on the stack and its copy into shared memory, which
-        // `write_payload(T::default())` made (4 KiB per publish of a `Blob4K`).
-        let mut sample = unsafe {
-            core::ptr::write_bytes(sample.payload_mut().as_mut_ptr(), 0, 1);
-            sample.assume_init()
-        };
+        let mut sample = sample.write_payload(T::default());
         let msg = sample.payload_mut();
         fill(msg);
         let frame = if self.frame != 0 {

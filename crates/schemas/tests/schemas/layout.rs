@@ -127,8 +127,8 @@ fn all_zero(v: &serde_json::Value) -> bool {
 }
 
 /// `Default` is all zero bytes for every message (what a zeroed loan holds on the other
-/// side of a language boundary, and what the runtime's publish writes in place of a
-/// default: `ambit_runtime::Pub`), and the zero message survives its JSON form.
+/// side of a language boundary: -0.0 would pass a JSON check, not this one), and the
+/// zero message survives its JSON form.
 #[test]
 fn default_is_all_zero() {
     macro_rules! check {
