@@ -1,5 +1,7 @@
 //! `ambit replay FILE`: republishes a recording's topics on a live bus with their
-//! recorded timing (scaled by `--speed`, or as fast as possible).
+//! recorded timing (scaled by `--speed`, or as fast as possible); with `--view
+//! [ADDR]` it serves the recording to the live view (Foxglove WebSocket protocol)
+//! instead, no bus needed (`ambit_view::serve`).
 //!
 //! Topic limits: a live topic is joined with the limits its run gave it; a topic not
 //! live yet is created with the `[[topic]]` limits of `--manifest` (the run that will
@@ -40,6 +42,68 @@ pub struct ReplayArgs {
     /// and the replay's wall time (ns).
     #[arg(long)]
     pub report: Option<PathBuf>,
+    /// Serve the recording to the live view on ADDR (Foxglove WebSocket protocol,
+    /// default 127.0.0.1:8765) instead of publishing it on a bus (docs/live-view.md).
+    #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = ambit_view::DEFAULT_ADDR, conflicts_with = "domain")]
+    pub view: Option<String>,
+    /// With --view: start once N clients have subscribed to a channel.
+    #[arg(long, value_name = "N", requires = "view")]
+    pub view_wait: Option<usize>,
+}
+
+/// `--view`: the recording served to the live view at its recorded timing.
+fn serve(a: &ReplayArgs, addr: &str) -> Result<ExitCode> {
+    let plan = match &a.manifest {
+        Some(p) => {
+            let c = ambit_runtime::CheckedManifest::load(p, crate::active_registry())
+                .map_err(|d| anyhow!("--manifest {}: {d}", p.display()))?;
+            ambit_view::ViewPlan::of(&c)
+        }
+        None => ambit_view::ViewPlan::default(),
+    };
+    let opts = ambit_view::serve::ServeOptions {
+        speed: (!a.as_fast_as_possible).then_some(a.speed),
+        wait: a.view_wait,
+        plan,
+    };
+    signals::install();
+    let host = addr.rsplit_once(':').map_or(addr, |(h, _)| h).to_string();
+    let started = |port: u16| {
+        eprintln!(
+            "replay: serving {} to the live view on ws://{host}:{port} (open it in Foxglove or Lichtblick: docs/live-view.md)",
+            a.file.display()
+        );
+        if let Some(n) = a.view_wait {
+            eprintln!("replay: waiting for {n} client(s) to subscribe");
+        }
+    };
+    let r = ambit_view::serve::serve_recording(
+        &a.file,
+        addr,
+        &opts,
+        &signals::stop_requested,
+        &started,
+    )
+    .map_err(|e| anyhow!(e))?;
+    for (topic, n) in &r.channels {
+        eprintln!("  {topic:<32} {n:>8} messages");
+    }
+    eprintln!(
+        "replay: {} channels served to {} client(s) in {:.3} s{}",
+        r.channels.len(),
+        r.clients,
+        r.wall_ns as f64 * 1e-9,
+        if r.derived {
+            " (well-known channels derived: the file had none)"
+        } else {
+            ""
+        }
+    );
+    if let Some(path) = &a.report {
+        std::fs::write(path, serde_json::to_vec_pretty(&r)?)
+            .map_err(|e| anyhow!("cannot write {}: {e}", path.display()))?;
+    }
+    Ok(ExitCode::SUCCESS)
 }
 
 fn pick_domain(given: Option<String>) -> Result<String> {
@@ -65,6 +129,9 @@ fn pick_domain(given: Option<String>) -> Result<String> {
 pub fn run(a: ReplayArgs) -> Result<ExitCode> {
     if !(a.speed.is_finite() && a.speed > 0.0) {
         bail!("--speed {} must be a positive number", a.speed);
+    }
+    if let Some(addr) = a.view.clone() {
+        return serve(&a, &addr);
     }
     let raw = read_topics(&a.file, a.topics.as_deref()).map_err(|e| anyhow!(e))?;
     if raw.is_empty() {

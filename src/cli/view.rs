@@ -33,13 +33,14 @@ pub fn start(
 /// The run report line of the view.
 pub fn summary(r: &ViewReport) -> String {
     format!(
-        "view: {} topics, {} samples received, {} shown, {} dropped from the view; {} well-known messages to {} client(s){}",
+        "view: {} topics, {} samples received, {} shown, {} dropped from the view; {} well-known messages to {} client(s); view thread {:.3} s CPU{}",
         r.topics,
         r.received,
         r.shown,
         r.dropped,
         r.well_known_messages,
         r.clients,
+        r.cpu_ns as f64 * 1e-9,
         if r.errors.is_empty() {
             String::new()
         } else {

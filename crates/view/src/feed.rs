@@ -14,13 +14,15 @@ use std::sync::Arc;
 
 use ambit_runtime::Bus;
 use ambit_runtime::metrics::TopicCounters;
-use ambit_schemas::{HumanState, JointState, Message, Pose, RunMetrics, Skeleton};
+use ambit_schemas::{
+    BalanceTarget, HumanState, JointState, Message, Odometry, Pose, RunMetrics, Skeleton,
+    TaskEpisode,
+};
 use foxglove::RawChannel;
-use foxglove::messages::FrameTransforms;
 use serde_json::{Value, json};
 
 use crate::outputs::Outputs;
-use crate::scene;
+use crate::{ViewPlan, scene};
 
 /// One viewed topic.
 pub trait Feed {
@@ -35,8 +37,29 @@ pub trait Feed {
     fn counts(&self) -> (u64, u64, u64);
 }
 
-/// What the view draws from one sample besides its JSON channel.
+/// What the view draws from the newest sample of a pass besides its JSON channel.
 type Show<T> = fn(&T, &str, &mut Outputs);
+/// What the view takes from every sample it reads (cheap: no drawing).
+type Each<T> = fn(&T, &mut Outputs);
+/// A sample's JSON, written into the buffer.
+type ToJson<T> = fn(&T, &mut Vec<u8>);
+
+/// The hooks of one topic.
+struct Hooks<T> {
+    show: Show<T>,
+    each: Option<Each<T>>,
+}
+
+impl<T> Clone for Hooks<T> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+impl<T> Copy for Hooks<T> {}
+
+fn show<T>(show: Show<T>) -> Hooks<T> {
+    Hooks { show, each: None }
+}
 
 /// A typed feed: the subscriber, the topic's JSON channel and the type's hook.
 struct TypedFeed<T: Message> {
@@ -46,9 +69,9 @@ struct TypedFeed<T: Message> {
     latest: Box<T>,
     shown: u64,
     json: Arc<RawChannel>,
-    to_json: fn(&T) -> Value,
+    to_json: ToJson<T>,
     buf: Vec<u8>,
-    show: Show<T>,
+    hooks: Hooks<T>,
 }
 
 impl<T: Message> Feed for TypedFeed<T> {
@@ -71,8 +94,14 @@ impl<T: Message> Feed for TypedFeed<T> {
             return Ok(());
         };
         let latest = &mut self.latest;
+        let each = self.hooks.each;
         let n = sub
-            .drain(|m| **latest = *m)
+            .drain(|m| {
+                if let Some(f) = each {
+                    f(m, out);
+                }
+                **latest = *m;
+            })
             .map_err(|e| format!("view: topic `{}`: {e}", self.topic))?;
         if n == 0 {
             return Ok(());
@@ -83,8 +112,7 @@ impl<T: Message> Feed for TypedFeed<T> {
         out.saw(stamp);
         if self.json.has_sinks() {
             self.buf.clear();
-            // A Value's serialisation into a Vec cannot fail.
-            let _ = serde_json::to_writer(&mut self.buf, &(self.to_json)(m));
+            (self.to_json)(m, &mut self.buf);
             let _ = self.buf.flush();
             self.json.log_with_meta(
                 &self.buf,
@@ -93,7 +121,7 @@ impl<T: Message> Feed for TypedFeed<T> {
                 },
             );
         }
-        (self.show)(m, &self.topic, out);
+        (self.hooks.show)(m, &self.topic, out);
         Ok(())
     }
 
@@ -114,27 +142,37 @@ fn serde_value<T: Message>(m: &T) -> Value {
     serde_json::to_value(m).unwrap_or(Value::Null)
 }
 
+/// Serialises straight into the buffer (no `Value` tree); an Ambit message's
+/// serialisation into a Vec cannot fail.
+fn serde_json_into<T: Message>(m: &T, buf: &mut Vec<u8>) {
+    let _ = serde_json::to_writer(buf, m);
+}
+
+fn metrics_json_into(m: &RunMetrics, buf: &mut Vec<u8>) {
+    let _ = serde_json::to_writer(buf, &metrics_json(m));
+}
+
 /// Builds a feed on the thread that polls it (bus ports stay on their thread); its
 /// channel already exists (advertised before the run starts).
 pub type FeedMaker = Box<dyn FnOnce() -> Box<dyn Feed> + Send>;
 
 /// A feed for `topic` carrying `type_name`, with its JSON channel on `ctx` (created
-/// now); `None` for a type this build does not know. `robot_base` is the topic of the
-/// robot's map pose.
+/// now); `None` for a type this build does not know. `plan` says which topics play
+/// which part (the robot's true pose, the human's, the odometry).
 pub fn feed_for(
     ctx: &Arc<foxglove::Context>,
     topic: &str,
     type_name: &str,
-    robot_base: Option<&str>,
+    plan: &ViewPlan,
 ) -> Result<Option<FeedMaker>, String> {
     fn go<T: Message>(
         ctx: &Arc<foxglove::Context>,
         topic: &str,
-        show: Show<T>,
-        to_json: fn(&T) -> Value,
+        hooks: Hooks<T>,
+        to_json: ToJson<T>,
+        schema_of: fn(&T) -> Value,
     ) -> Result<Option<FeedMaker>, String> {
-        let schema = ambit_runtime::recorder::json_schema(&to_json(&T::default()));
-        let mut schema = schema;
+        let mut schema = ambit_runtime::recorder::json_schema(&schema_of(&T::default()));
         if let Some(o) = schema.as_object_mut() {
             o.insert("title".into(), json!(T::TYPE_NAME));
         }
@@ -163,86 +201,142 @@ pub fn feed_for(
                 json,
                 to_json,
                 buf: Vec::with_capacity(4096),
-                show,
+                hooks,
             }) as Box<dyn Feed>
         })))
     }
-    let is_base = robot_base == Some(topic);
-    match type_name {
-        n if n == Pose::TYPE_NAME && is_base => go::<Pose>(ctx, topic, show_base, serde_value),
-        n if n == Pose::TYPE_NAME => go::<Pose>(ctx, topic, show_pose, serde_value),
-        n if n == HumanState::TYPE_NAME => go::<HumanState>(ctx, topic, show_human, serde_value),
-        n if n == Skeleton::TYPE_NAME => go::<Skeleton>(ctx, topic, show_skeleton, serde_value),
-        n if n == JointState::TYPE_NAME => go::<JointState>(ctx, topic, show_joints, serde_value),
-        n if n == RunMetrics::TYPE_NAME => go::<RunMetrics>(ctx, topic, no_show, metrics_json),
-        _ => {
-            macro_rules! dispatch {
-                ($t:ty) => {
-                    if type_name == <$t as Message>::TYPE_NAME {
-                        return go::<$t>(ctx, topic, no_show, serde_value);
-                    }
-                };
+    if type_name == RunMetrics::TYPE_NAME {
+        return go::<RunMetrics>(ctx, topic, show(no_show), metrics_json_into, metrics_json);
+    }
+    macro_rules! dispatch {
+        ($t:ty) => {
+            if type_name == <$t as Message>::TYPE_NAME {
+                let hooks = hooks_of::<$t>(topic, plan);
+                return go::<$t>(ctx, topic, hooks, serde_json_into, serde_value);
             }
-            ambit_schemas::for_each_message_type!(dispatch);
-            Ok(None)
-        }
+        };
+    }
+    ambit_schemas::for_each_message_type!(dispatch);
+    Ok(None)
+}
+
+/// The hooks of a topic of type `T`: what it draws (by its type and its part in `plan`).
+fn hooks_of<T: Message + 'static>(topic: &str, plan: &ViewPlan) -> Hooks<T> {
+    use std::any::Any;
+    // Each arm names its type; `cast` turns the typed hooks into `Hooks<T>` (the same type).
+    fn cast<U: 'static, T: 'static>(h: Hooks<U>) -> Hooks<T> {
+        let b: Box<dyn Any> = Box::new(h);
+        b.downcast::<Hooks<T>>().map_or(show(no_show), |h| *h)
+    }
+    let is = |part: &Option<String>| part.as_deref() == Some(topic);
+    let t = T::TYPE_NAME;
+    if t == Pose::TYPE_NAME {
+        cast::<Pose, T>(show(if is(&plan.robot_base) {
+            show_base
+        } else {
+            show_pose
+        }))
+    } else if t == HumanState::TYPE_NAME {
+        cast::<HumanState, T>(show(if is(&plan.human_truth) {
+            show_human_truth
+        } else {
+            show_human
+        }))
+    } else if t == Skeleton::TYPE_NAME {
+        cast::<Skeleton, T>(show(show_skeleton))
+    } else if t == JointState::TYPE_NAME {
+        cast::<JointState, T>(show(show_joints))
+    } else if t == BalanceTarget::TYPE_NAME {
+        cast::<BalanceTarget, T>(Hooks {
+            show: no_show,
+            each: Some(each_balance_target),
+        })
+    } else if t == Odometry::TYPE_NAME && is(&plan.odometry) {
+        cast::<Odometry, T>(show(show_odometry))
+    } else if t == TaskEpisode::TYPE_NAME {
+        cast::<TaskEpisode, T>(Hooks {
+            show: no_show,
+            each: Some(each_episode),
+        })
+    } else {
+        show(no_show)
     }
 }
 
-/// Shows one recorded sample (JSON of the type `type_name`) as the live view would;
-/// samples of other types, or that do not decode, draw nothing.
-pub fn show_json(
-    type_name: &str,
-    topic: &str,
-    json: &[u8],
-    robot_base: Option<&str>,
-    out: &mut Outputs,
-) {
-    fn go<T: Message>(json: &[u8], topic: &str, out: &mut Outputs, show: Show<T>) {
+/// Shows one recorded sample (JSON of the type `type_name`) as the live view would
+/// (every hook: a recording's conversion draws every sample); samples of other types,
+/// or that do not decode, draw nothing.
+pub fn show_json(type_name: &str, topic: &str, json: &[u8], plan: &ViewPlan, out: &mut Outputs) {
+    fn go<T: Message + 'static>(json: &[u8], topic: &str, plan: &ViewPlan, out: &mut Outputs) {
         match serde_json::from_slice::<T>(json) {
-            Ok(m) => show(&m, topic, out),
+            Ok(m) => {
+                let h = hooks_of::<T>(topic, plan);
+                out.saw(m.header().stamp_ns);
+                if let Some(each) = h.each {
+                    each(&m, out);
+                }
+                (h.show)(&m, topic, out);
+            }
             Err(e) => tracing::warn!(
                 "view: `{topic}`: a sample that is not a {}: {e}",
                 T::TYPE_NAME
             ),
         }
     }
-    match type_name {
-        n if n == Pose::TYPE_NAME && robot_base == Some(topic) => go(json, topic, out, show_base),
-        n if n == Pose::TYPE_NAME => go(json, topic, out, show_pose),
-        n if n == HumanState::TYPE_NAME => go(json, topic, out, show_human),
-        n if n == Skeleton::TYPE_NAME => go(json, topic, out, show_skeleton),
-        n if n == JointState::TYPE_NAME => go(json, topic, out, show_joints),
-        _ => {}
+    macro_rules! dispatch {
+        ($t:ty) => {
+            if type_name == <$t as Message>::TYPE_NAME {
+                return go::<$t>(json, topic, plan, out);
+            }
+        };
     }
+    ambit_schemas::for_each_message_type!(dispatch);
 }
 
 /// A pose in the map: a pose channel and a frame named after the topic.
 fn show_pose(p: &Pose, topic: &str, out: &mut Outputs) {
     out.pose(topic, &scene::pose_in_map(p));
-    out.transforms(&FrameTransforms {
-        transforms: vec![scene::pose_transform(p, topic)],
-    });
+    out.frame(scene::pose_transform(p, topic));
 }
 
-/// The robot's map pose: as [`show_pose`], plus its footprint (the links' root).
+/// The robot's map pose: as [`show_pose`], plus its footprint (the links' root), its
+/// path and `map -> odom`.
 fn show_base(p: &Pose, topic: &str, out: &mut Outputs) {
     show_pose(p, topic, out);
-    out.transforms(&FrameTransforms {
-        transforms: vec![crate::robot::footprint_transform(p)],
-    });
+    out.frame(crate::robot::footprint_transform(p));
+    out.robot_truth(p);
 }
 
 fn show_human(h: &HumanState, topic: &str, out: &mut Outputs) {
     out.pose(topic, &scene::human_in_map(h));
 }
 
-fn show_skeleton(s: &Skeleton, _: &str, out: &mut Outputs) {
-    out.skeleton(&scene::skeleton_scene(s));
+/// The human's true position: a pose and their path.
+fn show_human_truth(h: &HumanState, topic: &str, out: &mut Outputs) {
+    show_human(h, topic, out);
+    out.human_truth(h.position.x, h.position.y);
 }
 
-fn show_joints(js: &JointState, topic: &str, out: &mut Outputs) {
-    out.robot(js, topic);
+fn show_skeleton(s: &Skeleton, _: &str, out: &mut Outputs) {
+    out.skeleton(s);
+}
+
+fn show_joints(js: &JointState, _: &str, out: &mut Outputs) {
+    out.joints(js);
+}
+
+fn show_odometry(o: &Odometry, _: &str, out: &mut Outputs) {
+    out.odometry(o);
+}
+
+fn each_balance_target(t: &BalanceTarget, out: &mut Outputs) {
+    out.balance_target(t);
+}
+
+fn each_episode(e: &TaskEpisode, out: &mut Outputs) {
+    if e.is_start() {
+        out.episode_start();
+    }
 }
 
 /// Live metrics for plots: per actor `{ticks, deadline_misses, tick_p50_ns, ...}` keyed

@@ -14,33 +14,41 @@
 //!
 //! Channels: `/tf` (the map, the Kinect, every pose topic as a frame named after it,
 //! the robot's footprint and each NAO link from the measured joint state through the
-//! URDF kinematics), `/scene/robot` (the links as a stick figure, the CoM),
-//! `/scene/skeleton` (the Kinect's bodies: spheres and bones), `/pose/<topic>` for
-//! each pose and person topic, and `<topic>` as JSON for every viewed topic, including
-//! the per-thread live metrics `_metrics/<who>` (per-actor tick times).
+//! URDF kinematics, the odometry frame), `/scene/robot` (the links as a stick figure,
+//! the CoM), `/scene/skeleton` (the Kinect's bodies: spheres and bones),
+//! `/scene/balance` (the support polygon, the CoM and the ZMP), `/scene/paths` (the
+//! episode's paths), `/scene/fov` (the Kinect's and the head camera's fields of view),
+//! `/pose/<topic>` for each pose and person topic, and `<topic>` as JSON for every
+//! viewed topic, including the per-thread live metrics `_metrics/<who>` (per-actor
+//! tick times).
 
 use std::collections::HashSet;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-use ambit_perception::kinect_camera::CameraExtrinsics;
+use ambit_come_to_me::head_camera::HeadCameraConfig;
+use ambit_perception::kinect_camera::{CameraExtrinsics, KinectLimits};
+use ambit_perception::kinect_sim::KinectSimConfig;
 use ambit_runtime::{CheckedManifest, Direction, Overflow};
-use ambit_schemas::{HumanState, Message, Pose, RunMetrics};
-use foxglove::messages::FrameTransforms;
+use ambit_schemas::{HumanState, Message, Odometry, Pose, RunMetrics};
 use serde::Serialize;
 
+pub mod balance;
 pub mod feed;
+pub mod fov;
 pub mod outputs;
+pub mod paths;
 pub mod record;
 pub mod robot;
 pub mod scene;
+pub mod serve;
 
 /// The default address of the view: loopback, Foxglove's default port.
 pub const DEFAULT_ADDR: &str = "127.0.0.1:8765";
 
 /// Pause between two passes of the view thread over its topics, ms.
-pub const POLL_MS: u64 = 5;
+pub const POLL_MS: u64 = 10;
 
 /// Errors of the view.
 #[derive(Debug, thiserror::Error)]
@@ -85,10 +93,23 @@ pub struct ViewPlan {
     pub robot: bool,
     /// The external Kinect's extrinsics, if a Kinect actor is configured.
     pub kinect: Option<CameraExtrinsics>,
+    /// The Kinect's range and field of view.
+    pub kinect_limits: KinectLimits,
+    /// The topic of the human's true map position (their path).
+    pub human_truth: Option<String>,
+    /// The topic of the robot's leg odometry (`map -> odom` with the true pose).
+    pub odometry: Option<String>,
+    /// The robot's head camera, if a come-to-me task is configured (drawn in the
+    /// frame of the robot's true pose).
+    pub head_camera: Option<HeadCameraConfig>,
 }
 
 /// The port name under which a task publishes the robot's true map pose.
 pub const ROBOT_TRUTH_PORT: &str = "robot_truth";
+/// The port name under which a task publishes the human's true map position.
+pub const HUMAN_TRUTH_PORT: &str = "human_truth";
+/// The port name under which a walk publishes its leg odometry.
+pub const ODOMETRY_PORT: &str = "odometry";
 
 impl ViewPlan {
     /// Every published topic of `checked` (once each), minus those whose publishers
@@ -115,18 +136,31 @@ impl ViewPlan {
             if b.port == ROBOT_TRUTH_PORT && b.type_name == Pose::TYPE_NAME {
                 plan.robot_base = Some(b.topic.clone());
             }
+            if b.port == HUMAN_TRUTH_PORT && b.type_name == HumanState::TYPE_NAME {
+                plan.human_truth = Some(b.topic.clone());
+            }
+            if b.port == ODOMETRY_PORT && b.type_name == Odometry::TYPE_NAME {
+                plan.odometry = Some(b.topic.clone());
+            }
             if b.type_name == ambit_schemas::JointState::TYPE_NAME {
                 plan.robot = true;
             }
             plan.topics.push((b.topic.clone(), b.type_name));
         }
-        plan.kinect = checked
-            .manifest
-            .actors
-            .iter()
-            .find(|a| a.kind == "perception.kinect_sim")
-            .and_then(|a| a.config.get("camera"))
-            .and_then(|c| c.clone().try_into::<CameraExtrinsics>().ok());
+        let actor = |kind: &str| checked.manifest.actors.iter().find(|a| a.kind == kind);
+        if let Some(k) = actor("perception.kinect_sim")
+            .and_then(|a| a.config.clone().try_into::<KinectSimConfig>().ok())
+        {
+            plan.kinect = Some(k.camera);
+            plan.kinect_limits = k.limits;
+        }
+        plan.head_camera = actor("task.come_to_me").map(|a| {
+            a.config
+                .get("world")
+                .and_then(|w| w.get("head_camera"))
+                .and_then(|c| c.clone().try_into::<HeadCameraConfig>().ok())
+                .unwrap_or_default()
+        });
         plan
     }
 }
@@ -163,11 +197,32 @@ pub struct ViewReport {
     pub clients: usize,
     /// Errors of the view thread (a topic it could not read), if any.
     pub errors: Vec<String>,
+    /// CPU time of the view thread, ns (what it takes from the run's cores; the SDK's
+    /// socket threads are not counted).
+    pub cpu_ns: u64,
+    /// Passes of the view thread over its topics.
+    pub passes: u64,
+}
+
+/// `HOST:PORT` split, or the error naming the flag.
+pub(crate) fn parse_addr(addr: &str) -> Result<(String, u16), ViewError> {
+    addr.rsplit_once(':')
+        .and_then(|(h, p)| Some((h.to_string(), p.parse::<u16>().ok()?)))
+        .ok_or_else(|| ViewError::Addr(addr.to_string()))
+}
+
+/// CPU time of the calling thread, ns (Linux: the kernel's scheduler statistics; 0
+/// elsewhere).
+fn thread_cpu_ns() -> u64 {
+    std::fs::read_to_string("/proc/thread-self/schedstat")
+        .ok()
+        .and_then(|s| s.split_whitespace().next()?.parse().ok())
+        .unwrap_or(0)
 }
 
 /// Counts the clients that subscribed to something.
 #[derive(Default)]
-struct Subscribers(Mutex<HashSet<String>>);
+pub(crate) struct Subscribers(Mutex<HashSet<String>>);
 
 impl foxglove::websocket::ServerListener for Subscribers {
     fn on_subscribe(
@@ -183,7 +238,7 @@ impl foxglove::websocket::ServerListener for Subscribers {
 }
 
 impl Subscribers {
-    fn count(&self) -> usize {
+    pub(crate) fn count(&self) -> usize {
         self.0.lock().map(|s| s.len()).unwrap_or(0)
     }
 }
@@ -201,21 +256,18 @@ impl View {
     /// Serves the Foxglove WebSocket protocol on `addr` (`HOST:PORT`) for the run on
     /// bus `domain`, showing what `plan` lists. Every channel is advertised now.
     pub fn start(plan: ViewPlan, domain: &str, addr: &str) -> Result<Self, ViewError> {
-        let (host, port) = addr
-            .rsplit_once(':')
-            .and_then(|(h, p)| Some((h.to_string(), p.parse::<u16>().ok()?)))
-            .ok_or_else(|| ViewError::Addr(addr.to_string()))?;
+        let (host, port) = parse_addr(addr)?;
         let ctx = foxglove::Context::new();
         let robot = if plan.robot {
             Some(robot::RobotFrames::nao()?)
         } else {
             None
         };
-        let outputs = outputs::Outputs::new(&ctx, &plan.pose_topics(), robot);
+        let outputs = outputs::Outputs::new(&ctx, &plan, robot, outputs::Rates::LIVE);
         let mut feeds = Vec::new();
         for (topic, type_name) in &plan.topics {
-            if let Some(f) = feed::feed_for(&ctx, topic, type_name, plan.robot_base.as_deref())
-                .map_err(ViewError::Channel)?
+            if let Some(f) =
+                feed::feed_for(&ctx, topic, type_name, &plan).map_err(ViewError::Channel)?
             {
                 feeds.push(f);
             }
@@ -240,10 +292,9 @@ impl View {
             skipped: plan.skipped.clone(),
             ..Default::default()
         };
-        let kinect = plan.kinect;
         let thread = std::thread::Builder::new()
             .name("ambit-view".into())
-            .spawn(move || view_loop(&ctx, &domain, feeds, outputs, kinect, &s, report))
+            .spawn(move || view_loop(&ctx, &domain, feeds, outputs, &plan, &s, report))
             .map_err(|e| ViewError::Thread(e.to_string()))?;
         tracing::info!("view: serving the Foxglove WebSocket protocol on ws://{served}");
         Ok(Self {
@@ -302,7 +353,7 @@ fn view_loop(
     domain: &str,
     makers: Vec<feed::FeedMaker>,
     mut out: outputs::Outputs,
-    kinect: Option<CameraExtrinsics>,
+    plan: &ViewPlan,
     stop: &AtomicBool,
     mut report: ViewReport,
 ) -> ViewReport {
@@ -313,6 +364,8 @@ fn view_loop(
             return report;
         }
     };
+    let cpu0 = thread_cpu_ns();
+    let t0 = Instant::now();
     let mut feeds: Vec<Box<dyn feed::Feed>> = makers.into_iter().map(|m| m()).collect();
     let mut last_static: Option<Instant> = None;
     let mut last_discovery: Option<Instant> = None;
@@ -320,13 +373,14 @@ fn view_loop(
     let mut failed: Vec<bool> = vec![false; feeds.len()];
     loop {
         let last_pass = stop.load(Ordering::Relaxed);
+        report.passes += 1;
         // The live metrics topics (one per scheduler thread) appear with the run's
         // threads: looked for once a second (wall time) on the bus.
         if last_discovery.is_none_or(|t| t.elapsed() >= Duration::from_secs(1)) {
             last_discovery = Some(Instant::now());
             for topic in metrics_topics(domain) {
                 if feeds.iter().all(|f| f.topic() != topic) {
-                    match feed::feed_for(ctx, &topic, RunMetrics::TYPE_NAME, None) {
+                    match feed::feed_for(ctx, &topic, RunMetrics::TYPE_NAME, plan) {
                         Ok(Some(make)) => {
                             feeds.push(make());
                             failed.push(false);
@@ -346,17 +400,14 @@ fn view_loop(
                 *failed = true;
             }
         }
-        // The Kinect's place is static: sent once a second (wall time) for new clients,
-        // at the newest stamp the view has seen.
-        if let Some(cam) = &kinect
-            && last_static.is_none_or(|t| t.elapsed() >= Duration::from_secs(1))
-        {
+        // The Kinect's place and the fields of view are static: sent once a second
+        // (wall time) for new clients, at the newest stamp the view has seen.
+        if last_static.is_none_or(|t| t.elapsed() >= Duration::from_secs(1)) {
             last_stamp = last_stamp.max(out.newest_stamp());
-            out.transforms(&FrameTransforms {
-                transforms: vec![scene::kinect_transform(cam, last_stamp)],
-            });
+            out.statics(last_stamp);
             last_static = Some(Instant::now());
         }
+        out.flush(t0.elapsed().as_nanos() as u64);
         if last_pass {
             break;
         }
@@ -369,6 +420,7 @@ fn view_loop(
         report.dropped += dropped;
         report.topics += 1;
     }
-    report.well_known_messages = out.logged;
+    report.well_known_messages = out.logged();
+    report.cpu_ns = thread_cpu_ns().saturating_sub(cpu0);
     report
 }

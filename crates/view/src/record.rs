@@ -1,7 +1,7 @@
 //! `ambit run --record FILE` in well-known schemas: after the run, the recording is
 //! rewritten with, besides its Ambit channels (JSON with JSON Schemas: what `ambit
 //! replay` and `--replay` read back into typed messages), the view's well-known
-//! channels (`/tf`, `/scene/robot`, `/scene/skeleton`, `/pose/<topic>`) derived from
+//! channels (`/tf`, `/scene/*`, `/pose/<topic>`) derived from
 //! every recorded sample, so that Foxglove and Lichtblick draw the NAO and the people
 //! without configuration. Derived after the run, from the file: the ticks never pay for
 //! it, and every recorded sample is converted (the live view shows only the newest).
@@ -10,11 +10,10 @@ use std::collections::BTreeMap;
 use std::path::Path;
 use std::sync::Arc;
 
-use foxglove::messages::FrameTransforms;
 use foxglove::{PartialMetadata, RawChannel, Schema};
 
-use crate::outputs::Outputs;
-use crate::{ViewError, ViewPlan, feed, scene};
+use crate::outputs::{Outputs, Rates};
+use crate::{ViewError, ViewPlan, feed};
 
 /// What the rewrite added.
 #[derive(Debug, Clone, Default, serde::Serialize)]
@@ -43,7 +42,7 @@ pub fn add_well_known(file: &Path, plan: &ViewPlan) -> Result<WellKnownReport, V
     } else {
         None
     };
-    let mut out = Outputs::new(&ctx, &plan.pose_topics(), robot);
+    let mut out = Outputs::new(&ctx, plan, robot, Rates::EVERY_SAMPLE);
     let mut copies: BTreeMap<u16, Arc<RawChannel>> = BTreeMap::new();
     let mut report = WellKnownReport::default();
     let mut next_static: Option<u64> = None;
@@ -73,25 +72,16 @@ pub fn add_well_known(file: &Path, plan: &ViewPlan) -> Result<WellKnownReport, V
         copy.log_with_meta(&m.data, at);
         report.copied += 1;
         if let Some(s) = &c.schema {
-            feed::show_json(
-                &s.name,
-                &c.topic,
-                &m.data,
-                plan.robot_base.as_deref(),
-                &mut out,
-            );
+            feed::show_json(&s.name, &c.topic, &m.data, plan, &mut out);
         }
-        // The Kinect's place, once per second of the recording.
-        if let Some(cam) = &plan.kinect
-            && next_static.is_none_or(|t| m.log_time >= t)
-        {
-            out.transforms(&FrameTransforms {
-                transforms: vec![scene::kinect_transform(cam, m.log_time)],
-            });
+        // The Kinect's place and the fields of view, once per second of the recording.
+        if next_static.is_none_or(|t| m.log_time >= t) {
+            out.statics(m.log_time);
             next_static = Some(m.log_time + 1_000_000_000);
         }
+        out.flush(m.log_time);
     }
-    report.well_known = out.logged;
+    report.well_known = out.logged();
     drop(out);
     writer.close().map_err(|e| err(&tmp, e))?;
     std::fs::rename(&tmp, file).map_err(|e| err(file, format!("cannot replace: {e}")))?;

@@ -11,7 +11,7 @@ use ambit_balance::{JointMap, nao_joints};
 use ambit_schemas::{JointState, Pose};
 use foxglove::messages::{
     Color, FrameTransform, FrameTransforms, LinePrimitive, Point3, SceneEntity, SceneUpdate,
-    line_primitive,
+    Vector3, line_primitive,
 };
 use nalgebra::{Isometry3, Translation3};
 
@@ -21,16 +21,21 @@ use crate::scene::{self, MAP_FRAME, timestamp, transform, yaw_quat};
 /// The frame id of the robot's footprint, the parent of its root link.
 pub const FOOTPRINT_FRAME: &str = "robot/footprint";
 
-/// The NAO's model and forward kinematics, with buffers reused across updates.
+/// The NAO's model and forward kinematics, and its two messages (the links' frame
+/// transforms and the stick figure), built once and updated in place.
 pub struct RobotFrames {
     model: RobotModel,
     kin: Kinematics,
     map: JointMap,
     dofs: Vec<f64>,
     soles: [usize; 2],
+    /// Height the torso is lifted by so the lower sole touches the ground, m.
+    lift: f64,
     /// Whether `kin` holds a joint state.
     ready: bool,
     stamp_ns: u64,
+    tf: FrameTransforms,
+    figure: SceneUpdate,
 }
 
 impl RobotFrames {
@@ -44,37 +49,96 @@ impl RobotFrames {
                 .map_err(|e| ViewError::Robot(e.to_string()))
         };
         let soles = [sole("l_sole")?, sole("r_sole")?];
+        let links = model.links();
+        let tf = FrameTransforms {
+            transforms: links
+                .iter()
+                .map(|l| {
+                    let parent = l.parent.map_or(FOOTPRINT_FRAME, |p| links[p].name.as_str());
+                    transform(parent, &l.name, 0, [0.0; 3], [0.0, 0.0, 0.0, 1.0])
+                })
+                .collect(),
+        };
+        let bones = links.iter().filter(|l| l.parent.is_some()).count();
+        let figure = stick_figure_message(2 * bones);
         Ok(Self {
             kin: Kinematics::new(&model),
             dofs: vec![0.0; model.dof_count()],
             model,
             map,
             soles,
+            lift: 0.0,
             ready: false,
             stamp_ns: 0,
+            tf,
+            figure,
         })
     }
 
     /// Forward kinematics of joint state `js` (rad), the torso lifted so the lower
-    /// sole touches the ground. A non-finite state is refused and the last one kept.
+    /// sole touches the ground, and both messages updated. A non-finite state is
+    /// refused and the last one kept.
     pub fn update(&mut self, js: &JointState) -> Result<(), ViewError> {
         self.map.slots_to_dofs(&js.position, &mut self.dofs);
-        let err = |e: ambit_balance::error::BalanceError| ViewError::Robot(e.to_string());
         self.kin
             .update(&self.model, &Isometry3::identity(), &self.dofs)
-            .map_err(err)?;
+            .map_err(|e| ViewError::Robot(e.to_string()))?;
         let lowest = self
             .soles
             .iter()
             .map(|&s| self.kin.pose(s).translation.z)
             .fold(f64::INFINITY, f64::min);
-        let base = Isometry3::from_parts(Translation3::new(0.0, 0.0, -lowest), Default::default());
-        self.kin
-            .update(&self.model, &base, &self.dofs)
-            .map_err(err)?;
+        self.lift = -lowest;
         self.ready = true;
         self.stamp_ns = js.header.stamp_ns;
+        let stamp = timestamp(self.stamp_ns);
+        let links = self.model.links();
+        for (i, (link, t)) in links.iter().zip(self.tf.transforms.iter_mut()).enumerate() {
+            let rel = match link.parent {
+                Some(p) => self.kin.pose(p).inverse() * self.kin.pose(i),
+                None => Translation3::new(0.0, 0.0, self.lift) * *self.kin.pose(i),
+            };
+            let (v, q) = (rel.translation, rel.rotation.quaternion());
+            t.timestamp = Some(stamp);
+            t.translation = Some(Vector3 {
+                x: v.x,
+                y: v.y,
+                z: v.z,
+            });
+            t.rotation = Some(foxglove::messages::Quaternion {
+                x: q.i,
+                y: q.j,
+                z: q.k,
+                w: q.w,
+            });
+        }
+        let lift = self.lift;
+        let point = |i: usize| {
+            let t = self.kin.pose(i).translation;
+            Point3 {
+                x: t.x,
+                y: t.y,
+                z: t.z + lift,
+            }
+        };
+        let e = &mut self.figure.entities[0];
+        e.timestamp = Some(stamp);
+        let pts = &mut e.lines[0].points;
+        let mut k = 0;
+        for (i, link) in links.iter().enumerate() {
+            if let Some(p) = link.parent {
+                pts[k] = point(p);
+                pts[k + 1] = point(i);
+                k += 2;
+            }
+        }
+        let c = self.kin.com();
+        e.spheres[0].pose = Some(scene::pose([c.x, c.y, c.z + lift], [0.0, 0.0, 0.0, 1.0]));
         Ok(())
+    }
+
+    fn link_pose_of(&self, i: usize) -> Isometry3<f64> {
+        Translation3::new(0.0, 0.0, self.lift) * *self.kin.pose(i)
     }
 
     /// Whether a joint state has been through [`RobotFrames::update`].
@@ -83,8 +147,8 @@ impl RobotFrames {
     }
 
     /// World (footprint-frame) pose of link `i`.
-    pub fn link_pose(&self, i: usize) -> &Isometry3<f64> {
-        self.kin.pose(i)
+    pub fn link_pose(&self, i: usize) -> Isometry3<f64> {
+        self.link_pose_of(i)
     }
 
     /// The model (link names and tree).
@@ -94,92 +158,68 @@ impl RobotFrames {
 
     /// One transform per link: footprint -> root, then each parent link -> link, at
     /// the joint state's stamp.
-    pub fn transforms(&self) -> FrameTransforms {
-        let links = self.model.links();
-        let mut out = Vec::with_capacity(links.len());
-        for (i, link) in links.iter().enumerate() {
-            let (parent, rel) = match link.parent {
-                Some(p) => (
-                    links[p].name.as_str(),
-                    self.kin.pose(p).inverse() * self.kin.pose(i),
-                ),
-                None => (FOOTPRINT_FRAME, *self.kin.pose(i)),
-            };
-            out.push(iso_transform(parent, &link.name, self.stamp_ns, &rel));
-        }
-        FrameTransforms { transforms: out }
+    pub fn transforms(&self) -> &FrameTransforms {
+        &self.tf
+    }
+
+    /// [`RobotFrames::transforms`], to append other frames to for one message (truncate
+    /// back to the links after logging it).
+    pub fn transforms_mut(&mut self) -> &mut FrameTransforms {
+        &mut self.tf
     }
 
     /// The links as a stick figure in the footprint frame: a line from each link's
     /// origin to its parent's, and the CoM as a sphere.
-    pub fn stick_figure(&self) -> SceneUpdate {
-        let links = self.model.links();
-        let point = |i: usize| {
-            let t = self.kin.pose(i).translation;
-            Point3 {
-                x: t.x,
-                y: t.y,
-                z: t.z,
-            }
-        };
-        let mut lines = LinePrimitive {
-            r#type: line_primitive::Type::LineList as i32,
-            pose: Some(scene::pose([0.0; 3], [0.0, 0.0, 0.0, 1.0])),
-            thickness: 0.015,
-            color: Some(Color {
-                r: 0.2,
-                g: 0.4,
-                b: 1.0,
-                a: 1.0,
-            }),
-            ..Default::default()
-        };
-        for (i, link) in links.iter().enumerate() {
-            if let Some(p) = link.parent {
-                lines.points.push(point(p));
-                lines.points.push(point(i));
-            }
-        }
-        let c = self.kin.com();
-        let com = foxglove::messages::SpherePrimitive {
-            pose: Some(scene::pose([c.x, c.y, c.z], [0.0, 0.0, 0.0, 1.0])),
-            size: Some(foxglove::messages::Vector3 {
-                x: 0.03,
-                y: 0.03,
-                z: 0.03,
-            }),
-            color: Some(Color {
-                r: 1.0,
-                g: 0.1,
-                b: 0.1,
-                a: 1.0,
-            }),
-        };
-        SceneUpdate {
-            deletions: Vec::new(),
-            entities: vec![SceneEntity {
-                timestamp: Some(timestamp(self.stamp_ns)),
-                frame_id: FOOTPRINT_FRAME.to_string(),
-                id: "robot".into(),
-                lines: vec![lines],
-                spheres: vec![com],
-                ..Default::default()
-            }],
-        }
+    pub fn stick_figure(&self) -> &SceneUpdate {
+        &self.figure
     }
 }
 
-/// A transform from an isometry.
-fn iso_transform(parent: &str, child: &str, stamp_ns: u64, iso: &Isometry3<f64>) -> FrameTransform {
-    let t = iso.translation;
-    let q = iso.rotation.quaternion();
-    transform(
-        parent,
-        child,
-        stamp_ns,
-        [t.x, t.y, t.z],
-        [q.i, q.j, q.k, q.w],
-    )
+/// The stick figure's message with `points` line points, all at the origin.
+fn stick_figure_message(points: usize) -> SceneUpdate {
+    let origin = Point3 {
+        x: 0.0,
+        y: 0.0,
+        z: 0.0,
+    };
+    let lines = LinePrimitive {
+        r#type: line_primitive::Type::LineList as i32,
+        pose: Some(scene::pose([0.0; 3], [0.0, 0.0, 0.0, 1.0])),
+        thickness: 0.015,
+        color: Some(Color {
+            r: 0.2,
+            g: 0.4,
+            b: 1.0,
+            a: 1.0,
+        }),
+        points: vec![origin; points],
+        ..Default::default()
+    };
+    let com = foxglove::messages::SpherePrimitive {
+        pose: Some(scene::pose([0.0; 3], [0.0, 0.0, 0.0, 1.0])),
+        size: Some(Vector3 {
+            x: 0.03,
+            y: 0.03,
+            z: 0.03,
+        }),
+        color: Some(Color {
+            r: 1.0,
+            g: 0.1,
+            b: 0.1,
+            a: 1.0,
+        }),
+    };
+    SceneUpdate {
+        deletions: Vec::new(),
+        entities: vec![SceneEntity {
+            timestamp: Some(timestamp(0)),
+            frame_id: FOOTPRINT_FRAME.to_string(),
+            id: "robot".into(),
+            lines: vec![lines],
+            spheres: vec![com],
+            ..Default::default()
+        }],
+    }
 }
 
 /// The yaw (rad about +z) of a scalar-last unit quaternion.

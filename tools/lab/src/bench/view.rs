@@ -2,7 +2,7 @@
 //! with the baseline in the same run, measured as `bench record` measures recording.
 //!
 //! `--manifest` (the come-to-me graph by default) on the real clock (20 ms cycles),
-//! alternately without and with the view, a client subscribed to every channel (so
+//! in back-to-back pairs without and with the view (alternating which goes first), a client subscribed to every channel (so
 //! every conversion and encoding the view can do is done: link transforms through the
 //! kinematics, scenes, poses, JSON). Cycle compute is the sum over actors of the
 //! median tick time times ticks per cycle (the scheduler's own histograms); the figure
@@ -83,8 +83,19 @@ fn subscribe_advertised(ws: &mut WebSocket<MaybeTlsStream<TcpStream>>, text: &st
     ));
 }
 
-/// The view's counts of one run: samples shown, dropped, messages the client got.
-type ViewCounts = (u64, u64, u64);
+/// The view's counts of one run: samples shown, dropped, messages the client got, the
+/// view thread's CPU time (ns).
+type ViewCounts = (u64, u64, u64, u64);
+
+/// The 1-minute load average (`/proc/loadavg`), if readable.
+fn load_average() -> Option<f64> {
+    std::fs::read_to_string("/proc/loadavg")
+        .ok()?
+        .split_whitespace()
+        .next()?
+        .parse()
+        .ok()
+}
 
 /// One real-clock run: (cycle compute ns, the view's counts when it ran).
 fn run_once(
@@ -118,7 +129,7 @@ fn run_once(
     let report = report?;
     Ok((
         tick_compute(&report),
-        counts.map(|r| (r.shown, r.dropped, got.unwrap_or(0))),
+        counts.map(|r| (r.shown, r.dropped, got.unwrap_or(0), r.cpu_ns)),
     ))
 }
 
@@ -128,12 +139,30 @@ pub fn run(a: ViewArgs) -> Result<ExitCode> {
         .map_err(|d| anyhow!("--manifest: {d}"))?;
     let ns = (a.real_seconds.max(1.0) * 1e9) as u64;
     let (mut with, mut without, mut counts) = (Vec::new(), Vec::new(), Vec::new());
-    for _ in 0..a.repeat.max(1) {
-        without.push(run_once(&c, ns, false)?.0);
+    let mut load = Vec::new();
+    load.extend(load_average());
+    for i in 0..a.repeat.max(1) {
+        // Each pair alternates which run goes first, so a drift in the machine's load
+        // does not always fall on the same side.
+        let with_first = i % 2 == 1;
+        if !with_first {
+            without.push(run_once(&c, ns, false)?.0);
+        }
         let (w, k) = run_once(&c, ns, true)?;
         with.push(w);
         counts.extend(k);
+        if with_first {
+            without.push(run_once(&c, ns, false)?.0);
+        }
+        load.extend(load_average());
     }
+    // The view thread's CPU, as a share of one core over the run.
+    let mut cpu: Vec<f64> = counts
+        .iter()
+        .map(|k| k.3 as f64 / (a.real_seconds * 1e9) * 100.0)
+        .collect();
+    cpu.sort_by(f64::total_cmp);
+    let view_cpu = cpu.get(cpu.len() / 2).copied().unwrap_or(0.0);
     let (w, wo, overhead) = paired(&with, &without);
     let report = json!({
         "graph": format!("{} ({} actors, real clock)", a.manifest.display(), c.manifest.actors.len()),
@@ -145,11 +174,13 @@ pub fn run(a: ViewArgs) -> Result<ExitCode> {
         "seconds_per_run": a.real_seconds,
         "cycle_ns_with_runs": with,
         "cycle_ns_without_runs": without,
-        "view_shown_dropped_client_messages": counts,
+        "view_shown_dropped_client_messages_cpu_ns": counts,
+        "view_thread_cpu_percent_of_a_core_median": view_cpu,
+        "load_average_1min_before_and_after_each_pair": load,
     });
     if !a.json {
         eprintln!(
-            "live view overhead on {}: {overhead:.1} % ({w:.0} ns/cycle with, {wo:.0} without)",
+            "live view overhead on {}: {overhead:.1} % ({w:.0} ns/cycle with, {wo:.0} without); view thread {view_cpu:.1} % of a core; load average {load:?}",
             a.manifest.display()
         );
     }
