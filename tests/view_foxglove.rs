@@ -114,6 +114,9 @@ fn python_clients_see_the_nao_the_skeleton_and_plots_and_survive_each_other() {
         ("balance/telemetry", "ambit::BalanceTelemetry"),
         ("learning/telemetry", "ambit::LearnerTelemetry"),
         ("fuzzy/activation", "ambit::FuzzyActivation"),
+        ("/scene/balance", "foxglove.SceneUpdate"),
+        ("/scene/paths", "foxglove.SceneUpdate"),
+        ("/scene/fov", "foxglove.SceneUpdate"),
     ] {
         assert_eq!(w["schemas"][topic], schema, "{topic}: {w}");
     }
@@ -163,6 +166,19 @@ fn python_clients_see_the_nao_the_skeleton_and_plots_and_survive_each_other() {
             .unwrap()
             .iter()
             .any(|k| k == "td_error")
+    );
+    // The fields of view: the Kinect's frustum (16 segments) in its frame, the head
+    // camera's closed wedge (two arcs of 17 points and the closing point) in the
+    // robot's; the balance drawing in odom (map -> odom on /tf) with a ZMP; the paths.
+    assert_eq!(w["fov"]["fov/kinect"]["frame"], "kinect", "{w}");
+    assert_eq!(w["fov"]["fov/kinect"]["points"], 32, "{w}");
+    assert_eq!(w["fov"]["fov/head_camera"]["frame"], "robot/truth", "{w}");
+    assert_eq!(w["fov"]["fov/head_camera"]["points"], 35, "{w}");
+    assert!(w["zmp_messages"].as_u64().unwrap() > 0, "{w}");
+    assert!(w["odom_frames"].as_u64().unwrap() > 0, "{w}");
+    assert!(
+        w["paths"]["paths/robot"].is_u64() && w["paths"]["paths/human"].is_u64(),
+        "{w}"
     );
     // Per-actor tick metrics, one entry per actor of the manifest.
     let actors = w["metrics_actors"].as_array().unwrap();

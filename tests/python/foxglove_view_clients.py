@@ -165,23 +165,26 @@ async def watcher(url, out, done):
     out["advertised"] = sorted(c.channels)
     out["schemas"] = {t: ch["schemaName"] for t, ch in c.channels.items()}
     await c.subscribe(["/tf", "/scene/skeleton", "/scene/robot", "/pose/robot/truth",
-                       "/pose/task/human_truth", "balance/telemetry", "learning/telemetry"])
+                       "/pose/task/human_truth", "balance/telemetry", "learning/telemetry",
+                       "/scene/balance", "/scene/paths", "/scene/fov"])
     link_tfs, after_fence, fence_sub = 0, 0, False
     soles, torso, bodies, spheres, bone_points, kinect_z = [], [], 0, 0, 0, []
     truth_norms, telemetry_keys, learner_keys = [], set(), set()
     metrics_actors = set()
+    fov, balance, zmp, paths, odom_frames = {}, 0, 0, {}, 0
     async for topic, ts, msg in c.messages():
         # The live metrics channels are advertised once the run's threads exist.
         new = [t for t in c.channels if t.startswith("_metrics/") and t not in c.subs.values()]
         if new:
             await c.subscribe(new)
         if (fence_sub == "seen" and bodies and truth_norms and telemetry_keys and learner_keys
-                and metrics_actors):
+                and metrics_actors and len(fov) == 2 and zmp and len(paths) == 2 and odom_frames):
             done.set()
         if topic == "/tf":
             if fence_sub == "seen":
                 after_fence += 1
             kids = {t.child_frame_id for t in msg.transforms}
+            odom_frames += "odom" in kids
             if "l_sole" in kids:
                 link_tfs += 1
                 zl = frame_in(msg, "robot/footprint", "l_sole")[2]
@@ -202,6 +205,20 @@ async def watcher(url, out, done):
                 spheres += len(e.spheres)
                 bone_points += sum(len(l.points) for l in e.lines)
                 kinect_z.extend(s.pose.position.z for s in e.spheres)
+        elif topic == "/scene/fov":
+            for e in msg.entities:
+                fov[e.id] = {"frame": e.frame_id, "points": len(e.lines[0].points)}
+        elif topic == "/scene/balance":
+            e = msg.entities[0]
+            assert e.frame_id == "odom", e.frame_id
+            p = e.lines[0].points
+            assert len(p) >= 5 and (p[0].x, p[0].y) == (p[-1].x, p[-1].y), p  # closed
+            balance += 1
+            zmp += len(e.spheres) == 3  # CoM, its ground projection, the ZMP
+        elif topic == "/scene/paths":
+            for e in msg.entities:
+                assert e.frame_id == "map"
+                paths[e.id] = len(e.lines[0].points)
         elif topic == "/pose/robot/truth":
             assert msg.frame_id == "map"
             o = msg.pose.orientation
@@ -229,6 +246,11 @@ async def watcher(url, out, done):
         telemetry_keys=sorted(telemetry_keys),
         learner_keys=sorted(learner_keys),
         metrics_actors=sorted(metrics_actors),
+        fov=fov,
+        balance_messages=balance,
+        zmp_messages=zmp,
+        paths=paths,
+        odom_frames=odom_frames,
         errors=[s for s in c.statuses if s.get("level") == 2],
         closed_by_server=c.closed_by_server,
     )

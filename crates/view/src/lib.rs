@@ -34,6 +34,10 @@ use ambit_runtime::{CheckedManifest, Direction, Overflow};
 use ambit_schemas::{HumanState, Message, Odometry, Pose, RunMetrics};
 use serde::Serialize;
 
+/// The Foxglove SDK this view is built on (its message types decode what the view
+/// sends).
+pub use foxglove;
+
 pub mod balance;
 pub mod feed;
 pub mod fov;
