@@ -44,7 +44,7 @@ pub struct ReplayArgs {
     pub report: Option<PathBuf>,
     /// Serve the recording to the live view on ADDR (Foxglove WebSocket protocol,
     /// default 127.0.0.1:8765) instead of publishing it on a bus (docs/live-view.md).
-    #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = ambit_view::DEFAULT_ADDR, conflicts_with = "domain")]
+    #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = ambit_view::DEFAULT_ADDR, conflicts_with_all = ["domain", "topics"])]
     pub view: Option<String>,
     /// With --view: start once N clients have subscribed to a channel.
     #[arg(long, value_name = "N", requires = "view")]
