@@ -49,32 +49,46 @@ fn address(child: &mut Child) -> (String, std::thread::JoinHandle<String>) {
 /// What the client got: per topic the binary messages' payloads.
 type Got = BTreeMap<String, Vec<Vec<u8>>>;
 
-/// Connects, subscribes to `topics` once they are advertised, and collects every
-/// message until the server closes the connection.
-fn client(url: &str, topics: &[&str]) -> Got {
+/// Connects, subscribes to all of `topics` in one request once every one is advertised
+/// (the server advertises channel by channel; `--view-wait 1` starts at the first
+/// subscription, so a piecemeal client would miss the first messages of the later
+/// ones), and collects every message until the server closes the connection. A read
+/// that waits 60 s ends it (the assertions then say what is missing). With `all`
+/// (messages per topic), the client closes once it has them all.
+fn client(url: &str, topics: &[&str], all: Option<&BTreeMap<String, usize>>) -> Got {
     let mut req = url.into_client_request().unwrap();
     req.headers_mut()
         .insert("Sec-WebSocket-Protocol", "foxglove.sdk.v1".parse().unwrap());
     let (mut ws, _) = tungstenite::connect(req).unwrap();
+    if let tungstenite::stream::MaybeTlsStream::Plain(s) = ws.get_ref() {
+        s.set_read_timeout(Some(std::time::Duration::from_secs(60)))
+            .unwrap();
+    }
+    let mut advertised: BTreeMap<String, Value> = BTreeMap::new();
     let mut by_sub: BTreeMap<u32, String> = BTreeMap::new();
     let mut got = Got::new();
     while let Ok(m) = ws.read() {
         match m {
             Message::Text(t) => {
                 let v: Value = serde_json::from_str(&t).unwrap();
-                if v["op"] != "advertise" {
+                if v["op"] != "advertise" || !by_sub.is_empty() {
                     continue;
                 }
-                let mut subs = Vec::new();
                 for c in v["channels"].as_array().unwrap() {
                     let topic = c["topic"].as_str().unwrap();
                     if topics.contains(&topic) {
-                        let id = by_sub.len() as u32 + 1;
-                        by_sub.insert(id, topic.to_string());
-                        subs.push(json!({"id": id, "channelId": c["id"]}));
+                        advertised.insert(topic.to_string(), c["id"].clone());
                     }
                 }
-                if !subs.is_empty() {
+                if advertised.len() == topics.len() {
+                    let subs: Vec<Value> = advertised
+                        .iter()
+                        .enumerate()
+                        .map(|(i, (topic, id))| {
+                            by_sub.insert(i as u32 + 1, topic.clone());
+                            json!({"id": i + 1, "channelId": id})
+                        })
+                        .collect();
                     let sub = json!({"op": "subscribe", "subscriptions": subs});
                     ws.send(Message::text(sub.to_string())).unwrap();
                 }
@@ -89,6 +103,13 @@ fn client(url: &str, topics: &[&str]) -> Got {
                 let sub = u32::from_le_bytes(b[1..5].try_into().unwrap());
                 let topic = by_sub[&sub].clone();
                 got.entry(topic).or_default().push(b[13..].to_vec());
+                if all.is_some_and(|all| {
+                    topics
+                        .iter()
+                        .all(|t| got.get(*t).map_or(0, Vec::len) >= all[*t])
+                }) {
+                    let _ = ws.close(None);
+                }
             }
             Message::Close(_) => break,
             _ => {}
@@ -120,7 +141,7 @@ fn a_child_process_topics_reach_the_view_of_the_main_one() {
         .unwrap();
     let (url, log) = address(&mut ambit);
     // demo/c crosses from process "main" to "edge"; demo/d is published in "edge".
-    let got = client(&url, &["demo/a", "demo/d"]);
+    let got = client(&url, &["demo/a", "demo/d"], None);
     let status = ambit.wait().unwrap();
     let log = log.join().unwrap();
     assert!(status.success(), "{log}");
@@ -176,7 +197,13 @@ fn a_recording_is_served_to_the_view() {
         .unwrap();
     let (url, log) = address(&mut replay);
     let topics = ["/tf", "/scene/balance", "/scene/paths", "robot/truth"];
-    let got = client(&url, &topics);
+    // Every message of those channels in the file (the official MCAP reader's count).
+    let bytes = std::fs::read(&file).unwrap();
+    let mut all: BTreeMap<String, usize> = BTreeMap::new();
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        *all.entry(m.unwrap().channel.topic.clone()).or_default() += 1;
+    }
+    let got = client(&url, &topics, Some(&all));
     let status = replay.wait().unwrap();
     let log = log.join().unwrap();
     assert!(status.success(), "{log}");
@@ -186,11 +213,13 @@ fn a_recording_is_served_to_the_view() {
         "the recording has its well-known channels: {r}"
     );
     assert_eq!(r["clients"], 1);
-    // Subscribed before the first message: every message of those channels arrives.
+    // Subscribed before the first message: every message of those channels in the file
+    // was served and arrived.
     for t in topics {
-        let n = got.get(t).map_or(0, Vec::len) as u64;
+        let n = got.get(t).map_or(0, Vec::len);
         assert!(n > 0, "{t}: {r}");
-        assert_eq!(n, r["channels"][t].as_u64().unwrap(), "{t}: {r}");
+        assert_eq!(n, all[t], "{t}: {r}");
+        assert_eq!(n as u64, r["channels"][t].as_u64().unwrap(), "{t}: {r}");
     }
     // 3 s at 50 Hz: every joint state's link transforms, the lower sole on the ground.
     let links = got["/tf"]

@@ -224,26 +224,40 @@ fn thread_cpu_ns() -> u64 {
         .unwrap_or(0)
 }
 
-/// Counts the clients that subscribed to something.
+/// Counts the clients that subscribed to something, and the channels subscribed.
 #[derive(Default)]
-pub(crate) struct Subscribers(Mutex<HashSet<String>>);
+pub(crate) struct Subscribers {
+    clients: Mutex<HashSet<String>>,
+    channels: Mutex<HashSet<foxglove::ChannelId>>,
+}
 
 impl foxglove::websocket::ServerListener for Subscribers {
     fn on_subscribe(
         &self,
         client: foxglove::websocket::Client,
-        _channel: foxglove::websocket::ChannelView,
+        channel: foxglove::websocket::ChannelView,
     ) {
-        if let Ok(mut s) = self.0.lock() {
+        if let Ok(mut s) = self.clients.lock() {
             // ClientId has no public number: its Debug form is unique per client.
             s.insert(format!("{:?}", client.id()));
+        }
+        if let Ok(mut c) = self.channels.lock() {
+            c.insert(channel.id());
         }
     }
 }
 
 impl Subscribers {
     pub(crate) fn count(&self) -> usize {
-        self.0.lock().map(|s| s.len()).unwrap_or(0)
+        self.clients.lock().map(|s| s.len()).unwrap_or(0)
+    }
+
+    /// The channels some client subscribed to.
+    pub(crate) fn channels(&self) -> Vec<foxglove::ChannelId> {
+        self.channels
+            .lock()
+            .map(|c| c.iter().copied().collect())
+            .unwrap_or_default()
     }
 }
 

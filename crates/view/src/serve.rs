@@ -4,7 +4,9 @@
 //! Every channel of the file is advertised before the first message (so a client can
 //! subscribe first, `--view-wait`) and its messages are logged as they are, at their
 //! log times (scaled by the speed) with the server's clock (the protocol's `time`)
-//! following the recording. A recording without the well-known channels (written
+//! following the recording. At the end the server stays up while a client is
+//! connected (the SDK would drop what a slow client has not read yet; Ctrl-C ends
+//! it). A recording without the well-known channels (written
 //! before they existed, or by a child process) gets them derived on the fly, as
 //! `--record` derives them after a run ([`crate::record`]).
 
@@ -122,7 +124,18 @@ pub fn serve_recording(
         })?;
     started(server.port());
     if let Some(n) = opts.wait {
-        while subscribers.count() < n && !stop() {
+        // The listener hears of a subscription before the SDK adds the client to the
+        // channel's sinks: the wait ends once every subscribed channel has its sink, so
+        // the first message reaches the client.
+        let ready = || {
+            let subscribed = subscribers.channels();
+            subscribers.count() >= n
+                && channels
+                    .values()
+                    .filter(|c| subscribed.contains(&c.id()))
+                    .all(|c| c.has_sinks())
+        };
+        while !ready() && !stop() {
             std::thread::sleep(Duration::from_millis(10));
         }
     }
@@ -177,6 +190,16 @@ pub fn serve_recording(
     report.wall_ns = t0.elapsed().as_nanos() as u64;
     report.clients = subscribers.count();
     drop(out);
+    // The SDK drops a client's queued messages when the server stops: it stays up while
+    // a client is connected (the last scene stays to look at; Ctrl-C ends it).
+    if server.client_count() > 0 && !stop() {
+        tracing::info!(
+            "replay: the recording is over; serving until the clients disconnect (Ctrl-C ends it)"
+        );
+    }
+    while server.client_count() > 0 && !stop() {
+        std::thread::sleep(Duration::from_millis(20));
+    }
     server.stop().wait_blocking();
     Ok(report)
 }
