@@ -5,17 +5,26 @@
 //! report's `results.balance`.
 //! In safe mode the balancer holds a double-support stance and ignores new targets.
 //!
+//! With `qp.closed_loop` (a physical body) it also subscribes `imu` (`ImuState`: the
+//! base attitude), `feet` (`FootContacts`: each foot's CoP for the ZMP feedback) and
+//! `truth` (`BodyTruth`: the simulator's torso pose, scored in
+//! `results.balance.closed_loop`), each optional; without it these ports are not opened.
+//!
 //! [`BalanceSummary`]: ambit_balance::BalanceSummary
 
 use ambit_runtime::{Actor, ActorError, Context, Ports, Pub, Sub};
 use ambit_schemas::{
-    BalanceTarget as TargetMsg, BalanceTelemetry, JointState, JointTargets, NAO_JOINT_COUNT,
+    BalanceTarget as TargetMsg, BalanceTelemetry, BodyTruth, FootContacts, ImuState, JointState,
+    JointTargets, NAO_JOINT_COUNT,
 };
+use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion};
 use serde::Deserialize;
 
 use crate::plan_target::from_wire;
 use ambit_balance::joint_map::JointMap;
-use ambit_balance::{BalanceCommand, BalanceConfig, BalanceError, Balancer, RobotModel};
+use ambit_balance::{
+    BalanceCommand, BalanceConfig, BalanceError, Balancer, BodySensors, FootPressure, RobotModel,
+};
 
 /// Config of `balance.qp`.
 #[derive(Debug, Clone, Deserialize, Default)]
@@ -45,6 +54,47 @@ pub struct BalanceActor {
     stiffness: f64,
     /// Measured joint positions, one per model dof.
     q: Vec<f64>,
+    /// The body's other sensors and truth (with `qp.closed_loop` only).
+    sensed: Option<SensorPorts>,
+}
+
+/// The closed loop's inputs.
+struct SensorPorts {
+    imu: Sub<ImuState>,
+    feet: Sub<FootContacts>,
+    truth: Sub<BodyTruth>,
+}
+
+impl SensorPorts {
+    /// The latest IMU attitude and foot loads.
+    fn read(&mut self) -> Result<BodySensors, ActorError> {
+        let mut s = BodySensors::NONE;
+        if let Some(m) = self.imu.latest()? {
+            s.attitude = Some(m.angle);
+        }
+        if let Some(m) = self.feet.latest()? {
+            for f in 0..2 {
+                if m.loaded[f] != 0 {
+                    s.feet[f] = Some(FootPressure {
+                        cop: [m.cop[2 * f], m.cop[2 * f + 1]],
+                        force_n: m.normal_force[f],
+                    });
+                }
+            }
+        }
+        Ok(s)
+    }
+
+    /// The true torso pose, if the body publishes one.
+    fn truth(&mut self) -> Result<Option<Isometry3<f64>>, ActorError> {
+        Ok(self.truth.latest()?.map(|t| {
+            let (p, o) = (t.base_position, t.base_orientation);
+            Isometry3::from_parts(
+                Translation3::new(p.x, p.y, p.z),
+                UnitQuaternion::from_quaternion(Quaternion::new(o.w, o.x, o.y, o.z)),
+            )
+        }))
+    }
 }
 
 /// A balancer error as the actor's: config errors as such, the rest as failures.
@@ -75,6 +125,14 @@ impl Actor for BalanceActor {
         }
         let map = JointMap::new(&model).map_err(cfg)?;
         let q = vec![0.0; model.dof_count()];
+        let sensed = match c.qp.closed_loop {
+            Some(_) => Some(SensorPorts {
+                imu: ports.subscribe("imu")?,
+                feet: ports.subscribe("feet")?,
+                truth: ports.subscribe("truth")?,
+            }),
+            None => None,
+        };
         let balancer = Balancer::new(model, c.qp)
             .map_err(cfg)?
             .with_torso_paths(c.lfd_samples);
@@ -87,6 +145,7 @@ impl Actor for BalanceActor {
             map,
             stiffness: if c.stiffness == 0.0 { 1.0 } else { c.stiffness },
             q,
+            sensed,
         })
     }
 
@@ -109,9 +168,13 @@ impl Actor for BalanceActor {
             Some(Some(plan)) => BalanceCommand::Follow(Some(plan)),
             Some(None) => BalanceCommand::Unreadable,
         };
+        let (sensors, truth) = match self.sensed.as_mut() {
+            Some(p) => (p.read()?, p.truth()?),
+            None => (BodySensors::NONE, None),
+        };
         let Some(out) = self
             .balancer
-            .step(&self.q, command, ctx.period_s())
+            .step_sensed(&self.q, &sensors, command, ctx.period_s())
             .map_err(actor_error)?
         else {
             return Ok(()); // refused and counted; the previous command stands
@@ -140,7 +203,11 @@ impl Actor for BalanceActor {
             m.stance = stance;
             m.limit_rows = step.limit_rows as u32;
             m.safe_mode = u32::from(out.safe_mode);
-        })
+        })?;
+        if let Some(t) = truth {
+            self.balancer.score_truth(&t);
+        }
+        Ok(())
     }
 
     fn results(&self) -> Option<serde_json::Value> {

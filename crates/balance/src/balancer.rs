@@ -28,7 +28,10 @@ use super::qp::{BalanceQp, pose_error};
 use super::stance::base_in_robot_frame;
 use super::target::{BalanceStep, BalanceTarget, FootTarget, FrameTarget};
 
+pub mod closed_loop;
 mod stats;
+use closed_loop::ClosedLoop;
+pub use closed_loop::{BodySensors, ClosedLoopConfig, ClosedLoopSummary, FootPressure};
 pub use stats::{BalanceStats, BalanceSummary, FeetMidpoint, MAX_TIMED};
 
 /// What the balancer follows this period.
@@ -104,6 +107,10 @@ pub struct Balancer {
     lfd: Option<TorsoPaths>,
     /// Control period, s (from the first step).
     dt_s: f64,
+    /// The closed loop on a physical body (`config.closed_loop`), if configured.
+    closed: Option<ClosedLoop>,
+    /// The torso pose the previous target asked for by now (balancer world), if any.
+    wanted_now: Option<Isometry3<f64>>,
 }
 
 impl Balancer {
@@ -156,6 +163,8 @@ impl Balancer {
             stats: BalanceStats::new(),
             lfd: None,
             dt_s: config.dt_s,
+            closed: (config.closed_loop.clone()).map(|c| ClosedLoop::new(c, model.dof_count())),
+            wanted_now: None,
             config,
             model,
         })
@@ -208,6 +217,20 @@ impl Balancer {
         command: BalanceCommand<'_>,
         dt_s: f64,
     ) -> Result<Option<BalanceOutput<'_>>, BalanceError> {
+        self.step_sensed(q, &BodySensors::NONE, command, dt_s)
+    }
+
+    /// [`Balancer::step`] with the body's other sensors (IMU attitude, foot pressure),
+    /// which the closed loop (`config.closed_loop`, see [`closed_loop`]) reads; without
+    /// it they are ignored. With the closed loop the positions to command are the
+    /// balancer's commanded posture plus `velocities * dt`, within the joint limits.
+    pub fn step_sensed(
+        &mut self,
+        q: &[f64],
+        sensors: &BodySensors,
+        command: BalanceCommand<'_>,
+        dt_s: f64,
+    ) -> Result<Option<BalanceOutput<'_>>, BalanceError> {
         if q.len() != self.model.dof_count() {
             return Err(BalanceError::Dimension {
                 what: "measured joint positions",
@@ -220,8 +243,15 @@ impl Balancer {
             return Ok(None);
         }
         self.start(q, dt_s)?;
-        self.score_previous(q)?;
+        if let Some(c) = self.closed.as_mut()
+            && !c.started
+        {
+            c.q_cmd.copy_from_slice(q);
+            c.started = true;
+        }
+        self.score_previous(q, sensors)?;
         self.update_target(command, dt_s);
+        self.zmp_feedback(sensors, dt_s);
         let qp = self.qp.as_mut().expect("built by start");
         let start = Instant::now();
         let step = match qp.solve(&self.base, q, &self.target) {
@@ -240,9 +270,13 @@ impl Balancer {
         let qdot = step.joint_velocities();
         let mut speed_ratio = 0.0_f64;
         for (d, dof) in self.model.dofs().iter().enumerate() {
-            self.q_next[d] = q[d] + qdot[d] * dt_s;
+            let from = self.closed.as_ref().map_or(q[d], |c| c.q_cmd[d]);
+            self.q_next[d] = from + qdot[d] * dt_s;
             if self.q_next[d] < dof.lower - 1e-9 || self.q_next[d] > dof.upper + 1e-9 {
                 self.stats.joint_limit_violations += 1;
+            }
+            if let Some(c) = self.closed.as_mut() {
+                self.q_next[d] = c.command(d, q[d], qdot[d], dt_s, (dof.lower, dof.upper));
             }
             speed_ratio = speed_ratio.max(qdot[d].abs() / dof.velocity);
         }
@@ -263,9 +297,18 @@ impl Balancer {
     /// The base estimate of this period and the outcome of the previous command: CoM
     /// margin (against the soles the QP held) and torso error against the pose the
     /// previous target asked for by now.
-    fn score_previous(&mut self, q: &[f64]) -> Result<(), BalanceError> {
+    fn score_previous(&mut self, q: &[f64], sensors: &BodySensors) -> Result<(), BalanceError> {
         let qp = self.qp.as_ref().expect("built by start");
         self.base = qp.base_from_stance(&mut self.kin, q)?;
+        if let Some(c) = self.closed.as_mut()
+            && c.config.imu_attitude
+            && let Some(att) = sensors.attitude
+            && att.iter().all(|v| v.is_finite())
+        {
+            let sole = &qp.foot_references()[qp.reference_foot()];
+            self.base = c.attitude_base(&self.base, sole, att);
+            self.kin.update(&self.model, &self.base, q)?;
+        }
         let c = Vector2::new(self.kin.com().x, self.kin.com().y);
         let polygon = qp.support_polygon();
         let v = polygon.vertices();
@@ -273,10 +316,12 @@ impl Balancer {
         self.stats
             .record_com(polygon.margin(c), (c - centre).norm());
         self.torso_error = (0.0, 0.0);
+        self.wanted_now = None;
         if let Some(due) = &self.due
             && self.safe.is_none()
         {
             let wanted = qp.frame_map() * due.torso;
+            self.wanted_now = Some(wanted);
             let e = pose_error(&self.base, &wanted);
             if let Some(l) = self.lfd.as_mut() {
                 let (r, w) = (self.base.translation.vector, wanted.translation.vector);
@@ -350,6 +395,34 @@ impl Balancer {
         }
     }
 
+    /// The closed loop's ZMP feedback on this period's CoM target (see [`closed_loop`]).
+    fn zmp_feedback(&mut self, sensors: &BodySensors, dt: f64) {
+        let Some(c) = self.closed.as_mut() else {
+            return;
+        };
+        let Some(com) = self.target.com.as_mut() else {
+            c.forget_com();
+            return;
+        };
+        let qp = self.qp.as_ref().expect("built by start");
+        let soles = [self.kin.pose(self.lsole), self.kin.pose(self.rsole)];
+        let measured = ClosedLoop::measured_zmp(soles, &sensors.feet);
+        com.velocity +=
+            c.zmp_correction(&com.position, &com.velocity, qp.frame_map(), measured, dt);
+    }
+
+    /// Scores the torso of the previous command against the simulator's ground truth:
+    /// `base_world` the true torso pose (simulator world, which is the balancer's world
+    /// when the robot starts standing at its origin, as the MuJoCo NAO's keyframe does),
+    /// measured when the joints given to this period's step were. Kept in
+    /// [`ClosedLoopSummary`] (with the closed loop only; otherwise ignored).
+    pub fn score_truth(&mut self, base_world: &Isometry3<f64>) {
+        if let (Some(c), Some(w)) = (self.closed.as_mut(), &self.wanted_now) {
+            let e = pose_error(base_world, w);
+            c.record_truth((e.fixed_rows::<3>(0).norm(), e.fixed_rows::<3>(3).norm()));
+        }
+    }
+
     /// This period's command (after a solve).
     fn output(&self) -> BalanceOutput<'_> {
         let step = self.qp.as_ref().expect("built by start").last_step();
@@ -377,8 +450,11 @@ impl Balancer {
             l.report(self.dt_s)
                 .unwrap_or_else(|e| serde_json::json!({ "error": e.to_string() }))
         });
-        self.stats
-            .summary(self.config.torso_weight_linear > 0.0, self.feet.len(), lfd)
+        let mut s = self
+            .stats
+            .summary(self.config.torso_weight_linear > 0.0, self.feet.len(), lfd);
+        s.closed_loop = self.closed.as_ref().map(ClosedLoop::summary);
+        s
     }
 
     /// The robot model.

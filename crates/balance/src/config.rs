@@ -2,6 +2,7 @@
 
 use serde::Deserialize;
 
+use super::balancer::ClosedLoopConfig;
 use super::error::BalanceError;
 use super::support::SoleRect;
 
@@ -120,6 +121,10 @@ pub struct BalanceConfig {
     /// row (exact: a feasible unconstrained minimiser is the optimum; see
     /// `qp::solution`). `false` calls clarabel on every step (the bench's baseline).
     pub unconstrained_first: bool,
+    /// The closed loop on a body whose joints lag and sag (a NAO, the MuJoCo NAO): see
+    /// [`crate::balancer::closed_loop`]. Absent: the measured joints are taken as the
+    /// commanded ones (the ideal servo body).
+    pub closed_loop: Option<ClosedLoopConfig>,
 }
 
 impl Default for BalanceConfig {
@@ -153,6 +158,7 @@ impl Default for BalanceConfig {
             tolerance: 1e-8,
             max_iterations: 50,
             unconstrained_first: true,
+            closed_loop: None,
         }
     }
 }
@@ -221,6 +227,9 @@ impl BalanceConfig {
         }
         if !pos(self.tolerance) || self.max_iterations == 0 {
             return bad("tolerance must be > 0 and max_iterations >= 1");
+        }
+        if let Some(c) = &self.closed_loop {
+            c.validate()?;
         }
         for t in &self.frame_tasks {
             if !nonneg(t.weight_linear) || !nonneg(t.weight_angular) {

@@ -63,7 +63,8 @@ pub mod target;
 pub mod walk_run;
 
 pub use balancer::{
-    BalanceCommand, BalanceOutput, BalanceStats, BalanceSummary, Balancer, FeetMidpoint,
+    BalanceCommand, BalanceOutput, BalanceStats, BalanceSummary, Balancer, BodySensors,
+    ClosedLoopConfig, ClosedLoopSummary, FeetMidpoint, FootPressure,
 };
 pub use body::{BodyStepReport, IdealServoBody, RobotBody};
 pub use config::{BalanceConfig, ContactConfig, FrameTaskConfig};

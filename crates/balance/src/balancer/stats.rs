@@ -206,6 +206,7 @@ impl BalanceStats {
                 yaw_rad: self.feet_midpoint[2],
             },
             lfd,
+            closed_loop: None,
         }
     }
 }
@@ -277,4 +278,7 @@ pub struct BalanceSummary {
     /// LfD metrics of the torso path (paper eq. 7-9, 11), when recorded (4 periods or
     /// more); `{"error": ...}` when they cannot be computed.
     pub lfd: Option<serde_json::Value>,
+    /// What the closed loop did (`qp.closed_loop` configured only; absent otherwise).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub closed_loop: Option<super::ClosedLoopSummary>,
 }
