@@ -15,7 +15,7 @@ use serde::Deserialize;
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
-struct CmdConfig {
+pub(crate) struct CmdConfig {
     vx: f64,
     vy: f64,
     vtheta: f64,
@@ -27,7 +27,7 @@ struct CmdConfig {
 }
 
 /// A constant walk command; optionally enters safe mode at `safe_at_s`.
-struct Command {
+pub(crate) struct Command {
     out: Pub<WalkCommand>,
     cfg: CmdConfig,
 }

@@ -86,3 +86,65 @@ fn hula_hoop_on_mujoco_does_not_fall_and_tracks_within_3x_the_kinematic_run() {
         );
     }
 }
+
+/// `walk.lipm -> balance.qp (closed loop) -> sim.mujoco` with a constant command for
+/// `duration_s`; the `balance` and `mujoco` results.
+fn walk_on_mujoco(cmd: &str, duration_s: f64) -> (serde_json::Value, serde_json::Value) {
+    let qp = "com_weight = 1.0, torso_weight_linear = 0.0, com_margin_m = 0.005, \
+              task_gain_per_s = 2.0, foot_correction = 0.05, closed_loop = {}";
+    let feedback = |t: &str| format!("{{ topic = \"{t}\", feedback = true }}");
+    let text = format!(
+        "[runtime]\ncycle = \"20ms\"\nclock = \"sim\"\nduration = \"{duration_s}s\"\nseed = 1\n\
+         [[actor]]\nname = \"cmd\"\nkind = \"test.walk_command\"\nrate_hz = 50\n\
+         publish = {{ out = \"walk/command\" }}\nconfig = {{ {cmd}, stop_at_s = 1000.0 }}\n\
+         [[actor]]\nname = \"walk\"\nkind = \"walk.lipm\"\nrate_hz = 50\n\
+         subscribe = {{ command = \"walk/command\" }}\npublish = {{ target = \"balance/target\" }}\n\
+         [[actor]]\nname = \"balancer\"\nkind = \"balance.qp\"\nrate_hz = 50\n\
+         subscribe = {{ target = \"balance/target\", state = {}, imu = {}, feet = {}, truth = {} }}\n\
+         publish = {{ joints = \"robot/joint_targets\" }}\nconfig = {{ qp = {{ {qp} }} }}\n\
+         [[actor]]\nname = \"body\"\nkind = \"sim.mujoco\"\nrate_hz = 50\n\
+         subscribe = {{ targets = \"robot/joint_targets\" }}\n\
+         publish = {{ state = \"robot/joint_state\", imu = \"robot/imu\", feet = \"robot/feet\", truth = \"sim/truth\" }}\n",
+        feedback("robot/joint_state"),
+        feedback("robot/imu"),
+        feedback("robot/feet"),
+        feedback("sim/truth"),
+    );
+    let mut reg = ambit_actors::registry();
+    reg.register::<crate::balance_walk::Command>();
+    let opts = RunOptions {
+        clock: Some(ClockKind::Sim),
+        ..RunOptions::default()
+    };
+    let r = ambit_testkit::run_manifest("walk-mujoco.toml", &text, &reg, &opts)
+        .unwrap()
+        .results;
+    (r["balance"].clone(), r["mujoco"].clone())
+}
+
+/// Walking on physics, straight at 0.1 m/s for 30 s: 0 falls, every solve tracking, the
+/// feet stepping (>= 60 touchdowns), and the torso's true horizontal distance within 10%
+/// of the commanded 3 m (2.95 m measured; the true heading drifts, 0.23 m sideways).
+#[test]
+fn walks_straight_30_s_on_mujoco_without_a_fall() {
+    let (b, m) = walk_on_mujoco("vx = 0.1, vy = 0.0, vtheta = 0.0", 30.0);
+    assert_eq!(m["falls"], 0, "{m}");
+    assert_eq!(b["status_counts"]["tracking"], b["solves"], "{b}");
+    assert!(f(&b["touchdowns"]) >= 60.0, "{b}");
+    let p = &m["base_position_m"];
+    let walked = f(&p[0]).hypot(f(&p[1]));
+    assert!((walked - 3.0).abs() <= 0.3, "walked {walked} m of 3 m: {m}");
+}
+
+/// Turning in place on physics at 0.2 rad/s for 10 s: 0 falls, the torso within 5 cm of
+/// where it started (truth), the balancer's feet heading within 10% of the commanded 2 rad
+/// (1.83 rad: the walk's first step starts late).
+#[test]
+fn turns_in_place_on_mujoco_without_a_fall() {
+    let (b, m) = walk_on_mujoco("vx = 0.0, vy = 0.0, vtheta = 0.2", 10.0);
+    assert_eq!(m["falls"], 0, "{m}");
+    let p = &m["base_position_m"];
+    assert!(f(&p[0]).hypot(f(&p[1])) <= 0.05, "{m}");
+    let yaw = f(&b["feet_midpoint"]["yaw_rad"]);
+    assert!((yaw - 2.0).abs() <= 0.2, "turned {yaw} rad of 2 rad: {b}");
+}
