@@ -400,13 +400,19 @@ impl Balancer {
         let Some(c) = self.closed.as_mut() else {
             return;
         };
+        let qp = self.qp.as_ref().expect("built by start");
+        let soles = [self.kin.pose(self.lsole), self.kin.pose(self.rsole)];
+        let measured = ClosedLoop::measured_zmp(soles, &sensors.feet);
+        // The previous period's stance: the soles this measurement stood on.
+        if let Some(p) = measured
+            && qp.stance()[..self.feet.len()].iter().any(|d| !d)
+        {
+            c.record_single_support_cop(qp.support_polygon().margin(p) >= 0.0);
+        }
         let Some(com) = self.target.com.as_mut() else {
             c.forget_com();
             return;
         };
-        let qp = self.qp.as_ref().expect("built by start");
-        let soles = [self.kin.pose(self.lsole), self.kin.pose(self.rsole)];
-        let measured = ClosedLoop::measured_zmp(soles, &sensors.feet);
         com.velocity +=
             c.zmp_correction(&com.position, &com.velocity, qp.frame_map(), measured, dt);
     }

@@ -123,11 +123,19 @@ fn walk_on_mujoco(cmd: &str, duration_s: f64) -> (serde_json::Value, serde_json:
 }
 
 /// Walking on physics, straight at 0.1 m/s for 30 s: 0 falls, every solve tracking, the
-/// feet stepping (>= 60 touchdowns), and the torso's true horizontal distance within 10%
-/// of the commanded 3 m (2.95 m measured; the true heading drifts, 0.23 m sideways).
+/// feet stepping (>= 60 touchdowns), the measured CoP (FSRs) inside the stance sole on
+/// at least 95% of the single-support periods (96.9% measured), and the torso's true horizontal
+/// distance within 10% of the commanded 3 m (2.95 m measured; the true heading drifts,
+/// 0.23 m sideways).
 #[test]
 fn walks_straight_30_s_on_mujoco_without_a_fall() {
     let (b, m) = walk_on_mujoco("vx = 0.1, vy = 0.0, vtheta = 0.0", 30.0);
+    let c = &b["closed_loop"];
+    let inside = f(&c["single_support_cop_inside"]) / f(&c["single_support_cop_periods"]);
+    assert!(
+        inside >= 0.95,
+        "measured CoP inside the stance sole {inside}: {c}"
+    );
     assert_eq!(m["falls"], 0, "{m}");
     assert_eq!(b["status_counts"]["tracking"], b["solves"], "{b}");
     assert!(f(&b["touchdowns"]) >= 60.0, "{b}");
@@ -138,10 +146,17 @@ fn walks_straight_30_s_on_mujoco_without_a_fall() {
 
 /// Turning in place on physics at 0.2 rad/s for 10 s: 0 falls, the torso within 5 cm of
 /// where it started (truth), the balancer's feet heading within 10% of the commanded 2 rad
-/// (1.83 rad: the walk's first step starts late).
+/// (1.83 rad: the walk's first step starts late), the measured CoP inside the stance sole
+/// on >= 90% of the single-support periods (94.9% measured: short of the 95%).
 #[test]
 fn turns_in_place_on_mujoco_without_a_fall() {
     let (b, m) = walk_on_mujoco("vx = 0.0, vy = 0.0, vtheta = 0.2", 10.0);
+    let c = &b["closed_loop"];
+    let inside = f(&c["single_support_cop_inside"]) / f(&c["single_support_cop_periods"]);
+    assert!(
+        inside >= 0.9,
+        "measured CoP inside the stance sole {inside}: {c}"
+    );
     assert_eq!(m["falls"], 0, "{m}");
     let p = &m["base_position_m"];
     assert!(f(&p[0]).hypot(f(&p[1])) <= 0.05, "{m}");

@@ -134,6 +134,11 @@ pub struct ClosedLoopSummary {
     pub truth_torso_rms_error_rad: Option<f64>,
     /// Periods scored against the ground truth.
     pub truth_samples: u64,
+    /// Single-support periods with a measured ZMP (FSR CoP).
+    pub single_support_cop_periods: u64,
+    /// Of those, the periods whose measured ZMP was inside the stance sole (the support
+    /// polygon the QP held).
+    pub single_support_cop_inside: u64,
 }
 
 /// The loop's state (see the module docs).
@@ -257,6 +262,12 @@ impl ClosedLoop {
         self.summary.max_command_lead_rad = self.summary.max_command_lead_rad.max((next - q).abs());
         self.q_cmd[d] = next;
         next
+    }
+
+    /// A single-support period's measured ZMP: inside the stance sole or not.
+    pub(super) fn record_single_support_cop(&mut self, inside: bool) {
+        self.summary.single_support_cop_periods += 1;
+        self.summary.single_support_cop_inside += u64::from(inside);
     }
 
     /// Scores the torso against the simulator's truth: `error` `(m, rad)`.
