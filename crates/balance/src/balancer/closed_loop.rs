@@ -288,3 +288,83 @@ impl ClosedLoop {
         s
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn imu_attitude_keeps_the_stance_sole_in_place_and_the_yaw() {
+        let mut c = ClosedLoop::new(ClosedLoopConfig::default(), 1);
+        let base_kin = Isometry3::from_parts(
+            Translation3::new(0.01, 0.05, 0.32),
+            UnitQuaternion::from_euler_angles(0.0, 0.0, 0.3),
+        );
+        let sole = Isometry3::from_parts(
+            Translation3::new(0.0, 0.1, 0.0),
+            UnitQuaternion::from_euler_angles(0.0, 0.0, 0.3),
+        );
+        let b = c.attitude_base(&base_kin, &sole, [0.05, -0.1]);
+        let (r, p, y) = b.rotation.euler_angles();
+        assert!((r - 0.05).abs() < 1e-12 && (p + 0.1).abs() < 1e-12 && (y - 0.3).abs() < 1e-12);
+        // The sole, as the leg holds it below the base, is where it was.
+        let sole_now = b * (base_kin.inverse() * sole);
+        assert!((sole_now.translation.vector - sole.translation.vector).norm() < 1e-12);
+        assert!(c.summary().max_attitude_correction_rad > 0.1);
+    }
+
+    #[test]
+    fn measured_zmp_is_force_weighted_and_the_feedback_moves_the_com_against_it() {
+        let l = Isometry3::translation(0.0, 0.05, 0.0);
+        let r = Isometry3::translation(0.0, -0.05, 0.0);
+        let load = |x: f64, f: f64| {
+            Some(FootPressure {
+                cop: [x, 0.0],
+                force_n: f,
+            })
+        };
+        let p = ClosedLoop::measured_zmp([&l, &r], &[load(0.02, 30.0), load(0.0, 10.0)]).unwrap();
+        assert!(
+            (p.x - 0.015).abs() < 1e-12 && (p.y - 0.025).abs() < 1e-12,
+            "{p}"
+        );
+        assert!(ClosedLoop::measured_zmp([&l, &r], &[None, None]).is_none());
+
+        let mut c = ClosedLoop::new(ClosedLoopConfig::default(), 1);
+        let (com, v) = (Vector3::new(0.0, 0.0, 0.26), Vector3::zeros());
+        let id = Isometry3::identity();
+        // The first period has no planned ZMP (no CoM acceleration yet).
+        assert_eq!(
+            c.zmp_correction(&com, &v, &id, Some(p), 0.02),
+            Vector3::zeros()
+        );
+        // Measured ZMP ahead (+x) of the planned one: the CoM's target moves forward
+        // (-gain * (planned - measured) > 0), capped at zmp_max_m_s.
+        let dv = c.zmp_correction(&com, &v, &id, Some(Vector2::new(0.01, 0.0)), 0.02);
+        assert!((dv.x - 0.02).abs() < 1e-12 && dv.y.abs() < 1e-12, "{dv}");
+        let dv = c.zmp_correction(&com, &v, &id, Some(Vector2::new(1.0, 0.0)), 0.02);
+        assert!((dv.norm() - 0.05).abs() < 1e-12, "{dv}");
+    }
+
+    #[test]
+    fn the_command_stays_within_the_limits_and_the_lead() {
+        let mut c = ClosedLoop::new(ClosedLoopConfig::default(), 1);
+        c.q_cmd[0] = 0.5;
+        // Within the lead: integrates.
+        assert!((c.command(0, 0.45, 1.0, 0.02, (-2.0, 2.0)) - 0.52).abs() < 1e-12);
+        // The measured joint lags 0.3 rad: held to 0.15 ahead of it.
+        assert!((c.command(0, 0.2, 1.0, 0.02, (-2.0, 2.0)) - 0.35).abs() < 1e-12);
+        // The joint limit.
+        c.q_cmd[0] = 0.99;
+        assert!((c.command(0, 0.95, 1.0, 0.02, (-1.0, 1.0)) - 1.0).abs() < 1e-12);
+        assert_eq!(c.summary().lead_clamped, 1);
+        assert!(
+            ClosedLoopConfig {
+                max_lead_rad: 0.0,
+                ..Default::default()
+            }
+            .validate()
+            .is_err()
+        );
+    }
+}
