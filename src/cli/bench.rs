@@ -4,8 +4,26 @@
 
 use std::process::ExitCode;
 
-use anyhow::Result;
+use ambit_runtime::Manifest;
+use ambit_runtime::launcher::{self, RunOptions};
+use ambit_runtime::metrics::RunReport;
+use anyhow::{Result, anyhow};
 use clap::Subcommand;
+
+/// Checks and runs a manifest a bench wrote (`text`, named `file` in messages and for
+/// its relative paths) with `opts`, in this binary: the run's report.
+pub(crate) fn run_generated(file: &str, text: &str, opts: &RunOptions) -> Result<RunReport> {
+    let checked = Manifest::parse(file, text)
+        .and_then(|m| m.check(crate::active_registry()))
+        .map_err(|d| anyhow!("{d}"))?;
+    let exe = std::env::current_exe()?;
+    Ok(launcher::run(
+        &checked,
+        crate::active_registry(),
+        opts,
+        &exe,
+    )?)
+}
 
 #[derive(Subcommand)]
 pub enum BenchCommand {

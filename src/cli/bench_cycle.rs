@@ -5,10 +5,10 @@ use std::process::ExitCode;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use ambit_runtime::launcher::{self, RunOptions};
+use ambit_runtime::clock;
+use ambit_runtime::launcher::RunOptions;
 use ambit_runtime::manifest::parse_duration;
 use ambit_runtime::metrics::{Quantiles, ns_histogram};
-use ambit_runtime::{Manifest, clock};
 use anyhow::{Result, anyhow};
 use clap::Args;
 use serde_json::json;
@@ -73,15 +73,11 @@ fn ambit(period_ns: u64, duration_ns: u64) -> Result<(Quantiles, u64)> {
     let text = format!(
         "[runtime]\ncycle = \"{period_ns}ns\"\nclock = \"real\"\n\n[[actor]]\nname = \"tick\"\nkind = \"core.counter\"\nrate_hz = {rate}\npublish = {{ out = \"bench/tick\" }}\n"
     );
-    let checked = Manifest::parse("<bench cycle>", &text)
-        .and_then(|m| m.check(crate::active_registry()))
-        .map_err(|d| anyhow!("{d}"))?;
     let opts = RunOptions {
         duration_ns: Some(duration_ns),
         ..Default::default()
     };
-    let exe = std::env::current_exe()?;
-    let r = launcher::run(&checked, crate::active_registry(), &opts, &exe)?;
+    let r = super::bench::run_generated("<bench cycle>", &text, &opts)?;
     let a = &r.actors[0];
     Ok((a.start_jitter_ns, a.deadline_misses))
 }

@@ -13,8 +13,7 @@ use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, ExitCode, Stdio};
 
-use ambit_runtime::Manifest;
-use ambit_runtime::launcher::{self, RunOptions};
+use ambit_runtime::launcher::RunOptions;
 use ambit_runtime::metrics::{Quantiles, ns_histogram};
 use anyhow::{Context as _, Result, anyhow, bail};
 use clap::Args;
@@ -197,16 +196,8 @@ config = {{ url = {endpoint:?}, timing_log = {timing:?}, guardian = false }}
         timing = timing.display().to_string(),
     );
     let file = dir.join("bench.toml");
-    let checked = Manifest::parse(&file.display().to_string(), &text)
-        .and_then(|m| m.check(crate::active_registry()))
-        .map_err(|d| anyhow!("{d}"))?;
-    let exe = std::env::current_exe()?;
-    let r = launcher::run(
-        &checked,
-        crate::active_registry(),
-        &RunOptions::default(),
-        &exe,
-    )?;
+    let r =
+        super::bench::run_generated(&file.display().to_string(), &text, &RunOptions::default())?;
     let log: Value = serde_json::from_str(
         &std::fs::read_to_string(&timing)
             .with_context(|| format!("the bridge wrote no {}", timing.display()))?,

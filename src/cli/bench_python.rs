@@ -8,10 +8,10 @@ use std::process::{Command, ExitCode, Stdio};
 use std::time::Duration;
 
 use ambit_runtime::bus::{Bus, open_service, service_name};
-use ambit_runtime::launcher::{self, RunOptions};
+use ambit_runtime::clock;
+use ambit_runtime::launcher::RunOptions;
 use ambit_runtime::metrics::{Quantiles, ns_histogram};
 use ambit_runtime::python::CONTROL_LIMITS;
-use ambit_runtime::{Manifest, clock};
 use ambit_schemas::{TickDone, TickRelease};
 use anyhow::{Context as _, Result, anyhow, bail};
 use clap::Args;
@@ -48,16 +48,8 @@ fn ambit_ticks(python: &str, ticks: u64) -> Result<(Quantiles, u64)> {
         ticks + WARMUP
     );
     let file = dir.join("bench.toml");
-    let checked = Manifest::parse(&file.display().to_string(), &text)
-        .and_then(|m| m.check(crate::active_registry()))
-        .map_err(|d| anyhow!("{d}"))?;
-    let exe = std::env::current_exe()?;
-    let r = launcher::run(
-        &checked,
-        crate::active_registry(),
-        &RunOptions::default(),
-        &exe,
-    )?;
+    let r =
+        super::bench::run_generated(&file.display().to_string(), &text, &RunOptions::default())?;
     let _ = std::fs::remove_dir_all(&dir);
     let a = &r.actors[0];
     Ok((a.tick_ns, a.ticks))
