@@ -11,12 +11,12 @@
 use ambit_balance::support::{SoleRect, SupportPolygon};
 use ambit_schemas::{BalanceTarget, FootState, Odometry, Pose};
 use foxglove::messages::{
-    Color, FrameTransform, LinePrimitive, Point3, SceneEntity, SceneUpdate, SpherePrimitive,
-    Vector3, line_primitive,
+    Color, FrameTransform, Point3, SceneEntity, SceneUpdate, SpherePrimitive, Vector3,
+    line_primitive,
 };
 use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion};
 
-use crate::scene::{MAP_FRAME, pose, timestamp, transform};
+use crate::scene::{MAP_FRAME, line, pose, timestamp, transform};
 
 /// The odometry frame's id in the view (the walk's leg odometry: x, y, yaw).
 pub const ODOM_FRAME: &str = "odom";
@@ -154,14 +154,12 @@ pub fn balance_scene(t: &BalanceTarget, zmp: Option<[f64; 2]>) -> SceneUpdate {
             timestamp: Some(timestamp(t.header.stamp_ns)),
             frame_id: ODOM_FRAME.to_string(),
             id: BALANCE_ID.into(),
-            lines: vec![LinePrimitive {
-                r#type: line_primitive::Type::LineStrip as i32,
-                pose: Some(pose([0.0; 3], [0.0, 0.0, 0.0, 1.0])),
-                thickness: 0.01,
-                color: Some(color(1.0, 0.85, 0.0)),
-                points: pts,
-                ..Default::default()
-            }],
+            lines: vec![line(
+                line_primitive::Type::LineStrip,
+                0.01,
+                color(1.0, 0.85, 0.0),
+                pts,
+            )],
             spheres,
             metadata,
             ..Default::default()

@@ -9,7 +9,7 @@ use ambit_come_to_me::head_camera::HeadCameraConfig;
 use ambit_perception::kinect_camera::KinectLimits;
 use foxglove::messages::{Color, LinePrimitive, Point3, SceneEntity, SceneUpdate, line_primitive};
 
-use crate::scene::{KINECT_FRAME, pose, timestamp};
+use crate::scene::{KINECT_FRAME, line, timestamp};
 
 /// The entity id of the Kinect's frustum.
 pub const KINECT_FOV_ID: &str = "fov/kinect";
@@ -34,14 +34,7 @@ const HEAD_COLOR: Color = Color {
 };
 
 fn lines(kind: line_primitive::Type, color: Color, points: Vec<Point3>) -> LinePrimitive {
-    LinePrimitive {
-        r#type: kind as i32,
-        pose: Some(pose([0.0; 3], [0.0, 0.0, 0.0, 1.0])),
-        thickness: 0.01,
-        color: Some(color),
-        points,
-        ..Default::default()
-    }
+    line(kind, 0.01, color, points)
 }
 
 /// The corners of the Kinect's view at depth `d` m, in its frame (x left, y up, z

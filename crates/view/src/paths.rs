@@ -4,9 +4,9 @@
 //! move of [`MIN_STEP_M`], and a path over [`MAX_POINTS`] is thinned to every other
 //! point (so a long episode keeps its whole shape at half the resolution).
 
-use foxglove::messages::{Color, LinePrimitive, Point3, SceneEntity, SceneUpdate, line_primitive};
+use foxglove::messages::{Color, Point3, SceneEntity, SceneUpdate, line_primitive};
 
-use crate::scene::{MAP_FRAME, pose, timestamp};
+use crate::scene::{MAP_FRAME, line, timestamp};
 
 /// Smallest move kept in a path, m.
 pub const MIN_STEP_M: f64 = 0.01;
@@ -110,14 +110,12 @@ impl Paths {
             timestamp: Some(timestamp(stamp_ns)),
             frame_id: MAP_FRAME.to_string(),
             id: id.into(),
-            lines: vec![LinePrimitive {
-                r#type: line_primitive::Type::LineStrip as i32,
-                pose: Some(pose([0.0; 3], [0.0, 0.0, 0.0, 1.0])),
-                thickness: 0.015,
-                color: Some(color),
-                points: path.points.clone(),
-                ..Default::default()
-            }],
+            lines: vec![line(
+                line_primitive::Type::LineStrip,
+                0.015,
+                color,
+                path.points.clone(),
+            )],
             metadata: vec![foxglove::messages::KeyValuePair {
                 key: "episode".into(),
                 value: self.episodes.to_string(),

@@ -10,8 +10,8 @@ use ambit_balance::model::RobotModel;
 use ambit_balance::{JointMap, nao_joints};
 use ambit_schemas::{JointState, Pose};
 use foxglove::messages::{
-    Color, FrameTransform, FrameTransforms, LinePrimitive, Point3, SceneEntity, SceneUpdate,
-    Vector3, line_primitive,
+    Color, FrameTransform, FrameTransforms, Point3, SceneEntity, SceneUpdate, Vector3,
+    line_primitive,
 };
 use nalgebra::{Isometry3, Translation3};
 
@@ -182,19 +182,17 @@ fn stick_figure_message(points: usize) -> SceneUpdate {
         y: 0.0,
         z: 0.0,
     };
-    let lines = LinePrimitive {
-        r#type: line_primitive::Type::LineList as i32,
-        pose: Some(scene::pose([0.0; 3], [0.0, 0.0, 0.0, 1.0])),
-        thickness: 0.015,
-        color: Some(Color {
+    let lines = scene::line(
+        line_primitive::Type::LineList,
+        0.015,
+        Color {
             r: 0.2,
             g: 0.4,
             b: 1.0,
             a: 1.0,
-        }),
-        points: vec![origin; points],
-        ..Default::default()
-    };
+        },
+        vec![origin; points],
+    );
     let com = foxglove::messages::SpherePrimitive {
         pose: Some(scene::pose([0.0; 3], [0.0, 0.0, 0.0, 1.0])),
         size: Some(Vector3 {

@@ -21,6 +21,23 @@ pub fn timestamp(ns: u64) -> Timestamp {
     Timestamp::new(sec, (ns % 1_000_000_000) as u32)
 }
 
+/// Lines of `kind` drawn in their entity's frame (identity pose), `thickness_m` wide.
+pub fn line(
+    kind: line_primitive::Type,
+    thickness_m: f64,
+    color: Color,
+    points: Vec<Point3>,
+) -> LinePrimitive {
+    LinePrimitive {
+        r#type: kind as i32,
+        pose: Some(pose([0.0; 3], [0.0, 0.0, 0.0, 1.0])),
+        thickness: thickness_m,
+        color: Some(color),
+        points,
+        ..Default::default()
+    }
+}
+
 /// A Foxglove pose from a position (m) and a unit quaternion (scalar last).
 pub fn pose(p: [f64; 3], q: [f64; 4]) -> foxglove::messages::Pose {
     foxglove::messages::Pose {
@@ -201,13 +218,7 @@ pub fn skeleton_scene(s: &Skeleton) -> SceneUpdate {
                 }),
             });
         }
-        let mut bones = LinePrimitive {
-            r#type: line_primitive::Type::LineList as i32,
-            pose: Some(pose([0.0; 3], [0.0, 0.0, 0.0, 1.0])),
-            thickness: 0.02,
-            color: Some(TRACKED),
-            ..Default::default()
-        };
+        let mut bones = line(line_primitive::Type::LineList, 0.02, TRACKED, Vec::new());
         for &(a, b) in KINECT_BONES.iter().filter(|&&(a, b)| seen(a) && seen(b)) {
             bones.points.push(point(a));
             bones.points.push(point(b));
