@@ -308,13 +308,9 @@ fn throughput<T: Message + Blob>(path: Path, messages: u64) -> Result<(f64, u64)
     ))
 }
 
-fn median(v: &mut [f64]) -> f64 {
-    v.sort_by(f64::total_cmp);
-    match v.len() {
-        0 => f64::NAN,
-        n if n % 2 == 1 => v[n / 2],
-        n => 0.5 * (v[n / 2 - 1] + v[n / 2]),
-    }
+/// The median of `v`, NaN when empty (no pair measured).
+fn median(v: &[f64]) -> f64 {
+    super::experiment_summary::median(v).unwrap_or(f64::NAN)
 }
 
 /// Runs `measure` for both paths in `pairs` back-to-back pairs, the order alternating
@@ -336,13 +332,13 @@ fn pairs<R>(pairs: u32, mut measure: impl FnMut(Path) -> Result<R>) -> Result<(V
 
 fn latency_case<T: Message + Blob>(payload: usize, a: &BusArgs) -> Result<serde_json::Value> {
     let (am, rw) = pairs(a.pairs, |p| ping_pong::<T>(p, payload, a.round_trips))?;
-    let mut ratio: Vec<f64> = am
+    let ratio: Vec<f64> = am
         .iter()
         .zip(&rw)
         .map(|(x, y)| x.0 as f64 / y.0.max(1) as f64)
         .collect();
     let med = |v: &[(u64, u64)], f: fn(&(u64, u64)) -> u64| {
-        median(&mut v.iter().map(|x| f(x) as f64).collect::<Vec<_>>())
+        median(&v.iter().map(|x| f(x) as f64).collect::<Vec<_>>())
     };
     let (a50, a99, r50, r99) = (
         med(&am, |x| x.0),
@@ -357,7 +353,7 @@ fn latency_case<T: Message + Blob>(payload: usize, a: &BusArgs) -> Result<serde_
         "payload_bytes": payload,
         "ambit": {"p50_ns": a50, "p99_ns": a99},
         "raw_iceoryx2": {"p50_ns": r50, "p99_ns": r99},
-        "ratio_p50": median(&mut ratio),
+        "ratio_p50": median(&ratio),
         "pairs_ratio_p50": ratio,
     }))
 }
@@ -369,12 +365,12 @@ pub fn run(a: BusArgs) -> Result<ExitCode> {
         latency_case::<Blob4K>(4096, &a)?,
     ];
     let (am, rw) = pairs(a.pairs, |p| throughput::<Blob256>(p, a.messages))?;
-    let mut ratio: Vec<f64> = am
+    let ratio: Vec<f64> = am
         .iter()
         .zip(&rw)
         .map(|(x, y)| x.0 / y.0.max(1.0))
         .collect();
-    let rate = |v: &[(f64, u64)]| median(&mut v.iter().map(|x| x.0).collect::<Vec<_>>());
+    let rate = |v: &[(f64, u64)]| median(&v.iter().map(|x| x.0).collect::<Vec<_>>());
     let report = json!({
         "method": "each figure is the median over back-to-back pairs (Ambit and raw iceoryx2 alternating which goes first); ratios are medians of the per-pair ratios",
         "pairs": a.pairs.max(1),
@@ -384,7 +380,7 @@ pub fn run(a: BusArgs) -> Result<ExitCode> {
             "messages": a.messages,
             "ambit_msgs_per_s": rate(&am),
             "raw_iceoryx2_msgs_per_s": rate(&rw),
-            "ratio": median(&mut ratio),
+            "ratio": median(&ratio),
             "pairs_ratio": ratio,
             "lost": am.iter().map(|x| x.1).sum::<u64>(),
             "raw_lost": rw.iter().map(|x| x.1).sum::<u64>(),

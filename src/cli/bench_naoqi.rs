@@ -219,14 +219,9 @@ fn quantiles(ns: &[u64]) -> Quantiles {
     Quantiles::of(&h)
 }
 
-fn median(v: &mut [f64]) -> f64 {
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    }
+/// The median of `v`, NaN when empty (no pair measured).
+fn median(v: &[f64]) -> f64 {
+    super::experiment_summary::median(v).unwrap_or(f64::NAN)
 }
 
 /// One pair's figures: the bridge's and the bare loop's quantiles, the bridge's counters.
@@ -281,7 +276,7 @@ pub fn run(a: NaoqiArgs) -> Result<ExitCode> {
         .collect();
     let _ = std::fs::remove_dir_all(&dir);
     let pairs = pairs?;
-    let med = |f: &dyn Fn(&Pair) -> f64| median(&mut pairs.iter().map(f).collect::<Vec<_>>());
+    let med = |f: &dyn Fn(&Pair) -> f64| median(&pairs.iter().map(f).collect::<Vec<_>>());
     let side = |q: &dyn Fn(&Pair) -> &Quantiles| {
         json!({
             "p50_ns": med(&|p| q(p).p50 as f64),
