@@ -150,7 +150,7 @@ impl Actor for BalanceActor {
             .map_err(cfg)?
             .with_torso_paths(c.lfd_samples);
         Ok(Self {
-            episode_in: ports.subscribe("episode")?,
+            episode_in: ports.subscribe_if_wired("episode")?,
             fresh,
             restarts: 0,
             target_in: ports.subscribe("target")?,

@@ -284,6 +284,21 @@ impl<'a> Ports<'a> {
             })
     }
 
+    /// Declares a subscriber port of type `T` that the actor reads only when the
+    /// manifest wires it (`subscribe = { port = "topic" }`): unwired, it opens no topic,
+    /// is not reported, and never receives. For inputs a graph may leave out (an
+    /// episode's restarts for a body that has none to reset, a simulator's truth).
+    pub fn subscribe_if_wired<T: Message>(&mut self, port: &str) -> Result<Sub<T>, ActorError> {
+        if self.subscribe_map.contains_key(port) {
+            return self.subscribe(port);
+        }
+        Ok(Sub::dry(Rc::new(TopicCounters {
+            topic: port.to_string(),
+            type_name: T::TYPE_NAME,
+            ..Default::default()
+        })))
+    }
+
     /// Records the samples of every publisher declared from now on into `hub`.
     pub fn record_into(&mut self, hub: &'a crate::recorder::RecordingHub) {
         self.recorder = Some(hub);
@@ -292,5 +307,39 @@ impl<'a> Ports<'a> {
     /// The ports declared so far.
     pub fn declared(&self) -> &[PortDecl] {
         &self.declared
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use ambit_schemas::TaskEpisode;
+
+    #[test]
+    fn an_unwired_optional_port_opens_no_topic_and_a_wired_one_receives() {
+        let domain = crate::launcher::fresh_domain();
+        let bus = Bus::new(&domain, "optional-ports").expect("a bus");
+        let topic = |t: &str| BTreeMap::from([(t.to_string(), "task/episode".to_string())]);
+        let (publish, subscribe) = (topic("out"), topic("wired"));
+        let limits = |_: &str| TopicLimits::default();
+        let mut ports = Ports::standalone(
+            Some(&bus),
+            &publish,
+            &subscribe,
+            &limits,
+            Rc::new(Cell::new(1)),
+        );
+        let mut unwired = ports.subscribe_if_wired::<TaskEpisode>("episode").unwrap();
+        let mut wired = ports.subscribe_if_wired::<TaskEpisode>("wired").unwrap();
+        let mut out = ports.publish::<TaskEpisode>("out").unwrap();
+        // A bare-named topic, the one an unwired `subscribe` would have opened.
+        let mut bare = ports.publish::<TaskEpisode>("episode").unwrap();
+        let ports_declared: Vec<_> = ports.declared().iter().map(|d| d.port.as_str()).collect();
+        assert_eq!(ports_declared, ["wired", "out", "episode"]);
+        assert_eq!(ports.declared()[2].direction, Direction::Publish);
+        out.publish_with(|e| e.phase = TaskEpisode::START).unwrap();
+        bare.publish_with(|e| e.phase = TaskEpisode::START).unwrap();
+        assert!(wired.latest().unwrap().is_some_and(|e| e.is_start()));
+        assert!(unwired.latest().unwrap().is_none());
     }
 }

@@ -316,7 +316,7 @@ impl Actor for ComeToMeActor {
             odometry: ports.subscribe("odometry")?,
             stability: ports.subscribe("stability")?,
             balance_stability: ports.subscribe("balance_stability")?,
-            physics: ports.subscribe("physics")?,
+            physics: ports.subscribe_if_wired("physics")?,
             belief: ports.subscribe("belief")?,
             estimate: ports.subscribe("estimate")?,
             human_truth,
