@@ -361,7 +361,9 @@ impl<T: Message> Sub<T> {
         };
         match sub.receive() {
             Ok(Some(s)) => {
-                let origin = s.header().publisher_id().value();
+                // The receiver's own record of the sender (no read of the chunk's header in
+                // shared memory, a cache line the publisher's core wrote).
+                let origin = s.origin().value();
                 let h = s.payload().header();
                 self.account(origin, h.seq, h.stamp_ns);
                 Ok(Some(s))
