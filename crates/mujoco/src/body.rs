@@ -374,8 +374,13 @@ impl MujocoBody {
                 self.data.ctrl_mut()[a] = t;
             }
         }
-        for _ in 0..n {
-            self.physics_step(!stiff)?;
+        {
+            // MuJoCo's stepping alone, for a bench that times it apart from the rest of
+            // the tick (free when no subscriber takes trace spans).
+            let _physics = tracing::trace_span!("physics").entered();
+            for _ in 0..n {
+                self.physics_step(!stiff)?;
+            }
         }
         if self.fallen.is_none() {
             self.fallen = self.judge_fall();

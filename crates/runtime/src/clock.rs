@@ -13,6 +13,19 @@ pub fn mono_ns() -> u64 {
     ts.tv_sec as u64 * 1_000_000_000 + ts.tv_nsec as u64
 }
 
+/// CPU time of the calling thread, ns (CLOCK_THREAD_CPUTIME_ID: user and kernel time,
+/// exact; a system call on most kernels, so read it at window edges, not per tick).
+pub fn thread_cpu_ns() -> u64 {
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: as in `mono_ns`: `ts` is a valid, writable timespec, the clock always
+    // exists on Linux, and clock_gettime writes only into `ts`.
+    unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+    ts.tv_sec as u64 * 1_000_000_000 + ts.tv_nsec as u64
+}
+
 /// Sleeps until `spin_ns` before the absolute `deadline_ns` (CLOCK_MONOTONIC,
 /// TIMER_ABSTIME: no drift from relative sleeps), then spins to the deadline.
 pub fn sleep_until(deadline_ns: u64, spin_ns: u64) {

@@ -136,13 +136,51 @@ pub fn in_window() -> bool {
     IN_WINDOW.try_with(Cell::get).unwrap_or(false)
 }
 
-/// One scheduler loop's window: when it is inside, and what the process's heap did
-/// there.
+/// Where a scheduler loop's time went in its window: the steady state's cost without the
+/// run's set-up and teardown, for benches that compare it with a baseline. Summed over
+/// the loops (threads, processes) of a run.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct WindowTime {
+    /// CPU time of the loop's thread (ticks and the loop around them), ns.
+    pub cpu_ns: u64,
+    /// CLOCK_MONOTONIC time from entering the window to leaving it, ns.
+    pub wall_ns: u64,
+    /// The ticks' own durations on CLOCK_MONOTONIC (as `tick_ns` measures them), summed,
+    /// ns: `wall_ns - ticks_ns` is the loop outside its ticks (and, on the real clock,
+    /// its sleeps).
+    pub ticks_ns: u64,
+}
+
+impl AddAssign for WindowTime {
+    fn add_assign(&mut self, o: Self) {
+        self.cpu_ns += o.cpu_ns;
+        self.wall_ns += o.wall_ns;
+        self.ticks_ns += o.ticks_ns;
+    }
+}
+
+/// The sum of two optional window times (`None` when neither loop had a window).
+pub fn add_window(a: Option<WindowTime>, b: Option<WindowTime>) -> Option<WindowTime> {
+    match (a, b) {
+        (Some(mut a), Some(b)) => {
+            a += b;
+            Some(a)
+        }
+        (a, b) => a.or(b),
+    }
+}
+
+/// One scheduler loop's window: when it is inside, what the process's heap did there,
+/// and where the loop's time went ([`WindowTime`]).
 pub(crate) struct LoopWindow {
     window: Option<HeapWindow>,
     inside: bool,
     at_entry: Option<HeapCounts>,
     seen: Option<HeapCounts>,
+    /// Thread CPU and monotonic time at entry, ns.
+    entry_ns: (u64, u64),
+    ticks_ns: u64,
+    time: Option<WindowTime>,
 }
 
 impl LoopWindow {
@@ -153,6 +191,9 @@ impl LoopWindow {
             inside: false,
             at_entry: None,
             seen: None,
+            entry_ns: (0, 0),
+            ticks_ns: 0,
+            time: None,
         }
     }
 
@@ -168,12 +209,26 @@ impl LoopWindow {
     fn toggle(&mut self) {
         self.inside = !self.inside;
         let now = read();
+        let (cpu, wall) = (crate::clock::thread_cpu_ns(), crate::clock::mono_ns());
         if self.inside {
             IN_WINDOW.with(|w| w.set(true));
             self.at_entry = now;
+            self.entry_ns = (cpu, wall);
         } else {
             self.seen = self.at_entry.zip(now).map(|(a, b)| b - a);
+            self.time = Some(WindowTime {
+                cpu_ns: cpu.saturating_sub(self.entry_ns.0),
+                wall_ns: wall.saturating_sub(self.entry_ns.1),
+                ticks_ns: self.ticks_ns,
+            });
             IN_WINDOW.with(|w| w.set(false));
+        }
+    }
+
+    /// A tick of `ns` (CLOCK_MONOTONIC) ended: counted when inside the window.
+    pub(crate) fn ticked(&mut self, ns: u64) {
+        if self.inside {
+            self.ticks_ns += ns;
         }
     }
 
@@ -189,6 +244,12 @@ impl LoopWindow {
             self.toggle();
         }
         self.seen
+    }
+
+    /// After [`Self::finish`]: where the loop's time went in the window (`None` if it
+    /// was never entered).
+    pub(crate) fn time(&self) -> Option<WindowTime> {
+        self.time
     }
 }
 

@@ -128,6 +128,7 @@ pub fn run_threads(
         all.scheduler_heap = crate::metrics::add_heap(all.scheduler_heap, o.scheduler_heap);
         all.scheduler_heap_window =
             crate::metrics::add_heap(all.scheduler_heap_window, o.scheduler_heap_window);
+        all.window_time = crate::heap_probe::add_window(all.window_time, o.window_time);
         all.elapsed_ns = all.elapsed_ns.max(o.elapsed_ns);
         all.start_ns = all.start_ns.max(o.start_ns); // the threads share one start
     }
@@ -150,6 +151,7 @@ fn base_report(checked: &CheckedManifest, clock: ClockKind, seed: u64) -> RunRep
         start_mono_ns: 0,
         scheduler_heap: None,
         scheduler_heap_window: None,
+        window_time: None,
     }
 }
 
@@ -356,6 +358,7 @@ pub fn run(
     main.results = outcome.results;
     main.scheduler_heap = outcome.scheduler_heap;
     main.scheduler_heap_window = outcome.scheduler_heap_window;
+    main.window_time = outcome.window_time;
     report.merge(main);
     let order = |name: &str| {
         checked
@@ -405,6 +408,7 @@ pub fn run_child(
     part.results = outcome.results;
     part.scheduler_heap = outcome.scheduler_heap;
     part.scheduler_heap_window = outcome.scheduler_heap_window;
+    part.window_time = outcome.window_time;
     std::fs::write(
         report_out,
         serde_json::to_vec(&part).map_err(|e| RunError::Bus(e.to_string()))?,

@@ -218,6 +218,10 @@ pub struct RunReport {
     /// The part of `scheduler_heap` inside the run's [`crate::heap_probe::HeapWindow`].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub scheduler_heap_window: Option<crate::heap_probe::HeapCounts>,
+    /// Where the run's scheduler loops spent that window (CPU, wall, their ticks; set-up
+    /// and teardown left out), summed over threads and processes.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub window_time: Option<crate::heap_probe::WindowTime>,
 }
 
 /// What the recorder wrote.
@@ -265,6 +269,7 @@ impl RunReport {
         self.scheduler_heap = add_heap(self.scheduler_heap, other.scheduler_heap);
         self.scheduler_heap_window =
             add_heap(self.scheduler_heap_window, other.scheduler_heap_window);
+        self.window_time = crate::heap_probe::add_window(self.window_time, other.window_time);
         if let Some(r) = other.recording {
             let mine = self.recording.get_or_insert_with(Default::default);
             mine.dropped += r.dropped;

@@ -69,6 +69,8 @@ pub struct GroupOutcome {
     pub scheduler_heap: Option<crate::heap_probe::HeapCounts>,
     /// Its part inside the [`crate::heap_probe::HeapWindow`].
     pub scheduler_heap_window: Option<crate::heap_probe::HeapCounts>,
+    /// Where the loop's time went inside the window, summed over the threads of a group.
+    pub window_time: Option<crate::heap_probe::WindowTime>,
 }
 
 /// How a group runs.

@@ -324,6 +324,7 @@ pub fn run_group(
             }
             let t1 = clock::mono_ns();
             let _ = r.stats.tick_ns.record((t1 - t0).max(1));
+            window.ticked(t1 - t0);
             r.ticks += 1;
             r.stats.ticks += 1;
             let late_finish = !sim && t1 > release + r.deadline_ns;
@@ -401,6 +402,7 @@ pub fn run_group(
         start_ns: if sim { 0 } else { start_ns },
         scheduler_heap,
         scheduler_heap_window,
+        window_time: window.time(),
         ..Default::default()
     };
     for r in running.iter_mut() {

@@ -62,27 +62,22 @@ enum Clock {
     ThreadCpu,
 }
 
+/// The span `ambit_mujoco`'s body opens around its `mj_step` calls in each tick.
+const PHYSICS_SPAN: &str = "physics";
+/// Its label among the collected ticks (not an actor name: a manifest's names are
+/// identifiers).
+const PHYSICS_LABEL: &str = "<physics>";
+
 /// Collects the duration of every `tick` span (enter to exit) on the thread it is the
-/// default subscriber of.
+/// default subscriber of, and in [`Clock::ThreadCpu`] mode every `physics` span too.
 struct TickSpans(Arc<Mutex<Vec<Tick>>>, Clock);
 
 struct Started(Instant, String, u64);
 
 /// This thread's CPU time, ns (`CLOCK_THREAD_CPUTIME_ID`: exact, where /proc's
 /// schedstat is brought up to date only at scheduler ticks).
-#[cfg(feature = "mujoco")]
 fn thread_cpu_ns() -> u64 {
-    let t = rustix::time::clock_gettime(rustix::time::ClockId::ThreadCPUTime);
-    t.tv_sec as u64 * 1_000_000_000 + t.tv_nsec as u64
-}
-
-/// This thread's CPU time, ns (0 where /proc/thread-self/schedstat is missing).
-#[cfg(not(feature = "mujoco"))]
-fn thread_cpu_ns() -> u64 {
-    std::fs::read_to_string("/proc/thread-self/schedstat")
-        .ok()
-        .and_then(|s| s.split_whitespace().next()?.parse().ok())
-        .unwrap_or(0)
+    ambit_runtime::clock::thread_cpu_ns()
 }
 
 struct ActorField(String);
@@ -102,14 +97,18 @@ impl tracing::field::Visit for ActorField {
 
 impl<S: tracing::Subscriber + for<'a> LookupSpan<'a>> Layer<S> for TickSpans {
     fn on_new_span(&self, attrs: &Attributes<'_>, id: &Id, ctx: Context<'_, S>) {
-        if attrs.metadata().name() != "tick" {
-            return;
-        }
-        let mut name = ActorField(String::new());
-        attrs.record(&mut name);
+        let label = match attrs.metadata().name() {
+            "tick" => {
+                let mut name = ActorField(String::new());
+                attrs.record(&mut name);
+                name.0
+            }
+            PHYSICS_SPAN => PHYSICS_LABEL.to_string(),
+            _ => return,
+        };
         if let Some(span) = ctx.span(id) {
             span.extensions_mut()
-                .insert(Started(Instant::now(), name.0, 0));
+                .insert(Started(Instant::now(), label, 0));
         }
     }
     fn on_enter(&self, id: &Id, ctx: Context<'_, S>) {
@@ -137,12 +136,11 @@ impl<S: tracing::Subscriber + for<'a> LookupSpan<'a>> Layer<S> for TickSpans {
     }
 }
 
-/// CPU time of this thread so far, s (Linux `/proc/thread-self/schedstat`), `None`
-/// elsewhere. The sim clock runs the whole graph on this thread, so sim seconds over
-/// this is the speed-up on an idle core even when the machine is shared.
+/// CPU time of this thread so far, s. The sim clock runs the whole graph on this
+/// thread, so sim seconds over this is the speed-up on an idle core even when the
+/// machine is shared.
 fn thread_cpu_s() -> Option<f64> {
-    let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
-    Some(s.split_whitespace().next()?.parse::<u64>().ok()? as f64 * 1e-9)
+    Some(thread_cpu_ns() as f64 * 1e-9)
 }
 
 /// Runs `checked` on the sim clock for `cycles` cycles; with `spans`, under a subscriber
@@ -174,9 +172,10 @@ fn sim_run(
                 .with_writer(std::io::stderr)
                 .with_ansi(ambit::log_colour())
                 .with_filter(tracing_subscriber::filter::LevelFilter::WARN);
+            let physics = clock == Clock::ThreadCpu;
             let ticks =
-                TickSpans(v, clock).with_filter(tracing_subscriber::filter::filter_fn(|m| {
-                    m.name() == "tick"
+                TickSpans(v, clock).with_filter(tracing_subscriber::filter::filter_fn(move |m| {
+                    m.name() == "tick" || (physics && m.name() == PHYSICS_SPAN)
                 }));
             let sub = tracing_subscriber::registry().with(ticks).with(warnings);
             tracing::subscriber::with_default(sub, go)
@@ -189,9 +188,14 @@ fn sim_run(
     Ok((report, wall_s, cpu_s))
 }
 
-/// Sums the ticks of each cycle, walking the run's release table (the same table the
-/// scheduler builds) over the recorded tick sequence.
-fn cycle_sums(checked: &CheckedManifest, ticks: &[Tick]) -> Result<Vec<u64>> {
+/// Walks the recorded tick sequence over the run's release table (the same table the
+/// scheduler builds), calling `each(cycle, actor, ns)` for every tick; returns the
+/// number of whole cycles seen.
+fn walk_ticks(
+    checked: &CheckedManifest,
+    ticks: &[Tick],
+    mut each: impl FnMut(u64, &str, u64),
+) -> Result<u64> {
     let m = &checked.manifest;
     let fit: Vec<(u32, u32)> = checked
         .order
@@ -199,16 +203,14 @@ fn cycle_sums(checked: &CheckedManifest, ticks: &[Tick]) -> Result<Vec<u64>> {
         .map(|&i| (m.actors[i].ticks_per_cycle, m.actors[i].every_cycles))
         .collect();
     let table = build_table(m.runtime.cycle_ns, &fit);
-    let mut sums = Vec::new();
     let mut at = 0;
     for cycle in 0u64.. {
-        let mut sum = 0;
         for slot in &table {
             if slot.every > 1 && !cycle.is_multiple_of(slot.every as u64) {
                 continue;
             }
             let Some((name, ns)) = ticks.get(at) else {
-                return Ok(sums); // the run ended within this cycle
+                return Ok(cycle); // the run ended within this cycle
             };
             let want = &m.actors[checked.order[slot.actor]].name;
             if name != want {
@@ -216,12 +218,24 @@ fn cycle_sums(checked: &CheckedManifest, ticks: &[Tick]) -> Result<Vec<u64>> {
                     "cycle {cycle}: tick of `{name}` where the table has `{want}` (did an actor fail or restart?)"
                 );
             }
-            sum += ns;
+            each(cycle, name, *ns);
             at += 1;
         }
-        sums.push(sum);
     }
     unreachable!("the loop returns when the ticks run out")
+}
+
+/// Sums the ticks of each whole cycle.
+fn cycle_sums(checked: &CheckedManifest, ticks: &[Tick]) -> Result<Vec<u64>> {
+    let mut sums: Vec<u64> = Vec::new();
+    let whole = walk_ticks(checked, ticks, |cycle, _, ns| {
+        if sums.len() as u64 <= cycle {
+            sums.push(0);
+        }
+        sums[cycle as usize] += ns;
+    })?;
+    sums.truncate(whole as usize);
+    Ok(sums)
 }
 
 pub fn run(a: PipelineArgs) -> Result<ExitCode> {
@@ -294,7 +308,7 @@ pub fn run(a: PipelineArgs) -> Result<ExitCode> {
         "scheduler".into(),
         json!(split(plain.scheduler_heap, plain.scheduler_heap_window)),
     );
-    let raw_mujoco = raw_mujoco_baseline(&checked, &a, cpu_s)?;
+    let raw_mujoco = raw_mujoco_baseline(&checked, &a, plain.window_time)?;
     let report = json!({
         "manifest": a.manifest.display().to_string(),
         "load_average": load_average(),
@@ -349,25 +363,15 @@ fn load_average() -> Option<[f64; 3]> {
 fn raw_mujoco_baseline(
     checked: &CheckedManifest,
     a: &PipelineArgs,
-    graph_cpu_s: Option<f64>,
+    first: Option<ambit_runtime::heap_probe::WindowTime>,
 ) -> Result<serde_json::Value> {
     use super::pipeline_mujoco as pm;
     let Some(body) = pm::mujoco_body(checked) else {
         return Ok(serde_json::Value::Null);
     };
-    pm::clear_tape()?;
     let Some(tapped) = pm::tapped(checked, &a.manifest, &crate::registry())? else {
         return Ok(serde_json::Value::Null);
     };
-    let spans = Arc::new(Mutex::new(Vec::with_capacity(
-        (a.cycles as usize) * tapped.manifest.actors.len(),
-    )));
-    sim_run(
-        &tapped,
-        a.cycles,
-        a.seed,
-        Some((spans.clone(), Clock::ThreadCpu)),
-    )?;
     // The probe's own cost, part of each measured tick: the median of back-to-back reads.
     let mut probe: Vec<u64> = (0..1001)
         .map(|_| {
@@ -377,45 +381,119 @@ fn raw_mujoco_baseline(
         .collect();
     probe.sort_unstable();
     let probe_ns = probe[probe.len() / 2];
-    let ticks = spans
-        .lock()
-        .map_err(|_| anyhow!("tick collector poisoned"))?;
-    let (mut body_ns, mut controller_ns) = (0u64, 0u64);
-    for (name, ns) in ticks.iter() {
-        let ns = ns.saturating_sub(probe_ns);
-        if *name == body.name {
-            body_ns += ns;
-        } else if name != pm::TAP_NAME {
-            controller_ns += ns;
+    // Three tapped runs, the one with the fastest body kept (as the replay keeps its
+    // fastest: another process only ever slows a run down). They are identical runs, so
+    // the tape is the last one's.
+    let mut best = None::<TickSums>;
+    for _ in 0..3 {
+        pm::clear_tape()?;
+        let sums = tapped_tick_sums(&tapped, a, &body.name, probe_ns)?;
+        if best.is_none_or(|b| sums.body_ns < b.body_ns) {
+            best = Some(sums);
         }
     }
-    drop(ticks);
-    // The graph's set-up (the learner's demonstrations, the MJCF's compile, ...) is not
-    // per-cycle work: a run of the warm-up cycles alone measures it, and the steady
-    // graph CPU is the full run's minus that one's, over the cycles after the warm-up.
-    let (_, _, setup_cpu_s) = sim_run(checked, a.warmup, a.seed, None)?;
-    let steady = graph_cpu_s.zip(setup_cpu_s).map(|(g, s)| {
-        let share = (a.cycles - a.warmup) as f64 / a.cycles as f64;
-        (g - s, share)
-    });
+    let TickSums {
+        body_ns,
+        physics_ns,
+        controller_ns,
+    } = best.ok_or_else(|| anyhow!("no tapped run"))?;
+    // The scheduler's window times from a plain run after the tapped one, not from the
+    // first run of this process: the first pays for memory the allocator gets from the
+    // kernel and for cold caches, which the tapped run, measured warm, does not.
+    let (warm, _, _) = sim_run(checked, a.cycles, a.seed, None)?;
     let mut v = pm::replay_baseline(
         checked,
         body.period_ns as f64 * 1e-9,
+        a.warmup as usize,
         body_ns as f64 * 1e-9,
         controller_ns as f64 * 1e-9,
-        steady,
+        warm.window_time,
     )?;
     v["tick_cpu_probe_ns"] = json!(probe_ns);
-    v["graph_cpu_seconds"] = json!(graph_cpu_s);
-    v["setup_cpu_seconds"] = json!(setup_cpu_s);
+    let raw = v["cpu_seconds_min"].as_f64();
+    let physics_s = physics_ns as f64 * 1e-9;
+    v["body_physics_seconds"] = json!(physics_s);
+    v["body_code_outside_physics_seconds"] = json!(body_ns as f64 * 1e-9 - physics_s);
+    v["physics_in_graph_over_raw"] = json!(raw.map(|r| physics_s / r - 1.0));
+    v["first_run_window_graph_cpu_seconds"] = json!(first.map(|w| w.cpu_ns as f64 * 1e-9));
     Ok(v)
+}
+
+/// Thread CPU of a tapped run's ticks in the window's cycles, ns.
+#[cfg(feature = "mujoco")]
+#[derive(Clone, Copy)]
+struct TickSums {
+    /// The body's ticks (the `physics` span's own clock reads taken off).
+    body_ns: u64,
+    /// The `physics` spans in them: MuJoCo's stepping alone.
+    physics_ns: u64,
+    /// Every other actor's ticks but the tap's.
+    controller_ns: u64,
+}
+
+/// Runs the tapped graph once with tick and `physics` spans timed in thread CPU and sums
+/// them over the window's cycles (the plain run's `window_time` covers the same cycles:
+/// no set-up, no teardown on either side of the comparison); `probe_ns` is one clock
+/// read's cost, taken off each span.
+#[cfg(feature = "mujoco")]
+fn tapped_tick_sums(
+    tapped: &CheckedManifest,
+    a: &PipelineArgs,
+    body: &str,
+    probe_ns: u64,
+) -> Result<TickSums> {
+    use super::pipeline_mujoco as pm;
+    let spans = Arc::new(Mutex::new(Vec::with_capacity(
+        (a.cycles as usize) * tapped.manifest.actors.len() * 2,
+    )));
+    sim_run(
+        tapped,
+        a.cycles,
+        a.seed,
+        Some((spans.clone(), Clock::ThreadCpu)),
+    )?;
+    let all = spans
+        .lock()
+        .map_err(|_| anyhow!("tick collector poisoned"))?;
+    // One physics span inside each body tick, closed before it: the k-th is the k-th
+    // body tick's.
+    let (physics, ticks): (Vec<Tick>, Vec<Tick>) =
+        all.iter().cloned().partition(|(n, _)| n == PHYSICS_LABEL);
+    drop(all);
+    let mut sums = TickSums {
+        body_ns: 0,
+        physics_ns: 0,
+        controller_ns: 0,
+    };
+    let mut body_ticks = 0usize;
+    walk_ticks(tapped, &ticks, |cycle, name, ns| {
+        let ns = ns.saturating_sub(probe_ns);
+        if name == body {
+            let k = body_ticks;
+            body_ticks += 1;
+            if cycle >= a.warmup {
+                // The physics span's own two reads are in the body tick: off with them.
+                sums.body_ns += ns.saturating_sub(2 * probe_ns);
+                sums.physics_ns += physics.get(k).map_or(0, |p| p.1.saturating_sub(probe_ns));
+            }
+        } else if name != pm::TAP_NAME && cycle >= a.warmup {
+            sums.controller_ns += ns;
+        }
+    })?;
+    if physics.len() != body_ticks {
+        bail!(
+            "{} physics spans for {body_ticks} ticks of `{body}`",
+            physics.len()
+        );
+    }
+    Ok(sums)
 }
 
 #[cfg(not(feature = "mujoco"))]
 fn raw_mujoco_baseline(
     _: &CheckedManifest,
     _: &PipelineArgs,
-    _: Option<f64>,
+    _: Option<ambit_runtime::heap_probe::WindowTime>,
 ) -> Result<serde_json::Value> {
     Ok(serde_json::Value::Null)
 }

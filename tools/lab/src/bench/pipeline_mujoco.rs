@@ -10,16 +10,22 @@
 //! nothing else, three times, the fastest kept. Its final torso position is compared
 //! with the body's: equal bit for bit when the replay did the body's physics exactly.
 //!
-//! The numbers, all thread CPU: the replay's; the body actor's ticks (`sim.mujoco`:
-//! MuJoCo's stepping plus the binding: set-points, fall judgement, observation, four
-//! publications) and the other actors' (the controller: walk, balancer, learner, ...),
-//! summed over a third run of the graph (the tapped one; the probe's own cost taken
-//! off each tick); and the unobserved run's. `body_binding_overhead_cpu` = body ticks /
-//! raw - 1.
-//! `ambit_overhead_cpu` = (graph CPU - controller ticks - raw) / raw, over the cycles
-//! after the warm-up (the graph's set-up, measured by a run of the warm-up alone, left
-//! out): what the graph spends that is neither MuJoCo's stepping nor the control
-//! algorithms (the binding, the scheduler, the bus), relative to MuJoCo's stepping.
+//! Every number covers the same window, the ticks after the warm-up. Thread CPU: the
+//! replay's (raw); in a run of the graph with the tap and a `physics` span inside the
+//! body's tick (the tapped run; the clock's own cost taken off each span), the body
+//! actor's ticks (`sim.mujoco`: MuJoCo's stepping plus the binding: set-points, fall
+//! judgement, observation, four publications), the `physics` spans in them (its
+//! `mj_step` calls alone) and the other actors' ticks (the controller: walk, balancer,
+//! learner, ...). From a plain run after it (no tap, no tracing), the scheduler's own
+//! [`ambit_runtime::heap_probe::WindowTime`]: its window's wall time less its ticks'
+//! durations is the run loop outside all ticks (the scheduler and the bus between
+//! ticks), measured where nothing else is.
+//!
+//! `body_binding_overhead_cpu` = body ticks / raw - 1 (the binding's code, and MuJoCo
+//! running slower in the graph than alone, `physics_in_graph_over_raw`);
+//! `ambit_overhead_cpu` = that + outside ticks / raw: what the graph spends that is
+//! neither MuJoCo's stepping alone nor the control algorithms, relative to MuJoCo's
+//! stepping.
 
 use std::path::Path;
 use std::sync::Mutex;
@@ -28,6 +34,7 @@ use std::time::Instant;
 use ambit_balance::nao_joints::{NAO_JOINT_COUNT, nao_joint_index};
 use ambit_mujoco::mjcf::{NAO_H25_V50_MJCF, STAND_KEY};
 use ambit_mujoco::{NaoMjcf, nao::TIMESTEP};
+use ambit_runtime::heap_probe::WindowTime;
 use ambit_runtime::manifest::ActorSpec;
 use ambit_runtime::{Actor, ActorError, CheckedManifest, Context, Manifest, Ports, Registry, Sub};
 use ambit_schemas::{BodyTruth, JointTargets, TaskEpisode};
@@ -217,22 +224,23 @@ pub fn clear_tape() -> Result<()> {
     Ok(())
 }
 
-/// CPU time of this thread so far, s.
+/// CPU time of this thread so far, s (exact: `CLOCK_THREAD_CPUTIME_ID`).
 fn thread_cpu_s() -> Option<f64> {
-    let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
-    Some(s.split_whitespace().next()?.parse::<u64>().ok()? as f64 * 1e-9)
+    Some(ambit_runtime::clock::thread_cpu_ns() as f64 * 1e-9)
 }
 
-/// Replays the tape through bare `mj_step` and returns the baseline's JSON; the tick
-/// sums (body, controller; s of thread CPU) are the tapped run's, `steady` the
-/// unobserved run's thread CPU after its warm-up cycles and the share of the cycles
-/// they are.
+/// Replays the tape through bare `mj_step` and returns the baseline's JSON. All sides
+/// cover the same window, the ticks after the first `warmup`: the tick sums (body,
+/// controller; s of thread CPU) are the tapped run's, `window` a plain run's scheduler
+/// times, and the replay times its steps of those ticks only (the ones before run
+/// untimed, so the physics is the graph's).
 pub fn replay_baseline(
     checked: &CheckedManifest,
     period_s: f64,
+    warmup: usize,
     body_ticks_s: f64,
     controller_ticks_s: f64,
-    steady: Option<(f64, f64)>,
+    window: Option<WindowTime>,
 ) -> Result<Value> {
     let push = body_push(checked)?;
     let tape = TAPE.lock().map_err(|_| anyhow!("tape poisoned"))?;
@@ -279,6 +287,7 @@ pub fn replay_baseline(
         .collect();
     let n = (period_s / TIMESTEP).round() as usize;
     let resets = tape.ticks.iter().filter(|t| t.reset).count();
+    // Returns the final torso position and the thread CPU of the window's ticks, s.
     let run = || {
         let mut data = MjData::new(&model);
         let to_key = |data: &mut MjData<&MjModel>| -> Result<Vec<f64>> {
@@ -287,7 +296,11 @@ pub fn replay_baseline(
             Ok(servo.iter().map(|s| data.qpos()[s.3]).collect())
         };
         let mut set = to_key(&mut data)?;
-        for (t, c) in tape.ticks.iter().zip(&ctrl) {
+        let mut window_start = None;
+        for (i, (t, c)) in tape.ticks.iter().zip(&ctrl).enumerate() {
+            if i == warmup {
+                window_start = thread_cpu_s();
+            }
             if t.reset {
                 set = to_key(&mut data)?;
             }
@@ -305,15 +318,16 @@ pub fn replay_baseline(
                 data.step();
             }
         }
-        Ok::<_, anyhow::Error>(data.xpos()[torso])
+        let cpu = window_start.zip(thread_cpu_s()).map(|(a, b)| b - a);
+        Ok::<_, anyhow::Error>((data.xpos()[torso], cpu))
     };
     let (mut wall_s, mut cpu_s, mut base) = (f64::INFINITY, None::<f64>, [0.0; 3]);
     let mut cpu_runs = Vec::new();
     for _ in 0..3 {
-        let (t, cpu) = (Instant::now(), thread_cpu_s());
-        base = run()?;
+        let t = Instant::now();
+        let (b, c) = run()?;
+        base = b;
         wall_s = wall_s.min(t.elapsed().as_secs_f64());
-        let c = cpu.zip(thread_cpu_s()).map(|(a, b)| b - a);
         cpu_runs.push(c);
         cpu_s = match (cpu_s, c) {
             (Some(a), Some(b)) => Some(a.min(b)),
@@ -326,11 +340,13 @@ pub fn replay_baseline(
             .fold(0.0f64, f64::max)
     });
     let raw = cpu_s.unwrap_or(wall_s);
+    let outside_s = window.map(|w| w.wall_ns.saturating_sub(w.ticks_ns) as f64 * 1e-9);
     Ok(json!({
         "baseline": "the graph's control sequence replayed through bare mj_step (same MJCF, keyframe resets, push)",
         "ticks": tape.ticks.len(),
         "steps": tape.ticks.len() * n,
         "resets": resets,
+        "window_ticks": tape.ticks.len().saturating_sub(warmup),
         "wall_seconds_min": wall_s,
         "cpu_seconds_min": cpu_s,
         "cpu_seconds_runs": cpu_runs,
@@ -340,9 +356,10 @@ pub fn replay_baseline(
         "body_tick_seconds": body_ticks_s,
         "controller_tick_seconds": controller_ticks_s,
         "body_binding_overhead_cpu": body_ticks_s / raw - 1.0,
-        "outside_ticks_cpu_seconds": steady.map(|(g, f)| g - f * (body_ticks_s + controller_ticks_s)),
-        "steady_graph_cpu_seconds": steady.map(|s| s.0),
-        "ambit_overhead_cpu": steady.map(|(g, f)| (g - f * (controller_ticks_s + raw)) / (f * raw)),
-        "graph_over_raw_cpu": steady.map(|(g, f)| g / (f * raw)),
+        "outside_ticks_seconds": outside_s,
+        "window_graph_cpu_seconds": window.map(|w| w.cpu_ns as f64 * 1e-9),
+        "window_graph_wall_seconds": window.map(|w| w.wall_ns as f64 * 1e-9),
+        "ambit_overhead_cpu": outside_s.map(|o| (body_ticks_s + o) / raw - 1.0),
+        "graph_over_raw_cpu": window.map(|w| w.cpu_ns as f64 * 1e-9 / raw),
     }))
 }
