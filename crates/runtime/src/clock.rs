@@ -3,26 +3,24 @@
 
 /// Now on CLOCK_MONOTONIC, ns. System-wide, so processes of one run share it.
 pub fn mono_ns() -> u64 {
-    let mut ts = libc::timespec {
-        tv_sec: 0,
-        tv_nsec: 0,
-    };
-    // SAFETY: `ts` is a valid, writable timespec; CLOCK_MONOTONIC always exists on Linux,
-    // and clock_gettime writes only into `ts`.
-    unsafe { libc::clock_gettime(libc::CLOCK_MONOTONIC, &mut ts) };
-    ts.tv_sec as u64 * 1_000_000_000 + ts.tv_nsec as u64
+    read_clock_ns(libc::CLOCK_MONOTONIC)
 }
 
 /// CPU time of the calling thread, ns (CLOCK_THREAD_CPUTIME_ID: user and kernel time,
 /// exact; a system call on most kernels, so read it at window edges, not per tick).
 pub fn thread_cpu_ns() -> u64 {
+    read_clock_ns(libc::CLOCK_THREAD_CPUTIME_ID)
+}
+
+/// `clock_gettime(id)`, ns.
+fn read_clock_ns(id: libc::clockid_t) -> u64 {
     let mut ts = libc::timespec {
         tv_sec: 0,
         tv_nsec: 0,
     };
-    // SAFETY: as in `mono_ns`: `ts` is a valid, writable timespec, the clock always
-    // exists on Linux, and clock_gettime writes only into `ts`.
-    unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+    // SAFETY: `ts` is a valid, writable timespec; both clocks used here always exist on
+    // Linux, and clock_gettime writes only into `ts`.
+    unsafe { libc::clock_gettime(id, &mut ts) };
     ts.tv_sec as u64 * 1_000_000_000 + ts.tv_nsec as u64
 }
 
