@@ -357,8 +357,10 @@ fn load_average() -> Option<[f64; 3]> {
 
 /// On a graph with `sim.mujoco` (feature `mujoco`): MuJoCo's own stepping for the same
 /// control sequence, replayed raw in this run (`super::pipeline_mujoco`), and Ambit's
-/// overhead around it; `null` for other graphs. A third run of the graph, with the tap
-/// that records the body's inputs, measures each actor's ticks in thread CPU.
+/// overhead around it; `null` for other graphs. Three more runs of the graph, with the
+/// tap that records the body's inputs, measure each actor's ticks in thread CPU (the
+/// fastest kept); a plain run after them gives the scheduler's window times. `first` is
+/// the first (unobserved) run's, reported beside them.
 #[cfg(feature = "mujoco")]
 fn raw_mujoco_baseline(
     checked: &CheckedManifest,
