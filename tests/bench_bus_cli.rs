@@ -1,5 +1,5 @@
 //! `ambit bench bus` runs end to end (a short form): both paths, every payload size, the
-//! back-to-back pairs, and a complete, lossless stream. Its figures are the bench's,
+//! back-to-back pairs, a complete, lossless stream, and the one-sided throughput runs. Its figures are the bench's,
 //! not this test's: it checks the report's shape and counts only.
 
 use std::process::Command;
@@ -10,7 +10,7 @@ const AMBIT: &str = env!("CARGO_BIN_EXE_ambit");
 fn bench_bus_reports_every_case_from_back_to_back_pairs_with_nothing_lost() {
     let out = Command::new(AMBIT)
         .args(["bench", "bus", "--json", "--round-trips", "200"])
-        .args(["--messages", "5000", "--pairs", "2"])
+        .args(["--messages", "5000", "--pairs", "2", "--sides"])
         .output()
         .unwrap();
     let stdout = String::from_utf8_lossy(&out.stdout);
@@ -50,4 +50,15 @@ fn bench_bus_reports_every_case_from_back_to_back_pairs_with_nothing_lost() {
         assert_eq!(t[side].as_array().unwrap().len(), pairs, "{t}");
     }
     assert!(r["cpus"].is_null(), "not pinned without --pin: {r}");
+    // --sides: Ambit's ports on one side only, each against raw on both, lossless too.
+    for side in ["ambit_publisher", "ambit_subscriber"] {
+        let s = &r["throughput_sides"][side];
+        assert_eq!(
+            s["pairs_ratio"].as_array().unwrap().len(),
+            pairs,
+            "{side}: {s}"
+        );
+        assert!(s["ratio"].as_f64().unwrap() > 0.0, "{side}: {s}");
+        assert_eq!(s["lost"], 0, "{side}: {s}");
+    }
 }

@@ -36,6 +36,11 @@ pub struct BusArgs {
     /// other work a pinned peer can wait seconds for its CPU.
     #[arg(long)]
     pub pin: bool,
+    /// Also measure the throughput with Ambit's ports on one side only (its publisher
+    /// into a raw subscriber, a raw publisher into its subscriber), each against raw on
+    /// both sides: which side a throughput gap is on.
+    #[arg(long)]
+    pub sides: bool,
 }
 
 #[derive(Clone, Copy, ValueEnum, PartialEq, Eq, Debug)]
@@ -298,13 +303,15 @@ pub fn ping_pong<T: Message + Blob>(
     Ok(latency)
 }
 
+/// One throughput run: this process publishes on `source`'s ports, the peer subscribes
+/// on `sink`'s.
 fn throughput<T: Message + Blob>(
-    path: Path,
+    (path, sink): (Path, Path),
     messages: u64,
     peer_cpu: Option<usize>,
 ) -> Result<(f64, u64)> {
     let domain = ambit_runtime::launcher::fresh_domain();
-    let mut child = spawn_peer(path, Mode::Sink, T::CAPACITY, &domain, messages, peer_cpu)?;
+    let mut child = spawn_peer(sink, Mode::Sink, T::CAPACITY, &domain, messages, peer_cpu)?;
     let mut lines = wait_ready(&mut child)?;
     let mut ends = Ends::<T>::new(path, &domain, "source", "stream", "unused", true)?;
     std::thread::sleep(Duration::from_millis(100));
@@ -401,12 +408,33 @@ pub fn run(a: BusArgs) -> Result<ExitCode> {
         latency_case::<Blob1K>(1024, &a, peer_cpu)?,
         latency_case::<Blob4K>(4096, &a, peer_cpu)?,
     ];
-    let (am, rw) = pairs(a.pairs, |p| throughput::<Blob256>(p, a.messages, peer_cpu))?;
-    let ratio: Vec<f64> = am
-        .iter()
-        .zip(&rw)
-        .map(|(x, y)| x.0 / y.0.max(1.0))
-        .collect();
+    let (am, rw) = pairs(a.pairs, |p| {
+        throughput::<Blob256>((p, p), a.messages, peer_cpu)
+    })?;
+    let ratios = |am: &[(f64, u64)], rw: &[(f64, u64)]| -> Vec<f64> {
+        am.iter().zip(rw).map(|(x, y)| x.0 / y.0.max(1.0)).collect()
+    };
+    let ratio = ratios(&am, &rw);
+    // Ambit's ports on one side only, each against raw on both (`--sides`).
+    let mut sides = serde_json::Map::new();
+    for (name, ambit_side) in [
+        ("ambit_publisher", (Path::Ambit, Path::Raw)),
+        ("ambit_subscriber", (Path::Raw, Path::Ambit)),
+    ]
+    .into_iter()
+    .filter(|_| a.sides)
+    {
+        let (one, raw) = pairs(a.pairs, |p| {
+            let ends = if p == Path::Ambit { ambit_side } else { (p, p) };
+            throughput::<Blob256>(ends, a.messages, peer_cpu)
+        })?;
+        let r = ratios(&one, &raw);
+        let lost = one.iter().chain(&raw).map(|x| x.1).sum::<u64>();
+        sides.insert(
+            name.into(),
+            json!({"ratio": median(&r), "pairs_ratio": r, "lost": lost}),
+        );
+    }
     let rate = |v: &[(f64, u64)]| median(&v.iter().map(|x| x.0).collect::<Vec<_>>());
     // The fastest run of each path: another process on the machine only ever slows a
     // run down, so the best one is the least disturbed.
@@ -428,7 +456,8 @@ pub fn run(a: BusArgs) -> Result<ExitCode> {
             "best_ratio": best(&am) / best(&rw).max(1.0),
             "lost": am.iter().map(|x| x.1).sum::<u64>(),
             "raw_lost": rw.iter().map(|x| x.1).sum::<u64>(),
-        }
+        },
+        "throughput_sides": a.sides.then_some(sides),
     });
     println!("{}", serde_json::to_string_pretty(&report)?);
     Ok(ExitCode::SUCCESS)
