@@ -353,28 +353,27 @@ impl<T: Message> Sub<T> {
         self.origins[slot].1 = seq;
     }
 
+    /// The next queued sample, not yet counted (see [`Self::count`]).
     fn receive(
         &mut self,
     ) -> Result<Option<iceoryx2::sample::Sample<ipc::Service, T, ()>>, ActorError> {
         let Some(sub) = &self.inner else {
             return Ok(None);
         };
-        match sub.receive() {
-            Ok(Some(s)) => {
-                // The receiver's own record of the sender (no read of the chunk's header in
-                // shared memory, a cache line the publisher's core wrote).
-                let origin = s.origin().value();
-                let h = s.payload().header();
-                self.account(origin, h.seq, h.stamp_ns);
-                Ok(Some(s))
-            }
-            Ok(None) => Ok(None),
-            Err(e) => Err(ActorError::Port {
-                port: String::new(),
-                topic: self.counters.topic.clone(),
-                reason: format!("receive failed: {e:?} (hint: a publisher process may have died)"),
-            }),
-        }
+        sub.receive().map_err(|e| ActorError::Port {
+            port: String::new(),
+            topic: self.counters.topic.clone(),
+            reason: format!("receive failed: {e:?} (hint: a publisher process may have died)"),
+        })
+    }
+
+    /// Counts a received sample (loss, age).
+    fn count(&mut self, s: &iceoryx2::sample::Sample<ipc::Service, T, ()>) {
+        // The receiver's own record of the sender (no read of the chunk's header in
+        // shared memory, a cache line the publisher's core wrote).
+        let origin = s.origin().value();
+        let h = s.payload().header();
+        self.account(origin, h.seq, h.stamp_ns);
     }
 
     /// Calls `f` for every sample that arrived since the last call, oldest first, in
@@ -383,6 +382,8 @@ impl<T: Message> Sub<T> {
         let mut n = 0;
         while let Some(sample) = self.receive()? {
             f(sample.payload());
+            // Counted after `f`: the payload's first line is in this core's cache by then.
+            self.count(&sample);
             n += 1;
         }
         Ok(n)
@@ -393,6 +394,7 @@ impl<T: Message> Sub<T> {
     pub fn latest(&mut self) -> Result<Option<&T>, ActorError> {
         let mut held = None;
         while let Some(sample) = self.receive()? {
+            self.count(&sample);
             held = Some(sample); // the previous one is released here
         }
         Ok(match held {
