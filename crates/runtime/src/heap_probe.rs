@@ -159,17 +159,6 @@ impl AddAssign for WindowTime {
     }
 }
 
-/// The sum of two optional window times (`None` when neither loop had a window).
-pub fn add_window(a: Option<WindowTime>, b: Option<WindowTime>) -> Option<WindowTime> {
-    match (a, b) {
-        (Some(mut a), Some(b)) => {
-            a += b;
-            Some(a)
-        }
-        (a, b) => a.or(b),
-    }
-}
-
 /// One scheduler loop's window: when it is inside, what the process's heap did there,
 /// and where the loop's time went ([`WindowTime`]).
 pub(crate) struct LoopWindow {

@@ -125,10 +125,10 @@ pub fn run_threads(
             }
         }
         all.results.extend(o.results);
-        all.scheduler_heap = crate::metrics::add_heap(all.scheduler_heap, o.scheduler_heap);
+        all.scheduler_heap = crate::metrics::add_measured(all.scheduler_heap, o.scheduler_heap);
         all.scheduler_heap_window =
-            crate::metrics::add_heap(all.scheduler_heap_window, o.scheduler_heap_window);
-        all.window_time = crate::heap_probe::add_window(all.window_time, o.window_time);
+            crate::metrics::add_measured(all.scheduler_heap_window, o.scheduler_heap_window);
+        all.window_time = crate::metrics::add_measured(all.window_time, o.window_time);
         all.elapsed_ns = all.elapsed_ns.max(o.elapsed_ns);
         all.start_ns = all.start_ns.max(o.start_ns); // the threads share one start
     }

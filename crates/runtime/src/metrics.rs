@@ -235,11 +235,8 @@ pub struct RecordingReport {
     pub dropped: u64,
 }
 
-/// The sum of two optional counts (`None` when neither counted).
-pub fn add_heap(
-    a: Option<crate::heap_probe::HeapCounts>,
-    b: Option<crate::heap_probe::HeapCounts>,
-) -> Option<crate::heap_probe::HeapCounts> {
+/// The sum of two optional counts or times (`None` when neither side measured).
+pub fn add_measured<T: std::ops::AddAssign>(a: Option<T>, b: Option<T>) -> Option<T> {
     match (a, b) {
         (Some(mut a), Some(b)) => {
             a += b;
@@ -266,10 +263,10 @@ impl RunReport {
         self.topics.sort_by(|a, b| a.name.cmp(&b.name));
         self.results.extend(other.results);
         self.safe_mode |= other.safe_mode;
-        self.scheduler_heap = add_heap(self.scheduler_heap, other.scheduler_heap);
+        self.scheduler_heap = add_measured(self.scheduler_heap, other.scheduler_heap);
         self.scheduler_heap_window =
-            add_heap(self.scheduler_heap_window, other.scheduler_heap_window);
-        self.window_time = crate::heap_probe::add_window(self.window_time, other.window_time);
+            add_measured(self.scheduler_heap_window, other.scheduler_heap_window);
+        self.window_time = add_measured(self.window_time, other.window_time);
         if let Some(r) = other.recording {
             let mine = self.recording.get_or_insert_with(Default::default);
             mine.dropped += r.dropped;

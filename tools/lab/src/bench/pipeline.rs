@@ -16,6 +16,7 @@ use std::process::ExitCode;
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
+use ambit_runtime::clock::thread_cpu_ns;
 use ambit_runtime::heap_probe::HeapCounts;
 use ambit_runtime::launcher::{self, RunOptions};
 use ambit_runtime::metrics::{Quantiles, ns_histogram};
@@ -73,12 +74,6 @@ const PHYSICS_LABEL: &str = "<physics>";
 struct TickSpans(Arc<Mutex<Vec<Tick>>>, Clock);
 
 struct Started(Instant, String, u64);
-
-/// This thread's CPU time, ns (`CLOCK_THREAD_CPUTIME_ID`: exact, where /proc's
-/// schedstat is brought up to date only at scheduler ticks).
-fn thread_cpu_ns() -> u64 {
-    ambit_runtime::clock::thread_cpu_ns()
-}
 
 struct ActorField(String);
 
@@ -139,8 +134,8 @@ impl<S: tracing::Subscriber + for<'a> LookupSpan<'a>> Layer<S> for TickSpans {
 /// CPU time of this thread so far, s. The sim clock runs the whole graph on this
 /// thread, so sim seconds over this is the speed-up on an idle core even when the
 /// machine is shared.
-fn thread_cpu_s() -> Option<f64> {
-    Some(thread_cpu_ns() as f64 * 1e-9)
+fn thread_cpu_s() -> f64 {
+    thread_cpu_ns() as f64 * 1e-9
 }
 
 /// Runs `checked` on the sim clock for `cycles` cycles; with `spans`, under a subscriber
@@ -150,7 +145,7 @@ fn sim_run(
     cycles: u64,
     seed: u64,
     spans: Option<(Arc<Mutex<Vec<Tick>>>, Clock)>,
-) -> Result<(RunReport, f64, Option<f64>)> {
+) -> Result<(RunReport, f64, f64)> {
     let opts = RunOptions {
         clock: Some(ClockKind::Sim),
         duration_ns: Some(cycles * checked.manifest.runtime.cycle_ns),
@@ -162,8 +157,7 @@ fn sim_run(
     let go = || {
         let (t, cpu) = (Instant::now(), thread_cpu_s());
         let r = launcher::run(checked, &registry, &opts, &exe);
-        let cpu_s = cpu.zip(thread_cpu_s()).map(|(a, b)| b - a);
-        (r, t.elapsed().as_secs_f64(), cpu_s)
+        (r, t.elapsed().as_secs_f64(), thread_cpu_s() - cpu)
     };
     let (report, wall_s, cpu_s) = match spans {
         None => go(),
@@ -186,6 +180,26 @@ fn sim_run(
         bail!("the run failed in process {}: {:?}", p.name, p.failure);
     }
     Ok((report, wall_s, cpu_s))
+}
+
+/// Runs `checked` like [`sim_run`] with its tick spans timed on `clock`; returns the
+/// report and the spans in the order they closed.
+fn sim_run_ticks(
+    checked: &CheckedManifest,
+    cycles: u64,
+    seed: u64,
+    clock: Clock,
+) -> Result<(RunReport, Vec<Tick>)> {
+    let spans = Arc::new(Mutex::new(Vec::with_capacity(
+        (cycles as usize) * checked.manifest.actors.len() * 2,
+    )));
+    let (report, _, _) = sim_run(checked, cycles, seed, Some((spans.clone(), clock)))?;
+    let ticks = std::mem::take(
+        &mut *spans
+            .lock()
+            .map_err(|_| anyhow!("tick collector poisoned"))?,
+    );
+    Ok((report, ticks))
 }
 
 /// Walks the recorded tick sequence over the run's release table (the same table the
@@ -259,18 +273,7 @@ pub fn run(a: PipelineArgs) -> Result<ExitCode> {
     // Unobserved run first: the sim clock's speed-up over real time.
     let (plain, wall_s, cpu_s) = sim_run(&checked, a.cycles, a.seed, None)?;
     let sim_s = plain.duration_ns as f64 * 1e-9;
-    let spans = Arc::new(Mutex::new(Vec::with_capacity(
-        (a.cycles as usize) * checked.manifest.actors.len() * 2,
-    )));
-    let (observed, _, _) = sim_run(
-        &checked,
-        a.cycles,
-        a.seed,
-        Some((spans.clone(), Clock::Wall)),
-    )?;
-    let ticks = spans
-        .lock()
-        .map_err(|_| anyhow!("tick collector poisoned"))?;
+    let (observed, ticks) = sim_run_ticks(&checked, a.cycles, a.seed, Clock::Wall)?;
     let sums = cycle_sums(&checked, &ticks)?;
     let mut h = ns_histogram();
     for s in sums.iter().skip(a.warmup as usize) {
@@ -321,7 +324,7 @@ pub fn run(a: PipelineArgs) -> Result<ExitCode> {
         "heap": heap,
         "heap_note": "heap operations of the unobserved run: in the warm-up cycles (set-up; port connections are made on first use) and per cycle after it (episode restarts included); `scheduler` is the run loop outside ticks",
         "sim_speedup": sim_s / wall_s,
-        "sim_speedup_cpu": cpu_s.map(|c| sim_s / c),
+        "sim_speedup_cpu": sim_s / cpu_s,
         "sim_seconds": sim_s,
         "wall_seconds": wall_s,
         "cpu_seconds": cpu_s,
@@ -445,23 +448,11 @@ fn tapped_tick_sums(
     probe_ns: u64,
 ) -> Result<TickSums> {
     use super::pipeline_mujoco as pm;
-    let spans = Arc::new(Mutex::new(Vec::with_capacity(
-        (a.cycles as usize) * tapped.manifest.actors.len() * 2,
-    )));
-    sim_run(
-        tapped,
-        a.cycles,
-        a.seed,
-        Some((spans.clone(), Clock::ThreadCpu)),
-    )?;
-    let all = spans
-        .lock()
-        .map_err(|_| anyhow!("tick collector poisoned"))?;
+    let (_, all) = sim_run_ticks(tapped, a.cycles, a.seed, Clock::ThreadCpu)?;
     // One physics span inside each body tick, closed before it: the k-th is the k-th
     // body tick's.
     let (physics, ticks): (Vec<Tick>, Vec<Tick>) =
-        all.iter().cloned().partition(|(n, _)| n == PHYSICS_LABEL);
-    drop(all);
+        all.into_iter().partition(|(n, _)| n == PHYSICS_LABEL);
     let mut sums = TickSums {
         body_ns: 0,
         physics_ns: 0,

@@ -34,6 +34,7 @@ use std::time::Instant;
 use ambit_balance::nao_joints::{NAO_JOINT_COUNT, nao_joint_index};
 use ambit_mujoco::mjcf::{NAO_H25_V50_MJCF, STAND_KEY};
 use ambit_mujoco::{NaoMjcf, nao::TIMESTEP};
+use ambit_runtime::clock::thread_cpu_ns;
 use ambit_runtime::heap_probe::WindowTime;
 use ambit_runtime::manifest::ActorSpec;
 use ambit_runtime::{Actor, ActorError, CheckedManifest, Context, Manifest, Ports, Registry, Sub};
@@ -224,11 +225,6 @@ pub fn clear_tape() -> Result<()> {
     Ok(())
 }
 
-/// CPU time of this thread so far, s (exact: `CLOCK_THREAD_CPUTIME_ID`).
-fn thread_cpu_s() -> Option<f64> {
-    Some(ambit_runtime::clock::thread_cpu_ns() as f64 * 1e-9)
-}
-
 /// Replays the tape through bare `mj_step` and returns the baseline's JSON. All sides
 /// cover the same window, the ticks after the first `warmup`: the tick sums (body,
 /// controller; s of thread CPU) are the tapped run's, `window` a plain run's scheduler
@@ -299,7 +295,7 @@ pub fn replay_baseline(
         let mut window_start = None;
         for (i, (t, c)) in tape.ticks.iter().zip(&ctrl).enumerate() {
             if i == warmup {
-                window_start = thread_cpu_s();
+                window_start = Some(thread_cpu_ns());
             }
             if t.reset {
                 set = to_key(&mut data)?;
@@ -318,10 +314,16 @@ pub fn replay_baseline(
                 data.step();
             }
         }
-        let cpu = window_start.zip(thread_cpu_s()).map(|(a, b)| b - a);
-        Ok::<_, anyhow::Error>((data.xpos()[torso], cpu))
+        let start = window_start.ok_or_else(|| {
+            anyhow!(
+                "the tape has {} ticks, none after the {warmup}-tick warm-up",
+                tape.ticks.len()
+            )
+        })?;
+        let cpu_s = (thread_cpu_ns() - start) as f64 * 1e-9;
+        Ok::<_, anyhow::Error>((data.xpos()[torso], cpu_s))
     };
-    let (mut wall_s, mut cpu_s, mut base) = (f64::INFINITY, None::<f64>, [0.0; 3]);
+    let (mut wall_s, mut cpu_s, mut base) = (f64::INFINITY, f64::INFINITY, [0.0; 3]);
     let mut cpu_runs = Vec::new();
     for _ in 0..3 {
         let t = Instant::now();
@@ -329,17 +331,14 @@ pub fn replay_baseline(
         base = b;
         wall_s = wall_s.min(t.elapsed().as_secs_f64());
         cpu_runs.push(c);
-        cpu_s = match (cpu_s, c) {
-            (Some(a), Some(b)) => Some(a.min(b)),
-            (a, b) => a.or(b),
-        };
+        cpu_s = cpu_s.min(c);
     }
     let diff = tape.last_base.map(|b| {
         (0..3)
             .map(|i| (b[i] - base[i]).abs())
             .fold(0.0f64, f64::max)
     });
-    let raw = cpu_s.unwrap_or(wall_s);
+    let raw = cpu_s;
     let outside_s = window.map(|w| w.wall_ns.saturating_sub(w.ticks_ns) as f64 * 1e-9);
     Ok(json!({
         "baseline": "the graph's control sequence replayed through bare mj_step (same MJCF, keyframe resets, push)",
